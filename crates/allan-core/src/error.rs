@@ -1,0 +1,68 @@
+//! Errors of allan-core.
+//!
+//! Every fallible function returns [`AllanError`]; its `Display` text names the offending
+//! parameter, the allowed range and the value received, so the bindings can show it verbatim.
+
+/// Everything that can go wrong in allan-core.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AllanError {
+    /// NaN or ±inf in the data.
+    #[error(
+        "data contains {count} non-finite value(s) (NaN or inf); the first is at sample index {first_index} of axis {axis}"
+    )]
+    NonFinite {
+        /// Number of non-finite values in the axis.
+        count: usize,
+        /// Index of the first one.
+        first_index: usize,
+        /// Axis (column) where they were found.
+        axis: usize,
+    },
+    /// Too few samples for any Allan variance.
+    #[error("need at least {need} samples for an Allan variance, got {n}")]
+    TooShort {
+        /// Samples received.
+        n: usize,
+        /// Minimum required.
+        need: usize,
+    },
+    /// The sample rate is not a positive finite number.
+    #[error("`fs` must be a finite sample rate > 0 Hz, got {fs}")]
+    BadRate {
+        /// Rate received.
+        fs: f64,
+    },
+    /// An explicit averaging time outside the range the data allows.
+    #[error(
+        "tau = {tau} s is outside the valid range [{tau_min} s, {tau_max} s] (m from 1 to {m_max} samples at fs = {fs} Hz)"
+    )]
+    TauOutOfRange {
+        /// τ received, in seconds.
+        tau: f64,
+        /// Smallest valid τ, s.
+        tau_min: f64,
+        /// Largest valid τ, s.
+        tau_max: f64,
+        /// Largest valid cluster size.
+        m_max: usize,
+        /// Sample rate, Hz.
+        fs: f64,
+    },
+    /// The τ grid is empty after the stop rule.
+    #[error("no averaging time is left on the grid: {reason}")]
+    EmptyGrid {
+        /// Why nothing is left.
+        reason: String,
+    },
+    /// Any other invalid parameter.
+    #[error("`{name}` {message}")]
+    InvalidParameter {
+        /// Parameter name as the user types it.
+        name: &'static str,
+        /// What is wrong, with the value received.
+        message: String,
+    },
+}
+
+/// Result alias used throughout allan-core.
+pub type Result<T> = std::result::Result<T, AllanError>;

@@ -1,0 +1,305 @@
+//! Fully overlapping Allan variance, many τ in one cache-blocked pass.
+//!
+//! $$\hat\sigma^2(m\tau_0) = \frac{1}{2 m^2 \tau_0^2 M_m} \sum_{j=j_0}^{j_0+M_m-1}
+//!   \left(\theta_{j+2m} - 2\theta_{j+m} + \theta_j\right)^2$$
+//!
+//! with the phase `θ` of [`crate::phase`], `M_m = L − 2m + 1` and `j_0 = 0` (NIST SP 1065 eq. 11,
+//! Stable32, allantools) or `M_m = L − 2m`, `j_0 = 1` (MathWorks). See THEORY.md §1.2 and §7.
+//!
+//! Kernel: the index range `j` is cut into blocks of [`BLOCK`] points; each block accumulates the
+//! partial sums of every requested `m` while `θ[j..j+B]` stays in cache, and the windows
+//! `θ[j+m..]`, `θ[j+2m..]` of neighbouring `m` overlap, so most loads hit L1/L2. Blocks run in
+//! parallel (rayon); their partials are reduced in block order with compensated summation, so the
+//! result does not depend on the number of threads. No temporary scales with `L` per τ.
+
+use rayon::prelude::*;
+
+use crate::error::{AllanError, Result};
+use crate::grid::{self, Convention, TauGrid};
+use crate::phase;
+use crate::series::{Sample, Series};
+use crate::sum;
+
+/// Points of `j` per cache block (128 KiB of `f64`).
+pub const BLOCK: usize = 16 * 1024;
+
+/// What the input samples are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kind {
+    /// Rate samples (rad/s, m/s²): "frequency" data in time-and-frequency terms.
+    #[default]
+    Rate,
+    /// Integrated samples (rad, m/s): "phase" data; `N` points hold `N − 1` rate intervals.
+    Phase,
+}
+
+/// Options of [`oadev`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Input kind.
+    pub kind: Kind,
+    /// Estimator normalisation.
+    pub convention: Convention,
+    /// τ grid.
+    pub grid: TauGrid,
+    /// Stop rule for generated grids: `m ≤ L / stop_ratio`.
+    pub stop_ratio: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self { kind: Kind::Rate, convention: Convention::Nist, grid: TauGrid::Log { n_taus: 100 }, stop_ratio: 4.0 }
+    }
+}
+
+/// Overlapping Allan variance of several axes on one τ grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Oadev {
+    /// Cluster sizes.
+    pub m: Vec<usize>,
+    /// Averaging times `m/fs`, s.
+    pub tau: Vec<f64>,
+    /// Number of second differences summed at each τ.
+    pub n_terms: Vec<usize>,
+    /// `avar[axis][i]`, in (input units)² (rate units; phase input is differentiated).
+    pub avar: Vec<Vec<f64>>,
+    /// Rate samples per axis (`N` for rate input, `N − 1` for phase input).
+    pub n_rate_samples: usize,
+}
+
+/// Overlapping AVAR of every axis in `axes` (all the same length) at sample rate `fs` Hz.
+///
+/// Axes are processed one after another (one phase buffer of `L + 1` values in memory at a
+/// time); each axis is parallel over blocks of `j`.
+///
+/// # Errors
+/// `BadRate`, `TooShort`, `NonFinite`, `TauOutOfRange`, `EmptyGrid`, `InvalidParameter`.
+pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Result<Oadev> {
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(AllanError::BadRate { fs });
+    }
+    let n = axes.first().map_or(0, Series::len);
+    if axes.iter().any(|a| a.len() != n) {
+        return Err(AllanError::InvalidParameter { name: "data", message: "axes differ in length".into() });
+    }
+    let l = match opts.kind {
+        Kind::Rate => n,
+        Kind::Phase => n.saturating_sub(1),
+    };
+    let m = grid::cluster_sizes(&opts.grid, l, fs, opts.convention, opts.stop_ratio)?;
+    let tau0 = 1.0 / fs;
+    let n_terms: Vec<usize> = m.iter().map(|&mi| opts.convention.n_terms(l, mi)).collect();
+    let scale = match opts.kind {
+        Kind::Rate => 1.0,
+        Kind::Phase => 1.0 / (tau0 * tau0),
+    };
+    let mut avar = Vec::with_capacity(axes.len());
+    for (axis, series) in axes.iter().enumerate() {
+        let theta = match opts.kind {
+            Kind::Rate => phase::integrate_rate(series, axis)?,
+            Kind::Phase => phase::centre_phase(series, axis)?,
+        };
+        let d = second_difference_sums(&theta, &m, opts.convention.first_index());
+        avar.push(normalise(&d, &m, &n_terms, scale));
+    }
+    let tau = m.iter().map(|&mi| mi as f64 * tau0).collect();
+    Ok(Oadev { m, tau, n_terms, avar, n_rate_samples: l })
+}
+
+/// `AVAR = scale · D_m / (2 m² M_m)`.
+fn normalise(d: &[f64], m: &[usize], n_terms: &[usize], scale: f64) -> Vec<f64> {
+    d.iter()
+        .zip(m)
+        .zip(n_terms)
+        .map(|((&dm, &mi), &nt)| scale * dm / (2.0 * (mi as f64).powi(2) * nt as f64))
+        .collect()
+}
+
+/// `D_m = Σ_{j=first}^{Np−2m−1} (θ_{j+2m} − 2θ_{j+m} + θ_j)²` for every `m` in `ms`.
+///
+/// `ms` must be ascending with `2·m + first < θ.len()` (as produced by [`grid::cluster_sizes`]).
+pub fn second_difference_sums(theta: &[f64], ms: &[usize], first: usize) -> Vec<f64> {
+    let np = theta.len();
+    let Some(&m_min) = ms.first() else { return Vec::new() };
+    let j_end = np.saturating_sub(2 * m_min);
+    let starts: Vec<usize> = (first..j_end).step_by(BLOCK).collect();
+    let partials: Vec<Vec<f64>> = starts
+        .par_iter()
+        .map(|&b0| block_sums(theta, ms, b0, (b0 + BLOCK).min(j_end)))
+        .collect();
+    (0..ms.len()).map(|t| sum::sum(partials.iter().map(|p| p[t]))).collect()
+}
+
+/// Partial `D_m` over `j ∈ [b0, b1)` for every `m`.
+fn block_sums(theta: &[f64], ms: &[usize], b0: usize, b1: usize) -> Vec<f64> {
+    let np = theta.len();
+    ms.iter()
+        .map(|&m| {
+            let hi = b1.min(np - 2 * m);
+            if hi <= b0 {
+                return 0.0;
+            }
+            sumsq_second_difference(&theta[b0..hi], &theta[b0 + m..hi + m], &theta[b0 + 2 * m..hi + 2 * m])
+        })
+        .collect()
+}
+
+/// `Σ_i (c_i − 2 b_i + a_i)²`, vectorised (AVX2 + FMA when the CPU has them).
+pub fn sumsq_second_difference(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+            return unsafe { sumsq_avx2_fma(a, b, c) };
+        }
+    }
+    sumsq_lanes::<false>(a, b, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn sumsq_avx2_fma(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
+    sumsq_lanes::<true>(a, b, c)
+}
+
+/// Eight independent accumulators so the compiler can keep them in vector registers.
+#[inline(always)]
+fn sumsq_lanes<const FMA: bool>(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
+    const W: usize = 8;
+    let n = a.len().min(b.len()).min(c.len());
+    let (a, b, c) = (&a[..n], &b[..n], &c[..n]);
+    let mut acc = [0.0f64; W];
+    let step = |acc: &mut f64, x: f64, y: f64, z: f64| {
+        let d = if FMA { (-2.0f64).mul_add(y, x + z) } else { (x + z) - 2.0 * y };
+        *acc = if FMA { d.mul_add(d, *acc) } else { *acc + d * d };
+    };
+    let (ac, bc, cc) = (a.chunks_exact(W), b.chunks_exact(W), c.chunks_exact(W));
+    let (ar, br, cr) = (ac.remainder(), bc.remainder(), cc.remainder());
+    for ((x, y), z) in ac.zip(bc).zip(cc) {
+        for l in 0..W {
+            step(&mut acc[l], x[l], y[l], z[l]);
+        }
+    }
+    for (l, ((&x, &y), &z)) in ar.iter().zip(br).zip(cr).enumerate() {
+        step(&mut acc[l], x, y, z);
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference;
+    use proptest::prelude::*;
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+    }
+
+    fn run(y: &[f64], grid: TauGrid) -> Oadev {
+        let opts = Options { grid, stop_ratio: 2.0, ..Options::default() };
+        oadev(&[Series::contiguous(y)], 1.0, &opts).unwrap()
+    }
+
+    #[test]
+    fn nbs14_nine_point() {
+        let y = [892.0, 809.0, 823.0, 798.0, 671.0, 644.0, 883.0, 903.0, 677.0];
+        let r = run(&y, TauGrid::Explicit(vec![1.0, 2.0]));
+        assert!(rel(r.avar[0][0].sqrt(), 91.22945) < 1e-6);
+        assert!(rel(r.avar[0][1].sqrt(), 85.95287) < 1e-6);
+        assert_eq!(r.n_terms, vec![8, 6]);
+    }
+
+    #[test]
+    fn blocks_span_several_chunks() {
+        // Longer than several blocks, with an m larger than a block.
+        let y: Vec<f64> = (0..(3 * BLOCK + 77)).map(|i| ((i * 7919) % 1000) as f64 * 1e-3).collect();
+        let ms = vec![1, 3, 100, BLOCK + 5];
+        let r = run(&y, TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect()));
+        for (i, &m) in ms.iter().enumerate() {
+            assert!(rel(r.avar[0][i], reference::oavar_rate(&y, m)) < 1e-10, "m = {m}");
+            assert_eq!(r.n_terms[i], y.len() - 2 * m + 1);
+        }
+    }
+
+    #[test]
+    fn phase_input_matches_rate_input() {
+        let y: Vec<f64> = (0..1000).map(|i| ((i * 31) % 17) as f64 - 3.0).collect();
+        let fs = 50.0;
+        let mut x = vec![0.0];
+        for v in &y {
+            x.push(x.last().unwrap() + v / fs);
+        }
+        let grid = TauGrid::Octave;
+        let base = Options { grid, ..Options::default() };
+        let r = oadev(&[Series::contiguous(&y)], fs, &base).unwrap();
+        let p = oadev(&[Series::contiguous(&x)], fs, &Options { kind: Kind::Phase, ..base.clone() }).unwrap();
+        assert_eq!(r.m, p.m);
+        for (a, b) in r.avar[0].iter().zip(&p.avar[0]) {
+            assert!(rel(*a, *b) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn matlab_convention_drops_first_term() {
+        let y: Vec<f64> = (0..200).map(|i| ((i * 13) % 11) as f64).collect();
+        let opts = Options { convention: Convention::Matlab, grid: TauGrid::Explicit(vec![3.0]), ..Options::default() };
+        let r = oadev(&[Series::contiguous(&y)], 1.0, &opts).unwrap();
+        // direct MathWorks sum: theta without leading zero, k = 1..L-2m
+        let theta: Vec<f64> = y.iter().scan(0.0, |s, v| { *s += v; Some(*s) }).collect();
+        let m = 3;
+        let n = y.len() - 2 * m;
+        let d: f64 = (0..n).map(|k| (theta[k + 2 * m] - 2.0 * theta[k + m] + theta[k]).powi(2)).sum();
+        let want = d / (2.0 * (m * m) as f64 * n as f64);
+        assert_eq!(r.n_terms, vec![n]);
+        assert!(rel(r.avar[0][0], want) < 1e-12);
+    }
+
+    #[test]
+    fn strided_columns_equal_contiguous() {
+        let n = 500;
+        let data: Vec<f64> = (0..n * 3).map(|i| ((i * 101) % 37) as f64).collect();
+        let cols: Vec<Series<f64>> = (0..3).map(|j| Series::c_order_column(&data, n, 3, j).unwrap()).collect();
+        let r = oadev(&cols, 1.0, &Options::default()).unwrap();
+        for j in 0..3 {
+            let col: Vec<f64> = (0..n).map(|i| data[i * 3 + j]).collect();
+            let s = oadev(&[Series::contiguous(&col)], 1.0, &Options::default()).unwrap();
+            assert_eq!(r.avar[j], s.avar[0]);
+        }
+    }
+
+    #[test]
+    fn errors() {
+        let y = [1.0, 2.0, 3.0];
+        assert!(matches!(
+            oadev(&[Series::contiguous(&y)], 0.0, &Options::default()),
+            Err(AllanError::BadRate { .. })
+        ));
+        assert!(matches!(
+            oadev(&[Series::contiguous(&y[..1])], 1.0, &Options::default()),
+            Err(AllanError::TooShort { .. })
+        ));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn fast_equals_reference(y in prop::collection::vec(-1e3..1e3f64, 9..3000), m in 1usize..5) {
+            prop_assume!(2 * m <= y.len());
+            let r = run(&y, TauGrid::Explicit(vec![m as f64]));
+            let want = reference::oavar_rate(&y, m);
+            let tol = 64.0 * f64::EPSILON * y.len() as f64;
+            prop_assert!((r.avar[0][0] - want).abs() <= tol * want.max(1e-300) + 1e-300, "{} vs {}", r.avar[0][0], want);
+        }
+
+        #[test]
+        fn offset_invariant(y in prop::collection::vec(-1.0..1.0f64, 16..2000), c in -1e4..1e4f64) {
+            let a = run(&y, TauGrid::Octave);
+            let shifted: Vec<f64> = y.iter().map(|v| v + c).collect();
+            let b = run(&shifted, TauGrid::Octave);
+            for (p, q) in a.avar[0].iter().zip(&b.avar[0]) {
+                prop_assert!((p - q).abs() <= 1e-9 * p.max(1e-12));
+            }
+        }
+    }
+}

@@ -1,0 +1,38 @@
+//! Mapping of allan-core errors to Python exceptions.
+//!
+//! Every variant is matched explicitly (no `_ =>` arm), so a new core error does not compile
+//! until it is given its Python class.
+
+use allan_core::AllanError as CoreError;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    allanrs,
+    AllanError,
+    PyValueError,
+    "Invalid input or parameters for an Allan analysis (a ValueError)."
+);
+
+/// Newtype around the core error (orphan rule: both `PyErr` and `AllanError` are foreign here).
+pub struct PyAllanErr(pub CoreError);
+
+impl From<CoreError> for PyAllanErr {
+    fn from(e: CoreError) -> Self {
+        Self(e)
+    }
+}
+
+impl From<PyAllanErr> for PyErr {
+    fn from(PyAllanErr(e): PyAllanErr) -> PyErr {
+        let msg = e.to_string();
+        match e {
+            CoreError::NonFinite { .. }
+            | CoreError::TooShort { .. }
+            | CoreError::BadRate { .. }
+            | CoreError::TauOutOfRange { .. }
+            | CoreError::EmptyGrid { .. }
+            | CoreError::InvalidParameter { .. } => AllanError::new_err(msg),
+        }
+    }
+}
