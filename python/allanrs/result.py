@@ -44,6 +44,15 @@ class AllanResult:
         Estimator normalisation.
     squeeze : bool
         True when the input was 1-D: ``avar``/``adev`` are then 1-D.
+    edf_2d, ci_low_2d, ci_high_2d, alpha_2d : (n, k) ndarray, optional
+        Equivalent degrees of freedom, ADEV confidence bounds (input unit) at ``confidence``,
+        and identified power-law noise exponent α per τ and axis (see the noise-model docs).
+    confidence : float, optional
+        Confidence level of ``ci_low``/``ci_high`` (e.g. 0.683).
+    timing : TimingReport, optional
+        Timestamp report when the result came from timestamped samples.
+    extra : dict
+        Free-form provenance (source file, topic, ...).
     """
 
     tau: FloatArray
@@ -57,6 +66,12 @@ class AllanResult:
     n_samples: int
     convention: str = "nist"
     squeeze: bool = False
+    edf_2d: FloatArray | None = None
+    ci_low_2d: FloatArray | None = None
+    ci_high_2d: FloatArray | None = None
+    alpha_2d: IntArray | None = None
+    confidence: float | None = None
+    timing: Any = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
