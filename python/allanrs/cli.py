@@ -72,7 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("file", nargs="?", help="recording to analyse")
     a.add_argument("--example", action="store_true", help="analyse an embedded synthetic six-axis recording")
     a.add_argument("--out", default=".", help="output directory (default: current directory)")
-    a.add_argument("--taus", type=_parse_taus, default=("log", 100), help="τ grid: log[:N], octave, decade, all")
+    a.add_argument(
+        "--taus", type=_parse_taus, default=("log", 100), help="τ grid: log[:N], octave, decade, all"
+    )
     a.set_defaults(func=_analyze)
     return p
 

@@ -37,7 +37,7 @@ def white_plus_random_walk(duration_s: float = 300.0, fs: float = 1000.0, seed: 
     >>> rec.samples.shape
     (10000, 6)
     """
-    n = int(round(duration_s * fs))
+    n = round(duration_s * fs)
     rng = np.random.default_rng(seed)
     n_white = np.array([2.0e-4] * 3 + [1.5e-3] * 3)
     k_rrw = np.array([2.0e-5] * 3 + [1.0e-4] * 3)

@@ -154,7 +154,7 @@ class AllanResult:
     def __repr__(self) -> str:
         head = (
             f"AllanResult(kind={self.kind!r}, convention={self.convention!r}, fs={self.fs:g} Hz, "
-            f"N={self.n_samples}, {self.n_axes} axis/axes, {self.tau.size} τ "
+            f"N={self.n_samples}, {self.n_axes} {'axis' if self.n_axes == 1 else 'axes'}, {self.tau.size} τ "
             f"from {self.tau[0]:.4g} s to {self.tau[-1]:.4g} s)"
         )
         rows = np.unique(np.linspace(0, self.tau.size - 1, min(8, self.tau.size)).round().astype(int))

@@ -11,26 +11,72 @@
 //! Phase input (`kind = "phase"`) is centred the same way: subtracting `θ_0 + j·(θ_L − θ_0)/L`
 //! removes a constant and the mean rate, which cancel exactly in every second difference.
 
+use rayon::prelude::*;
+
 use crate::error::Result;
 use crate::series::{Sample, Series};
-use crate::sum::{self, Neumaier};
+use crate::sum::Neumaier;
+
+/// Samples per block of the blocked prefix sum.
+const BLOCK: usize = 4096;
 
 /// Integrate rate samples (mean removed) into `L + 1` phase points, in sample units.
+///
+/// Blocked prefix sum: each block of [`BLOCK`] samples is summed locally from zero (so its rounding
+/// is relative to the block's own partial sums), and the block offsets are accumulated with
+/// Neumaier compensation; `θ_j = offset_b + local_j` is rounded once. Blocks run in parallel.
 ///
 /// # Errors
 /// `NonFinite` if any sample is NaN or ±inf (`axis` names the column).
 pub fn integrate_rate<T: Sample>(y: &Series<'_, T>, axis: usize) -> Result<Vec<f64>> {
-    y.check_finite(axis)?;
     let l = y.len();
-    let mean = if l == 0 { 0.0 } else { sum::sum(y.iter()) / l as f64 };
-    let mut theta = Vec::with_capacity(l + 1);
-    theta.push(0.0);
-    let mut acc = Neumaier::new();
-    for v in y.iter() {
-        acc.add(v - mean);
-        theta.push(acc.value());
+    let n_blocks = l.div_ceil(BLOCK);
+    let block = |b: usize| (b * BLOCK, ((b + 1) * BLOCK).min(l));
+    // Pass 1: raw block sums (for the mean); a NaN or inf makes its block sum non-finite.
+    let raw: Vec<f64> = (0..n_blocks)
+        .into_par_iter()
+        .map(|b| {
+            let (lo, hi) = block(b);
+            y.block_sum(lo, hi, 0.0)
+        })
+        .collect();
+    if raw.iter().any(|s| !s.is_finite()) {
+        // Overflow of a finite block sum is impossible for finite f64 inputs below 1e304;
+        // check_finite names the count and first index of the offending samples.
+        y.check_finite(axis)?;
     }
+    let mean = if l == 0 {
+        0.0
+    } else {
+        compensated(raw.iter().copied()) / l as f64
+    };
+    // Pass 2: block sums of the centred samples, then compensated offsets.
+    let sums: Vec<f64> = (0..n_blocks)
+        .into_par_iter()
+        .map(|b| {
+            let (lo, hi) = block(b);
+            y.block_sum(lo, hi, mean)
+        })
+        .collect();
+    let mut offsets = Vec::with_capacity(n_blocks);
+    let mut acc = Neumaier::new();
+    for s in &sums {
+        offsets.push(acc.value());
+        acc.add(*s);
+    }
+    // Pass 3: local prefix sums plus offsets, written in parallel.
+    let mut theta = vec![0.0; l + 1];
+    theta[1..]
+        .par_chunks_mut(BLOCK)
+        .enumerate()
+        .for_each(|(b, out)| y.prefix_into(b * BLOCK, mean, offsets[b], out));
     Ok(theta)
+}
+
+fn compensated(values: impl Iterator<Item = f64>) -> f64 {
+    let mut acc = Neumaier::new();
+    values.for_each(|v| acc.add(v));
+    acc.value()
 }
 
 /// Centre phase samples: `θ_j − θ_0 − j·(θ_L − θ_0)/L` (removes offset and mean rate).
@@ -45,7 +91,10 @@ pub fn centre_phase<T: Sample>(x: &Series<'_, T>, axis: usize) -> Result<Vec<f64
     }
     let x0 = x.get(0);
     let slope = (x.get(np - 1) - x0) / (np - 1) as f64;
-    Ok(x.iter().enumerate().map(|(j, v)| (v - x0) - j as f64 * slope).collect())
+    Ok(x.iter()
+        .enumerate()
+        .map(|(j, v)| (v - x0) - j as f64 * slope)
+        .collect())
 }
 
 #[cfg(test)]
@@ -75,7 +124,7 @@ mod tests {
     fn rejects_non_finite_with_count_and_index() {
         let y = [1.0, f64::NAN, 2.0, f64::INFINITY];
         let e = integrate_rate(&Series::contiguous(&y), 3).unwrap_err();
-        assert_eq!(e.to_string().contains("2 non-finite"), true);
+        assert!(e.to_string().contains("2 non-finite"));
         assert!(e.to_string().contains("index 1 of axis 3"));
     }
 }

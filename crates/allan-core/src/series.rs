@@ -22,7 +22,12 @@ pub struct Series<'a, T: Sample> {
 impl<'a, T: Sample> Series<'a, T> {
     /// A contiguous series.
     pub fn contiguous(data: &'a [T]) -> Self {
-        Self { data, offset: 0, stride: 1, len: data.len() }
+        Self {
+            data,
+            offset: 0,
+            stride: 1,
+            len: data.len(),
+        }
     }
 
     /// A strided series.
@@ -40,7 +45,12 @@ impl<'a, T: Sample> Series<'a, T> {
                 ),
             });
         }
-        Ok(Self { data, offset, stride, len })
+        Ok(Self {
+            data,
+            offset,
+            stride,
+            len,
+        })
     }
 
     /// Axis `axis` of an `(n, k)` array stored row-major (C order).
@@ -75,6 +85,47 @@ impl<'a, T: Sample> Series<'a, T> {
         self.data[self.offset + i * self.stride].into()
     }
 
+    /// Sum of samples `lo..hi` minus `shift` each, with eight independent accumulators
+    /// (vectorisable; used on blocks of a few thousand samples).
+    pub fn block_sum(&self, lo: usize, hi: usize, shift: f64) -> f64 {
+        let mut acc = [0.0f64; 8];
+        if self.stride == 1 {
+            let s = &self.data[self.offset + lo..self.offset + hi];
+            let chunks = s.chunks_exact(8);
+            let rest = chunks.remainder();
+            for c in chunks {
+                for (a, &v) in acc.iter_mut().zip(c) {
+                    *a += v.into() - shift;
+                }
+            }
+            for (a, &v) in acc.iter_mut().zip(rest) {
+                *a += v.into() - shift;
+            }
+        } else {
+            for (k, i) in (lo..hi).enumerate() {
+                acc[k % 8] += self.get(i) - shift;
+            }
+        }
+        ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+    }
+
+    /// Running sum of `samples[lo..] - shift`, starting from `start`, written to `out`.
+    pub fn prefix_into(&self, lo: usize, shift: f64, start: f64, out: &mut [f64]) {
+        let mut local = 0.0;
+        if self.stride == 1 {
+            let s = &self.data[self.offset + lo..self.offset + lo + out.len()];
+            for (o, &v) in out.iter_mut().zip(s) {
+                local += v.into() - shift;
+                *o = start + local;
+            }
+        } else {
+            for (k, o) in out.iter_mut().enumerate() {
+                local += self.get(lo + k) - shift;
+                *o = start + local;
+            }
+        }
+    }
+
     /// Iterate over the samples as `f64`.
     pub fn iter(&self) -> impl Iterator<Item = f64> + '_ {
         self.data[self.offset..]
@@ -98,7 +149,11 @@ impl<'a, T: Sample> Series<'a, T> {
             }
         }
         if count > 0 {
-            return Err(AllanError::NonFinite { count, first_index: first, axis });
+            return Err(AllanError::NonFinite {
+                count,
+                first_index: first,
+                axis,
+            });
         }
         Ok(())
     }
