@@ -104,6 +104,32 @@ def test_matlab_convention_reproduces_the_mathworks_sum():
         ar.adev(y, fs, taus=[1500 / fs], convention="matlab")
 
 
+@pytest.mark.parametrize("n", [9, 1000, 30_001])
+@pytest.mark.parametrize("kind", ["rate", "phase"])
+def test_non_overlapping_agrees_with_allantools_adev(n, kind):
+    rng = np.random.default_rng(n + 1)
+    fs = 100.0
+    y = rng.standard_normal(n) + np.cumsum(1e-2 * rng.standard_normal(n))
+    data = np.concatenate([[0.0], np.cumsum(y)]) / fs if kind == "phase" else y
+    ours = ar.adev(data, fs, kind=kind, taus="octave", stop_ratio=2, estimator="non-overlapping")
+    t, d, _, cnt = allantools.adev(
+        data, rate=fs, data_type="phase" if kind == "phase" else "freq", taus="octave"
+    )
+    keep = ours.n_pairs > 1  # allantools drops single-difference τ
+    assert_allclose(ours.tau[keep], t, rtol=1e-12)
+    assert_array_equal(ours.n_pairs[keep], cnt)
+    assert_allclose(ours.adev[keep], d, rtol=1e-10)
+
+
+def test_nbs14_published_non_overlapping_adev(shared):
+    y = load(shared, "nbs14_1000_freq.txt")
+    res = ar.adev(y, 1.0, taus=[1.0, 10.0, 100.0], estimator="non-overlapping")
+    assert_allclose(res.adev, [2.922319e-01, 9.965736e-02, 3.897804e-02], rtol=1e-6)
+    assert_array_equal(res.n_pairs, [999, 99, 9])
+    y9 = load(shared, "nbs14_10pt_freq.txt")
+    assert_allclose(ar.adev(y9, 1.0, taus=[2.0], estimator="non-overlapping").adev, [115.8082], rtol=1e-6)
+
+
 # --- properties (hypothesis) -------------------------------------------------------------------
 
 finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False, width=64)
@@ -219,6 +245,14 @@ BAD = [
     ({"data": y_ok, "fs": 1.0, "taus": "weekly"}, "'octave', 'decade', 'log', 'all'.*got \"weekly\""),
     ({"data": y_ok, "fs": 1.0, "kind": "freq"}, "`kind` must be 'rate' or 'phase', got \"freq\""),
     ({"data": y_ok, "fs": 1.0, "convention": "ieee"}, "`convention` must be 'nist' or 'matlab'"),
+    (
+        {"data": y_ok, "fs": 1.0, "estimator": "modified"},
+        "`estimator` must be 'overlapping' or 'non-overlapping'",
+    ),
+    (
+        {"data": y_ok, "fs": 1.0, "estimator": "non-overlapping", "convention": "matlab"},
+        "'matlab' applies to the overlapping estimator only",
+    ),
     ({"data": y_ok, "fs": 1.0, "stop_ratio": 1.0}, "`stop_ratio` must be a finite number >= 2"),
     ({"data": y_ok, "fs": 1.0, "n_taus": 0}, "`n_taus` must be >= 1"),
     ({"data": np.array(["a", "b", "c"]), "fs": 1.0}, "real numbers, got dtype <U1"),

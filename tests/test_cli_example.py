@@ -31,5 +31,7 @@ def test_analyze_example_writes_png_and_csv(tmp_path):
 def test_usage_errors_exit_2():
     proc = subprocess.run([sys.executable, "-m", "allanrs.cli", "analyze"], capture_output=True, text=True)
     assert proc.returncode == 2
-    proc = subprocess.run([sys.executable, "-m", "allanrs.cli", "analyze", "--taus", "weekly"], capture_output=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "allanrs.cli", "analyze", "--taus", "weekly"], capture_output=True
+    )
     assert proc.returncode == 2

@@ -11,6 +11,7 @@ def oadev(
     data: npt.NDArray[np.float64] | npt.NDArray[np.float32],
     fs: float,
     *,
+    estimator: str,
     kind: str,
     convention: str,
     taus_name: str | None,

@@ -15,6 +15,7 @@ from .exceptions import AllanError
 from .result import AllanResult
 
 Kind = Literal["rate", "phase"]
+Estimator = Literal["overlapping", "non-overlapping"]
 Convention = Literal["nist", "matlab"]
 GridName = Literal["octave", "decade", "log", "all"]
 
@@ -60,6 +61,7 @@ def adev(
     n_taus: int = 100,
     stop_ratio: float = 4.0,
     convention: Convention = "nist",
+    estimator: Estimator = "overlapping",
     axes: Sequence[str] | None = None,
     units: Sequence[str] | None = None,
 ) -> AllanResult:
@@ -89,6 +91,10 @@ def adev(
     convention : {"nist", "matlab"}
         ``"nist"``: L - 2m + 1 terms (NIST SP 1065, Stable32, allantools). ``"matlab"``: the
         MathWorks estimator (L - 2m terms, m < (L - 1)/2), for comparisons.
+    estimator : {"overlapping", "non-overlapping"}
+        ``"overlapping"`` (default): a difference at every sample. ``"non-overlapping"``: the
+        IEEE 952 cluster method (⌊L/m⌋ disjoint clusters, ⌊L/m⌋ - 1 differences), as allantools
+        ``adev`` and kalibr_allan's ``sig2``; for comparisons only (it wastes most of the data).
     axes, units : sequence of str, optional
         Axis names and rate units. Defaults: the six-axis IMU layout ``gyro_x..accel_z`` in
         rad/s and m/s² for k = 6, ``x, y, z`` for k = 3, units unknown otherwise.
@@ -149,6 +155,7 @@ def adev(
     out = _core.oadev(
         a,
         f,
+        estimator=estimator,
         kind=kind,
         convention=convention,
         taus_name=taus_name,
@@ -174,5 +181,6 @@ def adev(
         units=units_t,
         n_samples=int(out["n_rate_samples"]),
         convention=convention,
+        estimator=estimator,
         squeeze=squeeze,
     )

@@ -42,6 +42,8 @@ class AllanResult:
         Rate samples per axis that the estimate used (L).
     convention : {"nist", "matlab"}
         Estimator normalisation.
+    estimator : {"overlapping", "non-overlapping"}
+        Which differences were summed.
     squeeze : bool
         True when the input was 1-D: ``avar``/``adev`` are then 1-D.
     edf_2d, ci_low_2d, ci_high_2d, alpha_2d : (n, k) ndarray, optional
@@ -65,6 +67,7 @@ class AllanResult:
     units: tuple[str, ...]
     n_samples: int
     convention: str = "nist"
+    estimator: str = "overlapping"
     squeeze: bool = False
     edf_2d: FloatArray | None = None
     ci_low_2d: FloatArray | None = None
@@ -116,6 +119,7 @@ class AllanResult:
             units=(self.units[j],),
             n_samples=self.n_samples,
             convention=self.convention,
+            estimator=self.estimator,
             squeeze=True,
             extra=self.extra,
         )
@@ -134,6 +138,7 @@ class AllanResult:
         return {
             "kind": self.kind,
             "convention": self.convention,
+            "estimator": self.estimator,
             "fs_hz": float(self.fs),
             "n_samples": int(self.n_samples),
             "tau_unit": "s",
@@ -153,7 +158,7 @@ class AllanResult:
 
     def __repr__(self) -> str:
         head = (
-            f"AllanResult(kind={self.kind!r}, convention={self.convention!r}, fs={self.fs:g} Hz, "
+            f"AllanResult(kind={self.kind!r}, estimator={self.estimator!r}, convention={self.convention!r}, fs={self.fs:g} Hz, "
             f"N={self.n_samples}, {self.n_axes} {'axis' if self.n_axes == 1 else 'axes'}, {self.tau.size} τ "
             f"from {self.tau[0]:.4g} s to {self.tau[-1]:.4g} s)"
         )

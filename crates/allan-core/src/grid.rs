@@ -255,6 +255,22 @@ mod tests {
         assert_eq!(Convention::Nist.n_terms(10, 6), 0);
     }
 
+    proptest::proptest! {
+        #[test]
+        fn generated_grids_are_ascending_unique_and_within_the_stop_rule(
+            l in 2usize..200_000, n_taus in 1usize..300, ratio in 2.0f64..10.0, which in 0usize..4,
+        ) {
+            let grid = [TauGrid::Octave, TauGrid::Decade, TauGrid::Log { n_taus }, TauGrid::All][which].clone();
+            if matches!(grid, TauGrid::All) && l > 20_000 { return Ok(()); }
+            let ms = cluster_sizes(&grid, l, 100.0, Convention::Nist, ratio).unwrap();
+            let top = ((l as f64 / ratio).floor() as usize).clamp(1, l / 2);
+            proptest::prop_assert_eq!(ms[0], 1);
+            proptest::prop_assert!(ms.windows(2).all(|w| w[0] < w[1]));
+            proptest::prop_assert!(*ms.last().unwrap() <= top);
+            proptest::prop_assert!(ms.iter().all(|&m| Convention::Nist.n_terms(l, m) >= 1));
+        }
+    }
+
     #[test]
     fn bad_parameters() {
         assert!(cluster_sizes(&TauGrid::Octave, 1, 1.0, Convention::Nist, 4.0).is_err());

@@ -21,5 +21,5 @@ pub mod sum;
 
 pub use error::{AllanError, Result};
 pub use grid::{Convention, TauGrid};
-pub use oadev::{Kind, Oadev, Options, oadev};
+pub use oadev::{Estimator, Kind, Oadev, Options, oadev};
 pub use series::{Sample, Series};

@@ -33,9 +33,22 @@ pub enum Kind {
     Phase,
 }
 
+/// Which sums of second differences to form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Estimator {
+    /// Fully overlapping: a difference at every phase index `j` (stride τ0).
+    #[default]
+    Overlapping,
+    /// Non-overlapping (IEEE 952 cluster method, allantools `adev`, kalibr_allan `sig2`):
+    /// `K = ⌊L/m⌋` disjoint clusters, `K − 1` differences at stride `m`.
+    NonOverlapping,
+}
+
 /// Options of [`oadev`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
+    /// Overlapping or non-overlapping sums.
+    pub estimator: Estimator,
     /// Input kind.
     pub kind: Kind,
     /// Estimator normalisation.
@@ -49,6 +62,7 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Self {
+            estimator: Estimator::Overlapping,
             kind: Kind::Rate,
             convention: Convention::Nist,
             grid: TauGrid::Log { n_taus: 100 },
@@ -94,9 +108,17 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
         Kind::Rate => n,
         Kind::Phase => n.saturating_sub(1),
     };
+    if opts.estimator == Estimator::NonOverlapping && opts.convention == Convention::Matlab {
+        return Err(AllanError::InvalidParameter {
+            name: "convention",
+            message:
+                "'matlab' applies to the overlapping estimator only; use 'nist' for non-overlapping"
+                    .into(),
+        });
+    }
     let m = grid::cluster_sizes(&opts.grid, l, fs, opts.convention, opts.stop_ratio)?;
     let tau0 = 1.0 / fs;
-    let n_terms: Vec<usize> = m.iter().map(|&mi| opts.convention.n_terms(l, mi)).collect();
+    let n_terms: Vec<usize> = m.iter().map(|&mi| n_terms(opts, l, mi)).collect();
     let scale = match opts.kind {
         Kind::Rate => 1.0,
         Kind::Phase => 1.0 / (tau0 * tau0),
@@ -107,7 +129,12 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
             Kind::Rate => phase::integrate_rate(series, axis)?,
             Kind::Phase => phase::centre_phase(series, axis)?,
         };
-        let d = second_difference_sums(&theta, &m, opts.convention.first_index());
+        let d = match opts.estimator {
+            Estimator::Overlapping => {
+                second_difference_sums(&theta, &m, opts.convention.first_index())
+            }
+            Estimator::NonOverlapping => strided_second_difference_sums(&theta, &m),
+        };
         avar.push(normalise(&d, &m, &n_terms, scale));
     }
     let tau = m.iter().map(|&mi| mi as f64 * tau0).collect();
@@ -118,6 +145,30 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
         avar,
         n_rate_samples: l,
     })
+}
+
+/// Terms summed at cluster size `m`: overlapping `L − 2m + 1` (or `L − 2m`), non-overlapping `⌊L/m⌋ − 1`.
+fn n_terms(opts: &Options, l: usize, m: usize) -> usize {
+    match opts.estimator {
+        Estimator::Overlapping => opts.convention.n_terms(l, m),
+        Estimator::NonOverlapping => (l / m).saturating_sub(1),
+    }
+}
+
+/// Non-overlapping sums `Σ_{k=0}^{K−2} (θ_{(k+2)m} − 2θ_{(k+1)m} + θ_{km})²`, `K = ⌊(Np−1)/m⌋`.
+///
+/// O(L/m) per τ; parallel over τ.
+pub fn strided_second_difference_sums(theta: &[f64], ms: &[usize]) -> Vec<f64> {
+    let l = theta.len().saturating_sub(1);
+    ms.par_iter()
+        .map(|&m| {
+            let k = l / m;
+            sum::sum((0..k.saturating_sub(1)).map(|i| {
+                let d = theta[(i + 2) * m] - 2.0 * theta[(i + 1) * m] + theta[i * m];
+                d * d
+            }))
+        })
+        .collect()
 }
 
 /// `AVAR = scale · D_m / (2 m² M_m)`.
@@ -355,6 +406,25 @@ mod tests {
             let col: Vec<f64> = (0..n).map(|i| data[i * 3 + j]).collect();
             let s = oadev(&[Series::contiguous(&col)], 1.0, &Options::default()).unwrap();
             assert_eq!(r.avar[j], s.avar[0]);
+        }
+    }
+
+    #[test]
+    fn non_overlapping_equals_reference_cluster_method() {
+        let y: Vec<f64> = (0..1003).map(|i| ((i * 7919) % 101) as f64 * 0.1).collect();
+        let ms = [1usize, 2, 7, 100, 501];
+        let opts = Options {
+            estimator: Estimator::NonOverlapping,
+            grid: TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect()),
+            ..Options::default()
+        };
+        let r = oadev(&[Series::contiguous(&y)], 1.0, &opts).unwrap();
+        for (i, &m) in ms.iter().enumerate() {
+            assert!(
+                rel(r.avar[0][i], reference::avar_rate_nonoverlapping(&y, m)) < 1e-11,
+                "m = {m}"
+            );
+            assert_eq!(r.n_terms[i], y.len() / m - 1);
         }
     }
 

@@ -1,6 +1,6 @@
 //! Parsing of string options (done once, here) and of numpy arrays into core views.
 
-use allan_core::{AllanError as CoreError, Convention, Kind, Sample, Series, TauGrid};
+use allan_core::{AllanError as CoreError, Convention, Estimator, Kind, Sample, Series, TauGrid};
 use numpy::prelude::*;
 use numpy::{Element, PyReadonlyArray2};
 
@@ -18,6 +18,18 @@ pub fn kind(s: &str) -> Result<Kind, PyAllanErr> {
         other => Err(bad(
             "kind",
             format!("must be 'rate' or 'phase', got {other:?}"),
+        )),
+    }
+}
+
+/// `"overlapping"` | `"non-overlapping"`.
+pub fn estimator(s: &str) -> Result<Estimator, PyAllanErr> {
+    match s {
+        "overlapping" => Ok(Estimator::Overlapping),
+        "non-overlapping" => Ok(Estimator::NonOverlapping),
+        other => Err(bad(
+            "estimator",
+            format!("must be 'overlapping' or 'non-overlapping', got {other:?}"),
         )),
     }
 }

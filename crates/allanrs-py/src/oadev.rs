@@ -10,12 +10,13 @@ use crate::error::PyAllanErr;
 
 /// Overlapping Allan variance of a 2-D float32/float64 array (see `allanrs.adev`).
 #[pyfunction]
-#[pyo3(signature = (data, fs, *, kind, convention, taus_name, n_taus, taus, stop_ratio))]
+#[pyo3(signature = (data, fs, *, estimator, kind, convention, taus_name, n_taus, taus, stop_ratio))]
 #[allow(clippy::too_many_arguments)]
 pub fn oadev<'py>(
     py: Python<'py>,
     data: &Bound<'py, PyAny>,
     fs: f64,
+    estimator: &str,
     kind: &str,
     convention: &str,
     taus_name: Option<&str>,
@@ -24,6 +25,7 @@ pub fn oadev<'py>(
     stop_ratio: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = Options {
+        estimator: convert::estimator(estimator)?,
         kind: convert::kind(kind)?,
         convention: convert::convention(convention)?,
         grid: convert::grid(taus_name, n_taus, taus)?,
