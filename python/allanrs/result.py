@@ -158,7 +158,8 @@ class AllanResult:
 
     def __repr__(self) -> str:
         head = (
-            f"AllanResult(kind={self.kind!r}, estimator={self.estimator!r}, convention={self.convention!r}, fs={self.fs:g} Hz, "
+            f"AllanResult(kind={self.kind!r}, estimator={self.estimator!r}, "
+            f"convention={self.convention!r}, fs={self.fs:g} Hz, "
             f"N={self.n_samples}, {self.n_axes} {'axis' if self.n_axes == 1 else 'axes'}, {self.tau.size} τ "
             f"from {self.tau[0]:.4g} s to {self.tau[-1]:.4g} s)"
         )
