@@ -127,7 +127,7 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
     for (axis, series) in axes.iter().enumerate() {
         let theta = match opts.kind {
             Kind::Rate => phase::integrate_rate(series, axis)?,
-            Kind::Phase => phase::centre_phase(series, axis)?,
+            Kind::Phase => phase::phase_buffer(series, axis)?,
         };
         let d = match opts.estimator {
             Estimator::Overlapping => {

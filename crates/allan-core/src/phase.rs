@@ -8,8 +8,9 @@
 //! loses about six digits otherwise). Both the mean and the running sum use Neumaier compensated
 //! summation (THEORY.md §7.4; allantools' `frequency2phase` also removes the mean).
 //!
-//! Phase input (`kind = "phase"`) is centred the same way: subtracting `θ_0 + j·(θ_L − θ_0)/L`
-//! removes a constant and the mean rate, which cancel exactly in every second difference.
+//! Phase input (`kind = "phase"`) is used as given: it already carries the rounding of whoever
+//! integrated it (relative to its own magnitude), and any further centring would only add rounding
+//! of the same size and stop results from matching other tools that difference the same phase.
 
 use rayon::prelude::*;
 
@@ -79,22 +80,13 @@ fn compensated(values: impl Iterator<Item = f64>) -> f64 {
     acc.value()
 }
 
-/// Centre phase samples: `θ_j − θ_0 − j·(θ_L − θ_0)/L` (removes offset and mean rate).
+/// Phase samples as an `f64` buffer, unchanged.
 ///
 /// # Errors
 /// `NonFinite` if any sample is NaN or ±inf.
-pub fn centre_phase<T: Sample>(x: &Series<'_, T>, axis: usize) -> Result<Vec<f64>> {
+pub fn phase_buffer<T: Sample>(x: &Series<'_, T>, axis: usize) -> Result<Vec<f64>> {
     x.check_finite(axis)?;
-    let np = x.len();
-    if np < 2 {
-        return Ok(x.iter().map(|_| 0.0).collect());
-    }
-    let x0 = x.get(0);
-    let slope = (x.get(np - 1) - x0) / (np - 1) as f64;
-    Ok(x.iter()
-        .enumerate()
-        .map(|(j, v)| (v - x0) - j as f64 * slope)
-        .collect())
+    Ok(x.iter().collect())
 }
 
 #[cfg(test)]
@@ -109,15 +101,13 @@ mod tests {
     }
 
     #[test]
-    fn centring_phase_keeps_second_differences() {
-        let x = [5.0, 7.0, 12.0, 13.0, 20.0];
-        let c = centre_phase(&Series::contiguous(&x), 0).unwrap();
-        let d2 = |v: &[f64], j: usize| v[j + 2] - 2.0 * v[j + 1] + v[j];
-        for j in 0..3 {
-            assert!((d2(&x, j) - d2(&c, j)).abs() < 1e-12);
-        }
-        assert_eq!(c[0], 0.0);
-        assert!(c[4].abs() < 1e-12);
+    fn phase_buffer_is_the_input_as_f64() {
+        let x = [5.0f32, 7.0, 12.5];
+        assert_eq!(
+            phase_buffer(&Series::contiguous(&x), 0).unwrap(),
+            vec![5.0, 7.0, 12.5]
+        );
+        assert!(phase_buffer(&Series::contiguous(&[1.0, f64::NAN]), 0).is_err());
     }
 
     #[test]
