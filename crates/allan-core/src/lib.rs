@@ -8,15 +8,23 @@
 //! * [`phase`] — rate → integrated signal, mean removed (THEORY.md §7.4);
 //! * [`grid`] — τ grids and the stop rule (§1.2, §1.4);
 //! * [`oadev`] — the cache-blocked, parallel overlapping estimator (§1.2, §7);
+//! * [`noise_id`] — lag-1 autocorrelation noise identification (§4.4);
+//! * [`ci`] — equivalent degrees of freedom and χ² intervals (§4.1, §4.2);
+//! * [`model`] — IEEE 952 terms with exact AVAR(τ) (§2) and the weighted fit (§2.6);
+//! * [`simulate`] — exact, seeded generators of every term (§8);
 //! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against.
 #![warn(missing_docs)]
 
+pub mod ci;
 pub mod error;
 pub mod grid;
+pub mod model;
+pub mod noise_id;
 pub mod oadev;
 pub mod phase;
 pub mod reference;
 pub mod series;
+pub mod simulate;
 pub mod sum;
 
 pub use error::{AllanError, Result};

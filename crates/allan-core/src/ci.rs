@@ -1,0 +1,194 @@
+//! Equivalent degrees of freedom and chi-square confidence intervals of the overlapping AVAR.
+//!
+//! $$\sigma^2_{lo} = \frac{\nu\,\hat\sigma^2}{\chi^2_{1-p/2}(\nu)},\qquad
+//!   \sigma^2_{hi} = \frac{\nu\,\hat\sigma^2}{\chi^2_{p/2}(\nu)},\qquad p = 1 - \text{confidence}$$
+//!
+//! (NIST SP 1065 eq. 45; THEORY.md §4.1). The EDF `ν` comes from the simple SP 1065 Table 5
+//! formulas for the overlapping Allan variance (THEORY.md §4.2), with `Np = L + 1` phase points:
+//!
+//! | α | noise | ν |
+//! |---|---|---|
+//! | +2 | quantization | (Np+1)(Np−2m) / (2(Np−m)) |
+//! | +1 | flicker angle | exp(√(ln((Np−1)/(2m)) · ln((2m+1)(Np−1)/4))) |
+//! | 0 | white (ARW/VRW) | [3(Np−1)/(2m) − 2(Np−2)/Np] · 4m²/(4m²+5) |
+//! | −1 | flicker (BI) | m = 1: 2(Np−2)²/(2.3Np−4.9); m ≥ 2: 5Np²/(4m(Np+3m)) |
+//! | −2 | rate random walk | (Np−2)/(m(Np−3)²) · [(Np−1)² − 3m(Np−1) + 4m²] |
+//!
+//! The flicker m = 1 case uses the **squared** (Np−2) (allantools drops the square and gets ν ≈ 0.87;
+//! THEORY.md §9.1). The simple formulas are preferred over the general Greenhall–Riley algorithm
+//! because they match Monte Carlo of discrete-time data at small m, where Greenhall's continuous
+//! sampling model is off by up to 25 % (THEORY.md §9.2). The noise type is the one identified per τ
+//! by [`crate::noise_id`]. Chi-square quantiles come from the `statrs` crate.
+
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+use crate::error::{AllanError, Result};
+
+/// Simple SP 1065 EDF of the overlapping AVAR for noise exponent `alpha`, `np` phase points,
+/// averaging factor `m`. Always ≥ 1 (a τ with a single term cannot claim less).
+pub fn edf_simple(alpha: i32, np: usize, m: usize) -> f64 {
+    let n = np as f64;
+    let mf = m as f64;
+    let edf = match alpha {
+        a if a >= 2 => (n + 1.0) * (n - 2.0 * mf) / (2.0 * (n - mf)),
+        1 => (((n - 1.0) / (2.0 * mf)).ln() * ((2.0 * mf + 1.0) * (n - 1.0) / 4.0).ln())
+            .sqrt()
+            .exp(),
+        0 => {
+            (3.0 * (n - 1.0) / (2.0 * mf) - 2.0 * (n - 2.0) / n) * 4.0 * mf * mf
+                / (4.0 * mf * mf + 5.0)
+        }
+        -1 if m == 1 => 2.0 * (n - 2.0).powi(2) / (2.3 * n - 4.9),
+        -1 => 5.0 * n * n / (4.0 * mf * (n + 3.0 * mf)),
+        _ => {
+            (n - 2.0) / (mf * (n - 3.0).powi(2))
+                * ((n - 1.0).powi(2) - 3.0 * mf * (n - 1.0) + 4.0 * mf * mf)
+        }
+    };
+    if edf.is_finite() { edf.max(1.0) } else { 1.0 }
+}
+
+/// Chi-square interval of one AVAR estimate: `(avar_lo, avar_hi)` at `confidence`.
+///
+/// # Errors
+/// `InvalidParameter` if `confidence` is not in (0, 1) or `edf` is not positive.
+pub fn chi2_interval(avar: f64, edf: f64, confidence: f64) -> Result<(f64, f64)> {
+    check_confidence(confidence)?;
+    let dist = ChiSquared::new(edf).map_err(|e| AllanError::InvalidParameter {
+        name: "edf",
+        message: format!("must be a finite number > 0, got {edf} ({e})"),
+    })?;
+    let p = 1.0 - confidence;
+    let hi_q = quantile(&dist, 1.0 - p / 2.0);
+    let lo_q = quantile(&dist, p / 2.0);
+    Ok((edf * avar / hi_q, edf * avar / lo_q))
+}
+
+/// Quantile of `dist` at probability `p ∈ (0, 1)` by bisection in ln x on statrs' CDF.
+///
+/// statrs 0.18's own `inverse_cdf` runs 8 bisection then 4 Newton steps and returns NaN for
+/// small ν (e.g. ν = 1, p = 0.025), which are exactly the long-τ points; its CDF (regularised
+/// incomplete gamma) is accurate, so it is inverted here to relative 1e-13.
+fn quantile(dist: &ChiSquared, p: f64) -> f64 {
+    let (mut lo, mut hi) = (1e-300f64.ln(), dist.freedom().max(1.0).ln());
+    while dist.cdf(hi.exp()) < p && hi < 700.0 {
+        hi += 1.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if dist.cdf(mid.exp()) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-13 {
+            break;
+        }
+    }
+    (0.5 * (lo + hi)).exp()
+}
+
+/// `confidence` must lie strictly between 0 and 1.
+///
+/// # Errors
+/// `InvalidParameter` otherwise.
+pub fn check_confidence(confidence: f64) -> Result<()> {
+    if confidence.is_finite() && confidence > 0.0 && confidence < 1.0 {
+        Ok(())
+    } else {
+        Err(AllanError::InvalidParameter {
+            name: "confidence",
+            message: format!(
+                "must be a probability strictly between 0 and 1 (e.g. 0.683), got {confidence}"
+            ),
+        })
+    }
+}
+
+/// EDF and ADEV bounds of one axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Intervals {
+    /// Equivalent degrees of freedom per τ.
+    pub edf: Vec<f64>,
+    /// Lower ADEV bound per τ (input unit).
+    pub adev_lo: Vec<f64>,
+    /// Upper ADEV bound per τ (input unit).
+    pub adev_hi: Vec<f64>,
+}
+
+/// Intervals of one axis from its AVAR, identified `alpha`, cluster sizes `m` and `l` rate samples.
+///
+/// # Errors
+/// `InvalidParameter` for a bad `confidence`.
+pub fn intervals(
+    avar: &[f64],
+    alpha: &[i32],
+    m: &[usize],
+    l: usize,
+    confidence: f64,
+) -> Result<Intervals> {
+    check_confidence(confidence)?;
+    let np = l + 1;
+    let mut out = Intervals {
+        edf: Vec::new(),
+        adev_lo: Vec::new(),
+        adev_hi: Vec::new(),
+    };
+    for ((&v, &a), &mi) in avar.iter().zip(alpha).zip(m) {
+        let edf = edf_simple(a, np, mi);
+        let (lo, hi) = chi2_interval(v, edf, confidence)?;
+        out.edf.push(edf);
+        out.adev_lo.push(lo.sqrt());
+        out.adev_hi.push(hi.sqrt());
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs()
+    }
+
+    /// THEORY.md §4.2 Monte Carlo table (L = 4096, Np = 4097) and the exact white m = 1 value
+    /// 2M²/(3M − 1) with M = Np − 2 terms.
+    #[test]
+    fn simple_edf_matches_published_and_monte_carlo_values() {
+        let np = 4097;
+        assert!((edf_simple(0, np, 1) - 2730.0).abs() < 1.0);
+        assert!((edf_simple(0, np, 2) - 2339.0).abs() < 1.0);
+        assert!((edf_simple(0, np, 16) - 380.0).abs() < 1.0);
+        assert!((edf_simple(-2, np, 1) - 4096.0).abs() < 1.0);
+        assert!((edf_simple(-2, np, 4) - 1022.0).abs() < 1.0);
+        assert!((edf_simple(-2, np, 16) - 253.0).abs() < 1.0);
+        let mm = (np - 2) as f64;
+        assert!(rel(edf_simple(0, np, 1), 2.0 * mm * mm / (3.0 * mm - 1.0)) < 1e-3);
+        // Flicker m = 1 with the squared (Np − 2): 889.7 at Np = 1025 (THEORY.md §9.1).
+        assert!((edf_simple(-1, 1025, 1) - 889.7).abs() < 0.1);
+    }
+
+    /// Large-m limits: white ≈ 1.5 L/m, RRW ≈ L/m (THEORY.md §8.3).
+    #[test]
+    fn large_m_limits() {
+        let np = 1_000_001;
+        assert!(rel(edf_simple(0, np, 1000), 1500.0) < 0.01);
+        assert!(rel(edf_simple(-2, np, 1000), 1000.0) < 0.01);
+        assert!(edf_simple(-2, 11, 5) >= 1.0);
+    }
+
+    /// Published χ² table quantiles: ν = 1: 0.000982 / 5.0239 (2.5 % / 97.5 %);
+    /// ν = 10: 3.247 / 20.483.
+    #[test]
+    fn chi2_interval_uses_published_quantiles() {
+        let (lo, hi) = chi2_interval(1.0, 1.0, 0.95).unwrap();
+        assert!(rel(lo, 1.0 / 5.0239) < 1e-3);
+        assert!(rel(hi, 1.0 / 0.000982) < 1e-2);
+        let (lo, hi) = chi2_interval(2.0, 10.0, 0.95).unwrap();
+        assert!(rel(lo, 20.0 / 20.483) < 1e-3);
+        assert!(rel(hi, 20.0 / 3.247) < 1e-3);
+        assert!(chi2_interval(1.0, 10.0, 1.0).is_err());
+        assert!(chi2_interval(1.0, 0.0, 0.5).is_err());
+    }
+}

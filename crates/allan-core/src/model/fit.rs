@@ -1,0 +1,820 @@
+//! Weighted non-negative least-squares fit of noise terms to an Allan variance curve.
+//!
+//! $$\min_{c \ge 0} \sum_i w_i \Big(\hat\sigma^2_i - \sum_j c_j\,\varphi_j(\tau_i;\theta_j)\Big)^2,\qquad
+//!   w_i = \frac{\nu_i}{2\,\sigma^2_{model}(\tau_i)^2}$$
+//!
+//! (THEORY.md §2.6). `c_j` are the squared IEEE coefficients (Q², N², B², K², R², Ω0², σ²) and `φ_j`
+//! the shapes of [`crate::model::terms`]. The variance of an AVAR estimate is `2σ⁴/ν` (χ², SP 1065
+//! eq. 45), so the weights come from the **model's own** predicted variance: weights built from the
+//! noisy estimates would favour the points that happen to lie low and bias the fit low. The fit
+//! therefore iterates (IRLS): first weights from the measured values, then from the model until it
+//! stops changing. The EDF `ν_i` is that of the term dominating the model at `τ_i` ([`crate::ci`]),
+//! when the record length is known; otherwise `ν_i ∝ 1/τ_i` with an unknown scale, estimated from the
+//! residuals. Non-negativity is Lawson–Hanson NNLS, so absent terms come out exactly 0.
+//!
+//! The nonlinear parameters (sinusoid frequency f0, Gauss–Markov time Tc) are found by an outer
+//! search: a log-spaced grid, then golden-section refinement, coordinate by coordinate.
+//!
+//! Uncertainties: the covariance of the active coefficients is `(AᵀWA)⁻¹`, inflated by
+//! `n_points / n_octaves` because neighbouring AVAR points are correlated (octave neighbours
+//! ρ ≈ 0.5–0.9, THEORY.md §2.6) and, when `ν` has no known scale, by the reduced χ². A coefficient
+//! at 0 reports a one-sigma upper bound from the unconstrained covariance. Nonlinear parameters get
+//! their σ from the curvature of the profile χ² in ln θ. faer does the linear algebra and stays in
+//! this module.
+
+use faer::Mat;
+
+use crate::ci::edf_simple;
+use crate::error::{AllanError, Result};
+use crate::model::terms::{Term, TermKind};
+
+/// An Allan variance curve to fit.
+#[derive(Debug, Clone, Copy)]
+pub struct Curve<'a> {
+    /// Averaging times, s.
+    pub tau: &'a [f64],
+    /// AVAR at each τ, (input unit)². NaN/inf points are skipped and counted.
+    pub avar: &'a [f64],
+    /// Rate samples `L` of the recording, when known (gives absolute EDFs).
+    pub n_rate_samples: Option<usize>,
+    /// Sample rate, Hz, when known.
+    pub fs: Option<f64>,
+}
+
+/// Options of [`fit`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitOptions {
+    /// Smallest τ used, s.
+    pub tau_min: f64,
+    /// Largest τ used, s.
+    pub tau_max: f64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            tau_min: 0.0,
+            tau_max: f64::INFINITY,
+        }
+    }
+}
+
+/// One fitted term.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FittedTerm {
+    /// The term with its fitted parameters.
+    pub term: Term,
+    /// One-sigma uncertainty of `term.value` (a one-sigma upper bound when `at_zero`).
+    pub sigma: f64,
+    /// One-sigma uncertainty of `term.theta` (f0 or Tc); 0 for linear terms.
+    pub theta_sigma: f64,
+    /// The non-negativity constraint is active: the data do not support this term.
+    pub at_zero: bool,
+}
+
+/// Result of [`fit`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit {
+    /// Fitted terms, in the order requested.
+    pub terms: Vec<FittedTerm>,
+    /// `Σ w_i r_i²` with the final weights.
+    pub chi2: f64,
+    /// Points used.
+    pub n_used: usize,
+    /// Points skipped because τ or AVAR was NaN/inf.
+    pub n_nonfinite: usize,
+    /// Points skipped because τ lay outside `[tau_min, tau_max]`.
+    pub n_outside: usize,
+    /// Fitted parameters (linear coefficients + nonlinear parameters).
+    pub n_params: usize,
+    /// Whether absolute EDFs were known (record length and rate given).
+    pub edf_known: bool,
+    /// Covariance inflation applied for correlated points (`n_used / n_octaves`, ≥ 1).
+    pub inflation: f64,
+    /// Residual scale factor applied to the covariance (1 when EDFs are known).
+    pub scale: f64,
+    /// IRLS iterations of the final solve.
+    pub iterations: usize,
+}
+
+/// Usable points of a curve.
+struct Points {
+    tau: Vec<f64>,
+    avar: Vec<f64>,
+    /// `(m_i, Np)` when the record length is known.
+    edf_basis: Option<(Vec<usize>, usize)>,
+}
+
+const MAX_IRLS: usize = 30;
+const GRID: usize = 40;
+const GOLDEN_ITERS: usize = 40;
+
+/// Fit `kinds` to `curve`. `start` may give starting values of f0 / Tc (from a previous model).
+///
+/// # Errors
+/// `InvalidParameter` for no or repeated terms, mismatched lengths, τ ≤ 0, AVAR ≤ 0, an all-NaN curve,
+/// no point in the τ range, or fewer usable points than parameters.
+pub fn fit(
+    curve: &Curve<'_>,
+    kinds: &[TermKind],
+    opts: &FitOptions,
+    start: &[Term],
+) -> Result<Fit> {
+    check_kinds(kinds)?;
+    let (pts, n_nonfinite, n_outside) = points(curve, opts)?;
+    let n_params: usize = kinds.iter().map(|k| k.n_params()).sum();
+    if pts.tau.len() < n_params {
+        return Err(bad(
+            "terms",
+            format!(
+                "need at least as many usable τ points as parameters: {} parameter(s) for [{}], got {} point(s)",
+                n_params,
+                kinds
+                    .iter()
+                    .map(|k| k.name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                pts.tau.len()
+            ),
+        ));
+    }
+    let mut theta: Vec<f64> = kinds
+        .iter()
+        .map(|&k| initial_theta(k, &pts, start, curve.fs))
+        .collect();
+    let nonlinear: Vec<usize> = (0..kinds.len())
+        .filter(|&j| kinds[j].is_nonlinear())
+        .collect();
+    if !nonlinear.is_empty() {
+        search_theta(&pts, kinds, &mut theta, &nonlinear, curve.fs);
+    }
+    let sol = irls(&pts, kinds, &theta);
+    let edf_known = pts.edf_basis.is_some();
+    let dof = pts.tau.len().saturating_sub(n_params);
+    let (lo, hi) = (pts.tau[0], pts.tau[pts.tau.len() - 1]);
+    let n_oct = (hi / lo).log2() + 1.0;
+    let inflation = (pts.tau.len() as f64 / n_oct.max(1.0)).max(1.0);
+    let scale = if edf_known || dof == 0 {
+        1.0
+    } else {
+        (sol.chi2 / dof as f64).max(f64::MIN_POSITIVE)
+    };
+    let var_scale = inflation * scale;
+    let (cov_active, cov_full) = covariances(&pts, kinds, &theta, &sol);
+    let mut terms = Vec::with_capacity(kinds.len());
+    for (j, &kind) in kinds.iter().enumerate() {
+        let c = sol.coef[j];
+        let at_zero = c <= 0.0;
+        let sigma = if at_zero {
+            (cov_full[j] * var_scale).max(0.0).sqrt().sqrt()
+        } else {
+            (cov_active[j] * var_scale).max(0.0).sqrt() / (2.0 * c.sqrt())
+        };
+        let theta_sigma = if kind.is_nonlinear() && !at_zero {
+            profile_sigma(&pts, kinds, &theta, j, sol.chi2) * var_scale.sqrt()
+        } else {
+            0.0
+        };
+        let th = if kind.is_nonlinear() { theta[j] } else { 0.0 };
+        terms.push(FittedTerm {
+            term: Term {
+                kind,
+                value: c.max(0.0).sqrt(),
+                theta: th,
+            },
+            sigma,
+            theta_sigma,
+            at_zero,
+        });
+    }
+    Ok(Fit {
+        terms,
+        chi2: sol.chi2,
+        n_used: pts.tau.len(),
+        n_nonfinite,
+        n_outside,
+        n_params,
+        edf_known,
+        inflation,
+        scale,
+        iterations: sol.iterations,
+    })
+}
+
+fn bad(name: &'static str, message: String) -> AllanError {
+    AllanError::InvalidParameter { name, message }
+}
+
+fn check_kinds(kinds: &[TermKind]) -> Result<()> {
+    if kinds.is_empty() {
+        return Err(bad(
+            "terms",
+            "must name at least one term, got an empty list".into(),
+        ));
+    }
+    for (i, k) in kinds.iter().enumerate() {
+        if kinds[..i].contains(k) {
+            return Err(bad(
+                "terms",
+                format!("must not repeat a term, got {:?} twice", k.name()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Validate the curve and keep the finite points inside the τ range, sorted by τ.
+fn points(curve: &Curve<'_>, opts: &FitOptions) -> Result<(Points, usize, usize)> {
+    let n = curve.tau.len();
+    if curve.avar.len() != n {
+        return Err(bad(
+            "result",
+            format!(
+                "tau and adev differ in length: {} vs {}",
+                n,
+                curve.avar.len()
+            ),
+        ));
+    }
+    if n == 0 {
+        return Err(bad("result", "has no τ point at all (empty curve)".into()));
+    }
+    let n_nan_avar = curve.avar.iter().filter(|v| v.is_nan()).count();
+    if n_nan_avar == n {
+        return Err(bad(
+            "result",
+            format!("all {n} ADEV values are NaN; nothing to fit"),
+        ));
+    }
+    let mut idx = Vec::new();
+    let (mut n_nonfinite, mut n_outside) = (0, 0);
+    for i in 0..n {
+        let (t, v) = (curve.tau[i], curve.avar[i]);
+        if !(t.is_finite() && v.is_finite()) {
+            n_nonfinite += 1;
+            continue;
+        }
+        if t <= 0.0 {
+            return Err(bad(
+                "result",
+                format!("τ must be > 0 s, got tau[{i}] = {t}"),
+            ));
+        }
+        if v <= 0.0 {
+            return Err(bad(
+                "result",
+                format!("ADEV must be > 0 at every τ, got AVAR = {v} at tau[{i}] = {t} s"),
+            ));
+        }
+        if t < opts.tau_min || t > opts.tau_max {
+            n_outside += 1;
+            continue;
+        }
+        idx.push(i);
+    }
+    if idx.is_empty() {
+        return Err(bad(
+            "result",
+            format!(
+                "has no usable point: {n} point(s), {n_nonfinite} NaN/inf, {n_outside} outside tau_range [{}, {}] s",
+                opts.tau_min, opts.tau_max
+            ),
+        ));
+    }
+    idx.sort_by(|&a, &b| curve.tau[a].total_cmp(&curve.tau[b]));
+    let tau: Vec<f64> = idx.iter().map(|&i| curve.tau[i]).collect();
+    let avar: Vec<f64> = idx.iter().map(|&i| curve.avar[i]).collect();
+    let edf_basis = match (curve.n_rate_samples, curve.fs) {
+        (Some(l), Some(fs)) if l >= 2 && fs.is_finite() && fs > 0.0 => Some((
+            tau.iter()
+                .map(|t| ((t * fs).round() as usize).max(1))
+                .collect(),
+            l + 1,
+        )),
+        _ => None,
+    };
+    Ok((
+        Points {
+            tau,
+            avar,
+            edf_basis,
+        },
+        n_nonfinite,
+        n_outside,
+    ))
+}
+
+/// Search range of f0 (Hz) or Tc (s) for the data's τ span.
+fn theta_range(kind: TermKind, pts: &Points, fs: Option<f64>) -> (f64, f64) {
+    let (lo, hi) = (pts.tau[0], pts.tau[pts.tau.len() - 1]);
+    match kind {
+        // ADEV peak at τ = 0.371/f0.
+        TermKind::Sinusoid => {
+            let top = fs.map_or(0.75 / lo, |f| (0.75 / lo).min(f / 2.0));
+            (0.185 / hi, top)
+        }
+        // ADEV peak at τ = 1.89 Tc.
+        _ => (lo / 4.0, hi),
+    }
+}
+
+fn initial_theta(kind: TermKind, pts: &Points, start: &[Term], fs: Option<f64>) -> f64 {
+    if !kind.is_nonlinear() {
+        return 0.0;
+    }
+    if let Some(t) = start.iter().find(|t| t.kind == kind && t.theta > 0.0) {
+        return t.theta;
+    }
+    let (a, b) = theta_range(kind, pts, fs);
+    (a * b).sqrt()
+}
+
+/// Coordinate-wise grid + golden-section search of the nonlinear parameters (in ln θ).
+fn search_theta(
+    pts: &Points,
+    kinds: &[TermKind],
+    theta: &mut [f64],
+    nonlinear: &[usize],
+    fs: Option<f64>,
+) {
+    let mut best = irls(pts, kinds, theta).chi2;
+    for _round in 0..3 {
+        let before = best;
+        for &j in nonlinear {
+            let (a, b) = theta_range(kinds[j], pts, fs);
+            let (la, lb) = (a.ln(), b.ln());
+            let eval = |lt: f64, th: &mut Vec<f64>| {
+                th[j] = lt.exp();
+                irls(pts, kinds, th).chi2
+            };
+            let mut th = theta.to_vec();
+            let grid: Vec<f64> = (0..GRID)
+                .map(|i| la + (lb - la) * i as f64 / (GRID - 1) as f64)
+                .collect();
+            let vals: Vec<f64> = grid.iter().map(|&g| eval(g, &mut th)).collect();
+            let ib = (0..GRID)
+                .min_by(|&x, &y| vals[x].total_cmp(&vals[y]))
+                .unwrap_or(0);
+            let (mut x0, mut x1) = (grid[ib.saturating_sub(1)], grid[(ib + 1).min(GRID - 1)]);
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            let (mut c, mut d) = (x1 - g * (x1 - x0), x0 + g * (x1 - x0));
+            let (mut fc, mut fd) = (eval(c, &mut th), eval(d, &mut th));
+            for _ in 0..GOLDEN_ITERS {
+                if fc < fd {
+                    x1 = d;
+                    d = c;
+                    fd = fc;
+                    c = x1 - g * (x1 - x0);
+                    fc = eval(c, &mut th);
+                } else {
+                    x0 = c;
+                    c = d;
+                    fc = fd;
+                    d = x0 + g * (x1 - x0);
+                    fd = eval(d, &mut th);
+                }
+            }
+            let (lt, f) = if fc < fd { (c, fc) } else { (d, fd) };
+            let (lt, f) = if vals[ib] < f {
+                (grid[ib], vals[ib])
+            } else {
+                (lt, f)
+            };
+            if f < best {
+                best = f;
+                theta[j] = lt.exp();
+            }
+        }
+        if best >= before * (1.0 - 1e-9) {
+            break;
+        }
+    }
+}
+
+/// One IRLS solve at fixed nonlinear parameters.
+struct Solution {
+    coef: Vec<f64>,
+    weights: Vec<f64>,
+    chi2: f64,
+    iterations: usize,
+}
+
+fn shapes(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Vec<Vec<f64>> {
+    pts.tau
+        .iter()
+        .map(|&t| {
+            kinds
+                .iter()
+                .zip(theta)
+                .map(|(k, &th)| k.shape(t, th))
+                .collect()
+        })
+        .collect()
+}
+
+/// EDF of point `i`: that of the term dominating the model there (or white when unknown).
+fn edf_at(
+    pts: &Points,
+    kinds: &[TermKind],
+    theta: &[f64],
+    phi: &[f64],
+    coef: Option<&[f64]>,
+    i: usize,
+) -> f64 {
+    let Some((m, np)) = &pts.edf_basis else {
+        return pts.tau[0] / pts.tau[i];
+    };
+    let alpha = match coef {
+        None => 0,
+        Some(c) => {
+            let j = (0..kinds.len())
+                .max_by(|&a, &b| (c[a] * phi[a]).total_cmp(&(c[b] * phi[b])))
+                .unwrap_or(0);
+            if c[j] * phi[j] > 0.0 {
+                kinds[j].local_alpha(pts.tau[i], theta[j])
+            } else {
+                0
+            }
+        }
+    };
+    edf_simple(alpha, *np, m[i])
+}
+
+fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
+    let phi = shapes(pts, kinds, theta);
+    let n = pts.tau.len();
+    let mut var_basis = pts.avar.clone();
+    let mut coef: Option<Vec<f64>> = None;
+    let mut weights = vec![0.0; n];
+    let mut iterations = 0;
+    for it in 0..MAX_IRLS {
+        iterations = it + 1;
+        for i in 0..n {
+            let edf = edf_at(pts, kinds, theta, &phi[i], coef.as_deref(), i);
+            weights[i] = edf / (2.0 * var_basis[i] * var_basis[i]);
+        }
+        let c = weighted_nnls(&phi, &pts.avar, &weights);
+        let model: Vec<f64> = phi
+            .iter()
+            .map(|row| row.iter().zip(&c).map(|(p, c)| p * c).sum())
+            .collect();
+        let change = model
+            .iter()
+            .zip(&var_basis)
+            .map(|(m, v)| if *m > 0.0 { (m - v).abs() / v } else { 0.0 })
+            .fold(0.0, f64::max);
+        for i in 0..n {
+            // Where the model is 0 (e.g. a sinusoid notch alone) keep the measured value as basis.
+            var_basis[i] = if model[i] > 0.0 {
+                model[i]
+            } else {
+                pts.avar[i]
+            };
+        }
+        coef = Some(c);
+        if change < 1e-7 && it > 0 {
+            break;
+        }
+    }
+    let coef = coef.unwrap_or_else(|| vec![0.0; kinds.len()]);
+    for i in 0..n {
+        let edf = edf_at(pts, kinds, theta, &phi[i], Some(&coef), i);
+        weights[i] = edf / (2.0 * var_basis[i] * var_basis[i]);
+    }
+    let chi2 = (0..n)
+        .map(|i| {
+            let m: f64 = phi[i].iter().zip(&coef).map(|(p, c)| p * c).sum();
+            weights[i] * (pts.avar[i] - m).powi(2)
+        })
+        .sum();
+    Solution {
+        coef,
+        weights,
+        chi2,
+        iterations,
+    }
+}
+
+/// Rows `√w_i φ_ij`, columns scaled to unit norm; returns the scaled matrix, rhs and column norms.
+fn weighted_design(phi: &[Vec<f64>], y: &[f64], w: &[f64]) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
+    let p = phi.first().map_or(0, Vec::len);
+    let mut a: Vec<Vec<f64>> = phi
+        .iter()
+        .zip(w)
+        .map(|(row, &wi)| row.iter().map(|v| v * wi.sqrt()).collect())
+        .collect();
+    let b: Vec<f64> = y.iter().zip(w).map(|(v, &wi)| v * wi.sqrt()).collect();
+    let norms: Vec<f64> = (0..p)
+        .map(|j| {
+            let s = a.iter().map(|r| r[j] * r[j]).sum::<f64>().sqrt();
+            if s > 0.0 { s } else { 1.0 }
+        })
+        .collect();
+    for r in &mut a {
+        for j in 0..p {
+            r[j] /= norms[j];
+        }
+    }
+    (a, b, norms)
+}
+
+fn weighted_nnls(phi: &[Vec<f64>], y: &[f64], w: &[f64]) -> Vec<f64> {
+    let (a, b, norms) = weighted_design(phi, y, w);
+    let x = nnls(&a, &b);
+    x.iter().zip(&norms).map(|(x, n)| x / n).collect()
+}
+
+/// Least-squares solution on columns `cols` of `a` and the pseudoinverse (faer thin SVD).
+fn lstsq(a: &[Vec<f64>], b: &[f64], cols: &[usize]) -> (Vec<f64>, Mat<f64>) {
+    let mat = Mat::<f64>::from_fn(a.len(), cols.len(), |i, j| a[i][cols[j]]);
+    let pinv = match mat.thin_svd() {
+        Ok(svd) => svd.pseudoinverse(),
+        Err(_) => Mat::<f64>::zeros(cols.len(), a.len()),
+    };
+    let x = (0..cols.len())
+        .map(|j| (0..a.len()).map(|i| pinv[(j, i)] * b[i]).sum())
+        .collect();
+    (x, pinv)
+}
+
+/// Lawson–Hanson non-negative least squares, `min ‖Ax − b‖, x ≥ 0`.
+fn nnls(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+    let (n, p) = (a.len(), a.first().map_or(0, Vec::len));
+    let mut x = vec![0.0; p];
+    let mut passive = vec![false; p];
+    let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let tol = 1e-12 * bnorm.max(f64::MIN_POSITIVE) * (n.max(p) as f64);
+    let gradient = |x: &[f64]| -> Vec<f64> {
+        let r: Vec<f64> = (0..n)
+            .map(|i| b[i] - (0..p).map(|j| a[i][j] * x[j]).sum::<f64>())
+            .collect();
+        (0..p)
+            .map(|j| (0..n).map(|i| a[i][j] * r[i]).sum())
+            .collect()
+    };
+    for _outer in 0..(3 * p + 3) {
+        let g = gradient(&x);
+        let Some(jmax) = (0..p)
+            .filter(|&j| !passive[j])
+            .max_by(|&u, &v| g[u].total_cmp(&g[v]))
+        else {
+            break;
+        };
+        if g[jmax] <= tol {
+            break;
+        }
+        passive[jmax] = true;
+        for _inner in 0..(3 * p + 3) {
+            let cols: Vec<usize> = (0..p).filter(|&j| passive[j]).collect();
+            let (s, _) = lstsq(a, b, &cols);
+            if s.iter().all(|&v| v > 0.0) {
+                for (k, &j) in cols.iter().enumerate() {
+                    x[j] = s[k];
+                }
+                break;
+            }
+            let mut step = 1.0f64;
+            for (k, &j) in cols.iter().enumerate() {
+                if s[k] <= 0.0 {
+                    let d = x[j] - s[k];
+                    if d > 0.0 {
+                        step = step.min(x[j] / d);
+                    }
+                }
+            }
+            for (k, &j) in cols.iter().enumerate() {
+                x[j] += step * (s[k] - x[j]);
+                if x[j] <= tol * 1e-3 {
+                    x[j] = 0.0;
+                    passive[j] = false;
+                }
+            }
+            if !passive.iter().any(|&q| q) {
+                break;
+            }
+        }
+    }
+    x
+}
+
+/// Variances of the coefficients: on the active set, and for every column unconstrained.
+fn covariances(
+    pts: &Points,
+    kinds: &[TermKind],
+    theta: &[f64],
+    sol: &Solution,
+) -> (Vec<f64>, Vec<f64>) {
+    let phi = shapes(pts, kinds, theta);
+    let (a, b, norms) = weighted_design(&phi, &pts.avar, &sol.weights);
+    let p = kinds.len();
+    let diag = |cols: &[usize]| -> Vec<f64> {
+        let mut out = vec![f64::INFINITY; p];
+        if cols.is_empty() {
+            return out;
+        }
+        let (_, pinv) = lstsq(&a, &b, cols);
+        for (k, &j) in cols.iter().enumerate() {
+            let v: f64 = (0..a.len()).map(|i| pinv[(k, i)] * pinv[(k, i)]).sum();
+            out[j] = v / (norms[j] * norms[j]);
+        }
+        out
+    };
+    let active: Vec<usize> = (0..p).filter(|&j| sol.coef[j] > 0.0).collect();
+    let all: Vec<usize> = (0..p).collect();
+    (diag(&active), diag(&all))
+}
+
+/// σ of θ_j from the curvature of the profile χ² in ln θ (Δχ² = 1).
+fn profile_sigma(pts: &Points, kinds: &[TermKind], theta: &[f64], j: usize, chi0: f64) -> f64 {
+    let h = 0.02f64;
+    let mut th = theta.to_vec();
+    th[j] = theta[j] * h.exp();
+    let up = irls(pts, kinds, &th).chi2;
+    th[j] = theta[j] * (-h).exp();
+    let down = irls(pts, kinds, &th).chi2;
+    let curv = (up - 2.0 * chi0 + down) / (h * h);
+    if curv > 0.0 {
+        theta[j] * (2.0 / curv).sqrt()
+    } else {
+        f64::INFINITY
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::terms::total_avar;
+
+    fn log_taus(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+            .collect()
+    }
+
+    fn noiseless(terms: &[Term], tau: &[f64]) -> Vec<f64> {
+        tau.iter().map(|&t| total_avar(terms, t)).collect()
+    }
+
+    #[test]
+    fn recovers_exact_curve_and_zeroes_absent_terms() {
+        let truth = [
+            Term {
+                kind: TermKind::White,
+                value: 1.7e-4,
+                theta: 0.0,
+            },
+            Term {
+                kind: TermKind::Flicker,
+                value: 3e-5,
+                theta: 0.0,
+            },
+            Term {
+                kind: TermKind::Rrw,
+                value: 2e-6,
+                theta: 0.0,
+            },
+        ];
+        let tau = log_taus(0.01, 2000.0, 60);
+        let avar = noiseless(&truth, &tau);
+        let curve = Curve {
+            tau: &tau,
+            avar: &avar,
+            n_rate_samples: Some(1_080_000),
+            fs: Some(100.0),
+        };
+        let kinds = [
+            TermKind::Quantization,
+            TermKind::White,
+            TermKind::Flicker,
+            TermKind::Rrw,
+            TermKind::Ramp,
+        ];
+        let f = fit(&curve, &kinds, &FitOptions::default(), &[]).unwrap();
+        for t in &truth {
+            let got = f.terms.iter().find(|x| x.term.kind == t.kind).unwrap();
+            assert!(
+                (got.term.value / t.value - 1.0).abs() < 1e-6,
+                "{:?}: {}",
+                t.kind,
+                got.term.value
+            );
+            assert!(!got.at_zero);
+        }
+        for k in [TermKind::Quantization, TermKind::Ramp] {
+            let got = f.terms.iter().find(|x| x.term.kind == k).unwrap();
+            assert!(got.at_zero && got.term.value == 0.0, "{k:?}");
+        }
+    }
+
+    #[test]
+    fn finds_sinusoid_frequency_and_gm_time() {
+        let truth = [
+            Term {
+                kind: TermKind::White,
+                value: 1e-3,
+                theta: 0.0,
+            },
+            Term {
+                kind: TermKind::Sinusoid,
+                value: 2e-3,
+                theta: 0.8,
+            },
+            Term {
+                kind: TermKind::GaussMarkov,
+                value: 4e-4,
+                theta: 40.0,
+            },
+        ];
+        let tau = log_taus(0.01, 1000.0, 80);
+        let avar = noiseless(&truth, &tau);
+        let curve = Curve {
+            tau: &tau,
+            avar: &avar,
+            n_rate_samples: Some(400_000),
+            fs: Some(100.0),
+        };
+        let kinds = [TermKind::White, TermKind::Sinusoid, TermKind::GaussMarkov];
+        let f = fit(&curve, &kinds, &FitOptions::default(), &[]).unwrap();
+        for (t, got) in truth.iter().zip(&f.terms) {
+            assert!(
+                (got.term.value / t.value - 1.0).abs() < 1e-3,
+                "{:?}: {:?}",
+                t.kind,
+                got.term
+            );
+            if t.kind.is_nonlinear() {
+                assert!(
+                    (got.term.theta / t.theta - 1.0).abs() < 1e-3,
+                    "{:?}: {:?}",
+                    t.kind,
+                    got.term
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bad_inputs_are_errors() {
+        let tau = [1.0, 2.0, 4.0];
+        let ok = [1.0, 0.5, 0.25];
+        let c = |avar: &'static [f64]| Curve {
+            tau: &tau,
+            avar,
+            n_rate_samples: None,
+            fs: None,
+        };
+        let k = [TermKind::White];
+        let o = FitOptions::default();
+        let msg = |r: Result<Fit>| r.unwrap_err().to_string();
+        assert!(msg(fit(&c(&[f64::NAN; 3]), &k, &o, &[])).contains("all 3 ADEV values are NaN"));
+        assert!(msg(fit(&c(&[1.0, 0.0, 1.0]), &k, &o, &[])).contains("ADEV must be > 0"));
+        assert!(msg(fit(&c(&[1.0, -1.0, 1.0]), &k, &o, &[])).contains("got AVAR = -1"));
+        let kinds = [TermKind::White, TermKind::Sinusoid, TermKind::Rrw];
+        assert!(
+            msg(fit(
+                &Curve {
+                    tau: &tau,
+                    avar: &ok,
+                    n_rate_samples: None,
+                    fs: None
+                },
+                &kinds,
+                &o,
+                &[]
+            ))
+            .contains("4 parameter(s)")
+        );
+        let far = FitOptions {
+            tau_min: 10.0,
+            tau_max: 20.0,
+        };
+        assert!(
+            msg(fit(
+                &Curve {
+                    tau: &tau,
+                    avar: &ok,
+                    n_rate_samples: None,
+                    fs: None
+                },
+                &k,
+                &far,
+                &[]
+            ))
+            .contains("no usable point")
+        );
+        assert!(
+            msg(fit(
+                &Curve {
+                    tau: &tau,
+                    avar: &ok,
+                    n_rate_samples: None,
+                    fs: None
+                },
+                &[],
+                &o,
+                &[]
+            ))
+            .contains("at least one term")
+        );
+    }
+}

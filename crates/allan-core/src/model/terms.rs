@@ -1,0 +1,314 @@
+//! IEEE 952 noise terms and their exact Allan variance.
+//!
+//! $$\sigma^2(\tau) = \frac{3Q^2}{\tau^2} + \frac{N^2}{\tau} + \frac{2\ln 2}{\pi}B^2 + \frac{K^2\tau}{3}
+//!   + \frac{R^2\tau^2}{2} + \Omega_0^2\frac{\sin^4(\pi f_0\tau)}{(\pi f_0\tau)^2}
+//!   + \frac{2\sigma_{GM}^2 T_c}{\tau}\Big[1 - \frac{T_c}{2\tau}\big(3 - 4e^{-\tau/T_c} + e^{-2\tau/T_c}\big)\Big]$$
+//!
+//! (THEORY.md §2.2–2.4; independent terms add). Every term is `c · φ(τ; θ)`: a non-negative
+//! coefficient `c` (the square of the IEEE parameter: Q², N², B², K², R², Ω0², σ²) times a shape `φ`
+//! that depends on at most one nonlinear parameter θ (sinusoid frequency f0 in Hz, Gauss–Markov
+//! correlation time Tc in s). That is what makes the fit a non-negative linear least-squares problem
+//! with an outer search over θ ([`crate::model::fit`]).
+//!
+//! Units (rate input in u/s, e.g. rad/s): Q in u (rad), N in u/√s, B in u/s, K in u/s/√s,
+//! R in u/s², Ω0 in u/s, σ in u/s. The flicker term is the continuous-time 1/f floor
+//! `S(f) = B²/(2πf)` without a low-frequency cut-off; the Gauss–Markov term is `dx/dt = −x/Tc + w`
+//! with stationary standard deviation σ.
+
+use std::f64::consts::{LN_2, PI};
+
+/// The kind of a noise term (without its parameters).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum TermKind {
+    /// Quantization (white angle noise), parameter Q.
+    Quantization,
+    /// White rate noise (angle / velocity random walk), parameter N.
+    White,
+    /// Flicker rate noise (bias instability), parameter B.
+    Flicker,
+    /// Rate random walk, parameter K.
+    Rrw,
+    /// Deterministic rate ramp, parameter R.
+    Ramp,
+    /// Sinusoid of peak amplitude Ω0 at frequency f0.
+    Sinusoid,
+    /// First-order Gauss–Markov process of standard deviation σ and correlation time Tc.
+    GaussMarkov,
+}
+
+/// Every term kind, in canonical order.
+pub const ALL_TERMS: [TermKind; 7] = [
+    TermKind::Quantization,
+    TermKind::White,
+    TermKind::Flicker,
+    TermKind::Rrw,
+    TermKind::Ramp,
+    TermKind::Sinusoid,
+    TermKind::GaussMarkov,
+];
+
+/// The AVAR floor of unit flicker noise, `2 ln 2 / π` (ADEV floor 0.66428 B).
+pub const FLICKER_FLOOR: f64 = 2.0 * LN_2 / PI;
+
+impl TermKind {
+    /// Name as users type it: `quantization`, `white`, `flicker`, `rrw`, `ramp`, `sinusoid`, `gauss_markov`.
+    pub fn name(self) -> &'static str {
+        match self {
+            TermKind::Quantization => "quantization",
+            TermKind::White => "white",
+            TermKind::Flicker => "flicker",
+            TermKind::Rrw => "rrw",
+            TermKind::Ramp => "ramp",
+            TermKind::Sinusoid => "sinusoid",
+            TermKind::GaussMarkov => "gauss_markov",
+        }
+    }
+
+    /// Parse a user-facing name.
+    ///
+    /// # Errors
+    /// `InvalidParameter` naming the allowed set.
+    pub fn parse(name: &str) -> crate::Result<Self> {
+        ALL_TERMS
+            .into_iter()
+            .find(|t| t.name() == name)
+            .ok_or_else(|| crate::AllanError::InvalidParameter {
+                name: "terms",
+                message: format!(
+                    "must name terms among {}, got {name:?}",
+                    ALL_TERMS.map(|t| format!("'{}'", t.name())).join(", ")
+                ),
+            })
+    }
+
+    /// Whether the shape has a nonlinear parameter (f0 or Tc).
+    pub fn is_nonlinear(self) -> bool {
+        matches!(self, TermKind::Sinusoid | TermKind::GaussMarkov)
+    }
+
+    /// Number of fitted parameters (1, or 2 for the nonlinear terms).
+    pub fn n_params(self) -> usize {
+        if self.is_nonlinear() { 2 } else { 1 }
+    }
+
+    /// Shape `φ(τ; θ)`: AVAR of the term with unit coefficient, at `tau` seconds.
+    /// `theta` is f0 (Hz) for the sinusoid, Tc (s) for Gauss–Markov, ignored otherwise.
+    pub fn shape(self, tau: f64, theta: f64) -> f64 {
+        match self {
+            TermKind::Quantization => 3.0 / (tau * tau),
+            TermKind::White => 1.0 / tau,
+            TermKind::Flicker => FLICKER_FLOOR,
+            TermKind::Rrw => tau / 3.0,
+            TermKind::Ramp => tau * tau / 2.0,
+            TermKind::Sinusoid => sinusoid_shape(tau, theta),
+            TermKind::GaussMarkov => gauss_markov_shape(tau, theta),
+        }
+    }
+
+    /// Local PSD exponent α of the term at τ (for the EDF of a model point, THEORY.md §4.4):
+    /// quantization +2, white 0, flicker −1, RRW and ramp −2; sinusoid and Gauss–Markov from the
+    /// local log-log slope μ of their AVAR, `α = −μ − 1`, rounded and clamped to [−2, 0].
+    pub fn local_alpha(self, tau: f64, theta: f64) -> i32 {
+        match self {
+            TermKind::Quantization => 2,
+            TermKind::White => 0,
+            TermKind::Flicker => -1,
+            TermKind::Rrw | TermKind::Ramp => -2,
+            TermKind::Sinusoid | TermKind::GaussMarkov => {
+                let h = 1e-3;
+                let (a, b) = (
+                    self.shape(tau * (1.0 - h), theta),
+                    self.shape(tau * (1.0 + h), theta),
+                );
+                if !(a > 0.0 && b > 0.0) {
+                    return 0;
+                }
+                let mu = (b.ln() - a.ln()) / ((1.0 + h).ln() - (1.0 - h).ln());
+                ((-mu - 1.0).round() as i32).clamp(-2, 0)
+            }
+        }
+    }
+}
+
+/// `sin⁴(π f0 τ)/(π f0 τ)²` (continuous, interval-averaged sinusoid, unit peak amplitude).
+pub fn sinusoid_shape(tau: f64, f0: f64) -> f64 {
+    let x = PI * f0 * tau;
+    if x.abs() < 1e-8 {
+        return x * x;
+    }
+    x.sin().powi(4) / (x * x)
+}
+
+/// `(2 Tc/τ)[1 − (Tc/2τ)(3 − 4e^{−τ/Tc} + e^{−2τ/Tc})]` (unit stationary variance).
+///
+/// For `x = τ/Tc < 10⁻³` the bracket is evaluated by its series `x²/3 − x³/4 + 7x⁴/60 − x⁵/24`,
+/// avoiding the cancellation of the closed form.
+pub fn gauss_markov_shape(tau: f64, tc: f64) -> f64 {
+    if tc.is_nan() || tc <= 0.0 {
+        return 0.0;
+    }
+    let x = tau / tc;
+    let bracket = if x < 1e-3 {
+        x * x / 3.0 - x.powi(3) / 4.0 + 7.0 * x.powi(4) / 60.0 - x.powi(5) / 24.0
+    } else {
+        1.0 - (-4.0 * (-x).exp_m1() + (-2.0 * x).exp_m1()) / (2.0 * x)
+    };
+    2.0 / x * bracket
+}
+
+/// A term with its parameters (IEEE units; see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Term {
+    /// Which term.
+    pub kind: TermKind,
+    /// Q, N, B, K, R, Ω0 (peak) or σ.
+    pub value: f64,
+    /// f0 (Hz) for the sinusoid, Tc (s) for Gauss–Markov, 0 otherwise.
+    pub theta: f64,
+}
+
+impl Term {
+    /// Allan variance of this term at `tau` seconds.
+    pub fn avar(&self, tau: f64) -> f64 {
+        self.value * self.value * self.kind.shape(tau, self.theta)
+    }
+}
+
+/// Allan variance of the sum of independent `terms` at `tau` seconds (THEORY.md §2.4).
+pub fn total_avar(terms: &[Term], tau: f64) -> f64 {
+    terms.iter().map(|t| t.avar(tau)).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs()
+    }
+
+    /// `4 ∫ S(f) sin⁴(πfτ)/(πfτ)² df` (THEORY.md §2.1) by Simpson's rule in `u = πfτ`, up to
+    /// `u_max`, plus the tail with sin⁴ replaced by its mean 3/8 (valid when S is smooth there).
+    fn psd_avar(s: impl Fn(f64) -> f64, tau: f64, u_max: f64, tail: bool) -> f64 {
+        let n = (u_max * 400.0) as usize * 2;
+        let h = u_max / n as f64;
+        let g = |u: f64| {
+            let u = u.max(1e-9);
+            s(u / (PI * tau)) * u.sin().powi(4) / (u * u)
+        };
+        let mut acc = g(0.0) + g(u_max);
+        for i in 1..n {
+            acc += g(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        let mut integral = acc * h / 3.0;
+        if tail {
+            // ∫_{u_max}^{∞} S(u/(πτ)) (3/8)/u² du by Simpson in v = 1/u on (0, 1/u_max].
+            let m = 2000;
+            let vh = (1.0 / u_max) / m as f64;
+            let gv = |v: f64| {
+                if v == 0.0 {
+                    0.0
+                } else {
+                    s(1.0 / (v * PI * tau)) * 3.0 / 8.0
+                }
+            };
+            let mut t = gv(0.0) + gv(1.0 / u_max);
+            for i in 1..m {
+                t += gv(i as f64 * vh) * if i % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            integral += t * vh / 3.0;
+        }
+        4.0 * integral / (PI * tau)
+    }
+
+    #[test]
+    fn white_rrw_gm_flicker_match_their_psd_integrals() {
+        let (n, k, b) = (1.7e-4, 2e-5, 4e-5);
+        for tau in [0.01, 1.0, 37.0] {
+            let white = psd_avar(|_| n * n, tau, 2000.0, true);
+            assert!(
+                rel(white, n * n * TermKind::White.shape(tau, 0.0)) < 1e-5,
+                "white tau={tau}"
+            );
+            let kk = k / (2.0 * PI);
+            let rrw = psd_avar(|f| kk * kk / (f * f), tau, 200.0, false);
+            assert!(
+                rel(rrw, k * k * TermKind::Rrw.shape(tau, 0.0)) < 1e-5,
+                "rrw tau={tau}"
+            );
+            for tc in [0.05 * tau, tau, 20.0 * tau] {
+                let (sigma, qc) = (3e-3, (2.0f64).sqrt() * 3e-3 / tc.sqrt());
+                let gm = psd_avar(
+                    |f| (qc * tc).powi(2) / (1.0 + (2.0 * PI * f * tc).powi(2)),
+                    tau,
+                    2000.0,
+                    true,
+                );
+                let want = sigma * sigma * TermKind::GaussMarkov.shape(tau, tc);
+                assert!(rel(gm, want) < 1e-4, "gm tau={tau} tc={tc}: {gm} vs {want}");
+            }
+            // Flicker with a cut-off far above 1/τ: within 0.1 % of the floor (THEORY.md §2.3).
+            let f0 = 3000.0 / tau;
+            let u0 = PI * f0 * tau;
+            let fl = psd_avar(
+                |f| if f <= f0 { b * b / (2.0 * PI * f) } else { 0.0 },
+                tau,
+                u0,
+                false,
+            );
+            assert!(
+                rel(fl, b * b * FLICKER_FLOOR) < 1e-3,
+                "flicker tau={tau}: {fl}"
+            );
+        }
+    }
+
+    #[test]
+    fn read_off_points_and_peaks_from_theory_table() {
+        // ADEV(√3) = Q, ADEV(1) = N, ADEV(3) = K, ADEV(√2) = R (THEORY.md §2.2).
+        assert!(rel(TermKind::Quantization.shape(3f64.sqrt(), 0.0), 1.0) < 1e-12);
+        assert!(rel(TermKind::Rrw.shape(3.0, 0.0), 1.0) < 1e-12);
+        assert!(rel(TermKind::Ramp.shape(2f64.sqrt(), 0.0), 1.0) < 1e-12);
+        assert!(rel(FLICKER_FLOOR.sqrt(), 0.66428) < 1e-5);
+        // Sinusoid: peak ADEV 0.72461 Ω0 at τ = 0.37101/f0; zeros at τ = k/f0.
+        let f0 = 2.5;
+        let peak = (1..100_000)
+            .map(|i| sinusoid_shape(i as f64 * 1e-5, f0))
+            .fold(0.0, f64::max);
+        assert!(rel(peak.sqrt(), 0.72461) < 1e-4);
+        assert!(rel(sinusoid_shape(0.37101 / f0, f0).sqrt(), 0.72461) < 1e-4);
+        assert!(sinusoid_shape(2.0 / f0, f0) < 1e-28);
+        // Gauss–Markov: peak ADEV 0.61736 σ at τ = 1.8926 Tc; limits 2σ²Tc/τ and 2σ²τ/(3Tc).
+        let tc = 7.0;
+        assert!(rel(gauss_markov_shape(1.8926 * tc, tc).sqrt(), 0.61736) < 1e-4);
+        assert!(rel(gauss_markov_shape(1e4 * tc, tc), 2.0 * tc / (1e4 * tc)) < 2e-4);
+        for x in [1e-6, 5e-4, 1.1e-3, 1e-2] {
+            assert!(
+                rel(
+                    gauss_markov_shape(x * tc, tc),
+                    2.0 * x / 3.0 * (1.0 - 0.75 * x)
+                ) < 1e-4,
+                "x={x}"
+            );
+        }
+    }
+
+    #[test]
+    fn gm_series_and_closed_form_agree_at_the_switch() {
+        let (a, b) = (
+            gauss_markov_shape(0.999_999e-3, 1.0),
+            gauss_markov_shape(1.000_001e-3, 1.0),
+        );
+        assert!(rel(a, b) < 1e-5);
+    }
+
+    #[test]
+    fn parse_names() {
+        assert_eq!(TermKind::parse("rrw").unwrap(), TermKind::Rrw);
+        let e = TermKind::parse("pink").unwrap_err().to_string();
+        assert!(
+            e.contains("'gauss_markov'") && e.contains("\"pink\""),
+            "{e}"
+        );
+    }
+}

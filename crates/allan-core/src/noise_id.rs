@@ -1,0 +1,194 @@
+//! Power-law noise identification by the lag-1 autocorrelation (Riley & Greenhall, EFTF 2004).
+//!
+//! $$r_1 = \frac{\sum_t (z_t - \bar z)(z_{t+1} - \bar z)}{\sum_t (z_t - \bar z)^2},\qquad
+//!   \delta = \frac{r_1}{1 + r_1},\qquad \alpha = -\operatorname{round}(2\delta) - 2d$$
+//!
+//! `z` are the non-overlapping `m`-averages of the rate (THEORY.md §4.4), with their linear trend
+//! removed, differenced `d` times until `δ < 0.25` (stationary) or `d = 2`. `α` is the exponent of
+//! the rate PSD `S(f) ∝ f^α`: +2 quantization (white angle), 0 white (ARW/VRW), −1 flicker (bias
+//! instability), −2 rate random walk. Same algorithm as allantools' `autocorr_noise_id`.
+//!
+//! The averages are read straight from the phase buffer, `z_t ∝ θ_{(t+1)m} − θ_{tm}`, and every
+//! sum is streamed: no buffer of `L/m` values is allocated per τ.
+
+use crate::sum::Neumaier;
+
+/// Fewest non-overlapping averages for which the lag-1 method is used (allantools: 30).
+pub const MIN_AVERAGES: usize = 30;
+
+/// Largest number of differences (2 for the Allan variance).
+const D_MAX: usize = 2;
+
+/// Identified noise type at one averaging factor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseId {
+    /// Integer PSD exponent α ∈ {+2, +1, 0, −1, −2}.
+    pub alpha: i32,
+    /// Continuous estimate `−2(δ + d)`.
+    pub alpha_continuous: f64,
+}
+
+/// Identify the noise type at averaging factor `m` from phase points `theta` (sample units).
+///
+/// Returns `None` when fewer than [`MIN_AVERAGES`] non-overlapping averages exist.
+pub fn lag1(theta: &[f64], m: usize) -> Option<NoiseId> {
+    if m == 0 {
+        return None;
+    }
+    let n = theta.len().saturating_sub(1) / m;
+    if n < MIN_AVERAGES {
+        return None;
+    }
+    let z = |t: usize| theta[(t + 1) * m] - theta[t * m];
+    let (a, b) = linear_trend(n, z);
+    let detrended = |t: usize| z(t) - a - b * t as f64;
+    let mut d = 0usize;
+    loop {
+        let len = n - d;
+        let r1 = match d {
+            0 => lag1_acf(len, detrended),
+            1 => lag1_acf(len, |t| detrended(t + 1) - detrended(t)),
+            _ => lag1_acf(len, |t| {
+                detrended(t + 2) - 2.0 * detrended(t + 1) + detrended(t)
+            }),
+        };
+        let delta = r1 / (1.0 + r1);
+        if delta < 0.25 || d >= D_MAX {
+            let alpha_continuous = -2.0 * (delta + d as f64);
+            let alpha = (-(2.0 * delta).round() as i32 - 2 * d as i32).clamp(-2, 2);
+            return Some(NoiseId {
+                alpha,
+                alpha_continuous,
+            });
+        }
+        d += 1;
+    }
+}
+
+/// Least-squares line `a + b·t` through `z(0..n)`.
+fn linear_trend(n: usize, z: impl Fn(usize) -> f64) -> (f64, f64) {
+    let nf = n as f64;
+    let t_mean = (nf - 1.0) / 2.0;
+    let (mut sz, mut stz) = (Neumaier::new(), Neumaier::new());
+    for t in 0..n {
+        let v = z(t);
+        sz.add(v);
+        stz.add((t as f64 - t_mean) * v);
+    }
+    let z_mean = sz.value() / nf;
+    let stt = nf * (nf * nf - 1.0) / 12.0;
+    let b = if stt > 0.0 { stz.value() / stt } else { 0.0 };
+    (z_mean - b * t_mean, b)
+}
+
+/// Lag-1 autocorrelation of `x(0..n)` about its mean (0 for a constant series).
+fn lag1_acf(n: usize, x: impl Fn(usize) -> f64) -> f64 {
+    let mut s = Neumaier::new();
+    for t in 0..n {
+        s.add(x(t));
+    }
+    let mean = s.value() / n as f64;
+    let (mut num, mut den) = (Neumaier::new(), Neumaier::new());
+    let mut prev = x(0) - mean;
+    den.add(prev * prev);
+    for t in 1..n {
+        let cur = x(t) - mean;
+        num.add(prev * cur);
+        den.add(cur * cur);
+        prev = cur;
+    }
+    if den.value() > 0.0 {
+        num.value() / den.value()
+    } else {
+        0.0
+    }
+}
+
+/// Identified `α` at every `m` of an ascending grid; τ with too few averages take the `α` of the
+/// largest identifiable τ below them (`carried` counts them). With no identifiable τ at all,
+/// every `α` is 0 (white) and all are counted as carried.
+pub fn alphas(theta: &[f64], ms: &[usize]) -> (Vec<i32>, usize) {
+    use rayon::prelude::*;
+    let ids: Vec<Option<NoiseId>> = ms.par_iter().map(|&m| lag1(theta, m)).collect();
+    let mut last = 0i32;
+    let mut carried = 0usize;
+    let out = ids
+        .iter()
+        .map(|id| match id {
+            Some(id) => {
+                last = id.alpha;
+                id.alpha
+            }
+            None => {
+                carried += 1;
+                last
+            }
+        })
+        .collect();
+    (out, carried)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    fn phase(y: &[f64]) -> Vec<f64> {
+        let mut th = vec![0.0];
+        for v in y {
+            th.push(th.last().copied().unwrap_or(0.0) + v);
+        }
+        th
+    }
+
+    fn white(n: usize, seed: u64) -> Vec<f64> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..n).map(|_| StandardNormal.sample(&mut rng)).collect()
+    }
+
+    #[test]
+    fn identifies_white_rrw_and_quantization() {
+        for seed in 0..10 {
+            let w = white(8193, seed);
+            let y_white = &w[1..];
+            let y_rrw: Vec<f64> = phase(y_white)[1..].to_vec();
+            let y_quant: Vec<f64> = w.windows(2).map(|p| p[1] - p[0]).collect();
+            for m in [1, 4, 16] {
+                assert_eq!(
+                    lag1(&phase(y_white), m).map(|i| i.alpha),
+                    Some(0),
+                    "white m={m}"
+                );
+                assert_eq!(
+                    lag1(&phase(&y_rrw), m).map(|i| i.alpha),
+                    Some(-2),
+                    "rrw m={m}"
+                );
+            }
+            assert_eq!(
+                lag1(&phase(&y_quant), 1).map(|i| i.alpha),
+                Some(2),
+                "quantization"
+            );
+        }
+    }
+
+    #[test]
+    fn too_few_averages_is_none_and_carried() {
+        let th = phase(&white(100, 1));
+        assert!(lag1(&th, 4).is_none());
+        assert!(lag1(&th, 3).is_some());
+        let (a, carried) = alphas(&th, &[1, 2, 3, 4, 8]);
+        assert_eq!(carried, 2);
+        assert_eq!(a[3], a[2]);
+        assert_eq!(a[4], a[2]);
+    }
+
+    #[test]
+    fn constant_series_does_not_panic() {
+        let th: Vec<f64> = (0..200).map(|i| i as f64).collect();
+        assert!(lag1(&th, 1).is_some());
+    }
+}

@@ -1,0 +1,434 @@
+//! Exact, seeded generators of every noise term (THEORY.md §8.1), so that the simulated series
+//! has exactly the AVAR of [`crate::model::terms`]:
+//!
+//! $$y_k = b + \sum_{terms} y^{(term)}_k,\qquad \operatorname{AVAR}[y](\tau) = \sum_{terms} \operatorname{AVAR}_{term}(\tau)$$
+//!
+//! Samples are **interval averages** over `[kτ0, (k+1)τ0)`, as real IMUs output them, so the
+//! continuous formulas hold at every m (point samples of RRW would be 50 % high at m = 1, §8.2):
+//!
+//! * white N: `y_k = N √fs w_k`;
+//! * quantization Q: `y_k = (e_{k+1} − e_k)/τ0`, `e ~ N(0, Q²)` (white angle error);
+//! * flicker B: Kasdin & Walter (1992) filter `h_0 = 1, h_k = h_{k−1}(k − ½)/k` applied by FFT
+//!   convolution to white noise of variance B² (one-sided PSD `B²/(πf)` = IEEE `S = B²/(2πf)`).
+//!   Its AVAR is the *discrete* 1/f form (1.44× the continuous floor at m = 1, 1.05× at m = 4,
+//!   → floor for m ≳ 16); memory is the record length;
+//! * RRW K: per step `(Δb, I) ~ N(0, K²[[h, h²/2], [h²/2, h³/3]])`, `y_k = b_k + I_k/h`;
+//! * ramp R: `y_k = R (k + ½) τ0` (the interval average of `R t`);
+//! * sinusoid Ω0, f0: `Ω0 [cos(ωt_k + φ) − cos(ωt_{k+1} + φ)]/(ωτ0)`, random phase φ;
+//! * Gauss–Markov σ, Tc: the exact joint recursion of the state and its interval integral
+//!   (`Var u = σ²(1−φ²)`, `Var v = 2σ²Tc[h − 2Tc(1−φ) + (Tc/2)(1−φ²)]`, `Cov = σ²Tc(1−φ)²`),
+//!   stationary start;
+//! * constant bias b.
+//!
+//! Every (axis, term) pair draws from its own ChaCha8 stream of the one seed, so adding a term or
+//! an axis does not change the others.
+
+use std::f64::consts::PI;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use rustfft::{FftPlanner, num_complex::Complex};
+
+use crate::error::{AllanError, Result};
+use crate::model::terms::{Term, TermKind};
+
+/// What to simulate on one axis.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AxisSpec {
+    /// Noise terms (at most one of each kind).
+    pub terms: Vec<Term>,
+    /// Constant bias, rate units.
+    pub bias: f64,
+}
+
+/// `n` interval-averaged rate samples at `fs` Hz for one axis.
+///
+/// # Errors
+/// `BadRate`, `TooShort` (n < 2), `InvalidParameter` for negative / non-finite parameters,
+/// a sinusoid frequency ≤ 0 or a Gauss–Markov time ≤ 0.
+pub fn simulate_axis(spec: &AxisSpec, fs: f64, n: usize, seed: u64, axis: u64) -> Result<Vec<f64>> {
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(AllanError::BadRate { fs });
+    }
+    if n < 2 {
+        return Err(AllanError::TooShort { n, need: 2 });
+    }
+    if !spec.bias.is_finite() {
+        return Err(bad("bias", format!("must be finite, got {}", spec.bias)));
+    }
+    let mut y = vec![spec.bias; n];
+    for t in &spec.terms {
+        check_term(t)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(axis * 16 + t.kind as u64);
+        let h = 1.0 / fs;
+        match t.kind {
+            TermKind::White => add_white(&mut y, t.value * fs.sqrt(), &mut rng),
+            TermKind::Quantization => add_quantization(&mut y, t.value, fs, &mut rng),
+            TermKind::Flicker => add_flicker(&mut y, t.value, &mut rng),
+            TermKind::Rrw => add_rrw(&mut y, t.value, h, &mut rng),
+            TermKind::Ramp => y
+                .iter_mut()
+                .enumerate()
+                .for_each(|(k, v)| *v += t.value * (k as f64 + 0.5) * h),
+            TermKind::Sinusoid => add_sinusoid(&mut y, t.value, t.theta, h, &mut rng),
+            TermKind::GaussMarkov => add_gauss_markov(&mut y, t.value, t.theta, h, &mut rng),
+        }
+    }
+    Ok(y)
+}
+
+fn bad(name: &'static str, message: String) -> AllanError {
+    AllanError::InvalidParameter { name, message }
+}
+
+fn check_term(t: &Term) -> Result<()> {
+    if !(t.value.is_finite() && t.value >= 0.0) {
+        return Err(bad(
+            "terms",
+            format!(
+                "{} must be a finite value >= 0, got {}",
+                t.kind.name(),
+                t.value
+            ),
+        ));
+    }
+    if t.kind.is_nonlinear() && !(t.theta.is_finite() && t.theta > 0.0) {
+        let what = if t.kind == TermKind::Sinusoid {
+            "frequency (Hz)"
+        } else {
+            "correlation time (s)"
+        };
+        return Err(bad(
+            "terms",
+            format!(
+                "{} {what} must be finite and > 0, got {}",
+                t.kind.name(),
+                t.theta
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn normal(rng: &mut ChaCha8Rng) -> f64 {
+    rng.sample(StandardNormal)
+}
+
+fn add_white(y: &mut [f64], sd: f64, rng: &mut ChaCha8Rng) {
+    for v in y.iter_mut() {
+        *v += sd * normal(rng);
+    }
+}
+
+fn add_quantization(y: &mut [f64], q: f64, fs: f64, rng: &mut ChaCha8Rng) {
+    let mut prev = q * normal(rng);
+    for v in y.iter_mut() {
+        let e = q * normal(rng);
+        *v += (e - prev) * fs;
+        prev = e;
+    }
+}
+
+/// Kasdin–Walter α = 1 filter by zero-padded FFT convolution (length ≥ 2n, power of two).
+fn add_flicker(y: &mut [f64], b: f64, rng: &mut ChaCha8Rng) {
+    let n = y.len();
+    let len = (2 * n).next_power_of_two();
+    let mut h = vec![Complex::new(0.0, 0.0); len];
+    let mut w = vec![Complex::new(0.0, 0.0); len];
+    let mut hk = 1.0;
+    for k in 0..n {
+        if k > 0 {
+            hk *= (k as f64 - 0.5) / k as f64;
+        }
+        h[k].re = hk;
+        w[k].re = b * normal(rng);
+    }
+    let mut planner = FftPlanner::new();
+    let fwd = planner.plan_fft_forward(len);
+    let inv = planner.plan_fft_inverse(len);
+    fwd.process(&mut h);
+    fwd.process(&mut w);
+    for (a, c) in w.iter_mut().zip(&h) {
+        *a *= c;
+    }
+    inv.process(&mut w);
+    let scale = 1.0 / len as f64;
+    for (v, c) in y.iter_mut().zip(&w) {
+        *v += c.re * scale;
+    }
+}
+
+fn add_rrw(y: &mut [f64], k: f64, h: f64, rng: &mut ChaCha8Rng) {
+    // Cholesky of K²[[h, h²/2], [h²/2, h³/3]]: Δb = K√h z1, I/h = K(√h/2 z1 + √(h/12) z2).
+    let (a, c) = (k * h.sqrt(), k * (h / 12.0).sqrt());
+    let mut bias = 0.0;
+    for v in y.iter_mut() {
+        let (z1, z2) = (normal(rng), normal(rng));
+        *v += bias + 0.5 * a * z1 + c * z2;
+        bias += a * z1;
+    }
+}
+
+fn add_sinusoid(y: &mut [f64], amp: f64, f0: f64, h: f64, rng: &mut ChaCha8Rng) {
+    let phase = rng.random::<f64>() * 2.0 * PI;
+    let w = 2.0 * PI * f0;
+    // Average of sin(wt + φ) over [t_k, t_k + h] = [cos(wt_k + φ) − cos(wt_k + wh + φ)]/(wh)
+    //   = 2 sin(wh/2) sin(wt_k + wh/2 + φ)/(wh)   (no cancellation for small wh).
+    let gain = if w * h > 1e-12 {
+        2.0 * (0.5 * w * h).sin() / (w * h)
+    } else {
+        1.0
+    };
+    for (k, v) in y.iter_mut().enumerate() {
+        *v += amp * gain * (w * (k as f64 + 0.5) * h + phase).sin();
+    }
+}
+
+/// `x − 2(1 − e^{−x}) + (1 − e^{−2x})/2`, by its series `Σ_{k≥3} (−1)^k (2 − 2^{k−1}) x^k / k!` for small x.
+fn gm_integral_factor(x: f64) -> f64 {
+    if x > 0.1 {
+        return x + 2.0 * (-x).exp_m1() - 0.5 * (-2.0 * x).exp_m1();
+    }
+    let mut sum = 0.0;
+    let mut term = x * x / 2.0; // x^k / k! at k = 2
+    for k in 3..30 {
+        term *= x / k as f64;
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        sum += sign * (2.0 - 2f64.powi(k - 1)) * term;
+    }
+    sum
+}
+
+fn add_gauss_markov(y: &mut [f64], sigma: f64, tc: f64, h: f64, rng: &mut ChaCha8Rng) {
+    let x = h / tc;
+    let phi = (-x).exp();
+    let one_m_phi = -(-x).exp_m1();
+    let one_m_phi2 = -(-2.0 * x).exp_m1();
+    let var_u = sigma * sigma * one_m_phi2;
+    let var_v = 2.0 * sigma * sigma * tc * tc * gm_integral_factor(x);
+    let cov = sigma * sigma * tc * one_m_phi * one_m_phi;
+    let su = var_u.sqrt();
+    let l21 = if su > 0.0 { cov / su } else { 0.0 };
+    let l22 = (var_v - l21 * l21).max(0.0).sqrt();
+    let mut state = sigma * normal(rng);
+    for v in y.iter_mut() {
+        let (z1, z2) = (normal(rng), normal(rng));
+        let integral = tc * one_m_phi * state + l21 * z1 + l22 * z2;
+        *v += integral / h;
+        state = phi * state + su * z1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ci::edf_simple;
+    use crate::{Options, Series, TauGrid, oadev};
+
+    /// Overlapping AVAR at cluster size `m` (fs = 1 so τ = m), by the tested kernel.
+    fn oavar_rate(y: &[f64], m: usize) -> f64 {
+        let opts = Options {
+            grid: TauGrid::Explicit(vec![m as f64]),
+            ..Options::default()
+        };
+        oadev(&[Series::contiguous(y)], 1.0, &opts)
+            .map(|r| r.avar[0][0])
+            .unwrap_or(f64::NAN)
+    }
+
+    fn sim(kind: TermKind, value: f64, theta: f64, fs: f64, n: usize, seed: u64) -> Vec<f64> {
+        let spec = AxisSpec {
+            terms: vec![Term { kind, value, theta }],
+            bias: 0.0,
+        };
+        simulate_axis(&spec, fs, n, seed, 0).unwrap()
+    }
+
+    /// Mean AVAR of `runs` recordings vs the formula, within 5σ of the χ² scatter (THEORY.md §8.3).
+    fn check(
+        kind: TermKind,
+        value: f64,
+        theta: f64,
+        alpha: i32,
+        ms: &[usize],
+        want: impl Fn(usize) -> f64,
+    ) {
+        let (fs, n, runs) = (10.0, 1 << 14, 8);
+        for &m in ms {
+            let mean: f64 = (0..runs)
+                .map(|s| oavar_rate(&sim(kind, value, theta, fs, n, s), m))
+                .sum::<f64>()
+                / runs as f64;
+            let edf = edf_simple(alpha, n + 1, m) * runs as f64;
+            let tol = 5.0 * (2.0 / edf).sqrt();
+            let w = want(m);
+            assert!(
+                (mean / w - 1.0).abs() < tol,
+                "{kind:?} m={m}: {mean} vs {w} (tol {tol})"
+            );
+        }
+    }
+
+    #[test]
+    fn generators_match_the_exact_avar() {
+        let fs = 10.0;
+        let tau = |m: usize| m as f64 / fs;
+        let term = |kind, value, theta| move |m| Term { kind, value, theta }.avar(tau(m));
+        check(
+            TermKind::White,
+            0.3,
+            0.0,
+            0,
+            &[1, 2, 16, 256],
+            term(TermKind::White, 0.3, 0.0),
+        );
+        check(
+            TermKind::Quantization,
+            0.02,
+            0.0,
+            2,
+            &[1, 3, 40],
+            term(TermKind::Quantization, 0.02, 0.0),
+        );
+        check(
+            TermKind::Rrw,
+            0.05,
+            0.0,
+            -2,
+            &[1, 2, 16, 256],
+            term(TermKind::Rrw, 0.05, 0.0),
+        );
+        check(
+            TermKind::GaussMarkov,
+            0.4,
+            0.5,
+            -2,
+            &[1, 2, 8],
+            term(TermKind::GaussMarkov, 0.4, 0.5),
+        );
+        check(
+            TermKind::GaussMarkov,
+            0.4,
+            2.0,
+            0,
+            &[64, 256],
+            term(TermKind::GaussMarkov, 0.4, 2.0),
+        );
+    }
+
+    /// Discrete 1/f AVAR factors of THEORY.md §8.1 (independent numbers): 1.4427, 1.1542, 1.0500,
+    /// 1.0154 at m = 1, 2, 4, 8 times the floor (2 ln 2/π) B².
+    #[test]
+    fn kasdin_flicker_matches_the_discrete_factors() {
+        let b = 0.7;
+        let floor = crate::model::terms::FLICKER_FLOOR * b * b;
+        let runs = 16;
+        for (m, factor) in [
+            (1usize, std::f64::consts::LOG2_E), // 1.4427 = 1/ln 2
+            (2, 1.1542),
+            (4, 1.0500),
+            (8, 1.0154),
+            (64, 1.0004),
+        ] {
+            let mean: f64 = (0..runs)
+                .map(|s| oavar_rate(&sim(TermKind::Flicker, b, 0.0, 1.0, 1 << 14, s), m))
+                .sum::<f64>()
+                / runs as f64;
+            let tol = 5.0 * (2.0 / (edf_simple(-1, (1 << 14) + 1, m) * runs as f64)).sqrt();
+            assert!(
+                (mean / (factor * floor) - 1.0).abs() < tol,
+                "m={m}: {} vs {factor}",
+                mean / floor
+            );
+        }
+    }
+
+    #[test]
+    fn sinusoid_and_ramp_are_exact() {
+        let (fs, n) = (50.0, 200_000);
+        let y = sim(TermKind::Sinusoid, 0.2, 1.3, fs, n, 3);
+        for m in [3usize, 14, 29, 100] {
+            let want = Term {
+                kind: TermKind::Sinusoid,
+                value: 0.2,
+                theta: 1.3,
+            }
+            .avar(m as f64 / fs);
+            let got = oavar_rate(&y, m);
+            assert!(
+                (got - want).abs() < 1e-2 * want + 1e-8,
+                "m={m}: {got} vs {want}"
+            );
+        }
+        let y = sim(TermKind::Ramp, 0.01, 0.0, fs, 1000, 0);
+        let want = Term {
+            kind: TermKind::Ramp,
+            value: 0.01,
+            theta: 0.0,
+        }
+        .avar(7.0 / fs);
+        assert!((oavar_rate(&y, 7) / want - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn seeded_streams_are_reproducible_and_independent() {
+        let a = AxisSpec {
+            terms: vec![Term {
+                kind: TermKind::White,
+                value: 1.0,
+                theta: 0.0,
+            }],
+            bias: 0.5,
+        };
+        let mut b = a.clone();
+        b.terms.push(Term {
+            kind: TermKind::Ramp,
+            value: 0.0,
+            theta: 0.0,
+        });
+        let ya = simulate_axis(&a, 1.0, 100, 9, 0).unwrap();
+        assert_eq!(ya, simulate_axis(&b, 1.0, 100, 9, 0).unwrap());
+        assert_ne!(ya, simulate_axis(&a, 1.0, 100, 9, 1).unwrap());
+        assert!((ya.iter().sum::<f64>() / 100.0 - 0.5).abs() < 0.5);
+    }
+
+    #[test]
+    fn gm_series_matches_closed_form() {
+        for x in [0.05f64, 0.1, 0.0999] {
+            let direct = x + 2.0 * (-x).exp_m1() - 0.5 * (-2.0 * x).exp_m1();
+            assert!((gm_integral_factor(x) / direct - 1.0).abs() < 1e-9, "x={x}");
+        }
+        assert!((gm_integral_factor(1e-4) / (1e-12 / 3.0) - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        let bad_gm = AxisSpec {
+            terms: vec![Term {
+                kind: TermKind::GaussMarkov,
+                value: 1.0,
+                theta: 0.0,
+            }],
+            bias: 0.0,
+        };
+        assert!(
+            simulate_axis(&bad_gm, 1.0, 10, 0, 0)
+                .unwrap_err()
+                .to_string()
+                .contains("correlation time")
+        );
+        let neg = AxisSpec {
+            terms: vec![Term {
+                kind: TermKind::White,
+                value: -1.0,
+                theta: 0.0,
+            }],
+            bias: 0.0,
+        };
+        assert!(simulate_axis(&neg, 1.0, 10, 0, 0).is_err());
+        assert!(simulate_axis(&AxisSpec::default(), 0.0, 10, 0, 0).is_err());
+        assert!(simulate_axis(&AxisSpec::default(), 1.0, 1, 0, 0).is_err());
+    }
+}
