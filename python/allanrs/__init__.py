@@ -10,6 +10,21 @@ from . import examples, plot
 from ._core import __version__
 from .estimate import adev
 from .exceptions import AllanError
+from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff
 from .result import AllanResult
+from .simulation import simulate
 
-__all__ = ["AllanError", "AllanResult", "__version__", "adev", "examples", "plot"]
+__all__ = [
+    "AllanError",
+    "AllanResult",
+    "NoiseModel",
+    "NoiseModelSet",
+    "Readoff",
+    "__version__",
+    "adev",
+    "examples",
+    "fit",
+    "plot",
+    "readoff",
+    "simulate",
+]

@@ -17,4 +17,20 @@ def oadev(
     n_taus: int,
     taus: list[float] | None,
     stop_ratio: float,
+    confidence: float | None = None,
 ) -> dict[str, Any]: ...
+def model_avar(terms: list[tuple[str, float, float]], tau: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+def fit_curve(
+    tau: npt.NDArray[np.float64],
+    avar: npt.NDArray[np.float64],
+    *,
+    terms: list[str],
+    n_rate_samples: int | None,
+    fs: float | None,
+    tau_min: float,
+    tau_max: float,
+    start: list[tuple[str, float, float]],
+) -> dict[str, Any]: ...
+def simulate(
+    axes: list[tuple[list[tuple[str, float, float]], float]], fs: float, n: int, seed: int
+) -> npt.NDArray[np.float64]: ...

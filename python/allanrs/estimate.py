@@ -62,6 +62,7 @@ def adev(
     convention: Convention = "nist",
     axes: Sequence[str] | None = None,
     units: Sequence[str] | None = None,
+    confidence: float | None = 0.683,
 ) -> AllanResult:
     """Fully overlapping Allan deviation of one or more axes.
 
@@ -92,11 +93,16 @@ def adev(
     axes, units : sequence of str, optional
         Axis names and rate units. Defaults: the six-axis IMU layout ``gyro_x..accel_z`` in
         rad/s and m/s² for k = 6, ``x, y, z`` for k = 3, units unknown otherwise.
+    confidence : float or None
+        Confidence level of the χ² intervals ``ci_low``/``ci_high`` (default 0.683, "1σ").
+        Each τ also gets its identified noise type ``alpha`` (lag-1 autocorrelation) and the
+        EDF of that type (NIST SP 1065 Table 5). ``None`` skips all three.
 
     Returns
     -------
     AllanResult
-        ``tau`` (s), ``m``, ``avar``, ``adev``, ``n_pairs``, ``fs``, ``kind``, ``axes``.
+        ``tau`` (s), ``m``, ``avar``, ``adev``, ``n_pairs``, ``fs``, ``kind``, ``axes``, and
+        with ``confidence``: ``edf``, ``ci_low``, ``ci_high`` (ADEV bounds) and ``alpha``.
 
     Raises
     ------
@@ -116,6 +122,11 @@ def adev(
     cache-blocked pass per axis, in parallel, without the GIL; memory beyond the input is one
     (L + 1)-value buffer.
 
+    Noise identification (Riley & Greenhall 2004) reads the non-overlapping m-averages from the
+    same buffer; τ with fewer than 30 averages take the α of the largest identifiable τ below
+    them (their count is ``extra["alpha_carried"]``). The interval is
+    ``[ν σ̂²/χ²_{1-p/2}(ν), ν σ̂²/χ²_{p/2}(ν)]`` with p = 1 - confidence (SP 1065 eq. 45).
+
     Examples
     --------
     White noise of density N = 0.01/√100 = 0.001 (rad/s)/√Hz gives ADEV(τ) = N/√τ:
@@ -125,6 +136,8 @@ def adev(
     >>> res = ar.adev(0.01 * rng.standard_normal(100_000), fs=100.0)
     >>> round(float(res.adev[0] * np.sqrt(res.tau[0])), 4)
     0.001
+    >>> int(res.alpha[0]), round(float(res.edf[0]))  # white noise, ~2/3 of the 99 999 terms
+    (0, 66667)
     >>> ar.adev(np.ones(10), 1.0, taus=[100.0])
     Traceback (most recent call last):
     ...
@@ -155,6 +168,7 @@ def adev(
         n_taus=int(n_taus),
         taus=tau_list,
         stop_ratio=float(stop_ratio),
+        confidence=None if confidence is None else float(confidence),
     )
     k = a.shape[1]
     axes_t = tuple(axes) if axes is not None else default_axes(k)
@@ -173,4 +187,15 @@ def adev(
         n_samples=int(out["n_rate_samples"]),
         convention=convention,
         squeeze=squeeze,
+        edf_2d=_axes_last(out.get("edf")),
+        ci_low_2d=_axes_last(out.get("ci_low")),
+        ci_high_2d=_axes_last(out.get("ci_high")),
+        alpha_2d=None if "alpha" not in out else np.ascontiguousarray(out["alpha"].T).astype(np.int64),
+        confidence=None if confidence is None else float(confidence),
+        extra={} if "alpha_carried" not in out else {"alpha_carried": dict(zip(axes_t, out["alpha_carried"], strict=True))},
     )
+
+
+def _axes_last(a: np.ndarray | None) -> np.ndarray | None:
+    """(k, n) from the core -> (n, k)."""
+    return None if a is None else np.ascontiguousarray(a.T)

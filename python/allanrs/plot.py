@@ -30,8 +30,9 @@ def _pyplot() -> Any:
 def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure:
     """Log-log Allan deviation of every axis of ``result``, one panel per unit.
 
-    Axes sharing a unit (gyro rad/s, accel m/s²) share a panel. With ``path`` the figure is
-    saved (PNG, SVG, PDF by extension) and closed.
+    Axes sharing a unit (gyro rad/s, accel m/s²) share a panel. When the result carries
+    confidence intervals (``adev(..., confidence=0.683)``, the default) they are drawn as a
+    shaded band. With ``path`` the figure is saved (PNG, SVG, PDF by extension) and closed.
 
     Examples
     --------
@@ -53,7 +54,11 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
     adev2 = result.adev_2d
     for panel, (unit, cols) in zip(panels, groups.items(), strict=True):
         for j in cols:
-            panel.loglog(result.tau, adev2[:, j], "o-", ms=2.5, lw=1, label=result.axes[j])
+            (line,) = panel.loglog(result.tau, adev2[:, j], "o-", ms=2.5, lw=1, label=result.axes[j])
+            if result.ci_low_2d is not None and result.ci_high_2d is not None:
+                panel.fill_between(
+                    result.tau, result.ci_low_2d[:, j], result.ci_high_2d[:, j], color=line.get_color(), alpha=0.2, lw=0
+                )
         panel.set_xlabel(r"$\tau$ [s]")
         panel.set_ylabel(rf"$\sigma(\tau)$ [{unit}]" if unit else r"$\sigma(\tau)$")
         panel.grid(True, which="both", ls=":", lw=0.5)

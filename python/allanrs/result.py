@@ -8,6 +8,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from ._units import default_axes, default_units
+from .exceptions import AllanError
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -89,6 +92,131 @@ class AllanResult:
         """Allan deviation, always (n, k)."""
         return np.sqrt(self.avar_2d)
 
+    def _squeezed(self, a: np.ndarray | None) -> np.ndarray | None:
+        if a is None:
+            return None
+        return a[:, 0] if self.squeeze else a
+
+    @property
+    def edf(self) -> FloatArray | None:
+        """Equivalent χ² degrees of freedom per τ, (n,) or (n, k); None without ``confidence``."""
+        return self._squeezed(self.edf_2d)
+
+    @property
+    def ci_low(self) -> FloatArray | None:
+        """Lower ADEV bound at ``confidence``, (n,) or (n, k), input unit; None without ``confidence``."""
+        return self._squeezed(self.ci_low_2d)
+
+    @property
+    def ci_high(self) -> FloatArray | None:
+        """Upper ADEV bound at ``confidence``, (n,) or (n, k), input unit; None without ``confidence``."""
+        return self._squeezed(self.ci_high_2d)
+
+    @property
+    def alpha(self) -> IntArray | None:
+        """Identified power-law noise exponent α (S ∝ f^α) per τ: +2 quantization, 0 white,
+        -1 flicker, -2 random walk; (n,) or (n, k); None without ``confidence``."""
+        return self._squeezed(self.alpha_2d)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        tau: npt.ArrayLike,
+        adev: npt.ArrayLike,
+        n_pairs: npt.ArrayLike | None = None,
+        fs: float | None = None,
+        *,
+        axes: tuple[str, ...] | list[str] | None = None,
+        units: tuple[str, ...] | list[str] | None = None,
+    ) -> AllanResult:
+        """A result from an ADEV curve computed elsewhere (another tool, a paper, a datasheet).
+
+        Parameters
+        ----------
+        tau : (n,) array_like of float
+            Averaging times, s (> 0).
+        adev : (n,) or (n, k) array_like of float
+            Allan deviation per τ (and axis), in the rate unit. NaN points are kept (the fit
+            skips and counts them); zero or negative values are an error.
+        n_pairs : (n,) array_like of int, optional
+            Number of terms summed at each τ (L - 2m + 1). With ``fs`` it gives the record length
+            and hence absolute EDFs and confidence intervals; without it the fit weighs points
+            ∝ 1/τ and takes the uncertainty scale from the residuals.
+        fs : float, optional
+            Sample rate, Hz (NaN when unknown; m is then 0).
+        axes, units : sequence of str, optional
+            Axis names and rate units.
+
+        Returns
+        -------
+        AllanResult
+            With ``m = round(τ·fs)`` (0 when ``fs`` is unknown), ``n_pairs`` (0 when unknown) and
+            ``n_samples`` = L inferred from ``n_pairs`` (0 when unknown).
+
+        Raises
+        ------
+        AllanError
+            Shapes that do not match, τ ≤ 0 or not finite, ADEV ≤ 0, ``fs`` ≤ 0.
+
+        Examples
+        --------
+        >>> import numpy as np, allanrs as ar
+        >>> tau = np.array([0.1, 1.0, 10.0])
+        >>> res = ar.AllanResult.from_arrays(tau, 1e-3 / np.sqrt(tau))
+        >>> res.adev[1], res.fs
+        (np.float64(0.001), nan)
+        """
+        t = np.asarray(tau, dtype=np.float64).ravel()
+        a = np.asarray(adev, dtype=np.float64)
+        squeeze = a.ndim == 1
+        if squeeze:
+            a = a[:, None]
+        if a.ndim != 2 or a.shape[0] != t.size or t.size == 0:
+            raise AllanError(f"`adev` must have shape (n,) or (n, k) with n = len(tau) = {t.size}, got {a.shape}")
+        if not np.all(np.isfinite(t) & (t > 0)):
+            bad = np.flatnonzero(~(np.isfinite(t) & (t > 0)))[0]
+            raise AllanError(f"`tau` must be finite and > 0 s, got tau[{bad}] = {t[bad]}")
+        nonpos = np.argwhere(a <= 0)
+        if nonpos.size:
+            i, j = nonpos[0]
+            raise AllanError(
+                f"`adev` must be > 0 (or NaN for a missing point), got {a[i, j]} at tau[{i}] = {t[i]} s"
+                f" ({len(nonpos)} value(s) <= 0)"
+            )
+        if fs is None:
+            f = float("nan")
+        else:
+            f = float(fs)
+            if not (np.isfinite(f) and f > 0):
+                raise AllanError(f"`fs` must be a finite sample rate > 0 Hz or None, got {fs!r}")
+        m = np.rint(t * f).astype(np.int64) if np.isfinite(f) else np.zeros(t.size, dtype=np.int64)
+        if n_pairs is None:
+            pairs = np.zeros(t.size, dtype=np.int64)
+            n_samples = 0
+        else:
+            pairs = np.asarray(n_pairs, dtype=np.int64).ravel()
+            if pairs.size != t.size or np.any(pairs < 1):
+                raise AllanError(f"`n_pairs` must hold {t.size} integers >= 1, got {np.asarray(n_pairs)!r}")
+            n_samples = int(np.median(pairs + 2 * m - 1)) if np.isfinite(f) else 0
+        k = a.shape[1]
+        axes_t = tuple(axes) if axes is not None else default_axes(k)
+        units_t = tuple(units) if units is not None else default_units(k)
+        if len(axes_t) != k or len(units_t) != k:
+            raise AllanError(f"`axes` and `units` need {k} names, got {len(axes_t)} and {len(units_t)}")
+        return cls(
+            tau=t,
+            m=m,
+            avar_2d=a * a,
+            n_pairs=pairs,
+            fs=f,
+            kind="rate",
+            axes=axes_t,
+            units=units_t,
+            n_samples=n_samples,
+            squeeze=squeeze,
+            extra={"source": "from_arrays"},
+        )
+
     @property
     def n_axes(self) -> int:
         """Number of axes k."""
@@ -117,6 +245,12 @@ class AllanResult:
             n_samples=self.n_samples,
             convention=self.convention,
             squeeze=True,
+            edf_2d=None if self.edf_2d is None else self.edf_2d[:, j : j + 1],
+            ci_low_2d=None if self.ci_low_2d is None else self.ci_low_2d[:, j : j + 1],
+            ci_high_2d=None if self.ci_high_2d is None else self.ci_high_2d[:, j : j + 1],
+            alpha_2d=None if self.alpha_2d is None else self.alpha_2d[:, j : j + 1],
+            confidence=self.confidence,
+            timing=self.timing,
             extra=self.extra,
         )
 
@@ -131,7 +265,7 @@ class AllanResult:
         ('s', True)
         >>> _ = json.dumps(d)
         """
-        return {
+        out: dict[str, Any] = {
             "kind": self.kind,
             "convention": self.convention,
             "fs_hz": float(self.fs),
@@ -144,6 +278,17 @@ class AllanResult:
             "units": dict(zip(self.axes, self.units, strict=True)),
             "adev": {a: self.adev_2d[:, j].tolist() for j, a in enumerate(self.axes)},
         }
+        if self.confidence is not None:
+            out["confidence"] = float(self.confidence)
+        for key, arr in (
+            ("edf", self.edf_2d),
+            ("ci_low", self.ci_low_2d),
+            ("ci_high", self.ci_high_2d),
+            ("alpha", self.alpha_2d),
+        ):
+            if arr is not None:
+                out[key] = {a: arr[:, j].tolist() for j, a in enumerate(self.axes)}
+        return out
 
     def plot(self, ax: Any = None, path: str | None = None) -> Figure:
         """Log-log ADEV of every axis; saved to ``path`` when given. See :mod:`allanrs.plot`."""
@@ -164,4 +309,13 @@ class AllanResult:
         for i in rows:
             vals = " ".join(f"{v:>{width}.4e}" for v in self.adev_2d[i])
             lines.append(f"{self.tau[i]:>11.4g} {self.n_pairs[i]:>10d} {vals}")
+        if self.ci_low_2d is not None and self.ci_high_2d is not None and self.edf_2d is not None:
+            conf = f"{100 * (self.confidence or 0):.1f} %"
+            lines.append(f"{conf} interval of {names[0]} (edf, alpha):")
+            alpha = self.alpha_2d if self.alpha_2d is not None else np.zeros_like(self.edf_2d, dtype=np.int64)
+            for i in rows:
+                lines.append(
+                    f"{self.tau[i]:>11.4g}  [{self.ci_low_2d[i, 0]:.4e}, {self.ci_high_2d[i, 0]:.4e}]"
+                    f"  edf {self.edf_2d[i, 0]:>9.4g}  alpha {int(alpha[i, 0]):+d}"
+                )
         return "\n".join(lines)

@@ -5,6 +5,7 @@
 
 mod convert;
 mod error;
+mod model;
 mod oadev;
 
 use pyo3::prelude::*;
@@ -13,6 +14,8 @@ use pyo3::prelude::*;
 mod _core {
     #[pymodule_export]
     use super::error::AllanError;
+    #[pymodule_export]
+    use super::model::{fit_curve, model_avar, simulate};
     #[pymodule_export]
     use super::oadev::oadev;
 

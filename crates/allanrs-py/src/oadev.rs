@@ -1,5 +1,6 @@
 //! Binding of `allan_core::oadev`.
 
+use allan_core::ci::{self, Intervals};
 use allan_core::{Oadev, Options, Sample, oadev as core_oadev};
 use numpy::{Element, IntoPyArray, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -10,7 +11,7 @@ use crate::error::PyAllanErr;
 
 /// Overlapping Allan variance of a 2-D float32/float64 array (see `allanrs.adev`).
 #[pyfunction]
-#[pyo3(signature = (data, fs, *, kind, convention, taus_name, n_taus, taus, stop_ratio))]
+#[pyo3(signature = (data, fs, *, kind, convention, taus_name, n_taus, taus, stop_ratio, confidence=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn oadev<'py>(
     py: Python<'py>,
@@ -22,12 +23,17 @@ pub fn oadev<'py>(
     n_taus: usize,
     taus: Option<Vec<f64>>,
     stop_ratio: f64,
+    confidence: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if let Some(c) = confidence {
+        ci::check_confidence(c).map_err(PyAllanErr)?;
+    }
     let opts = Options {
         kind: convert::kind(kind)?,
         convention: convert::convention(convention)?,
         grid: convert::grid(taus_name, n_taus, taus)?,
         stop_ratio,
+        identify_noise: confidence.is_some(),
     };
     let out = if let Ok(a) = data.extract::<PyReadonlyArray2<'py, f64>>() {
         run(py, &a, fs, &opts)?
@@ -35,7 +41,18 @@ pub fn oadev<'py>(
         let a = data.extract::<PyReadonlyArray2<'py, f32>>()?;
         run(py, &a, fs, &opts)?
     };
-    to_dict(py, out)
+    let intervals = match confidence {
+        Some(c) => Some(
+            out.avar
+                .iter()
+                .zip(&out.alpha)
+                .map(|(v, a)| ci::intervals(v, a, &out.m, out.n_rate_samples, c))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(PyAllanErr)?,
+        ),
+        None => None,
+    };
+    to_dict(py, out, intervals)
 }
 
 fn run<T: Sample + Element>(
@@ -49,13 +66,31 @@ fn run<T: Sample + Element>(
         .map_err(PyAllanErr)
 }
 
-fn to_dict(py: Python<'_>, r: Oadev) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    let k = r.avar.len();
-    let n_tau = r.m.len();
-    let flat: Vec<f64> = r.avar.into_iter().flatten().collect();
-    let avar = numpy::ndarray::Array2::from_shape_vec((k, n_tau), flat)
+/// `(k, n_tau)` array from one row per axis.
+fn rows<'py, T: numpy::Element>(
+    py: Python<'py>,
+    rows: Vec<Vec<T>>,
+    n_tau: usize,
+) -> PyResult<Bound<'py, numpy::PyArray2<T>>> {
+    let k = rows.len();
+    let flat: Vec<T> = rows.into_iter().flatten().collect();
+    let a = numpy::ndarray::Array2::from_shape_vec((k, n_tau), flat)
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    Ok(a.into_pyarray(py))
+}
+
+fn to_dict(py: Python<'_>, r: Oadev, intervals: Option<Vec<Intervals>>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let n_tau = r.m.len();
+    let avar = rows(py, r.avar, n_tau)?;
+    if let Some(iv) = intervals {
+        d.set_item("edf", rows(py, iv.iter().map(|i| i.edf.clone()).collect(), n_tau)?)?;
+        d.set_item("ci_low", rows(py, iv.iter().map(|i| i.adev_lo.clone()).collect(), n_tau)?)?;
+        d.set_item("ci_high", rows(py, iv.iter().map(|i| i.adev_hi.clone()).collect(), n_tau)?)?;
+        let alpha: Vec<Vec<i64>> = r.alpha.iter().map(|a| a.iter().map(|&v| i64::from(v)).collect()).collect();
+        d.set_item("alpha", rows(py, alpha, n_tau)?)?;
+        d.set_item("alpha_carried", r.alpha_carried.iter().map(|&c| c as u64).collect::<Vec<_>>())?;
+    }
     d.set_item(
         "m",
         r.m.into_iter()
@@ -72,7 +107,7 @@ fn to_dict(py: Python<'_>, r: Oadev) -> PyResult<Bound<'_, PyDict>> {
             .collect::<Vec<_>>()
             .into_pyarray(py),
     )?;
-    d.set_item("avar", avar.into_pyarray(py))?;
+    d.set_item("avar", avar)?;
     d.set_item("n_rate_samples", r.n_rate_samples)?;
     Ok(d)
 }

@@ -1,0 +1,115 @@
+//! Binding of `allan_core::model` (terms, fit) and `allan_core::simulate`.
+//!
+//! Terms cross the boundary as `(name, value, theta)` tuples: `value` is Q, N, B, K, R, Ω0 or σ,
+//! `theta` the sinusoid frequency (Hz) or Gauss–Markov time (s), 0 otherwise.
+
+use allan_core::model::{Curve, FitOptions, Term, TermKind, fit, total_avar};
+use allan_core::simulate::{AxisSpec, simulate_axis};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::error::PyAllanErr;
+
+/// `(name, value, theta)` as sent from Python.
+type TermTuple = (String, f64, f64);
+
+fn parse_terms(terms: &[TermTuple]) -> Result<Vec<Term>, PyAllanErr> {
+    terms
+        .iter()
+        .map(|(name, value, theta)| Ok(Term { kind: TermKind::parse(name)?, value: *value, theta: *theta }))
+        .collect()
+}
+
+/// AVAR of a sum of terms at each τ (s).
+#[pyfunction]
+pub fn model_avar<'py>(
+    py: Python<'py>,
+    terms: Vec<TermTuple>,
+    tau: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let terms = parse_terms(&terms)?;
+    let out: Vec<f64> = tau.as_slice()?.iter().map(|&t| total_avar(&terms, t)).collect();
+    Ok(out.into_pyarray(py))
+}
+
+/// Weighted NNLS fit of `terms` (names) to one AVAR curve (see `allanrs.fit`).
+#[pyfunction]
+#[pyo3(signature = (tau, avar, *, terms, n_rate_samples, fs, tau_min, tau_max, start))]
+#[allow(clippy::too_many_arguments)]
+pub fn fit_curve<'py>(
+    py: Python<'py>,
+    tau: PyReadonlyArray1<'py, f64>,
+    avar: PyReadonlyArray1<'py, f64>,
+    terms: Vec<String>,
+    n_rate_samples: Option<usize>,
+    fs: Option<f64>,
+    tau_min: f64,
+    tau_max: f64,
+    start: Vec<TermTuple>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let kinds = terms.iter().map(|n| TermKind::parse(n)).collect::<Result<Vec<_>, _>>().map_err(PyAllanErr)?;
+    let start = parse_terms(&start)?;
+    let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
+    let curve = Curve { tau, avar, n_rate_samples, fs };
+    let opts = FitOptions { tau_min, tau_max };
+    let f = py.detach(|| fit(&curve, &kinds, &opts, &start)).map_err(PyAllanErr)?;
+    let d = PyDict::new(py);
+    let list = PyList::empty(py);
+    for t in &f.terms {
+        let e = PyDict::new(py);
+        e.set_item("name", t.term.kind.name())?;
+        e.set_item("value", t.term.value)?;
+        e.set_item("sigma", t.sigma)?;
+        e.set_item("theta", t.term.theta)?;
+        e.set_item("theta_sigma", t.theta_sigma)?;
+        e.set_item("at_zero", t.at_zero)?;
+        list.append(e)?;
+    }
+    d.set_item("terms", list)?;
+    d.set_item("chi2", f.chi2)?;
+    d.set_item("n_used", f.n_used)?;
+    d.set_item("n_nonfinite", f.n_nonfinite)?;
+    d.set_item("n_outside", f.n_outside)?;
+    d.set_item("n_params", f.n_params)?;
+    d.set_item("edf_known", f.edf_known)?;
+    d.set_item("inflation", f.inflation)?;
+    d.set_item("scale", f.scale)?;
+    d.set_item("iterations", f.iterations)?;
+    Ok(d)
+}
+
+/// Simulated interval-averaged rate samples, `(n, k)`, one `(terms, bias)` spec per axis.
+#[pyfunction]
+#[pyo3(signature = (axes, fs, n, seed))]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    axes: Vec<(Vec<TermTuple>, f64)>,
+    fs: f64,
+    n: usize,
+    seed: u64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let specs = axes
+        .iter()
+        .map(|(terms, bias)| Ok(AxisSpec { terms: parse_terms(terms)?, bias: *bias }))
+        .collect::<Result<Vec<_>, PyAllanErr>>()?;
+    let cols = py
+        .detach(|| {
+            specs
+                .iter()
+                .enumerate()
+                .map(|(j, s)| simulate_axis(s, fs, n, seed, j as u64))
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .map_err(PyAllanErr)?;
+    let k = cols.len();
+    let mut flat = vec![0.0; n * k];
+    for (j, c) in cols.iter().enumerate() {
+        for (i, &v) in c.iter().enumerate() {
+            flat[i * k + j] = v;
+        }
+    }
+    let a = numpy::ndarray::Array2::from_shape_vec((n, k), flat)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    Ok(a.into_pyarray(py))
+}
