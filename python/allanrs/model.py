@@ -370,17 +370,31 @@ class NoiseModelSet:
         """ADEV of every axis at ``tau`` (s): shape ``(len(tau), k)``."""
         return np.sqrt(self.avar(tau))
 
-    def kalibr(self) -> dict[str, float]:
-        """Kalibr values per sensor: the largest (most conservative) over the axes of each sensor."""
-        out: dict[str, float] = {}
+    def kalibr(self, combine: Literal["rms", "max"] = "rms") -> dict[str, float]:
+        """Kalibr values per sensor, combining the axes of each sensor (gyro, accelerometer).
+
+        ``combine="rms"`` (default) gives √(mean of the squared per-axis values), i.e. the mean
+        noise power of the sensor's axes; it averages out the scatter of single-axis estimates
+        (a 3 h curve puts about ±10 % on one axis's K). ``"max"`` takes the worst axis, as
+        allan_variance_ros does (conservative).
+        """
+        if combine not in ("rms", "max"):
+            raise AllanError(f"`combine` must be 'rms' or 'max', got {combine!r}")
+        groups: dict[str, list[float]] = {}
         for m in self.models:
             for k, v in m.kalibr().items():
-                out[k] = max(out.get(k, 0.0), v)
-        return out
+                groups.setdefault(k, []).append(v)
+        if combine == "max":
+            return {k: float(max(v)) for k, v in groups.items()}
+        return {k: float(np.sqrt(np.mean(np.square(v)))) for k, v in groups.items()}
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain-Python copy: ``{"axes": {axis: model.to_dict()}, "kalibr": ...}``."""
-        return {"axes": {m.axis: m.to_dict() for m in self.models}, "kalibr": self.kalibr()}
+        """Plain-Python copy: ``{"axes": {axis: model.to_dict()}, "kalibr": rms, "kalibr_max": max}``."""
+        return {
+            "axes": {m.axis: m.to_dict() for m in self.models},
+            "kalibr": self.kalibr(),
+            "kalibr_max": self.kalibr("max"),
+        }
 
     def __repr__(self) -> str:
         return "\n".join([f"NoiseModelSet({len(self.models)} axes, terms={self.terms})"] + [repr(m) for m in self])
@@ -470,8 +484,10 @@ def fit(
     (``n_samples``, ``fs``); otherwise ν ∝ 1/τ and the uncertainty scale comes from the
     residuals. Terms the data do not support come out exactly 0 (with a one-sigma upper bound).
     The sinusoid frequency and Gauss-Markov time are found by a grid + golden-section search.
-    Uncertainties are inflated by (points per octave) to account for the correlation of
-    neighbouring overlapping-ADEV points. NaN points are skipped and counted
+        Points closer than an octave share one octave's weight (factor min(1, Δ ln τ / ln 2)):
+    overlapping-ADEV points that close are strongly correlated, so a dense grid must not count as
+    more information, and the fit does not depend on how densely the curve was sampled
+    (``fit_info["inflation"]`` = points per octave-equivalent). NaN points are skipped and counted
     (``fit_info["n_nonfinite"]``).
 
     Examples

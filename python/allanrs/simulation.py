@@ -79,8 +79,9 @@ def simulate(
 
     Returns
     -------
-    (N, k) ndarray of float
-        Interval-averaged rate samples, one column per axis.
+    (N,) or (N, k) ndarray of float
+        Interval-averaged rate samples: 1-D for one spec without ``axes``, otherwise one
+        column per axis.
 
     Raises
     ------
@@ -99,7 +100,9 @@ def simulate(
     >>> import allanrs as ar
     >>> x = ar.simulate({"white": 1e-3, "bias": 0.01}, fs=100.0, duration=60.0, seed=0)
     >>> x.shape, round(float(x.mean()), 2)
-    ((6000, 1), 0.01)
+    ((6000,), 0.01)
+    >>> ar.simulate({"white": 1e-3}, fs=100.0, duration=60.0, seed=0, axes=3).shape
+    (6000, 3)
     """
     f = float(fs)
     if not (math.isfinite(f) and f > 0):
@@ -123,4 +126,6 @@ def simulate(
         raise AllanError("`terms` gives no axis to simulate")
     if int(seed) < 0:
         raise AllanError(f"`seed` must be an integer >= 0, got {seed!r}")
-    return _core.simulate([_axis_spec(s) for s in specs], f, n, int(seed))
+    out = _core.simulate([_axis_spec(s) for s in specs], f, n, int(seed))
+    single = isinstance(terms, (Mapping, NoiseModel)) and axes is None
+    return out[:, 0].copy() if single else out

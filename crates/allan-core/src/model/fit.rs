@@ -15,9 +15,14 @@
 //! The nonlinear parameters (sinusoid frequency f0, Gauss–Markov time Tc) are found by an outer
 //! search: a log-spaced grid, then golden-section refinement, coordinate by coordinate.
 //!
-//! Uncertainties: the covariance of the active coefficients is `(AᵀWA)⁻¹`, inflated by
-//! `n_points / n_octaves` because neighbouring AVAR points are correlated (octave neighbours
-//! ρ ≈ 0.5–0.9, THEORY.md §2.6) and, when `ν` has no known scale, by the reduced χ². A coefficient
+//! Neighbouring AVAR points are correlated (octave neighbours ρ ≈ 0.5–0.9, THEORY.md §2.6), so each
+//! weight is also multiplied by a density factor `d_i = min(1, Δ ln τ_i / ln 2)`: points closer
+//! than an octave share one octave's weight, and the fit does not depend on how densely the
+//! curve was sampled (a linear 0.1 s grid would otherwise be dominated by its noisy long-τ end).
+//!
+//! Uncertainties: the covariance of the active coefficients is `(AᵀWA)⁻¹` (with the density
+//! weights, i.e. for `Σ d_i` octave-equivalent points), scaled by the reduced χ² when `ν` has no
+//! known scale. It still ignores the residual correlation between octave neighbours. A coefficient
 //! at 0 reports a one-sigma upper bound from the unconstrained covariance. Nonlinear parameters get
 //! their σ from the curvature of the profile χ² in ln θ. faer does the linear algebra and stays in
 //! this module.
@@ -89,7 +94,7 @@ pub struct Fit {
     pub n_params: usize,
     /// Whether absolute EDFs were known (record length and rate given).
     pub edf_known: bool,
-    /// Covariance inflation applied for correlated points (`n_used / n_octaves`, ≥ 1).
+        /// `n_used / Σ d_i`: how many points share one octave-equivalent weight.
     pub inflation: f64,
     /// Residual scale factor applied to the covariance (1 when EDFs are known).
     pub scale: f64,
@@ -101,12 +106,14 @@ pub struct Fit {
 struct Points {
     tau: Vec<f64>,
     avar: Vec<f64>,
+    /// Density weight `min(1, Δ ln τ / ln 2)` of each point (see [`density_weights`]).
+    density: Vec<f64>,
     /// `(m_i, Np)` when the record length is known.
     edf_basis: Option<(Vec<usize>, usize)>,
 }
 
 const MAX_IRLS: usize = 30;
-const GRID: usize = 40;
+const GRID: usize = 120;
 const GOLDEN_ITERS: usize = 40;
 
 /// Fit `kinds` to `curve`. `start` may give starting values of f0 / Tc (from a previous model).
@@ -150,16 +157,11 @@ pub fn fit(
     }
     let sol = irls(&pts, kinds, &theta);
     let edf_known = pts.edf_basis.is_some();
-    let dof = pts.tau.len().saturating_sub(n_params);
-    let (lo, hi) = (pts.tau[0], pts.tau[pts.tau.len() - 1]);
-    let n_oct = (hi / lo).log2() + 1.0;
-    let inflation = (pts.tau.len() as f64 / n_oct.max(1.0)).max(1.0);
-    let scale = if edf_known || dof == 0 {
-        1.0
-    } else {
-        (sol.chi2 / dof as f64).max(f64::MIN_POSITIVE)
-    };
-    let var_scale = inflation * scale;
+        let n_eff: f64 = pts.density.iter().sum();
+    let inflation = pts.tau.len() as f64 / n_eff;
+    let dof_eff = n_eff - n_params as f64;
+    let scale = if edf_known || dof_eff <= 0.0 { 1.0 } else { (sol.chi2 / dof_eff).max(f64::MIN_POSITIVE) };
+    let var_scale = scale;
     let (cov_active, cov_full) = covariances(&pts, kinds, &theta, &sol);
     let mut terms = Vec::with_capacity(kinds.len());
     for (j, &kind) in kinds.iter().enumerate() {
@@ -293,15 +295,34 @@ fn points(curve: &Curve<'_>, opts: &FitOptions) -> Result<(Points, usize, usize)
         )),
         _ => None,
     };
-    Ok((
-        Points {
-            tau,
-            avar,
-            edf_basis,
-        },
-        n_nonfinite,
-        n_outside,
-    ))
+    let density = density_weights(&tau);
+    Ok((Points { tau, avar, density, edf_basis }, n_nonfinite, n_outside))
+}
+
+/// `d_i = min(1, Δ_i / ln 2)` with `Δ_i` the log-τ spacing around point `i` (half the distance
+/// to each neighbour; the full distance at the ends).
+///
+/// Overlapping-AVAR estimates closer than about an octave are strongly correlated (ρ ≈ 0.5 for
+/// white, 0.9 for RRW at an octave, THEORY.md §2.6), so a dense grid (100 points per decade, or
+/// the linear 0.1 s grid some tools write) must not count as more information than an octave
+/// grid. With these weights the fit and its covariance do not depend on how densely the curve was
+/// sampled: `Σ d_i` is the number of octave-equivalent points.
+fn density_weights(tau: &[f64]) -> Vec<f64> {
+    let n = tau.len();
+    if n == 1 {
+        return vec![1.0];
+    }
+    let lt: Vec<f64> = tau.iter().map(|t| t.ln()).collect();
+    (0..n)
+        .map(|i| {
+            let d = match i {
+                0 => lt[1] - lt[0],
+                _ if i == n - 1 => lt[n - 1] - lt[n - 2],
+                _ => 0.5 * (lt[i + 1] - lt[i - 1]),
+            };
+            (d / std::f64::consts::LN_2).clamp(1e-12, 1.0)
+        })
+        .collect()
 }
 
 /// Search range of f0 (Hz) or Tc (s) for the data's τ span.
@@ -451,7 +472,7 @@ fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
         iterations = it + 1;
         for i in 0..n {
             let edf = edf_at(pts, kinds, theta, &phi[i], coef.as_deref(), i);
-            weights[i] = edf / (2.0 * var_basis[i] * var_basis[i]);
+                        weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
         }
         let c = weighted_nnls(&phi, &pts.avar, &weights);
         let model: Vec<f64> = phi
@@ -479,7 +500,7 @@ fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
     let coef = coef.unwrap_or_else(|| vec![0.0; kinds.len()]);
     for i in 0..n {
         let edf = edf_at(pts, kinds, theta, &phi[i], Some(&coef), i);
-        weights[i] = edf / (2.0 * var_basis[i] * var_basis[i]);
+                weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
     }
     let chi2 = (0..n)
         .map(|i| {
