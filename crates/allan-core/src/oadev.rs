@@ -16,6 +16,7 @@ use rayon::prelude::*;
 
 use crate::error::{AllanError, Result};
 use crate::grid::{self, Convention, TauGrid};
+use crate::noise_id;
 use crate::phase;
 use crate::series::{Sample, Series};
 use crate::sum;
@@ -57,6 +58,8 @@ pub struct Options {
     pub grid: TauGrid,
     /// Stop rule for generated grids: `m ≤ L / stop_ratio`.
     pub stop_ratio: f64,
+    /// Also identify the power-law noise type per τ ([`crate::noise_id`]) from the phase buffer.
+    pub identify_noise: bool,
 }
 
 impl Default for Options {
@@ -67,6 +70,7 @@ impl Default for Options {
             convention: Convention::Nist,
             grid: TauGrid::Log { n_taus: 100 },
             stop_ratio: 4.0,
+            identify_noise: false,
         }
     }
 }
@@ -84,6 +88,10 @@ pub struct Oadev {
     pub avar: Vec<Vec<f64>>,
     /// Rate samples per axis (`N` for rate input, `N − 1` for phase input).
     pub n_rate_samples: usize,
+    /// `alpha[axis][i]`: identified PSD exponent (empty unless `identify_noise`).
+    pub alpha: Vec<Vec<i32>>,
+    /// Per axis, τ with too few averages whose α was carried from a smaller τ.
+    pub alpha_carried: Vec<usize>,
 }
 
 /// Overlapping AVAR of every axis in `axes` (all the same length) at sample rate `fs` Hz.
@@ -124,6 +132,7 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
         Kind::Phase => 1.0 / (tau0 * tau0),
     };
     let mut avar = Vec::with_capacity(axes.len());
+    let (mut alpha, mut alpha_carried) = (Vec::new(), Vec::new());
     for (axis, series) in axes.iter().enumerate() {
         let theta = match opts.kind {
             Kind::Rate => phase::integrate_rate(series, axis)?,
@@ -136,6 +145,11 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
             Estimator::NonOverlapping => strided_second_difference_sums(&theta, &m),
         };
         avar.push(normalise(&d, &m, &n_terms, scale));
+        if opts.identify_noise {
+            let (a, carried) = noise_id::alphas(&theta, &m);
+            alpha.push(a);
+            alpha_carried.push(carried);
+        }
     }
     let tau = m.iter().map(|&mi| mi as f64 * tau0).collect();
     Ok(Oadev {
@@ -144,6 +158,8 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
         n_terms,
         avar,
         n_rate_samples: l,
+        alpha,
+        alpha_carried,
     })
 }
 
