@@ -18,6 +18,16 @@ pub enum AllanError {
         /// Axis (column) where they were found.
         axis: usize,
     },
+    /// NaN or ±inf in the timestamps.
+    #[error(
+        "timestamps `t` contain {count} non-finite value(s) (NaN or inf); the first is at index {first_index}"
+    )]
+    NonFiniteTime {
+        /// Number of non-finite timestamps.
+        count: usize,
+        /// Index of the first one.
+        first_index: usize,
+    },
     /// Too few samples for any Allan variance.
     #[error("need at least {need} samples for an Allan variance, got {n}")]
     TooShort {

@@ -8,6 +8,9 @@
 //! * [`phase`] — rate → integrated signal, mean removed (THEORY.md §7.4);
 //! * [`grid`] — τ grids and the stop rule (§1.2, §1.4);
 //! * [`oadev`] — the cache-blocked, parallel overlapping estimator (§1.2, §7);
+//! * [`timing`] — timestamp check and classification of timing defects (§5);
+//! * [`resample`] — streaming resampler onto a uniform grid (§5.2 (d), §5.3);
+//! * [`segmented`] — overlapping ADEV pooled over gap-separated segments (§5.3 step 6);
 //! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against.
 #![warn(missing_docs)]
 
@@ -16,8 +19,11 @@ pub mod grid;
 pub mod oadev;
 pub mod phase;
 pub mod reference;
+pub mod resample;
+pub mod segmented;
 pub mod series;
 pub mod sum;
+pub mod timing;
 
 pub use error::{AllanError, Result};
 pub use grid::{Convention, TauGrid};

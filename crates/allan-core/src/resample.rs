@@ -1,0 +1,884 @@
+//! Resampling of aperiodic samples onto a uniform grid: integrate, interpolate the integral,
+//! difference (THEORY.md §5.2 (d), §5.3 steps 4–6).
+//!
+//! Each input sample `k` stands for a rate that is constant over its interval
+//! $[t_{k-1}, t_k]$, so the integrated signal $\theta(t)$ is piecewise linear through the exact
+//! values $\theta(t_k)$ and each output sample is the mean rate over one grid cell:
+//!
+//! $$y^{\rm out}_j = \frac{\theta(g_{j+1}) - \theta(g_j)}{h} = \frac1h \sum_k r_k\,
+//!   \bigl|[t_{k-1}, t_k] \cap [g_j, g_{j+1}]\bigr|, \qquad g_j = g_0 + j h,\ h = 1/f_s$$
+//!
+//! with $r_k = y_k$ for interval averages (PX4 `sensor_combined`), $r_k = \delta_k/\Delta_k$ for
+//! increments (delta angle / velocity) and $r_k = (y_{k-1} + y_k)/2$ for point samples
+//! (trapezoidal integral). Summing overlaps instead of differencing a running integral keeps
+//! full precision for any record length and DC level (§7.4).
+//!
+//! **Short-τ bias.** Linear interpolation replaces the white-noise path inside an interval by
+//! its chord; the missing Brownian bridge lowers the AVAR by (§5.2 (d))
+//!
+//! $$\Delta\sigma^2(\tau) = -\frac{3 N^2 \bar v}{\tau^2}, \qquad \bar v = \overline{\frac{(g - t_{k-1})(t_k - g)}{\Delta_k}}$$
+//!
+//! ($\bar v$ = mean bridge variance per unit $N^2$ over the grid points, $= E[\Delta^2]/(6E[\Delta])$ for
+//! random grid phase). The resampler reports $\bar v$ and, for averages and increments, an estimate
+//! of $N^2$ per axis from first differences of the rates, $\hat N^2 = \sum (r_k - r_{k-1})^2 /
+//! \sum (1/\Delta_{k-1} + 1/\Delta_k)$ (exact for white noise; other terms are negligible at one sample).
+//!
+//! **Rules** (all counted in [`ResampleReport`]):
+//! * the first sample of a segment covers `[t − input_dt, t]` (averages, increments);
+//! * repeated timestamps: identical payload → the repeat is dropped; different payload →
+//!   merged into one sample (mean for averages and points, sum for increments); or rejected;
+//! * a timestamp earlier than the previous one: split the record there, drop the sample, or reject;
+//! * an interval longer than `gap_threshold_s` lost samples: the sample after it covers only
+//!   `input_dt`; a missing stretch up to `split_gap_s` is filled with the local mean rate (an
+//!   exponential average over about 16 samples, §5.3 step 6), a longer one ends the segment;
+//! * at the end of a segment the partial last cell is discarded.
+//!
+//! [`Resampler`] consumes successive chunks (a streaming reader can feed it message by message)
+//! and appends uniform rows and segment starts to a [`ResampleOutput`]; [`resample`] runs it on
+//! whole arrays.
+
+use crate::error::{AllanError, Result};
+use crate::series::{Sample, Series};
+use crate::timing::{Stamp, TimeUnit};
+
+/// What each input sample represents.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sampling {
+    /// Mean rate over the sample's own interval `[t_{k−1}, t_k]` (PX4 `sensor_combined`).
+    #[default]
+    Average,
+    /// Instantaneous rate at `t_k` (trapezoidal integration).
+    Point,
+    /// Increment (delta angle, delta velocity) over `[t_{k−1}, t_k]`, in rate unit · s.
+    Delta,
+}
+
+/// Which times place the samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ResampleTimeBase {
+    /// The timestamps as given (real interval variation).
+    #[default]
+    Timestamps,
+    /// Index time: each positive interval advances `max(1, round(Δ/input_dt))` steps of
+    /// `input_dt` (hardware-uniform samples with noisy stamps, §5.3 step 4).
+    Index,
+}
+
+/// What to do with repeated timestamps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DuplicatePolicy {
+    /// Drop identical repeats, merge different payloads (mean; sum for increments).
+    #[default]
+    Merge,
+    /// Fail with an error.
+    Error,
+}
+
+/// What to do with a timestamp earlier than the previous one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OrderPolicy {
+    /// End the segment and start a new one at this sample (THEORY.md §5.3 step 2).
+    #[default]
+    Split,
+    /// Drop the sample.
+    Drop,
+    /// Fail with an error.
+    Error,
+}
+
+/// Options of [`Resampler`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResampleOptions {
+    /// Output grid rate, Hz.
+    pub fs: f64,
+    /// Nominal interval of the input samples, s.
+    pub input_dt_s: f64,
+    /// What each sample represents.
+    pub sampling: Sampling,
+    /// Timestamps or index time.
+    pub time_base: ResampleTimeBase,
+    /// Unit of the timestamps.
+    pub unit: TimeUnit,
+    /// An interval longer than this lost samples, s (typically `1.5 · input_dt_s`).
+    pub gap_threshold_s: f64,
+    /// A missing stretch longer than this splits the record, s; shorter ones are filled.
+    pub split_gap_s: f64,
+    /// Repeated timestamps.
+    pub duplicates: DuplicatePolicy,
+    /// Backward timestamps.
+    pub out_of_order: OrderPolicy,
+}
+
+impl ResampleOptions {
+    /// Defaults for input at `fs` Hz resampled at the same rate: gap threshold 1.5 samples,
+    /// split beyond 5 missing samples.
+    pub fn at_rate(fs: f64) -> Self {
+        let dt = 1.0 / fs;
+        Self {
+            fs,
+            input_dt_s: dt,
+            sampling: Sampling::Average,
+            time_base: ResampleTimeBase::Timestamps,
+            unit: TimeUnit::Seconds,
+            gap_threshold_s: 1.5 * dt,
+            split_gap_s: 5.0 * dt,
+            duplicates: DuplicatePolicy::Merge,
+            out_of_order: OrderPolicy::Split,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        if !(self.fs.is_finite() && self.fs > 0.0) {
+            return Err(AllanError::BadRate { fs: self.fs });
+        }
+        let positive = [
+            ("input_dt", self.input_dt_s),
+            ("gap_threshold", self.gap_threshold_s),
+            ("split_gap", self.split_gap_s),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(AllanError::InvalidParameter {
+                    name,
+                    message: format!("must be a finite time > 0 s, got {v}"),
+                });
+            }
+        }
+        if self.gap_threshold_s <= self.input_dt_s {
+            return Err(AllanError::InvalidParameter {
+                name: "gap_threshold",
+                message: format!(
+                    "must exceed the input interval {} s, got {} s",
+                    self.input_dt_s, self.gap_threshold_s
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Uniform rows produced by a [`Resampler`]: `values` is row-major `(rows, k)`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ResampleOutput {
+    /// Axes per row.
+    pub k: usize,
+    /// Row-major samples, rate units (mean rate over each grid cell).
+    pub values: Vec<f64>,
+    /// Row indices (into this output) where a new segment starts. A segment continuing from
+    /// rows emitted into an earlier output has no entry.
+    pub segment_starts: Vec<usize>,
+}
+
+impl ResampleOutput {
+    /// An empty output for `k` axes.
+    pub fn new(k: usize) -> Self {
+        Self {
+            k,
+            values: Vec::new(),
+            segment_starts: Vec::new(),
+        }
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.values.len().checked_div(self.k).unwrap_or(0)
+    }
+
+    /// Remove all rows and segment starts (keeps the allocation).
+    pub fn clear(&mut self) {
+        self.values.clear();
+        self.segment_starts.clear();
+    }
+
+    /// `(start_row, end_row)` of each segment in this output (the first one may continue an
+    /// earlier output's segment).
+    pub fn segment_ranges(&self) -> Vec<(usize, usize)> {
+        let rows = self.rows();
+        let mut starts = self.segment_starts.clone();
+        if starts.first() != Some(&0) && rows > 0 {
+            starts.insert(0, 0);
+        }
+        starts
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| (s, starts.get(i + 1).copied().unwrap_or(rows)))
+            .collect()
+    }
+}
+
+/// What a [`Resampler`] did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ResampleReport {
+    /// Input samples consumed.
+    pub n_in: usize,
+    /// Uniform rows emitted.
+    pub n_out: usize,
+    /// Segments with at least one row.
+    pub n_segments: usize,
+    /// Repeated timestamps with identical payload, dropped.
+    pub duplicates_dropped: usize,
+    /// Repeated timestamps with a different payload, merged.
+    pub duplicates_merged: usize,
+    /// Backward timestamps dropped (`OrderPolicy::Drop`).
+    pub out_of_order_dropped: usize,
+    /// Backward timestamps that started a new segment (`OrderPolicy::Split`).
+    pub out_of_order_splits: usize,
+    /// Gaps filled with the local mean rate.
+    pub gaps_filled: usize,
+    /// Total filled time, s.
+    pub filled_time_s: f64,
+    /// Gaps that split the record.
+    pub gaps_split: usize,
+    /// Total missing time across splits, s.
+    pub split_time_s: f64,
+    /// Input time not on any emitted row (partial last cells of segments), s.
+    pub discarded_time_s: f64,
+    /// Consecutive samples at different times with identical payload (possible oversampling).
+    pub repeated_payloads: usize,
+    /// Mean Brownian-bridge variance per grid point per unit `N²`, s (see module docs).
+    pub bridge_var_s: f64,
+    /// `N̂²` per axis, (rate unit)²·s (NaN for point samples or too few intervals).
+    pub white_psd: Vec<f64>,
+}
+
+/// The sample awaiting its successor (to merge repeated timestamps).
+#[derive(Debug, Clone)]
+struct Pending {
+    t: f64,
+    first: Vec<f64>,
+    sum: Vec<f64>,
+    count: usize,
+}
+
+/// Current output segment.
+#[derive(Debug, Clone)]
+struct Segment {
+    origin: f64,
+    cell: u64,
+    covered: f64,
+    acc: Vec<f64>,
+    emitted: usize,
+}
+
+/// State carried from one committed sample to the next.
+#[derive(Debug, Clone)]
+struct Last {
+    t_raw: f64,
+    t_eff: f64,
+    value: Vec<f64>,
+    rate: Vec<f64>,
+    regular_dt: Option<f64>,
+}
+
+/// Streaming resampler: feed chunks with [`Resampler::push`], then call [`Resampler::finish`].
+///
+/// ```
+/// use allan_core::resample::{ResampleOptions, ResampleOutput, Resampler};
+/// use allan_core::Series;
+/// let opts = ResampleOptions::at_rate(100.0);
+/// let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+/// let mut out = ResampleOutput::new(1);
+/// let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.01).collect();
+/// let y = vec![2.0; 50];
+/// rs.push(&t[..20], &[Series::contiguous(&y[..20])], &mut out).unwrap();
+/// rs.push(&t[20..], &[Series::contiguous(&y[20..])], &mut out).unwrap();
+/// let report = rs.finish(&mut out);
+/// assert_eq!(out.rows(), 50);
+/// assert!(out.values.iter().all(|&v| (v - 2.0).abs() < 1e-12));
+/// assert_eq!(report.n_segments, 1);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Resampler<S: Stamp> {
+    opts: ResampleOptions,
+    k: usize,
+    step: f64,
+    origin: Option<S>,
+    index: usize,
+    pending: Option<Pending>,
+    last: Option<Last>,
+    seg: Option<Segment>,
+    ema: Vec<f64>,
+    d2: Vec<f64>,
+    w: f64,
+    bridge_sum: f64,
+    report: ResampleReport,
+}
+
+/// Weight of the newest rate in the local mean used to fill short gaps (about 16 samples).
+const EMA_WEIGHT: f64 = 1.0 / 16.0;
+
+impl<S: Stamp> Resampler<S> {
+    /// A resampler for `k ≥ 1` axes.
+    ///
+    /// # Errors
+    /// `BadRate`, `InvalidParameter` for invalid options or `k = 0`.
+    pub fn new(opts: ResampleOptions, k: usize) -> Result<Self> {
+        opts.validate()?;
+        if k == 0 {
+            return Err(AllanError::InvalidParameter {
+                name: "samples",
+                message: "must have at least one axis, got 0".into(),
+            });
+        }
+        Ok(Self {
+            opts,
+            k,
+            step: 1.0 / opts.fs,
+            origin: None,
+            index: 0,
+            pending: None,
+            last: None,
+            seg: None,
+            ema: vec![0.0; k],
+            d2: vec![0.0; k],
+            w: 0.0,
+            bridge_sum: 0.0,
+            report: ResampleReport::default(),
+        })
+    }
+
+    /// Consume one chunk: `t[i]` with `samples[axis].get(i)`; uniform rows go to `out`.
+    ///
+    /// # Errors
+    /// `InvalidParameter` (axis count or length mismatch, rejected duplicate or backward
+    /// timestamp), `NonFiniteTime`, `NonFinite`.
+    pub fn push<T: Sample>(
+        &mut self,
+        t: &[S],
+        samples: &[Series<'_, T>],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
+        self.validate_chunk(t, samples, out)?;
+        let scale = self.opts.unit.scale();
+        let Some(&first) = t.first() else {
+            return Ok(());
+        };
+        let origin = *self.origin.get_or_insert(first);
+        let mut vals = vec![0.0; self.k];
+        for (i, &ti) in t.iter().enumerate() {
+            for (v, s) in vals.iter_mut().zip(samples) {
+                *v = s.get(i);
+            }
+            self.sample(ti.seconds_since(origin, scale), &vals, out)?;
+            self.index += 1;
+        }
+        Ok(())
+    }
+
+    /// Flush the last sample and close the segment; returns the report.
+    pub fn finish(mut self, out: &mut ResampleOutput) -> ResampleReport {
+        if let Some(p) = self.pending.take() {
+            self.commit(p, out);
+        }
+        self.end_segment();
+        let mut r = self.report;
+        r.bridge_var_s = if r.n_out > 0 {
+            self.bridge_sum / r.n_out as f64
+        } else {
+            f64::NAN
+        };
+        let point = self.opts.sampling == Sampling::Point;
+        r.white_psd = self
+            .d2
+            .iter()
+            .map(|&d| {
+                if point || self.w <= 0.0 {
+                    f64::NAN
+                } else {
+                    d / self.w
+                }
+            })
+            .collect();
+        r
+    }
+
+    fn validate_chunk<T: Sample>(
+        &self,
+        t: &[S],
+        samples: &[Series<'_, T>],
+        out: &ResampleOutput,
+    ) -> Result<()> {
+        if samples.len() != self.k || out.k != self.k {
+            return Err(AllanError::InvalidParameter {
+                name: "samples",
+                message: format!(
+                    "must have {} axes (as the resampler was created), got {}",
+                    self.k,
+                    samples.len()
+                ),
+            });
+        }
+        if let Some(s) = samples.iter().find(|s| s.len() != t.len()) {
+            return Err(AllanError::InvalidParameter {
+                name: "samples",
+                message: format!(
+                    "must have one row per timestamp: {} timestamps, {} samples",
+                    t.len(),
+                    s.len()
+                ),
+            });
+        }
+        if let Some(i) = t.iter().position(|v| !v.is_finite_stamp()) {
+            let count = t.iter().filter(|v| !v.is_finite_stamp()).count();
+            return Err(AllanError::NonFiniteTime {
+                count,
+                first_index: self.index + i,
+            });
+        }
+        for (axis, s) in samples.iter().enumerate() {
+            s.check_finite(axis)?;
+        }
+        Ok(())
+    }
+
+    fn sample(&mut self, t: f64, vals: &[f64], out: &mut ResampleOutput) -> Result<()> {
+        self.report.n_in += 1;
+        let Some(p) = self.pending.as_mut() else {
+            self.pending = Some(Pending {
+                t,
+                first: vals.to_vec(),
+                sum: vals.to_vec(),
+                count: 1,
+            });
+            return Ok(());
+        };
+        let dt = t - p.t;
+        if dt == 0.0 {
+            if self.opts.duplicates == DuplicatePolicy::Error {
+                return Err(self.rejected("repeats the previous timestamp", t));
+            }
+            if p.first.as_slice() == vals {
+                self.report.duplicates_dropped += 1;
+            } else {
+                self.report.duplicates_merged += 1;
+                p.sum.iter_mut().zip(vals).for_each(|(s, v)| *s += v);
+                p.count += 1;
+            }
+            return Ok(());
+        }
+        if dt < 0.0 {
+            match self.opts.out_of_order {
+                OrderPolicy::Error => {
+                    return Err(self.rejected("is earlier than the previous timestamp", t));
+                }
+                OrderPolicy::Drop => {
+                    self.report.out_of_order_dropped += 1;
+                    return Ok(());
+                }
+                OrderPolicy::Split => {
+                    self.report.out_of_order_splits += 1;
+                    if let Some(p) = self.pending.take() {
+                        self.commit(p, out);
+                    }
+                    self.end_segment();
+                    self.last = None;
+                }
+            }
+        } else if let Some(p) = self.pending.take() {
+            self.commit(p, out);
+        }
+        self.pending = Some(Pending {
+            t,
+            first: vals.to_vec(),
+            sum: vals.to_vec(),
+            count: 1,
+        });
+        Ok(())
+    }
+
+    fn rejected(&self, what: &str, t: f64) -> AllanError {
+        AllanError::InvalidParameter {
+            name: "t",
+            message: format!(
+                "timestamp at index {} ({t} s after the first) {what}; pass duplicates='merge' / out_of_order='split' or 'drop' to repair",
+                self.index
+            ),
+        }
+    }
+
+    /// Place one (merged) sample on the time line.
+    fn commit(&mut self, p: Pending, out: &mut ResampleOutput) {
+        let value: Vec<f64> = match self.opts.sampling {
+            Sampling::Delta => p.sum,
+            _ => p.sum.iter().map(|s| s / p.count as f64).collect(),
+        };
+        let dt_in = self.opts.input_dt_s;
+        let Some(last) = self.last.take() else {
+            self.start_segment(p.t, p.t, value, out);
+            return;
+        };
+        if last.value == value {
+            self.report.repeated_payloads += 1;
+        }
+        let raw_dt = p.t - last.t_raw;
+        let dte = match self.opts.time_base {
+            ResampleTimeBase::Timestamps => raw_dt,
+            ResampleTimeBase::Index => (raw_dt / dt_in).round().max(1.0) * dt_in,
+        };
+        let t_eff = last.t_eff + dte;
+        if dte > self.opts.gap_threshold_s {
+            let point = self.opts.sampling == Sampling::Point;
+            let missing = if point { dte } else { dte - dt_in };
+            if missing > self.opts.split_gap_s {
+                self.end_segment();
+                self.report.gaps_split += 1;
+                self.report.split_time_s += missing;
+                self.start_segment(p.t, t_eff, value, out);
+                return;
+            }
+            self.report.gaps_filled += 1;
+            self.report.filled_time_s += missing;
+            let rate = if point {
+                last.value
+                    .iter()
+                    .zip(&value)
+                    .map(|(a, b)| 0.5 * (a + b))
+                    .collect()
+            } else {
+                let fill = self.ema.clone();
+                self.add_interval(last.t_eff, t_eff - dt_in, &fill, out);
+                self.own_rate(&value, dt_in)
+            };
+            self.add_interval(t_eff - if point { dte } else { dt_in }, t_eff, &rate, out);
+            self.last = Some(Last {
+                t_raw: p.t,
+                t_eff,
+                value,
+                rate,
+                regular_dt: None,
+            });
+            return;
+        }
+        let rate: Vec<f64> = match self.opts.sampling {
+            Sampling::Average => value.clone(),
+            Sampling::Delta => value.iter().map(|v| v / dte).collect(),
+            Sampling::Point => last
+                .value
+                .iter()
+                .zip(&value)
+                .map(|(a, b)| 0.5 * (a + b))
+                .collect(),
+        };
+        if let Some(prev_dt) = last.regular_dt {
+            for ((d2, r), q) in self.d2.iter_mut().zip(&rate).zip(&last.rate) {
+                *d2 += (r - q) * (r - q);
+            }
+            self.w += 1.0 / prev_dt + 1.0 / dte;
+        }
+        self.add_interval(last.t_eff, t_eff, &rate, out);
+        self.last = Some(Last {
+            t_raw: p.t,
+            t_eff,
+            value,
+            rate,
+            regular_dt: Some(dte),
+        });
+    }
+
+    fn own_rate(&self, value: &[f64], dt: f64) -> Vec<f64> {
+        match self.opts.sampling {
+            Sampling::Delta => value.iter().map(|v| v / dt).collect(),
+            _ => value.to_vec(),
+        }
+    }
+
+    /// Start a segment with the sample at raw time `t_raw`, placed at `t_eff`.
+    fn start_segment(&mut self, t_raw: f64, t_eff: f64, value: Vec<f64>, out: &mut ResampleOutput) {
+        let dt_in = self.opts.input_dt_s;
+        let (origin, rate) = match self.opts.sampling {
+            Sampling::Point => (t_eff, value.clone()),
+            _ => (t_eff - dt_in, self.own_rate(&value, dt_in)),
+        };
+        self.seg = Some(Segment {
+            origin,
+            cell: 0,
+            covered: origin,
+            acc: vec![0.0; self.k],
+            emitted: 0,
+        });
+        if self.opts.sampling != Sampling::Point {
+            self.ema.clone_from(&rate);
+            self.add_interval(origin, t_eff, &rate, out);
+        } else {
+            self.ema.clone_from(&value);
+        }
+        self.last = Some(Last {
+            t_raw,
+            t_eff,
+            value,
+            rate,
+            regular_dt: None,
+        });
+    }
+
+    fn end_segment(&mut self) {
+        if let Some(seg) = self.seg.take() {
+            let cell_start = seg.origin + seg.cell as f64 * self.step;
+            self.report.discarded_time_s += (seg.covered - cell_start).max(0.0);
+            if seg.emitted > 0 {
+                self.report.n_segments += 1;
+            }
+        }
+    }
+
+    /// Add a constant `rate` over `[a, b]` (contiguous with what came before); emit full cells.
+    fn add_interval(&mut self, a: f64, b: f64, rate: &[f64], out: &mut ResampleOutput) {
+        for (e, r) in self.ema.iter_mut().zip(rate) {
+            *e += EMA_WEIGHT * (r - *e);
+        }
+        let step = self.step;
+        let fs = self.opts.fs;
+        let Some(seg) = self.seg.as_mut() else { return };
+        let mut x = a.max(seg.covered);
+        while x < b {
+            let cell_end = seg.origin + (seg.cell + 1) as f64 * step;
+            if b < cell_end {
+                seg.acc
+                    .iter_mut()
+                    .zip(rate)
+                    .for_each(|(acc, r)| *acc += r * (b - x));
+                x = b;
+                break;
+            }
+            seg.acc
+                .iter_mut()
+                .zip(rate)
+                .for_each(|(acc, r)| *acc += r * (cell_end - x));
+            if cell_end < b {
+                self.bridge_sum += (cell_end - a) * (b - cell_end) / (b - a);
+            }
+            if seg.emitted == 0 {
+                out.segment_starts.push(out.rows());
+            }
+            out.values.extend(seg.acc.iter().map(|v| v * fs));
+            seg.acc.iter_mut().for_each(|v| *v = 0.0);
+            seg.emitted += 1;
+            seg.cell += 1;
+            self.report.n_out += 1;
+            x = cell_end;
+        }
+        seg.covered = x;
+    }
+}
+
+/// Resample whole arrays: `t` (one stamp per row) and one [`Series`] per axis.
+///
+/// # Errors
+/// As [`Resampler::new`] and [`Resampler::push`]; `TooShort` for fewer than 3 samples.
+pub fn resample<S: Stamp, T: Sample>(
+    t: &[S],
+    samples: &[Series<'_, T>],
+    opts: &ResampleOptions,
+) -> Result<(ResampleOutput, ResampleReport)> {
+    crate::timing::validate_stamps(t)?;
+    let mut rs = Resampler::new(*opts, samples.len())?;
+    let mut out = ResampleOutput::new(samples.len());
+    rs.push(t, samples, &mut out)?;
+    let report = rs.finish(&mut out);
+    Ok((out, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(t: &[f64], y: &[f64], opts: ResampleOptions) -> (ResampleOutput, ResampleReport) {
+        resample(t, &[Series::contiguous(y)], &opts).unwrap()
+    }
+
+    #[test]
+    fn uniform_input_is_returned_unchanged() {
+        let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+        let y: Vec<f64> = (0..100).map(|i| ((i * 37) % 11) as f64).collect();
+        let (out, rep) = run(&t, &y, ResampleOptions::at_rate(100.0));
+        assert_eq!(out.rows(), 100);
+        for (a, b) in out.values.iter().zip(&y) {
+            assert!((a - b).abs() < 1e-9, "{a} {b}");
+        }
+        assert!(rep.bridge_var_s < 1e-12);
+        assert_eq!(rep.n_segments, 1);
+    }
+
+    #[test]
+    fn integral_is_preserved_for_averages_and_deltas() {
+        // intervals 1, 1.5, 0.5, 1, 1 (s); rates 1, 2, 3, 4, 5 → θ = 1, 4, 5.5, 9.5, 14.5 at t = 1 .. 5
+        let t = [1.0, 2.5, 3.0, 4.0, 5.0];
+        let y = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let mut opts = ResampleOptions::at_rate(1.0);
+        opts.gap_threshold_s = 10.0;
+        opts.split_gap_s = 10.0;
+        let (out, _) = run(&t, &y, opts);
+        // grid from 0 (first sample covers [0, 1]): cells [0,1] [1,2] [2,3] [3,4] [4,5]
+        let want = [1.0, 2.0, 0.5 * 2.0 + 0.5 * 3.0, 4.0, 5.0];
+        assert_eq!(out.rows(), 5);
+        for (a, b) in out.values.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{a} {b}");
+        }
+        let deltas: Vec<f64> = y
+            .iter()
+            .zip([1.0, 1.5, 0.5, 1.0, 1.0])
+            .map(|(r, d)| r * d)
+            .collect();
+        let (out_d, _) = run(
+            &t,
+            &deltas,
+            ResampleOptions {
+                sampling: Sampling::Delta,
+                ..opts
+            },
+        );
+        for (a, b) in out_d.values.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{a} {b}");
+        }
+    }
+
+    #[test]
+    fn duplicates_dropped_or_merged_and_counted() {
+        let t = [0.0, 1.0, 1.0, 2.0, 2.0, 3.0, 4.0];
+        let y = [1.0, 2.0, 2.0, 3.0, 5.0, 1.0, 1.0];
+        let (out, rep) = run(&t, &y, ResampleOptions::at_rate(1.0));
+        assert_eq!(rep.duplicates_dropped, 1);
+        assert_eq!(rep.duplicates_merged, 1);
+        assert_eq!(out.values, vec![1.0, 2.0, 4.0, 1.0, 1.0]);
+        let strict = ResampleOptions {
+            duplicates: DuplicatePolicy::Error,
+            ..ResampleOptions::at_rate(1.0)
+        };
+        let e = resample(&t, &[Series::contiguous(&y)], &strict).unwrap_err();
+        assert!(e.to_string().contains("index 2"), "{e}");
+    }
+
+    #[test]
+    fn out_of_order_split_drop_error() {
+        let t = [0.0, 1.0, 2.0, 1.5, 2.5, 3.5];
+        let y = [1.0; 6];
+        let (out, rep) = run(&t, &y, ResampleOptions::at_rate(1.0));
+        assert_eq!(rep.out_of_order_splits, 1);
+        assert_eq!(rep.n_segments, 2);
+        assert_eq!(out.segment_starts, vec![0, 3]);
+        let drop = ResampleOptions {
+            out_of_order: OrderPolicy::Drop,
+            ..ResampleOptions::at_rate(1.0)
+        };
+        let (out, rep) = run(&t, &y, drop);
+        assert_eq!(rep.out_of_order_dropped, 1);
+        assert_eq!(rep.n_segments, 1);
+        // intervals [-1,0] [0,1] [1,2] [2,2.5] [2.5,3.5]: four full cells, 0.5 s discarded
+        assert_eq!(out.rows(), 4);
+        assert!((rep.discarded_time_s - 0.5).abs() < 1e-12);
+        let err = ResampleOptions {
+            out_of_order: OrderPolicy::Error,
+            ..ResampleOptions::at_rate(1.0)
+        };
+        assert!(resample(&t, &[Series::contiguous(&y)], &err).is_err());
+    }
+
+    #[test]
+    fn short_gaps_filled_long_gaps_split() {
+        // one missing sample at t = 3 (filled), then 10 missing after t = 6 (split)
+        let t = [0.0, 1.0, 2.0, 4.0, 5.0, 6.0, 17.0, 18.0, 19.0];
+        let y = [2.0; 9];
+        let (out, rep) = run(&t, &y, ResampleOptions::at_rate(1.0));
+        assert_eq!(rep.gaps_filled, 1);
+        assert!((rep.filled_time_s - 1.0).abs() < 1e-12);
+        assert_eq!(rep.gaps_split, 1);
+        assert!((rep.split_time_s - 10.0).abs() < 1e-12);
+        assert_eq!(rep.n_segments, 2);
+        assert_eq!(out.segment_starts, vec![0, 7]);
+        assert_eq!(out.rows(), 10);
+        assert!(out.values.iter().all(|&v| (v - 2.0).abs() < 1e-12));
+    }
+
+    #[test]
+    fn chunked_equals_one_shot() {
+        let mut seed = 5u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / (1u64 << 53) as f64
+        };
+        let mut t = vec![0.0];
+        for _ in 0..19_999 {
+            let last = *t.last().unwrap();
+            t.push(last + 0.004 * (0.9 + 0.2 * next()));
+        }
+        let y: Vec<f64> = (0..20_000).map(|_| next() - 0.5).collect();
+        let opts = ResampleOptions::at_rate(250.0);
+        let (whole, rep_whole) = run(&t, &y, opts);
+        let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+        let mut out = ResampleOutput::new(1);
+        for (tc, yc) in t.chunks(777).zip(y.chunks(777)) {
+            rs.push(tc, &[Series::contiguous(yc)], &mut out).unwrap();
+        }
+        let rep = rs.finish(&mut out);
+        assert_eq!(out, whole);
+        assert_eq!(rep, rep_whole);
+        // ±10 % uniform intervals, grid phase randomised by the wandering time line:
+        // v̄ → E[Δ²]/(6E[Δ]) = Δ(1 + 0.01/3)/6 (THEORY.md §5.2 (d)); the first ~100 samples are
+        // still phase-locked to the grid (smaller v̄), hence the 5 % tolerance.
+        assert!(
+            (rep.bridge_var_s / (0.004 * (1.0 + 0.01 / 3.0) / 6.0) - 1.0).abs() < 0.05,
+            "{}",
+            rep.bridge_var_s
+        );
+    }
+
+    #[test]
+    fn index_time_base_snaps_noisy_stamps() {
+        let t: Vec<f64> = (0..200)
+            .map(|i| i as f64 * 0.01 + if i % 2 == 0 { 0.001 } else { -0.001 })
+            .collect();
+        let y: Vec<f64> = (0..200).map(|i| i as f64).collect();
+        let opts = ResampleOptions {
+            time_base: ResampleTimeBase::Index,
+            ..ResampleOptions::at_rate(100.0)
+        };
+        let (out, rep) = run(&t, &y, opts);
+        assert_eq!(out.rows(), 200);
+        for (a, b) in out.values.iter().zip(&y) {
+            assert!((a - b).abs() < 1e-9);
+        }
+        assert!(rep.bridge_var_s < 1e-12);
+    }
+
+    #[test]
+    fn bad_options_and_input() {
+        let t = [0.0, 1.0, 2.0];
+        let y = [0.0; 3];
+        assert!(
+            resample(
+                &t,
+                &[Series::contiguous(&y[..2])],
+                &ResampleOptions::at_rate(1.0)
+            )
+            .is_err()
+        );
+        assert!(
+            resample(
+                &t,
+                &[Series::contiguous(&y)],
+                &ResampleOptions::at_rate(0.0)
+            )
+            .is_err()
+        );
+        let bad = [0.0, f64::NAN, 2.0];
+        assert!(matches!(
+            resample(
+                &bad,
+                &[Series::contiguous(&y)],
+                &ResampleOptions::at_rate(1.0)
+            ),
+            Err(AllanError::NonFiniteTime { .. })
+        ));
+        let yn = [0.0, f64::NAN, 0.0];
+        assert!(matches!(
+            resample(
+                &t,
+                &[Series::contiguous(&yn)],
+                &ResampleOptions::at_rate(1.0)
+            ),
+            Err(AllanError::NonFinite { .. })
+        ));
+    }
+}

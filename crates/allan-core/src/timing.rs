@@ -1,0 +1,779 @@
+//! Timestamp check: nominal rate, clock drift, jitter, gaps, bursts, duplicates, out-of-order,
+//! and the class of the defect (THEORY.md §5.1–§5.3).
+//!
+//! With intervals $\Delta_i = t_{i+1} - t_i$ and the robust nominal interval
+//! $\tilde\Delta = \operatorname{median}\{\Delta_i > 0\}$:
+//!
+//! * gap: $\Delta_i > g\,\tilde\Delta$ (default $g = 1.5$, §5.3 step 3); missing samples
+//!   $\operatorname{round}(\Delta_i/\tilde\Delta) - 1$, missing time $\Delta_i - \tilde\Delta$;
+//! * burst interval: $0 < \Delta_i < b\,\tilde\Delta$ (default $b = 0.5$); a burst is a run of them;
+//! * duplicate: $\Delta_i = 0$; out-of-order: $\Delta_i < 0$;
+//! * jitter: standard deviation of the regular intervals $0 < \Delta_i \le g\tilde\Delta$, and
+//!   their lag-1 autocorrelation $r_1$;
+//! * clock: least-squares line $t_i = t_0 + k_i\,\hat\tau_0$ against the gap-corrected sample
+//!   index $k_i$ (each positive interval advances $k$ by $\max(1, \operatorname{round}(\Delta_i/\tilde\Delta))$),
+//!   drift $= (\tilde\Delta_{\rm nom}/\hat\tau_0 - 1)\cdot 10^6$ ppm against the nominal rate
+//!   (given, or $1/\tilde\Delta$).
+//!
+//! Classification (§5.3 step 4): relative jitter $\sigma_\Delta/\tilde\Delta \le 10^{-3}$ is
+//! *uniform*; otherwise $r_1 < -0.25$ means the stamps scatter about a uniform clock
+//! (white timestamp noise gives $r_1 = -1/2$): *timestamp jitter*, use index time with
+//! $\hat\tau_0$; otherwise the intervals really vary (independent intervals give $r_1 \approx 0$):
+//! *interval variation*, integrate and resample. Gaps, bursts, duplicates and out-of-order
+//! samples are flagged on top.
+//!
+//! Cost: one strided pass for the median and quantiles (exact up to [`QUANTILE_SAMPLE`]
+//! intervals, from a uniform-stride subsample above), then one streaming pass.
+
+use crate::error::{AllanError, Result};
+
+/// Largest number of positive intervals kept for the median and quantiles (2^20).
+pub const QUANTILE_SAMPLE: usize = 1 << 20;
+
+/// Interval quantile levels reported by [`check`].
+pub const QUANTILE_LEVELS: [f64; 7] = [0.001, 0.01, 0.25, 0.5, 0.75, 0.99, 0.999];
+
+/// Relative jitter at or below which a record counts as uniform.
+pub const UNIFORM_REL_JITTER: f64 = 1e-3;
+
+/// Lag-1 interval autocorrelation below which the jitter is timestamp noise.
+pub const TIMESTAMP_NOISE_R1: f64 = -0.25;
+
+/// A timestamp type: `f64` (any unit) or `i64` integer counts (ns, µs, ...).
+pub trait Stamp: Copy + Send + Sync + PartialOrd {
+    /// `(self − origin)` converted to seconds with `scale` seconds per unit.
+    fn seconds_since(self, origin: Self, scale: f64) -> f64;
+    /// False for NaN/±inf.
+    fn is_finite_stamp(self) -> bool;
+}
+
+impl Stamp for f64 {
+    #[inline(always)]
+    fn seconds_since(self, origin: Self, scale: f64) -> f64 {
+        (self - origin) * scale
+    }
+    #[inline(always)]
+    fn is_finite_stamp(self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl Stamp for i64 {
+    #[inline(always)]
+    fn seconds_since(self, origin: Self, scale: f64) -> f64 {
+        (i128::from(self) - i128::from(origin)) as f64 * scale
+    }
+    #[inline(always)]
+    fn is_finite_stamp(self) -> bool {
+        true
+    }
+}
+
+/// Unit of the timestamps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimeUnit {
+    /// Seconds.
+    #[default]
+    Seconds,
+    /// Milliseconds.
+    Milliseconds,
+    /// Microseconds (PX4 ULog).
+    Microseconds,
+    /// Nanoseconds (ROS 2, MCAP).
+    Nanoseconds,
+}
+
+impl TimeUnit {
+    /// Seconds per unit.
+    pub fn scale(self) -> f64 {
+        match self {
+            TimeUnit::Seconds => 1.0,
+            TimeUnit::Milliseconds => 1e-3,
+            TimeUnit::Microseconds => 1e-6,
+            TimeUnit::Nanoseconds => 1e-9,
+        }
+    }
+}
+
+/// A timing defect (THEORY.md §5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Defect {
+    /// Some timestamps go backwards.
+    OutOfOrder,
+    /// Some timestamps repeat (zero interval).
+    Duplicates,
+    /// Missing samples (intervals longer than the gap threshold).
+    Gaps,
+    /// Runs of short intervals (bunched delivery).
+    Bursts,
+    /// Stamps scatter about a uniform clock (hardware-clocked samples, noisy stamps).
+    TimestampJitter,
+    /// The sampling intervals themselves vary.
+    IntervalVariation,
+}
+
+impl Defect {
+    /// Stable snake-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Defect::OutOfOrder => "out_of_order",
+            Defect::Duplicates => "duplicates",
+            Defect::Gaps => "gaps",
+            Defect::Bursts => "bursts",
+            Defect::TimestampJitter => "timestamp_jitter",
+            Defect::IntervalVariation => "interval_variation",
+        }
+    }
+}
+
+/// The recommended time base (THEORY.md §5.3 step 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimeBase {
+    /// Samples are uniform: use them as they are at the fitted rate.
+    Uniform,
+    /// Hardware-uniform samples with noisy stamps: use index time at the fitted rate, do not resample.
+    Index,
+    /// Real interval variation: integrate, interpolate the integral on a uniform grid, difference.
+    Resample,
+}
+
+impl TimeBase {
+    /// Stable snake-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            TimeBase::Uniform => "uniform",
+            TimeBase::Index => "index",
+            TimeBase::Resample => "resample",
+        }
+    }
+}
+
+/// Options of [`check`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CheckOptions {
+    /// Unit of the timestamps.
+    pub unit: TimeUnit,
+    /// Declared sample rate (Hz) the clock drift is measured against; `None`: `1/median(Δ)`.
+    pub nominal_fs: Option<f64>,
+    /// An interval longer than `gap_factor · median` is a gap (default 1.5).
+    pub gap_factor: f64,
+    /// An interval shorter than `burst_factor · median` is a burst interval (default 0.5).
+    pub burst_factor: f64,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        Self {
+            unit: TimeUnit::Seconds,
+            nominal_fs: None,
+            gap_factor: 1.5,
+            burst_factor: 0.5,
+        }
+    }
+}
+
+/// What [`check`] found. All times in seconds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimingReport {
+    /// Number of timestamps.
+    pub n_samples: usize,
+    /// `t_last − t_first`, s.
+    pub duration_s: f64,
+    /// Median positive interval, s (robust nominal interval).
+    pub median_dt_s: f64,
+    /// `1 / median_dt_s`, Hz.
+    pub nominal_rate_hz: f64,
+    /// Slope of the line `t` vs gap-corrected index, s (mean sampling period).
+    pub fit_period_s: f64,
+    /// `1 / fit_period_s`, Hz.
+    pub fit_rate_hz: f64,
+    /// Clock rate error against `nominal_fs` (or `nominal_rate_hz`), ppm (positive: clock fast).
+    pub clock_drift_ppm: f64,
+    /// RMS of the timestamps about the fitted line, s.
+    pub fit_residual_rms_s: f64,
+    /// Mean of the regular intervals (`0 < Δ ≤ gap threshold`), s.
+    pub dt_mean_s: f64,
+    /// Standard deviation of the regular intervals, s.
+    pub dt_std_s: f64,
+    /// `dt_std_s / median_dt_s`.
+    pub rel_jitter: f64,
+    /// Lag-1 autocorrelation of consecutive regular intervals (NaN if fewer than 2 pairs).
+    pub dt_lag1_autocorr: f64,
+    /// Smallest positive interval, s.
+    pub dt_min_s: f64,
+    /// Largest interval, s.
+    pub dt_max_s: f64,
+    /// Quantiles of the positive intervals at [`QUANTILE_LEVELS`], s.
+    pub dt_quantiles_s: Vec<f64>,
+    /// Whether the quantiles are exact (all positive intervals used) or from a stride subsample.
+    pub quantiles_exact: bool,
+    /// Gap threshold, s.
+    pub gap_threshold_s: f64,
+    /// Number of gaps.
+    pub n_gaps: usize,
+    /// Longest gap interval, s (0 without gaps).
+    pub longest_gap_s: f64,
+    /// Total missing time `Σ (Δ − median)` over gaps, s.
+    pub missing_time_s: f64,
+    /// Total missing samples `Σ (round(Δ/median) − 1)` over gaps.
+    pub missing_samples: u64,
+    /// Number of burst intervals (`0 < Δ < burst_factor·median`).
+    pub n_burst_intervals: usize,
+    /// Number of bursts (runs of burst intervals).
+    pub n_bursts: usize,
+    /// Samples in the longest burst (run length + 1; 0 without bursts).
+    pub longest_burst_samples: usize,
+    /// Zero intervals (repeated timestamps).
+    pub n_duplicates: usize,
+    /// Negative intervals (timestamps going backwards).
+    pub n_out_of_order: usize,
+    /// Largest backward step, s (0 if none).
+    pub largest_backstep_s: f64,
+    /// Defects found, most severe first.
+    pub defects: Vec<Defect>,
+    /// Recommended time base.
+    pub time_base: TimeBase,
+}
+
+/// Check timestamps `t` (at least 3, finite, not all equal).
+///
+/// # Errors
+/// `TooShort` (fewer than 3), `NonFiniteTime`, `InvalidParameter` (`t` never increases;
+/// bad `nominal_fs`, `gap_factor` or `burst_factor`).
+pub fn check<S: Stamp>(t: &[S], opts: &CheckOptions) -> Result<TimingReport> {
+    validate_options(opts)?;
+    validate_stamps(t)?;
+    let scale = opts.unit.scale();
+    let (sorted, exact) = positive_interval_sample(t, scale);
+    let Some(median) = quantile(&sorted, 0.5) else {
+        return Err(no_increase(t, scale));
+    };
+    let mut pass = Pass::new(median, opts);
+    for i in 0..t.len() - 1 {
+        let dt = t[i + 1].seconds_since(t[i], scale);
+        pass.add(dt, t[i + 1].seconds_since(t[0], scale));
+    }
+    let duration = t[t.len() - 1].seconds_since(t[0], scale);
+    let quantiles = QUANTILE_LEVELS
+        .iter()
+        .map(|&q| quantile(&sorted, q).unwrap_or(f64::NAN))
+        .collect();
+    Ok(pass.finish(t.len(), duration, quantiles, exact, opts))
+}
+
+fn validate_options(opts: &CheckOptions) -> Result<()> {
+    if let Some(fs) = opts.nominal_fs {
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(AllanError::BadRate { fs });
+        }
+    }
+    if !(opts.gap_factor.is_finite() && opts.gap_factor > 1.0) {
+        return Err(AllanError::InvalidParameter {
+            name: "gap_factor",
+            message: format!(
+                "must be a finite number > 1 (gap: dt > gap_factor * median dt), got {}",
+                opts.gap_factor
+            ),
+        });
+    }
+    if !(opts.burst_factor.is_finite() && opts.burst_factor > 0.0 && opts.burst_factor < 1.0) {
+        return Err(AllanError::InvalidParameter {
+            name: "burst_factor",
+            message: format!(
+                "must be in (0, 1) (burst: dt < burst_factor * median dt), got {}",
+                opts.burst_factor
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// At least 3 stamps, all finite.
+pub(crate) fn validate_stamps<S: Stamp>(t: &[S]) -> Result<()> {
+    if t.len() < 3 {
+        return Err(AllanError::TooShort {
+            n: t.len(),
+            need: 3,
+        });
+    }
+    let mut count = 0usize;
+    let mut first = usize::MAX;
+    for (i, v) in t.iter().enumerate() {
+        if !v.is_finite_stamp() {
+            count += 1;
+            first = first.min(i);
+        }
+    }
+    if count > 0 {
+        return Err(AllanError::NonFiniteTime {
+            count,
+            first_index: first,
+        });
+    }
+    Ok(())
+}
+
+fn no_increase<S: Stamp>(t: &[S], scale: f64) -> AllanError {
+    let all_equal = t.iter().all(|&v| v.seconds_since(t[0], scale) == 0.0);
+    let message = if all_equal {
+        format!(
+            "all {} timestamps are equal; need increasing times",
+            t.len()
+        )
+    } else {
+        format!(
+            "never increases ({} timestamps, each <= the previous); need increasing times",
+            t.len()
+        )
+    };
+    AllanError::InvalidParameter { name: "t", message }
+}
+
+/// Sorted positive intervals: all of them, or a uniform-stride subsample of about
+/// [`QUANTILE_SAMPLE`] when there are more. Returns `(sorted, exact)`.
+fn positive_interval_sample<S: Stamp>(t: &[S], scale: f64) -> (Vec<f64>, bool) {
+    let n_dt = t.len() - 1;
+    let stride = n_dt.div_ceil(QUANTILE_SAMPLE).max(1);
+    let mut v: Vec<f64> = (0..n_dt)
+        .step_by(stride)
+        .map(|i| t[i + 1].seconds_since(t[i], scale))
+        .filter(|&d| d > 0.0)
+        .collect();
+    let mut exact = stride == 1;
+    if v.is_empty() && stride > 1 {
+        v = (0..n_dt)
+            .map(|i| t[i + 1].seconds_since(t[i], scale))
+            .filter(|&d| d > 0.0)
+            .collect();
+        exact = true;
+    }
+    v.sort_unstable_by(f64::total_cmp);
+    (v, exact)
+}
+
+/// Linear-interpolation quantile of sorted data (numpy's default method); `None` when empty.
+pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    let n = sorted.len();
+    if n == 0 {
+        return None;
+    }
+    let pos = q.clamp(0.0, 1.0) * (n - 1) as f64;
+    let lo = pos.floor() as usize;
+    let hi = (lo + 1).min(n - 1);
+    let frac = pos - lo as f64;
+    Some(sorted[lo] + frac * (sorted[hi] - sorted[lo]))
+}
+
+/// Streaming state of the main pass.
+struct Pass {
+    median: f64,
+    gap_thr: f64,
+    burst_thr: f64,
+    dt_min: f64,
+    dt_max: f64,
+    regular: Welford,
+    lag1: Lag1,
+    prev_regular: Option<f64>,
+    fit: LineFit,
+    k: f64,
+    n_gaps: usize,
+    longest_gap: f64,
+    missing_time: f64,
+    missing_samples: u64,
+    n_burst_intervals: usize,
+    n_bursts: usize,
+    run: usize,
+    longest_run: usize,
+    n_dup: usize,
+    n_ooo: usize,
+    backstep: f64,
+}
+
+impl Pass {
+    fn new(median: f64, opts: &CheckOptions) -> Self {
+        let mut fit = LineFit::default();
+        fit.add(0.0, 0.0);
+        Self {
+            median,
+            gap_thr: opts.gap_factor * median,
+            burst_thr: opts.burst_factor * median,
+            dt_min: f64::INFINITY,
+            dt_max: f64::NEG_INFINITY,
+            regular: Welford::default(),
+            lag1: Lag1::default(),
+            prev_regular: None,
+            fit,
+            k: 0.0,
+            n_gaps: 0,
+            longest_gap: 0.0,
+            missing_time: 0.0,
+            missing_samples: 0,
+            n_burst_intervals: 0,
+            n_bursts: 0,
+            run: 0,
+            longest_run: 0,
+            n_dup: 0,
+            n_ooo: 0,
+            backstep: 0.0,
+        }
+    }
+
+    /// One interval `dt` ending at `t_rel` (seconds since the first stamp).
+    #[inline(always)]
+    fn add(&mut self, dt: f64, t_rel: f64) {
+        self.dt_max = self.dt_max.max(dt);
+        let short = dt > 0.0 && dt < self.burst_thr;
+        if short {
+            self.n_burst_intervals += 1;
+            if self.run == 0 {
+                self.n_bursts += 1;
+            }
+            self.run += 1;
+            self.longest_run = self.longest_run.max(self.run);
+        } else {
+            self.run = 0;
+        }
+        if dt < 0.0 {
+            self.n_ooo += 1;
+            self.backstep = self.backstep.max(-dt);
+            self.prev_regular = None;
+            return;
+        }
+        if dt == 0.0 {
+            self.n_dup += 1;
+            self.prev_regular = None;
+            return;
+        }
+        self.dt_min = self.dt_min.min(dt);
+        let steps = (dt / self.median).round().max(1.0);
+        self.k += steps;
+        // fit the small deviation from k·median (no cancellation in the residual sums)
+        self.fit.add(self.k, t_rel - self.k * self.median);
+        if dt > self.gap_thr {
+            self.n_gaps += 1;
+            self.longest_gap = self.longest_gap.max(dt);
+            self.missing_time += dt - self.median;
+            self.missing_samples += (steps - 1.0) as u64;
+            self.prev_regular = None;
+            return;
+        }
+        let x = dt - self.median;
+        self.regular.add(dt);
+        if let Some(p) = self.prev_regular {
+            self.lag1.add(p, x);
+        }
+        self.prev_regular = Some(x);
+    }
+
+    fn finish(
+        self,
+        n: usize,
+        duration: f64,
+        quantiles: Vec<f64>,
+        exact: bool,
+        opts: &CheckOptions,
+    ) -> TimingReport {
+        let period = self.median + self.fit.slope();
+        let nominal_dt = opts.nominal_fs.map_or(self.median, |fs| 1.0 / fs);
+        let dt_std = self.regular.std();
+        let rel_jitter = dt_std / self.median;
+        let r1 = self.lag1.corr();
+        let mut defects = Vec::new();
+        let flags = [
+            (self.n_ooo > 0, Defect::OutOfOrder),
+            (self.n_dup > 0, Defect::Duplicates),
+            (self.n_gaps > 0, Defect::Gaps),
+            (self.n_bursts > 0, Defect::Bursts),
+        ];
+        defects.extend(flags.iter().filter(|f| f.0).map(|f| f.1));
+        // NaN jitter (fewer than 2 regular intervals) counts as uniform: nothing to repair
+        let time_base = if rel_jitter.is_nan() || rel_jitter <= UNIFORM_REL_JITTER {
+            TimeBase::Uniform
+        } else if r1 < TIMESTAMP_NOISE_R1 {
+            defects.push(Defect::TimestampJitter);
+            TimeBase::Index
+        } else {
+            defects.push(Defect::IntervalVariation);
+            TimeBase::Resample
+        };
+        TimingReport {
+            n_samples: n,
+            duration_s: duration,
+            median_dt_s: self.median,
+            nominal_rate_hz: 1.0 / self.median,
+            fit_period_s: period,
+            fit_rate_hz: 1.0 / period,
+            clock_drift_ppm: (nominal_dt / period - 1.0) * 1e6,
+            fit_residual_rms_s: self.fit.residual_rms(),
+            dt_mean_s: self.regular.mean,
+            dt_std_s: dt_std,
+            rel_jitter,
+            dt_lag1_autocorr: r1,
+            dt_min_s: self.dt_min,
+            dt_max_s: self.dt_max,
+            dt_quantiles_s: quantiles,
+            quantiles_exact: exact,
+            gap_threshold_s: self.gap_thr,
+            n_gaps: self.n_gaps,
+            longest_gap_s: self.longest_gap,
+            missing_time_s: self.missing_time,
+            missing_samples: self.missing_samples,
+            n_burst_intervals: self.n_burst_intervals,
+            n_bursts: self.n_bursts,
+            longest_burst_samples: if self.longest_run > 0 {
+                self.longest_run + 1
+            } else {
+                0
+            },
+            n_duplicates: self.n_dup,
+            n_out_of_order: self.n_ooo,
+            largest_backstep_s: self.backstep,
+            defects,
+            time_base,
+        }
+    }
+}
+
+/// Welford running mean and variance.
+#[derive(Debug, Clone, Copy, Default)]
+struct Welford {
+    n: f64,
+    mean: f64,
+    m2: f64,
+}
+
+impl Welford {
+    #[inline(always)]
+    fn add(&mut self, x: f64) {
+        self.n += 1.0;
+        let d = x - self.mean;
+        self.mean += d / self.n;
+        self.m2 += d * (x - self.mean);
+    }
+
+    /// Sample standard deviation (ddof = 1); NaN below 2 values.
+    fn std(&self) -> f64 {
+        if self.n < 2.0 {
+            f64::NAN
+        } else {
+            (self.m2 / (self.n - 1.0)).sqrt()
+        }
+    }
+}
+
+/// Online least-squares line `y = a + b x` (Welford-style co-moments; numerically stable).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct LineFit {
+    n: f64,
+    mx: f64,
+    my: f64,
+    sxx: f64,
+    sxy: f64,
+    syy: f64,
+}
+
+impl LineFit {
+    #[inline(always)]
+    pub(crate) fn add(&mut self, x: f64, y: f64) {
+        self.n += 1.0;
+        let dx = x - self.mx;
+        let dy = y - self.my;
+        self.mx += dx / self.n;
+        self.my += dy / self.n;
+        self.sxx += dx * (x - self.mx);
+        self.sxy += dx * (y - self.my);
+        self.syy += dy * (y - self.my);
+    }
+
+    pub(crate) fn slope(&self) -> f64 {
+        self.sxy / self.sxx
+    }
+
+    fn residual_rms(&self) -> f64 {
+        ((self.syy - self.sxy * self.sxy / self.sxx).max(0.0) / self.n).sqrt()
+    }
+}
+
+/// Correlation of consecutive pairs `(x_i, x_{i+1})`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Lag1 {
+    xy: LineFit,
+}
+
+impl Lag1 {
+    #[inline(always)]
+    fn add(&mut self, x: f64, y: f64) {
+        self.xy.add(x, y);
+    }
+
+    fn corr(&self) -> f64 {
+        let f = &self.xy;
+        if f.n < 2.0 || f.sxx <= 0.0 || f.syy <= 0.0 {
+            return f64::NAN;
+        }
+        f.sxy / (f.sxx * f.syy).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64) / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn uniform_record() {
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 * 0.004).collect();
+        let r = check(&t, &CheckOptions::default()).unwrap();
+        assert!((r.nominal_rate_hz - 250.0).abs() < 1e-9);
+        assert!((r.fit_rate_hz - 250.0).abs() < 1e-9);
+        assert_eq!(r.time_base, TimeBase::Uniform);
+        assert!(r.defects.is_empty());
+        assert!(r.clock_drift_ppm.abs() < 1e-6);
+    }
+
+    #[test]
+    fn counts_gaps_duplicates_out_of_order_and_bursts() {
+        // 0, 1, 2, 2 (dup), 5 (gap: 2 missing), 6, 5.5 (backstep), 6.5, 6.6, 6.7 (burst of 2), 7.7
+        let t = [0.0, 1.0, 2.0, 2.0, 5.0, 6.0, 5.5, 6.5, 6.6, 6.7, 7.7];
+        let r = check(&t, &CheckOptions::default()).unwrap();
+        assert_eq!(r.n_duplicates, 1);
+        assert_eq!(r.n_out_of_order, 1);
+        assert_eq!(r.largest_backstep_s, 0.5);
+        assert_eq!(r.n_gaps, 1);
+        assert_eq!(r.missing_samples, 2);
+        assert_eq!(r.longest_gap_s, 3.0);
+        assert_eq!(r.n_burst_intervals, 2);
+        assert_eq!(r.n_bursts, 1);
+        assert_eq!(r.longest_burst_samples, 3);
+        assert_eq!(
+            &r.defects[..4],
+            &[
+                Defect::OutOfOrder,
+                Defect::Duplicates,
+                Defect::Gaps,
+                Defect::Bursts
+            ]
+        );
+    }
+
+    #[test]
+    fn integer_nanoseconds_match_float_seconds() {
+        let mut seed = 3;
+        let t_ns: Vec<i64> = (0..5000)
+            .map(|i| 1_700_000_000_000_000_000 + i * 1_000_000 + (lcg(&mut seed) * 50_000.0) as i64)
+            .collect();
+        let t_s: Vec<f64> = t_ns.iter().map(|&v| (v - t_ns[0]) as f64 * 1e-9).collect();
+        let a = check(
+            &t_ns,
+            &CheckOptions {
+                unit: TimeUnit::Nanoseconds,
+                ..CheckOptions::default()
+            },
+        )
+        .unwrap();
+        let b = check(&t_s, &CheckOptions::default()).unwrap();
+        assert!((a.median_dt_s - b.median_dt_s).abs() < 1e-15);
+        assert!((a.dt_std_s - b.dt_std_s).abs() < 1e-15);
+    }
+
+    #[test]
+    fn classifies_timestamp_noise_vs_interval_variation() {
+        let mut seed = 11;
+        // hardware-uniform samples, stamps with ±5 % white noise: r1 ≈ −0.5
+        let noisy: Vec<f64> = (0..20_000)
+            .map(|i| i as f64 * 1e-3 + (lcg(&mut seed) - 0.5) * 1e-4)
+            .collect();
+        let r = check(&noisy, &CheckOptions::default()).unwrap();
+        assert!(
+            (r.dt_lag1_autocorr + 0.5).abs() < 0.03,
+            "{}",
+            r.dt_lag1_autocorr
+        );
+        assert_eq!(r.time_base, TimeBase::Index);
+        // independent intervals, ±5 %: r1 ≈ 0
+        let mut t = vec![0.0];
+        for _ in 0..20_000 {
+            let last = *t.last().unwrap();
+            t.push(last + 1e-3 * (1.0 + (lcg(&mut seed) - 0.5) * 0.1));
+        }
+        let r = check(&t, &CheckOptions::default()).unwrap();
+        assert!(r.dt_lag1_autocorr.abs() < 0.03, "{}", r.dt_lag1_autocorr);
+        assert_eq!(r.time_base, TimeBase::Resample);
+        // uniform U(−a, a)·Δ has std a/√3·Δ
+        assert!((r.rel_jitter - 0.05 / 3f64.sqrt()).abs() < 2e-3);
+    }
+
+    #[test]
+    fn drift_against_declared_rate() {
+        // 1 kHz declared, clock runs 100 ppm fast: stamps are spaced 1 ms / (1 + 1e-4)
+        let t: Vec<f64> = (0..10_000)
+            .map(|i| i as f64 * 1e-3 / (1.0 + 1e-4))
+            .collect();
+        let opts = CheckOptions {
+            nominal_fs: Some(1000.0),
+            ..CheckOptions::default()
+        };
+        let r = check(&t, &opts).unwrap();
+        assert!(
+            (r.clock_drift_ppm - 100.0).abs() < 1e-6,
+            "{}",
+            r.clock_drift_ppm
+        );
+    }
+
+    #[test]
+    fn gap_corrected_fit_is_unbiased_by_drops() {
+        let t: Vec<f64> = (0..3000)
+            .filter(|i| i % 97 != 5)
+            .map(|i| i as f64 * 2e-3)
+            .collect();
+        let r = check(&t, &CheckOptions::default()).unwrap();
+        assert!((r.fit_period_s - 2e-3).abs() < 1e-15);
+        assert_eq!(r.missing_samples, 31);
+        assert!(r.fit_residual_rms_s < 1e-12);
+    }
+
+    #[test]
+    fn bad_input() {
+        assert!(matches!(
+            check(&[0.0, 1.0], &CheckOptions::default()),
+            Err(AllanError::TooShort { .. })
+        ));
+        let e = check(
+            &[0.0, f64::NAN, 1.0, f64::INFINITY],
+            &CheckOptions::default(),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e,
+            AllanError::NonFiniteTime {
+                count: 2,
+                first_index: 1
+            }
+        );
+        let e = check(&[2.0, 2.0, 2.0], &CheckOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("all 3 timestamps are equal"));
+        let e = check(&[3.0, 2.0, 1.0], &CheckOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("never increases"));
+        let bad = CheckOptions {
+            gap_factor: 0.9,
+            ..CheckOptions::default()
+        };
+        assert!(check(&[0.0, 1.0, 2.0], &bad).is_err());
+    }
+
+    #[test]
+    fn quantiles_match_numpy_linear_method() {
+        let s = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(quantile(&s, 0.5), Some(2.5));
+        assert_eq!(quantile(&s, 0.0), Some(1.0));
+        assert_eq!(quantile(&s, 1.0), Some(4.0));
+        assert_eq!(quantile(&[], 0.5), None);
+    }
+}
