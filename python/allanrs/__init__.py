@@ -6,10 +6,22 @@
 array([0.01, 0.02, 0.04])
 """
 
-from . import examples, plot
+from . import examples, plot, timing
 from ._core import __version__
 from .estimate import adev
 from .exceptions import AllanError
 from .result import AllanResult
+from .timing import Resampled, TimingReport, resample
 
-__all__ = ["AllanError", "AllanResult", "__version__", "adev", "examples", "plot"]
+__all__ = [
+    "AllanError",
+    "AllanResult",
+    "Resampled",
+    "TimingReport",
+    "__version__",
+    "adev",
+    "examples",
+    "plot",
+    "resample",
+    "timing",
+]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -13,6 +13,7 @@ from . import _core
 from ._units import default_axes, default_units
 from .exceptions import AllanError
 from .result import AllanResult
+from .timing import SamplingKind, Unit, resample
 
 Kind = Literal["rate", "phase"]
 Convention = Literal["nist", "matlab"]
@@ -41,7 +42,9 @@ def _as_samples(data: npt.ArrayLike) -> tuple[np.ndarray, bool]:
     return a, squeeze
 
 
-def _as_rate(fs: float) -> float:
+def _as_rate(fs: float | None) -> float:
+    if fs is None:
+        raise AllanError("`fs` (sample rate in Hz) is required unless timestamps `t` are given")
     try:
         f = float(fs)
     except (TypeError, ValueError) as exc:
@@ -52,9 +55,14 @@ def _as_rate(fs: float) -> float:
 
 
 def adev(
-    data: npt.ArrayLike,
-    fs: float,
+    data: npt.ArrayLike | Sequence[np.ndarray],
+    fs: float | None = None,
     *,
+    t: npt.ArrayLike | None = None,
+    unit: Unit = "s",
+    sampling: SamplingKind = "average",
+    gaps: Literal["error", "nan"] = "error",
+    short_tau_correction: Literal["white", "none"] = "white",
     kind: Kind = "rate",
     taus: GridName | npt.ArrayLike = "log",
     n_taus: int = 100,
@@ -67,12 +75,33 @@ def adev(
 
     Parameters
     ----------
-    data : (N,) or (N, k) array_like of real numbers
+    data : (N,) or (N, k) array_like of real numbers, or list of ndarray
         Samples, one column per axis (e.g. gyro x, y, z in rad/s and accel x, y, z in m/s²).
         float64 and float32 arrays in C or Fortran order are read without a copy; other real
         dtypes are converted to float64; other memory layouts are copied once.
-    fs : float
-        Sample rate in Hz (τ0 = 1/fs).
+        A list (or tuple) of numpy arrays is a record split by gaps into segments, each
+        (N_s,) or (N_s, k) at the same rate: only second differences whose clusters lie inside
+        one segment are summed, so every τ is exact; ``n_pairs`` counts the terms used.
+    fs : float, optional
+        Sample rate in Hz (τ0 = 1/fs). Required unless ``t`` is given; with ``t`` it is the rate
+        of the uniform grid (default: the fitted input rate).
+    t : (N,) array_like of float or int, optional
+        Timestamps of the rows of ``data`` (end of each sample's interval) in ``unit``. Runs
+        :func:`allanrs.timing.check` and :func:`allanrs.resample` first (gaps split the record,
+        duplicates and backward stamps are repaired by the documented rules) and attaches the
+        report to ``result.timing``.
+    unit : {"s", "ms", "us", "ns"}
+        Unit of ``t``.
+    sampling : {"average", "point", "delta"}
+        With ``t``: what each sample is (see :func:`allanrs.resample`; PX4 ``sensor_combined``
+        holds averages over each sample's own interval).
+    gaps : {"error", "nan"}
+        ``"nan"``: rows of a single array holding NaN in any column mark missing samples; the
+        record is split there (the count goes to ``extra["nan_rows"]``). By default NaN is an error.
+    short_tau_correction : {"white", "none"}
+        With ``t`` and resampling on the timestamps: add back the white-noise AVAR that linear
+        interpolation of the integral removes, ``3 N² v̄ / τ²`` (THEORY.md §5.2 (d); N² and v̄
+        from ``result.timing.repair``). The added AVAR is in ``extra["short_tau_correction"]``.
     kind : {"rate", "phase"}
         ``"rate"``: rate samples (rad/s, m/s²; "frequency" data). ``"phase"``: integrated
         samples (rad, m/s), N points spanning N - 1 intervals.
@@ -130,8 +159,32 @@ def adev(
     ...
     allanrs.AllanError: tau = 100 s is outside the valid range [1 s, 5 s] (m from 1 to 5 samples at fs = 1 Hz)
     """
+    taus_name, tau_list = _grid_args(taus, n_taus)
+    grid = {
+        "kind": kind,
+        "convention": convention,
+        "taus_name": taus_name,
+        "n_taus": int(n_taus),
+        "taus": tau_list,
+        "stop_ratio": float(stop_ratio),
+    }
+    if gaps not in ("error", "nan"):
+        raise AllanError(f"`gaps` must be 'error' or 'nan', got {gaps!r}")
+    if short_tau_correction not in ("white", "none"):
+        raise AllanError(f"`short_tau_correction` must be 'white' or 'none', got {short_tau_correction!r}")
+    is_list = (
+        isinstance(data, (list, tuple)) and len(data) > 0 and all(isinstance(x, np.ndarray) for x in data)
+    )
+    if t is not None or is_list or gaps == "nan":
+        return _segmented(data, fs, t, unit, sampling, gaps, short_tau_correction, grid, axes, units, is_list)
     a, squeeze = _as_samples(data)
     f = _as_rate(fs)
+    out = _core.oadev(a, f, **grid)
+    return _result(out, f, a.shape[1], squeeze, kind, convention, axes, units)
+
+
+def _grid_args(taus: GridName | npt.ArrayLike, n_taus: int) -> tuple[str | None, list[float] | None]:
+    """(grid name, explicit τ list) from the ``taus`` argument."""
     if isinstance(taus, str):
         taus_name: str | None = taus
         tau_list = None
@@ -146,21 +199,102 @@ def adev(
         tau_list = t.tolist()
     if int(n_taus) < 1:
         raise AllanError(f"`n_taus` must be >= 1, got {n_taus!r}")
-    out = _core.oadev(
-        a,
+    return taus_name, tau_list
+
+
+def _nan_segments(a: np.ndarray) -> tuple[list[np.ndarray], int]:
+    """Runs of rows without NaN (views), and the number of NaN rows."""
+    good = ~np.isnan(a).any(axis=1)
+    d = np.diff(np.r_[0, good.astype(np.int8), 0])
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    return [a[s:e] for s, e in zip(starts, ends, strict=True)], int(good.size - good.sum())
+
+
+def _segmented(
+    data: Any,
+    fs: float | None,
+    t: npt.ArrayLike | None,
+    unit: Unit,
+    sampling: SamplingKind,
+    gaps: str,
+    correction: str,
+    grid: dict[str, Any],
+    axes: Sequence[str] | None,
+    units: Sequence[str] | None,
+    is_list: bool,
+) -> AllanResult:
+    """The segmented paths of :func:`adev`: a list of segments, NaN gaps, or timestamps."""
+    extra: dict[str, Any] = {}
+    report = None
+    if t is not None:
+        if is_list or gaps == "nan":
+            raise AllanError(
+                "`t` needs a single (N,) or (N, k) array of samples (no segment list, no gaps='nan')"
+            )
+        if grid["kind"] != "rate":
+            raise AllanError(
+                f"`kind` must be 'rate' with timestamps `t` (use sampling='delta' for increments), "
+                f"got {grid['kind']!r}"
+            )
+        rs = resample(t, data, fs, unit=unit, sampling=sampling)
+        squeeze = rs.samples.ndim == 1
+        segs = [s.reshape(s.shape[0], -1) for s in rs.segments()]
+        f, report = rs.fs, rs.timing
+    else:
+        f = _as_rate(fs)
+        if is_list:
+            pairs = [_as_samples(x) for x in data]
+            segs, squeeze = [p[0] for p in pairs], pairs[0][1]
+        else:
+            a, squeeze = _as_samples(data)
+            segs, extra["nan_rows"] = _nan_segments(a)
+        ks = {s.shape[1] for s in segs}
+        if len(ks) > 1:
+            raise AllanError(f"all segments need the same number of columns, got {sorted(ks)}")
+    if not segs:
+        raise AllanError("`data` has no valid samples (every row is a gap)")
+    segs = [np.ascontiguousarray(s, dtype=np.float64) for s in segs]
+    out = _core.oadev_segments(segs, f, **grid)
+    if report is not None and report.repair is not None and correction == "white":
+        rep = report.repair
+        if sampling != "point" and rs.time_base == "timestamps" and rep.bridge_var_s > 0:
+            n2 = np.asarray(rep.white_psd)
+            add = 3.0 * np.outer(1.0 / out["tau"] ** 2, n2) * rep.bridge_var_s
+            out["avar"] = out["avar"] + add.T
+            extra["short_tau_correction"] = add
+    return _result(
+        out,
         f,
-        kind=kind,
-        convention=convention,
-        taus_name=taus_name,
-        n_taus=int(n_taus),
-        taus=tau_list,
-        stop_ratio=float(stop_ratio),
+        segs[0].shape[1],
+        squeeze,
+        grid["kind"],
+        grid["convention"],
+        axes,
+        units,
+        timing=report,
+        extra=extra,
     )
-    k = a.shape[1]
+
+
+def _result(
+    out: dict[str, Any],
+    f: float,
+    k: int,
+    squeeze: bool,
+    kind: str,
+    convention: str,
+    axes: Sequence[str] | None,
+    units: Sequence[str] | None,
+    timing: Any = None,
+    extra: dict[str, Any] | None = None,
+) -> AllanResult:
+    """Wrap a core result dict."""
     axes_t = tuple(axes) if axes is not None else default_axes(k)
     units_t = tuple(units) if units is not None else default_units(k)
     if len(axes_t) != k or len(units_t) != k:
-        raise AllanError(f"`axes` and `units` need {k} names (one per column), got {len(axes_t)} and {len(units_t)}")
+        raise AllanError(
+            f"`axes` and `units` need {k} names (one per column), got {len(axes_t)} and {len(units_t)}"
+        )
     return AllanResult(
         tau=out["tau"],
         m=out["m"].astype(np.int64),
@@ -173,4 +307,6 @@ def adev(
         n_samples=int(out["n_rate_samples"]),
         convention=convention,
         squeeze=squeeze,
+        timing=timing,
+        extra=extra if extra is not None else {},
     )

@@ -47,3 +47,84 @@ def white_plus_random_walk(duration_s: float = 300.0, fs: float = 1000.0, seed: 
     samples[:, 5] += 9.80665
     truth = {a: {"white": float(n_white[j]), "rrw": float(k_rrw[j])} for j, a in enumerate(IMU_AXES)}
     return ExampleRecording(samples=samples, fs=fs, truth=truth)
+
+
+@dataclass(frozen=True)
+class TimedRecording:
+    """A one-axis record with PX4-like timing: jittery intervals, dropped samples, repeated stamps.
+
+    ``t`` (s) is the end of each sample's interval; ``average`` holds the mean rate over the
+    interval (PX4 ``sensor_combined``), ``delta`` the increment (PX4 ``vehicle_imu``);
+    ``white`` (N) and ``rrw`` (K) give the exact Allan variance ``N²/τ + K²τ/3`` of the
+    underlying continuous signal; ``dc`` is its constant offset (gravity on an accel z axis).
+    """
+
+    t: np.ndarray
+    average: np.ndarray
+    delta: np.ndarray
+    fs: float
+    white: float
+    rrw: float
+    dc: float
+    n_dropped: int
+    n_duplicated: int
+
+    def true_avar(self, tau: np.ndarray) -> np.ndarray:
+        """Exact AVAR of the continuous signal at ``tau`` (s), in (unit)²."""
+        tau = np.asarray(tau, dtype=np.float64)
+        return self.white**2 / tau + self.rrw**2 * tau / 3.0
+
+
+def px4_like_timing(
+    duration_s: float = 400.0,
+    fs: float = 250.0,
+    *,
+    white: float = 2.0e-3,
+    rrw: float = 2.0e-4,
+    dc: float = 9.80665,
+    jitter: float = 0.08,
+    drop: float = 2.0e-3,
+    n_duplicates: int = 5,
+    seed: int = 0,
+) -> TimedRecording:
+    """White noise plus rate random walk with non-fixed-rate sampling, as PX4 logs it.
+
+    Each interval is ``(1 + u)/fs`` with ``u ~ U(-jitter, jitter)`` (scheduling jitter, the
+    intervals really vary); each sample is dropped with probability ``drop``; ``n_duplicates``
+    rows are logged twice (same stamp, same payload). The integral over each interval is drawn
+    exactly (white: N²Δ; RRW: the joint law of the bias step and its integral, THEORY.md §8.1),
+    so the continuous signal's AVAR is exactly ``white²/τ + rrw²·τ/3``.
+
+    Examples
+    --------
+    >>> from allanrs.examples import px4_like_timing
+    >>> rec = px4_like_timing(duration_s=10.0)
+    >>> rec.t.size, rec.n_dropped, rec.n_duplicated
+    (2501, 4, 5)
+    """
+    n = round(duration_s * fs)
+    rng = np.random.default_rng(seed)
+    dt = (1.0 + rng.uniform(-jitter, jitter, n)) / fs
+    t = np.cumsum(dt)
+    z_white, z_step, z_int = rng.standard_normal((3, n))
+    step = rrw * np.sqrt(dt) * z_step
+    # ∫ (b(s) − b_start) ds given the step: mean (Δ/2)·step, variance K²Δ³/12
+    wander = 0.5 * dt * step + rrw * np.sqrt(dt**3 / 12.0) * z_int
+    b_start = np.concatenate([[0.0], np.cumsum(step)[:-1]])
+    integral = dc * dt + white * np.sqrt(dt) * z_white + b_start * dt + wander
+    keep = rng.random(n) >= drop
+    keep[0] = True
+    idx = np.flatnonzero(keep)
+    dup = np.sort(rng.choice(idx[1:], size=n_duplicates, replace=False))
+    rows = np.sort(np.concatenate([idx, dup]))
+    return TimedRecording(
+        t=t[rows],
+        average=integral[rows] / dt[rows],
+        delta=integral[rows],
+        fs=fs,
+        white=white,
+        rrw=rrw,
+        dc=dc,
+        n_dropped=int(n - idx.size),
+        n_duplicated=n_duplicates,
+    )

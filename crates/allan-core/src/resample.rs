@@ -24,13 +24,16 @@
 //! \sum (1/\Delta_{k-1} + 1/\Delta_k)$ (exact for white noise; other terms are negligible at one sample).
 //!
 //! **Rules** (all counted in [`ResampleReport`]):
-//! * the first sample of a segment covers `[t − input_dt, t]` (averages, increments);
+//! * the first sample of a segment covers `[t − input_dt, t]` (averages) or only anchors the
+//!   time line (increments, points);
 //! * repeated timestamps: identical payload → the repeat is dropped; different payload →
 //!   merged into one sample (mean for averages and points, sum for increments); or rejected;
 //! * a timestamp earlier than the previous one: split the record there, drop the sample, or reject;
-//! * an interval longer than `gap_threshold_s` lost samples: the sample after it covers only
-//!   `input_dt`; a missing stretch up to `split_gap_s` is filled with the local mean rate (an
-//!   exponential average over about 16 samples, §5.3 step 6), a longer one ends the segment;
+//! * an interval longer than `gap_threshold_s` lost samples. An average after it covers only
+//!   its last `input_dt`; an increment after it has an unknown interval, so the whole interval
+//!   is treated as missing (pairing it with `input_dt` would leak the DC level, §5.2 (c)). A
+//!   missing stretch up to `split_gap_s` is filled with the local mean rate (an exponential
+//!   average over about 16 samples, §5.3 step 6); a longer one ends the segment;
 //! * at the end of a segment the partial last cell is discarded.
 //!
 //! [`Resampler`] consumes successive chunks (a streaming reader can feed it message by message)
@@ -233,6 +236,9 @@ pub struct ResampleReport {
     pub split_time_s: f64,
     /// Input time not on any emitted row (partial last cells of segments), s.
     pub discarded_time_s: f64,
+    /// Increments not used as such (`Sampling::Delta`): the first of each segment (it anchors
+    /// the time line) and each one ending a filled gap (its own interval is unknown).
+    pub increments_replaced: usize,
     /// Consecutive samples at different times with identical payload (possible oversampling).
     pub repeated_payloads: usize,
     /// Mean Brownian-bridge variance per grid point per unit `N²`, s (see module docs).
@@ -298,6 +304,9 @@ pub struct Resampler<S: Stamp> {
     last: Option<Last>,
     seg: Option<Segment>,
     ema: Vec<f64>,
+    ema_ready: bool,
+    anchor: f64,
+    steps: f64,
     d2: Vec<f64>,
     w: f64,
     bridge_sum: f64,
@@ -330,6 +339,9 @@ impl<S: Stamp> Resampler<S> {
             last: None,
             seg: None,
             ema: vec![0.0; k],
+            ema_ready: false,
+            anchor: 0.0,
+            steps: 0.0,
             d2: vec![0.0; k],
             w: 0.0,
             bridge_sum: 0.0,
@@ -511,42 +523,17 @@ impl<S: Stamp> Resampler<S> {
             self.report.repeated_payloads += 1;
         }
         let raw_dt = p.t - last.t_raw;
-        let dte = match self.opts.time_base {
-            ResampleTimeBase::Timestamps => raw_dt,
-            ResampleTimeBase::Index => (raw_dt / dt_in).round().max(1.0) * dt_in,
-        };
-        let t_eff = last.t_eff + dte;
-        if dte > self.opts.gap_threshold_s {
-            let point = self.opts.sampling == Sampling::Point;
-            let missing = if point { dte } else { dte - dt_in };
-            if missing > self.opts.split_gap_s {
-                self.end_segment();
-                self.report.gaps_split += 1;
-                self.report.split_time_s += missing;
-                self.start_segment(p.t, t_eff, value, out);
-                return;
+        let t_eff = match self.opts.time_base {
+            ResampleTimeBase::Timestamps => last.t_eff + raw_dt,
+            ResampleTimeBase::Index => {
+                // anchor + integer steps: no accumulated rounding against the output grid
+                self.steps += (raw_dt / dt_in).round().max(1.0);
+                self.anchor + self.steps * dt_in
             }
-            self.report.gaps_filled += 1;
-            self.report.filled_time_s += missing;
-            let rate = if point {
-                last.value
-                    .iter()
-                    .zip(&value)
-                    .map(|(a, b)| 0.5 * (a + b))
-                    .collect()
-            } else {
-                let fill = self.ema.clone();
-                self.add_interval(last.t_eff, t_eff - dt_in, &fill, out);
-                self.own_rate(&value, dt_in)
-            };
-            self.add_interval(t_eff - if point { dte } else { dt_in }, t_eff, &rate, out);
-            self.last = Some(Last {
-                t_raw: p.t,
-                t_eff,
-                value,
-                rate,
-                regular_dt: None,
-            });
+        };
+        let dte = t_eff - last.t_eff;
+        if dte > self.opts.gap_threshold_s {
+            self.gap(last, p.t, t_eff, dte, value, out);
             return;
         }
         let rate: Vec<f64> = match self.opts.sampling {
@@ -575,20 +562,76 @@ impl<S: Stamp> Resampler<S> {
         });
     }
 
-    fn own_rate(&self, value: &[f64], dt: f64) -> Vec<f64> {
-        match self.opts.sampling {
-            Sampling::Delta => value.iter().map(|v| v / dt).collect(),
-            _ => value.to_vec(),
+    /// A gap interval `[last.t_eff, t_eff]` of length `dte` ending with sample `value`:
+    /// fill it (local mean rate) or split the record.
+    fn gap(
+        &mut self,
+        last: Last,
+        t_raw: f64,
+        t_eff: f64,
+        dte: f64,
+        value: Vec<f64>,
+        out: &mut ResampleOutput,
+    ) {
+        let dt_in = self.opts.input_dt_s;
+        let sampling = self.opts.sampling;
+        // Averages keep their own last `input_dt`; an increment's own interval is unknown after
+        // a gap (using `input_dt` would leak the DC level, THEORY.md §5.2 (c)), so the whole
+        // interval is filled; point samples bound a trapezoid.
+        let missing = if sampling == Sampling::Average {
+            dte - dt_in
+        } else {
+            dte
+        };
+        if missing > self.opts.split_gap_s || (sampling == Sampling::Delta && !self.ema_ready) {
+            self.end_segment();
+            self.report.gaps_split += 1;
+            self.report.split_time_s += missing;
+            self.start_segment(t_raw, t_eff, value, out);
+            return;
         }
+        self.report.gaps_filled += 1;
+        self.report.filled_time_s += missing;
+        let rate: Vec<f64> = match sampling {
+            Sampling::Average => {
+                let fill = self.ema.clone();
+                self.add_interval(last.t_eff, t_eff - dt_in, &fill, out);
+                self.add_interval(t_eff - dt_in, t_eff, &value, out);
+                value.clone()
+            }
+            Sampling::Delta => {
+                self.report.increments_replaced += 1;
+                let fill = self.ema.clone();
+                self.add_interval(last.t_eff, t_eff, &fill, out);
+                fill
+            }
+            Sampling::Point => {
+                let r: Vec<f64> = last
+                    .value
+                    .iter()
+                    .zip(&value)
+                    .map(|(a, b)| 0.5 * (a + b))
+                    .collect();
+                self.add_interval(last.t_eff, t_eff, &r, out);
+                r
+            }
+        };
+        self.last = Some(Last {
+            t_raw,
+            t_eff,
+            value,
+            rate,
+            regular_dt: None,
+        });
     }
 
-    /// Start a segment with the sample at raw time `t_raw`, placed at `t_eff`.
+    /// Start a segment with the sample at raw time `t_raw`, placed at `t_eff`. An average
+    /// covers `[t_eff − input_dt, t_eff]`; an increment or a point only anchors the time line
+    /// (an increment's own interval is unknown; it is counted in `increments_replaced`).
     fn start_segment(&mut self, t_raw: f64, t_eff: f64, value: Vec<f64>, out: &mut ResampleOutput) {
         let dt_in = self.opts.input_dt_s;
-        let (origin, rate) = match self.opts.sampling {
-            Sampling::Point => (t_eff, value.clone()),
-            _ => (t_eff - dt_in, self.own_rate(&value, dt_in)),
-        };
+        let average = self.opts.sampling == Sampling::Average;
+        let origin = if average { t_eff - dt_in } else { t_eff };
         self.seg = Some(Segment {
             origin,
             cell: 0,
@@ -596,17 +639,19 @@ impl<S: Stamp> Resampler<S> {
             acc: vec![0.0; self.k],
             emitted: 0,
         });
-        if self.opts.sampling != Sampling::Point {
-            self.ema.clone_from(&rate);
-            self.add_interval(origin, t_eff, &rate, out);
-        } else {
-            self.ema.clone_from(&value);
+        self.ema_ready = false;
+        self.anchor = t_eff;
+        self.steps = 0.0;
+        if average {
+            self.add_interval(origin, t_eff, &value, out);
+        } else if self.opts.sampling == Sampling::Delta {
+            self.report.increments_replaced += 1;
         }
         self.last = Some(Last {
             t_raw,
             t_eff,
+            rate: value.clone(),
             value,
-            rate,
             regular_dt: None,
         });
     }
@@ -623,8 +668,13 @@ impl<S: Stamp> Resampler<S> {
 
     /// Add a constant `rate` over `[a, b]` (contiguous with what came before); emit full cells.
     fn add_interval(&mut self, a: f64, b: f64, rate: &[f64], out: &mut ResampleOutput) {
-        for (e, r) in self.ema.iter_mut().zip(rate) {
-            *e += EMA_WEIGHT * (r - *e);
+        if self.ema_ready {
+            for (e, r) in self.ema.iter_mut().zip(rate) {
+                *e += EMA_WEIGHT * (r - *e);
+            }
+        } else {
+            self.ema.copy_from_slice(rate);
+            self.ema_ready = true;
         }
         let step = self.step;
         let fs = self.opts.fs;
@@ -719,7 +769,7 @@ mod tests {
             .zip([1.0, 1.5, 0.5, 1.0, 1.0])
             .map(|(r, d)| r * d)
             .collect();
-        let (out_d, _) = run(
+        let (out_d, rep_d) = run(
             &t,
             &deltas,
             ResampleOptions {
@@ -727,7 +777,10 @@ mod tests {
                 ..opts
             },
         );
-        for (a, b) in out_d.values.iter().zip(want) {
+        // the first increment only anchors the time line at t = 1
+        assert_eq!(rep_d.increments_replaced, 1);
+        assert_eq!(out_d.rows(), 4);
+        for (a, b) in out_d.values.iter().zip(&want[1..]) {
             assert!((a - b).abs() < 1e-12, "{a} {b}");
         }
     }

@@ -12,8 +12,8 @@
 //!   their lag-1 autocorrelation $r_1$;
 //! * clock: least-squares line $t_i = t_0 + k_i\,\hat\tau_0$ against the gap-corrected sample
 //!   index $k_i$ (each positive interval advances $k$ by $\max(1, \operatorname{round}(\Delta_i/\tilde\Delta))$),
-//!   drift $= (\tilde\Delta_{\rm nom}/\hat\tau_0 - 1)\cdot 10^6$ ppm against the nominal rate
-//!   (given, or $1/\tilde\Delta$).
+//!   drift $= (1/(f_{\rm nom}\hat\tau_0) - 1)\cdot 10^6$ ppm against a declared rate $f_{\rm nom}$
+//!   (NaN without one: the median is quantized by integer stamps and noisy under jitter).
 //!
 //! Classification (§5.3 step 4): relative jitter $\sigma_\Delta/\tilde\Delta \le 10^{-3}$ is
 //! *uniform*; otherwise $r_1 < -0.25$ means the stamps scatter about a uniform clock
@@ -153,7 +153,7 @@ impl TimeBase {
 pub struct CheckOptions {
     /// Unit of the timestamps.
     pub unit: TimeUnit,
-    /// Declared sample rate (Hz) the clock drift is measured against; `None`: `1/median(Δ)`.
+    /// Declared sample rate (Hz) the clock drift is measured against; `None`: no drift (NaN).
     pub nominal_fs: Option<f64>,
     /// An interval longer than `gap_factor · median` is a gap (default 1.5).
     pub gap_factor: f64,
@@ -187,7 +187,7 @@ pub struct TimingReport {
     pub fit_period_s: f64,
     /// `1 / fit_period_s`, Hz.
     pub fit_rate_hz: f64,
-    /// Clock rate error against `nominal_fs` (or `nominal_rate_hz`), ppm (positive: clock fast).
+    /// Sample-rate error against `nominal_fs`, ppm (positive: samples come faster); NaN without it.
     pub clock_drift_ppm: f64,
     /// RMS of the timestamps about the fitted line, s.
     pub fit_residual_rms_s: f64,
@@ -474,7 +474,7 @@ impl Pass {
         opts: &CheckOptions,
     ) -> TimingReport {
         let period = self.median + self.fit.slope();
-        let nominal_dt = opts.nominal_fs.map_or(self.median, |fs| 1.0 / fs);
+        let nominal_dt = opts.nominal_fs.map_or(f64::NAN, |fs| 1.0 / fs);
         let dt_std = self.regular.std();
         let rel_jitter = dt_std / self.median;
         let r1 = self.lag1.corr();
@@ -634,7 +634,7 @@ mod tests {
         assert!((r.fit_rate_hz - 250.0).abs() < 1e-9);
         assert_eq!(r.time_base, TimeBase::Uniform);
         assert!(r.defects.is_empty());
-        assert!(r.clock_drift_ppm.abs() < 1e-6);
+        assert!(r.clock_drift_ppm.is_nan());
     }
 
     #[test]

@@ -28,6 +28,7 @@ impl From<PyAllanErr> for PyErr {
         let msg = e.to_string();
         match e {
             CoreError::NonFinite { .. }
+            | CoreError::NonFiniteTime { .. }
             | CoreError::TooShort { .. }
             | CoreError::BadRate { .. }
             | CoreError::TauOutOfRange { .. }

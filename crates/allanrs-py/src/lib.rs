@@ -6,6 +6,8 @@
 mod convert;
 mod error;
 mod oadev;
+mod segmented;
+mod timing;
 
 use pyo3::prelude::*;
 
@@ -15,6 +17,10 @@ mod _core {
     use super::error::AllanError;
     #[pymodule_export]
     use super::oadev::oadev;
+    #[pymodule_export]
+    use super::segmented::oadev_segments;
+    #[pymodule_export]
+    use super::timing::{check_timing, resample};
 
     use pyo3::prelude::*;
 
