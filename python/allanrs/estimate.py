@@ -61,6 +61,7 @@ def adev(
     t: npt.ArrayLike | None = None,
     unit: Unit = "s",
     sampling: SamplingKind = "average",
+    dt: npt.ArrayLike | None = None,
     gaps: Literal["error", "nan"] = "error",
     short_tau_correction: Literal["white", "none"] = "white",
     kind: Kind = "rate",
@@ -95,6 +96,9 @@ def adev(
     sampling : {"average", "point", "delta"}
         With ``t``: what each sample is (see :func:`allanrs.resample`; PX4 ``sensor_combined``
         holds averages over each sample's own interval).
+    dt : (N,) array_like of float, optional
+        With ``t``: integration interval of each sample in seconds (PX4 ``gyro_integral_dt``),
+        see :func:`allanrs.resample`.
     gaps : {"error", "nan"}
         ``"nan"``: rows of a single array holding NaN in any column mark missing samples; the
         record is split there (the count goes to ``extra["nan_rows"]``). By default NaN is an error.
@@ -176,7 +180,9 @@ def adev(
         isinstance(data, (list, tuple)) and len(data) > 0 and all(isinstance(x, np.ndarray) for x in data)
     )
     if t is not None or is_list or gaps == "nan":
-        return _segmented(data, fs, t, unit, sampling, gaps, short_tau_correction, grid, axes, units, is_list)
+        return _segmented(
+            data, fs, t, dt, unit, sampling, gaps, short_tau_correction, grid, axes, units, is_list
+        )
     a, squeeze = _as_samples(data)
     f = _as_rate(fs)
     out = _core.oadev(a, f, **grid)
@@ -214,6 +220,7 @@ def _segmented(
     data: Any,
     fs: float | None,
     t: npt.ArrayLike | None,
+    dt: npt.ArrayLike | None,
     unit: Unit,
     sampling: SamplingKind,
     gaps: str,
@@ -236,7 +243,7 @@ def _segmented(
                 f"`kind` must be 'rate' with timestamps `t` (use sampling='delta' for increments), "
                 f"got {grid['kind']!r}"
             )
-        rs = resample(t, data, fs, unit=unit, sampling=sampling)
+        rs = resample(t, data, fs, unit=unit, sampling=sampling, dt=dt)
         squeeze = rs.samples.ndim == 1
         segs = [s.reshape(s.shape[0], -1) for s in rs.segments()]
         f, report = rs.fs, rs.timing

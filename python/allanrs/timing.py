@@ -411,6 +411,7 @@ def resample(
     *,
     unit: Unit = "s",
     sampling: SamplingKind = "average",
+    dt: npt.ArrayLike | None = None,
     time_base: TimeBaseChoice = "auto",
     split_gap: float | None = None,
     gap_factor: float = 1.5,
@@ -434,6 +435,11 @@ def resample(
         What each sample is: the mean rate over its own interval ``[t[k-1], t[k]]`` (PX4
         ``sensor_combined`` — the default), the rate at the instant ``t[k]``, or the increment over
         the interval (PX4 ``vehicle_imu`` delta angle / velocity).
+    dt : (N,) array_like of float, optional
+        Integration interval of each sample in seconds (PX4 ``gyro_integral_dt``,
+        ``accelerometer_integral_dt``, ``delta_angle_dt``): sample k then covers
+        ``[t[k] - dt[k], t[k]]``. A long interval that the sample itself integrated over is then
+        not a gap, and increments keep their own interval after a gap. Ignored for points.
     time_base : {"auto", "timestamps", "index"}
         ``"timestamps"``: place samples at their stamps (real interval variation);
         ``"index"``: at ``t[0] + k_i / fit_rate`` with the gap-corrected index ``k_i`` (hardware
@@ -506,6 +512,14 @@ def resample(
         raise AllanError(
             f"`samples` must have one row per timestamp: got {a.shape[0]} timestamps and {y2.shape[0]} rows"
         )
+    dt_arr = None
+    if dt is not None:
+        dt_arr = np.ascontiguousarray(np.asarray(dt, dtype=np.float64)).ravel()
+        if dt_arr.shape[0] != a.shape[0]:
+            raise AllanError(
+                f"`dt` must have one interval per timestamp: got {a.shape[0]} timestamps "
+                f"and {dt_arr.shape[0]} intervals"
+            )
     report = check(a, unit, nominal_fs=nominal_fs, gap_factor=gap_factor)
     input_dt = report.fit_period_s
     if time_base == "auto":
@@ -517,6 +531,7 @@ def resample(
     d = _core.resample(
         a,
         y2,
+        dt=dt_arr,
         unit=unit,
         fs=out_fs,
         input_dt=input_dt,

@@ -251,6 +251,7 @@ pub struct ResampleReport {
 #[derive(Debug, Clone)]
 struct Pending {
     t: f64,
+    own_dt: Option<f64>,
     first: Vec<f64>,
     sum: Vec<f64>,
     count: usize,
@@ -360,6 +361,53 @@ impl<S: Stamp> Resampler<S> {
         samples: &[Series<'_, T>],
         out: &mut ResampleOutput,
     ) -> Result<()> {
+        self.push_inner(t, None, samples, out)
+    }
+
+    /// As [`Resampler::push`], with the integration interval `dt[i]` (s) of each sample
+    /// (PX4 `gyro_integral_dt`): sample `i` covers `[t[i] − dt[i], t[i]]`, so a long interval
+    /// the sample itself integrated over is not a gap, and an increment's own interval is known.
+    ///
+    /// # Errors
+    /// As [`Resampler::push`]; `InvalidParameter` if `dt` has another length or a value that
+    /// is not finite and > 0.
+    pub fn push_with_dt<T: Sample>(
+        &mut self,
+        t: &[S],
+        dt: &[f64],
+        samples: &[Series<'_, T>],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
+        if dt.len() != t.len() {
+            return Err(AllanError::InvalidParameter {
+                name: "dt",
+                message: format!(
+                    "must have one interval per timestamp: {} timestamps, {} intervals",
+                    t.len(),
+                    dt.len()
+                ),
+            });
+        }
+        if let Some(i) = dt.iter().position(|d| !(d.is_finite() && *d > 0.0)) {
+            return Err(AllanError::InvalidParameter {
+                name: "dt",
+                message: format!(
+                    "must be finite intervals > 0 s; dt[{}] = {}",
+                    self.index + i,
+                    dt[i]
+                ),
+            });
+        }
+        self.push_inner(t, Some(dt), samples, out)
+    }
+
+    fn push_inner<T: Sample>(
+        &mut self,
+        t: &[S],
+        dt: Option<&[f64]>,
+        samples: &[Series<'_, T>],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
         self.validate_chunk(t, samples, out)?;
         let scale = self.opts.unit.scale();
         let Some(&first) = t.first() else {
@@ -371,7 +419,8 @@ impl<S: Stamp> Resampler<S> {
             for (v, s) in vals.iter_mut().zip(samples) {
                 *v = s.get(i);
             }
-            self.sample(ti.seconds_since(origin, scale), &vals, out)?;
+            let own = dt.map(|d| d[i]);
+            self.sample(ti.seconds_since(origin, scale), own, &vals, out)?;
             self.index += 1;
         }
         Ok(())
@@ -443,11 +492,18 @@ impl<S: Stamp> Resampler<S> {
         Ok(())
     }
 
-    fn sample(&mut self, t: f64, vals: &[f64], out: &mut ResampleOutput) -> Result<()> {
+    fn sample(
+        &mut self,
+        t: f64,
+        own_dt: Option<f64>,
+        vals: &[f64],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
         self.report.n_in += 1;
         let Some(p) = self.pending.as_mut() else {
             self.pending = Some(Pending {
                 t,
+                own_dt,
                 first: vals.to_vec(),
                 sum: vals.to_vec(),
                 count: 1,
@@ -491,6 +547,7 @@ impl<S: Stamp> Resampler<S> {
         }
         self.pending = Some(Pending {
             t,
+            own_dt,
             first: vals.to_vec(),
             sum: vals.to_vec(),
             count: 1,
@@ -508,6 +565,24 @@ impl<S: Stamp> Resampler<S> {
         }
     }
 
+    /// Length of a sample's own interval when known: the given `dt`; for averages without
+    /// it, `input_dt`; `None` for points and for increments without `dt`.
+    fn own_interval(&self, given: Option<f64>) -> Option<f64> {
+        match self.opts.sampling {
+            Sampling::Average => Some(given.unwrap_or(self.opts.input_dt_s)),
+            Sampling::Delta => given,
+            Sampling::Point => None,
+        }
+    }
+
+    /// Rate of a sample over its own interval of length `d`.
+    fn own_rate(&self, value: &[f64], d: f64) -> Vec<f64> {
+        match self.opts.sampling {
+            Sampling::Delta => value.iter().map(|v| v / d).collect(),
+            _ => value.to_vec(),
+        }
+    }
+
     /// Place one (merged) sample on the time line.
     fn commit(&mut self, p: Pending, out: &mut ResampleOutput) {
         let value: Vec<f64> = match self.opts.sampling {
@@ -515,8 +590,9 @@ impl<S: Stamp> Resampler<S> {
             _ => p.sum.iter().map(|s| s / p.count as f64).collect(),
         };
         let dt_in = self.opts.input_dt_s;
+        let own = self.own_interval(p.own_dt);
         let Some(last) = self.last.take() else {
-            self.start_segment(p.t, p.t, value, out);
+            self.start_segment(p.t, p.t, own, value, out);
             return;
         };
         if last.value == value {
@@ -532,8 +608,13 @@ impl<S: Stamp> Resampler<S> {
             }
         };
         let dte = t_eff - last.t_eff;
-        if dte > self.opts.gap_threshold_s {
-            self.gap(last, p.t, t_eff, dte, value, out);
+        // with a known integration interval, only the part the sample did not cover is missing
+        let is_gap = match (p.own_dt, own) {
+            (Some(_), Some(d)) => dte - d > self.opts.gap_threshold_s - dt_in,
+            _ => dte > self.opts.gap_threshold_s,
+        };
+        if is_gap {
+            self.gap(last, p.t, t_eff, own, value, out);
             return;
         }
         let rate: Vec<f64> = match self.opts.sampling {
@@ -562,50 +643,36 @@ impl<S: Stamp> Resampler<S> {
         });
     }
 
-    /// A gap interval `[last.t_eff, t_eff]` of length `dte` ending with sample `value`:
-    /// fill it (local mean rate) or split the record.
+    /// A gap interval `[last.t_eff, t_eff]` ending with sample `value` whose own interval is
+    /// `own`: fill the missing part with the local mean rate, or split the record.
+    ///
+    /// An increment without `dt` has an unknown interval after a gap (pairing it with
+    /// `input_dt` would leak the DC level, THEORY.md §5.2 (c)), so the whole interval is
+    /// filled and the increment is counted in `increments_replaced`; point samples bound a
+    /// trapezoid.
     fn gap(
         &mut self,
         last: Last,
         t_raw: f64,
         t_eff: f64,
-        dte: f64,
+        own: Option<f64>,
         value: Vec<f64>,
         out: &mut ResampleOutput,
     ) {
-        let dt_in = self.opts.input_dt_s;
         let sampling = self.opts.sampling;
-        // Averages keep their own last `input_dt`; an increment's own interval is unknown after
-        // a gap (using `input_dt` would leak the DC level, THEORY.md §5.2 (c)), so the whole
-        // interval is filled; point samples bound a trapezoid.
-        let missing = if sampling == Sampling::Average {
-            dte - dt_in
-        } else {
-            dte
-        };
-        if missing > self.opts.split_gap_s || (sampling == Sampling::Delta && !self.ema_ready) {
+        let dte = t_eff - last.t_eff;
+        let missing = own.map_or(dte, |d| dte - d);
+        if missing > self.opts.split_gap_s || (sampling != Sampling::Point && !self.ema_ready) {
             self.end_segment();
             self.report.gaps_split += 1;
             self.report.split_time_s += missing;
-            self.start_segment(t_raw, t_eff, value, out);
+            self.start_segment(t_raw, t_eff, own, value, out);
             return;
         }
         self.report.gaps_filled += 1;
         self.report.filled_time_s += missing;
-        let rate: Vec<f64> = match sampling {
-            Sampling::Average => {
-                let fill = self.ema.clone();
-                self.add_interval(last.t_eff, t_eff - dt_in, &fill, out);
-                self.add_interval(t_eff - dt_in, t_eff, &value, out);
-                value.clone()
-            }
-            Sampling::Delta => {
-                self.report.increments_replaced += 1;
-                let fill = self.ema.clone();
-                self.add_interval(last.t_eff, t_eff, &fill, out);
-                fill
-            }
-            Sampling::Point => {
+        let rate: Vec<f64> = match (sampling, own) {
+            (Sampling::Point, _) => {
                 let r: Vec<f64> = last
                     .value
                     .iter()
@@ -614,6 +681,19 @@ impl<S: Stamp> Resampler<S> {
                     .collect();
                 self.add_interval(last.t_eff, t_eff, &r, out);
                 r
+            }
+            (_, Some(d)) => {
+                let fill = self.ema.clone();
+                self.add_interval(last.t_eff, t_eff - d, &fill, out);
+                let r = self.own_rate(&value, d);
+                self.add_interval(t_eff - d, t_eff, &r, out);
+                r
+            }
+            (_, None) => {
+                self.report.increments_replaced += 1;
+                let fill = self.ema.clone();
+                self.add_interval(last.t_eff, t_eff, &fill, out);
+                fill
             }
         };
         self.last = Some(Last {
@@ -625,13 +705,19 @@ impl<S: Stamp> Resampler<S> {
         });
     }
 
-    /// Start a segment with the sample at raw time `t_raw`, placed at `t_eff`. An average
-    /// covers `[t_eff − input_dt, t_eff]`; an increment or a point only anchors the time line
-    /// (an increment's own interval is unknown; it is counted in `increments_replaced`).
-    fn start_segment(&mut self, t_raw: f64, t_eff: f64, value: Vec<f64>, out: &mut ResampleOutput) {
-        let dt_in = self.opts.input_dt_s;
-        let average = self.opts.sampling == Sampling::Average;
-        let origin = if average { t_eff - dt_in } else { t_eff };
+    /// Start a segment with the sample at raw time `t_raw`, placed at `t_eff`. A sample with a
+    /// known own interval `own` covers `[t_eff − own, t_eff]`; otherwise (points, increments
+    /// without `dt`) it only anchors the time line (an increment is then counted in
+    /// `increments_replaced`).
+    fn start_segment(
+        &mut self,
+        t_raw: f64,
+        t_eff: f64,
+        own: Option<f64>,
+        value: Vec<f64>,
+        out: &mut ResampleOutput,
+    ) {
+        let origin = own.map_or(t_eff, |d| t_eff - d);
         self.seg = Some(Segment {
             origin,
             cell: 0,
@@ -642,15 +728,23 @@ impl<S: Stamp> Resampler<S> {
         self.ema_ready = false;
         self.anchor = t_eff;
         self.steps = 0.0;
-        if average {
-            self.add_interval(origin, t_eff, &value, out);
-        } else if self.opts.sampling == Sampling::Delta {
-            self.report.increments_replaced += 1;
-        }
+        let rate = match own {
+            Some(d) => {
+                let r = self.own_rate(&value, d);
+                self.add_interval(origin, t_eff, &r, out);
+                r
+            }
+            None => {
+                if self.opts.sampling == Sampling::Delta {
+                    self.report.increments_replaced += 1;
+                }
+                value.clone()
+            }
+        };
         self.last = Some(Last {
             t_raw,
             t_eff,
-            rate: value.clone(),
+            rate,
             value,
             regular_dt: None,
         });
@@ -711,19 +805,25 @@ impl<S: Stamp> Resampler<S> {
     }
 }
 
-/// Resample whole arrays: `t` (one stamp per row) and one [`Series`] per axis.
+/// Resample whole arrays: `t` (one stamp per row), optional integration intervals `dt` (s),
+/// and one [`Series`] per axis.
 ///
 /// # Errors
-/// As [`Resampler::new`] and [`Resampler::push`]; `TooShort` for fewer than 3 samples.
+/// As [`Resampler::new`], [`Resampler::push`] and [`Resampler::push_with_dt`]; `TooShort` for
+/// fewer than 3 samples.
 pub fn resample<S: Stamp, T: Sample>(
     t: &[S],
+    dt: Option<&[f64]>,
     samples: &[Series<'_, T>],
     opts: &ResampleOptions,
 ) -> Result<(ResampleOutput, ResampleReport)> {
     crate::timing::validate_stamps(t)?;
     let mut rs = Resampler::new(*opts, samples.len())?;
     let mut out = ResampleOutput::new(samples.len());
-    rs.push(t, samples, &mut out)?;
+    match dt {
+        Some(d) => rs.push_with_dt(t, d, samples, &mut out)?,
+        None => rs.push(t, samples, &mut out)?,
+    }
     let report = rs.finish(&mut out);
     Ok((out, report))
 }
@@ -733,7 +833,7 @@ mod tests {
     use super::*;
 
     fn run(t: &[f64], y: &[f64], opts: ResampleOptions) -> (ResampleOutput, ResampleReport) {
-        resample(t, &[Series::contiguous(y)], &opts).unwrap()
+        resample(t, None, &[Series::contiguous(y)], &opts).unwrap()
     }
 
     #[test]
@@ -797,7 +897,7 @@ mod tests {
             duplicates: DuplicatePolicy::Error,
             ..ResampleOptions::at_rate(1.0)
         };
-        let e = resample(&t, &[Series::contiguous(&y)], &strict).unwrap_err();
+        let e = resample(&t, None, &[Series::contiguous(&y)], &strict).unwrap_err();
         assert!(e.to_string().contains("index 2"), "{e}");
     }
 
@@ -823,7 +923,7 @@ mod tests {
             out_of_order: OrderPolicy::Error,
             ..ResampleOptions::at_rate(1.0)
         };
-        assert!(resample(&t, &[Series::contiguous(&y)], &err).is_err());
+        assert!(resample(&t, None, &[Series::contiguous(&y)], &err).is_err());
     }
 
     #[test]
@@ -896,12 +996,61 @@ mod tests {
     }
 
     #[test]
+    fn integration_dt_bridges_long_intervals_and_places_increments() {
+        // PX4 sensor_combined: one sample integrated over two periods (dt = 2) is not a gap
+        let t = [1.0, 2.0, 4.0, 5.0];
+        let dt = [1.0, 1.0, 2.0, 1.0];
+        let y = [1.0, 2.0, 3.0, 4.0];
+        let opts = ResampleOptions::at_rate(1.0);
+        let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+        let mut out = ResampleOutput::new(1);
+        rs.push_with_dt(&t, &dt, &[Series::contiguous(&y)], &mut out)
+            .unwrap();
+        let rep = rs.finish(&mut out);
+        assert_eq!(rep.gaps_filled + rep.gaps_split, 0);
+        assert_eq!(out.values, vec![1.0, 2.0, 3.0, 3.0, 4.0]);
+        // increments with dt: a real gap [2, 3] is filled, the increment after it keeps its interval
+        let t = [1.0, 2.0, 4.0, 5.0];
+        let dt = [1.0, 1.0, 1.0, 1.0];
+        let d = [1.0, 2.0, 3.0, 4.0];
+        let opts = ResampleOptions {
+            sampling: Sampling::Delta,
+            ..ResampleOptions::at_rate(1.0)
+        };
+        let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+        let mut out = ResampleOutput::new(1);
+        rs.push_with_dt(&t, &dt, &[Series::contiguous(&d)], &mut out)
+            .unwrap();
+        let rep = rs.finish(&mut out);
+        assert_eq!((rep.gaps_filled, rep.increments_replaced), (1, 0));
+        assert_eq!(out.values[..2], [1.0, 2.0]);
+        assert_eq!(out.values[3..], [3.0, 4.0]);
+        // the filled cell holds the local mean (between the rates seen so far)
+        assert!(out.values[2] > 1.0 && out.values[2] < 2.0);
+        let mut rs = Resampler::<f64>::new(ResampleOptions::at_rate(1.0), 1).unwrap();
+        assert!(
+            rs.push_with_dt(
+                &t,
+                &[1.0, 0.0, 1.0, 1.0],
+                &[Series::contiguous(&d)],
+                &mut out
+            )
+            .is_err()
+        );
+        assert!(
+            rs.push_with_dt(&t, &[1.0], &[Series::contiguous(&d)], &mut out)
+                .is_err()
+        );
+    }
+
+    #[test]
     fn bad_options_and_input() {
         let t = [0.0, 1.0, 2.0];
         let y = [0.0; 3];
         assert!(
             resample(
                 &t,
+                None,
                 &[Series::contiguous(&y[..2])],
                 &ResampleOptions::at_rate(1.0)
             )
@@ -910,6 +1059,7 @@ mod tests {
         assert!(
             resample(
                 &t,
+                None,
                 &[Series::contiguous(&y)],
                 &ResampleOptions::at_rate(0.0)
             )
@@ -919,6 +1069,7 @@ mod tests {
         assert!(matches!(
             resample(
                 &bad,
+                None,
                 &[Series::contiguous(&y)],
                 &ResampleOptions::at_rate(1.0)
             ),
@@ -928,6 +1079,7 @@ mod tests {
         assert!(matches!(
             resample(
                 &t,
+                None,
                 &[Series::contiguous(&yn)],
                 &ResampleOptions::at_rate(1.0)
             ),

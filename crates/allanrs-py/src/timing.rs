@@ -161,12 +161,13 @@ fn report_dict<'py>(py: Python<'py>, r: &TimingReport) -> PyResult<Bound<'py, Py
 
 /// Resample `(t, samples)` onto a uniform grid (see `allanrs.resample`).
 #[pyfunction]
-#[pyo3(signature = (t, samples, *, unit, fs, input_dt, sampling, time_base, gap_threshold, split_gap, duplicates, out_of_order))]
+#[pyo3(signature = (t, samples, *, dt, unit, fs, input_dt, sampling, time_base, gap_threshold, split_gap, duplicates, out_of_order))]
 #[allow(clippy::too_many_arguments)]
 pub fn resample<'py>(
     py: Python<'py>,
     t: &Bound<'py, PyAny>,
     samples: PyReadonlyArray2<'py, f64>,
+    dt: Option<PyReadonlyArray1<'py, f64>>,
     unit: &str,
     fs: f64,
     input_dt: f64,
@@ -189,11 +190,20 @@ pub fn resample<'py>(
         out_of_order: self::out_of_order(out_of_order)?,
     };
     let cols = convert::columns(&samples)?;
+    let dt_slice = match &dt {
+        Some(d) => Some(d.as_slice().map_err(|_| {
+            bad(
+                "dt",
+                "must be contiguous (internal: call np.ascontiguousarray)".into(),
+            )
+        })?),
+        None => None,
+    };
     let (out, report) = if let Ok(a) = t.extract::<PyReadonlyArray1<'py, i64>>() {
-        run_resample(py, &a, &cols, &opts)?
+        run_resample(py, &a, dt_slice, &cols, &opts)?
     } else {
         let a = t.extract::<PyReadonlyArray1<'py, f64>>()?;
-        run_resample(py, &a, &cols, &opts)?
+        run_resample(py, &a, dt_slice, &cols, &opts)?
     };
     let d = PyDict::new(py);
     let rows = out.rows();
@@ -215,6 +225,7 @@ pub fn resample<'py>(
 fn run_resample<S: Stamp + numpy::Element>(
     py: Python<'_>,
     t: &PyReadonlyArray1<'_, S>,
+    dt: Option<&[f64]>,
     cols: &[Series<'_, f64>],
     opts: &ResampleOptions,
 ) -> Result<(ResampleOutput, ResampleReport), PyAllanErr> {
@@ -224,7 +235,7 @@ fn run_resample<S: Stamp + numpy::Element>(
             "must be contiguous (internal: call np.ascontiguousarray)".into(),
         )
     })?;
-    py.detach(|| allan_core::resample::resample(s, cols, opts))
+    py.detach(|| allan_core::resample::resample(s, dt, cols, opts))
         .map_err(PyAllanErr)
 }
 
