@@ -18,3 +18,37 @@ def oadev(
     taus: list[float] | None,
     stop_ratio: float,
 ) -> dict[str, Any]: ...
+def oadev_segments(
+    segments: list[npt.NDArray[np.float64]],
+    fs: float,
+    *,
+    kind: str,
+    convention: str,
+    taus_name: str | None,
+    n_taus: int,
+    taus: list[float] | None,
+    stop_ratio: float,
+) -> dict[str, Any]: ...
+def check_timing(
+    t: npt.NDArray[np.float64] | npt.NDArray[np.int64],
+    *,
+    unit: str,
+    nominal_fs: float | None,
+    gap_factor: float,
+    burst_factor: float,
+) -> dict[str, Any]: ...
+def resample(
+    t: npt.NDArray[np.float64] | npt.NDArray[np.int64],
+    samples: npt.NDArray[np.float64],
+    *,
+    dt: npt.NDArray[np.float64] | None,
+    unit: str,
+    fs: float,
+    input_dt: float,
+    sampling: str,
+    time_base: str,
+    gap_threshold: float,
+    split_gap: float,
+    duplicates: str,
+    out_of_order: str,
+) -> dict[str, Any]: ...

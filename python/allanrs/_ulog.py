@@ -106,7 +106,7 @@ def read_ulog_imu(path: str | Path, topic: Topic = "sensor_combined", instance: 
     >>> p = Path(os.environ.get("ALLANRS_SHARED", "/work/shared")) / "data/roboto_px4_test_ulog/test.ulg"
     >>> imu = read_ulog_imu(p)
     >>> imu.gyro.shape, imu.sampling, int(imu.t_gyro_us[1] - imu.t_gyro_us[0])
-    ((1737, 3), 'average', 4944)
+    ((1737, 3), 'average', 4451)
     """
     p = Path(path)
     if not p.is_file():

@@ -248,8 +248,9 @@ pub struct ResampleReport {
 }
 
 /// The sample awaiting its successor (to merge repeated timestamps).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Pending {
+    active: bool,
     t: f64,
     own_dt: Option<f64>,
     first: Vec<f64>,
@@ -268,8 +269,9 @@ struct Segment {
 }
 
 /// State carried from one committed sample to the next.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Last {
+    active: bool,
     t_raw: f64,
     t_eff: f64,
     value: Vec<f64>,
@@ -301,9 +303,12 @@ pub struct Resampler<S: Stamp> {
     step: f64,
     origin: Option<S>,
     index: usize,
-    pending: Option<Pending>,
-    last: Option<Last>,
+    pending: Pending,
+    last: Last,
     seg: Option<Segment>,
+    value: Vec<f64>,
+    rate: Vec<f64>,
+    fill: Vec<f64>,
     ema: Vec<f64>,
     ema_ready: bool,
     anchor: f64,
@@ -336,9 +341,20 @@ impl<S: Stamp> Resampler<S> {
             step: 1.0 / opts.fs,
             origin: None,
             index: 0,
-            pending: None,
-            last: None,
+            pending: Pending {
+                first: vec![0.0; k],
+                sum: vec![0.0; k],
+                ..Pending::default()
+            },
+            last: Last {
+                value: vec![0.0; k],
+                rate: vec![0.0; k],
+                ..Last::default()
+            },
             seg: None,
+            value: vec![0.0; k],
+            rate: vec![0.0; k],
+            fill: vec![0.0; k],
             ema: vec![0.0; k],
             ema_ready: false,
             anchor: 0.0,
@@ -428,8 +444,9 @@ impl<S: Stamp> Resampler<S> {
 
     /// Flush the last sample and close the segment; returns the report.
     pub fn finish(mut self, out: &mut ResampleOutput) -> ResampleReport {
-        if let Some(p) = self.pending.take() {
-            self.commit(p, out);
+        if self.pending.active {
+            self.commit(out);
+            self.pending.active = false;
         }
         self.end_segment();
         let mut r = self.report;
@@ -500,21 +517,16 @@ impl<S: Stamp> Resampler<S> {
         out: &mut ResampleOutput,
     ) -> Result<()> {
         self.report.n_in += 1;
-        let Some(p) = self.pending.as_mut() else {
-            self.pending = Some(Pending {
-                t,
-                own_dt,
-                first: vals.to_vec(),
-                sum: vals.to_vec(),
-                count: 1,
-            });
+        if !self.pending.active {
+            self.set_pending(t, own_dt, vals);
             return Ok(());
-        };
-        let dt = t - p.t;
+        }
+        let dt = t - self.pending.t;
         if dt == 0.0 {
             if self.opts.duplicates == DuplicatePolicy::Error {
                 return Err(self.rejected("repeats the previous timestamp", t));
             }
+            let p = &mut self.pending;
             if p.first.as_slice() == vals {
                 self.report.duplicates_dropped += 1;
             } else {
@@ -535,24 +547,43 @@ impl<S: Stamp> Resampler<S> {
                 }
                 OrderPolicy::Split => {
                     self.report.out_of_order_splits += 1;
-                    if let Some(p) = self.pending.take() {
-                        self.commit(p, out);
-                    }
+                    self.commit(out);
                     self.end_segment();
-                    self.last = None;
+                    self.last.active = false;
                 }
             }
-        } else if let Some(p) = self.pending.take() {
-            self.commit(p, out);
+        } else {
+            self.commit(out);
         }
-        self.pending = Some(Pending {
-            t,
-            own_dt,
-            first: vals.to_vec(),
-            sum: vals.to_vec(),
-            count: 1,
-        });
+        self.set_pending(t, own_dt, vals);
         Ok(())
+    }
+
+    fn set_pending(&mut self, t: f64, own_dt: Option<f64>, vals: &[f64]) {
+        let p = &mut self.pending;
+        p.active = true;
+        p.t = t;
+        p.own_dt = own_dt;
+        copy_into(&mut p.first, vals);
+        copy_into(&mut p.sum, vals);
+        p.count = 1;
+    }
+
+    fn set_last(
+        &mut self,
+        t_raw: f64,
+        t_eff: f64,
+        value: &[f64],
+        rate: &[f64],
+        regular_dt: Option<f64>,
+    ) {
+        let l = &mut self.last;
+        l.active = true;
+        l.t_raw = t_raw;
+        l.t_eff = t_eff;
+        copy_into(&mut l.value, value);
+        copy_into(&mut l.rate, rate);
+        l.regular_dt = regular_dt;
     }
 
     fn rejected(&self, what: &str, t: f64) -> AllanError {
@@ -575,72 +606,79 @@ impl<S: Stamp> Resampler<S> {
         }
     }
 
-    /// Rate of a sample over its own interval of length `d`.
-    fn own_rate(&self, value: &[f64], d: f64) -> Vec<f64> {
-        match self.opts.sampling {
-            Sampling::Delta => value.iter().map(|v| v / d).collect(),
-            _ => value.to_vec(),
-        }
+    /// Rate of a sample over its own interval of length `d`, into `rate`.
+    fn own_rate(&self, value: &[f64], d: f64, rate: &mut [f64]) {
+        let scale = if self.opts.sampling == Sampling::Delta {
+            1.0 / d
+        } else {
+            1.0
+        };
+        rate.iter_mut().zip(value).for_each(|(r, v)| *r = v * scale);
     }
 
-    /// Place one (merged) sample on the time line.
-    fn commit(&mut self, p: Pending, out: &mut ResampleOutput) {
-        let value: Vec<f64> = match self.opts.sampling {
-            Sampling::Delta => p.sum,
-            _ => p.sum.iter().map(|s| s / p.count as f64).collect(),
+    /// Place the pending (merged) sample on the time line.
+    fn commit(&mut self, out: &mut ResampleOutput) {
+        let mut value = std::mem::take(&mut self.value);
+        let p = &self.pending;
+        let inv = if self.opts.sampling == Sampling::Delta {
+            1.0
+        } else {
+            1.0 / p.count as f64
         };
-        let dt_in = self.opts.input_dt_s;
-        let own = self.own_interval(p.own_dt);
-        let Some(last) = self.last.take() else {
-            self.start_segment(p.t, p.t, own, value, out);
+        value.iter_mut().zip(&p.sum).for_each(|(v, s)| *v = s * inv);
+        let (t_raw, own) = (p.t, self.own_interval(p.own_dt));
+        let own_given = p.own_dt.is_some();
+        if !self.last.active {
+            self.start_segment(t_raw, t_raw, own, &value, out);
+            self.value = value;
             return;
-        };
-        if last.value == value {
+        }
+        if self.last.value == value {
             self.report.repeated_payloads += 1;
         }
-        let raw_dt = p.t - last.t_raw;
+        let dt_in = self.opts.input_dt_s;
+        let raw_dt = t_raw - self.last.t_raw;
         let t_eff = match self.opts.time_base {
-            ResampleTimeBase::Timestamps => last.t_eff + raw_dt,
+            ResampleTimeBase::Timestamps => self.last.t_eff + raw_dt,
             ResampleTimeBase::Index => {
                 // anchor + integer steps: no accumulated rounding against the output grid
                 self.steps += (raw_dt / dt_in).round().max(1.0);
                 self.anchor + self.steps * dt_in
             }
         };
-        let dte = t_eff - last.t_eff;
+        let dte = t_eff - self.last.t_eff;
         // with a known integration interval, only the part the sample did not cover is missing
-        let is_gap = match (p.own_dt, own) {
-            (Some(_), Some(d)) => dte - d > self.opts.gap_threshold_s - dt_in,
+        let is_gap = match (own_given, own) {
+            (true, Some(d)) => dte - d > self.opts.gap_threshold_s - dt_in,
             _ => dte > self.opts.gap_threshold_s,
         };
         if is_gap {
-            self.gap(last, p.t, t_eff, own, value, out);
+            self.gap(t_raw, t_eff, own, &value, out);
+            self.value = value;
             return;
         }
-        let rate: Vec<f64> = match self.opts.sampling {
-            Sampling::Average => value.clone(),
-            Sampling::Delta => value.iter().map(|v| v / dte).collect(),
-            Sampling::Point => last
-                .value
-                .iter()
-                .zip(&value)
-                .map(|(a, b)| 0.5 * (a + b))
-                .collect(),
-        };
-        if let Some(prev_dt) = last.regular_dt {
-            for ((d2, r), q) in self.d2.iter_mut().zip(&rate).zip(&last.rate) {
+        let mut rate = std::mem::take(&mut self.rate);
+        match self.opts.sampling {
+            Sampling::Average => copy_into(&mut rate, &value),
+            Sampling::Delta => rate.iter_mut().zip(&value).for_each(|(r, v)| *r = v / dte),
+            Sampling::Point => {
+                rate.iter_mut()
+                    .zip(&self.last.value)
+                    .zip(&value)
+                    .for_each(|((r, a), b)| *r = 0.5 * (a + b));
+            }
+        }
+        if let Some(prev_dt) = self.last.regular_dt {
+            for ((d2, r), q) in self.d2.iter_mut().zip(&rate).zip(&self.last.rate) {
                 *d2 += (r - q) * (r - q);
             }
             self.w += 1.0 / prev_dt + 1.0 / dte;
         }
-        self.add_interval(last.t_eff, t_eff, &rate, out);
-        self.last = Some(Last {
-            t_raw: p.t,
-            t_eff,
-            value,
-            rate,
-            regular_dt: Some(dte),
-        });
+        let a = self.last.t_eff;
+        self.add_interval(a, t_eff, &rate, out);
+        self.set_last(t_raw, t_eff, &value, &rate, Some(dte));
+        self.rate = rate;
+        self.value = value;
     }
 
     /// A gap interval `[last.t_eff, t_eff]` ending with sample `value` whose own interval is
@@ -652,15 +690,15 @@ impl<S: Stamp> Resampler<S> {
     /// trapezoid.
     fn gap(
         &mut self,
-        last: Last,
         t_raw: f64,
         t_eff: f64,
         own: Option<f64>,
-        value: Vec<f64>,
+        value: &[f64],
         out: &mut ResampleOutput,
     ) {
         let sampling = self.opts.sampling;
-        let dte = t_eff - last.t_eff;
+        let a = self.last.t_eff;
+        let dte = t_eff - a;
         let missing = own.map_or(dte, |d| dte - d);
         if missing > self.opts.split_gap_s || (sampling != Sampling::Point && !self.ema_ready) {
             self.end_segment();
@@ -671,38 +709,31 @@ impl<S: Stamp> Resampler<S> {
         }
         self.report.gaps_filled += 1;
         self.report.filled_time_s += missing;
-        let rate: Vec<f64> = match (sampling, own) {
+        let mut rate = std::mem::take(&mut self.rate);
+        let mut fill = std::mem::take(&mut self.fill);
+        copy_into(&mut fill, &self.ema);
+        match (sampling, own) {
             (Sampling::Point, _) => {
-                let r: Vec<f64> = last
-                    .value
-                    .iter()
-                    .zip(&value)
-                    .map(|(a, b)| 0.5 * (a + b))
-                    .collect();
-                self.add_interval(last.t_eff, t_eff, &r, out);
-                r
+                rate.iter_mut()
+                    .zip(&self.last.value)
+                    .zip(value)
+                    .for_each(|((r, x), y)| *r = 0.5 * (x + y));
+                self.add_interval(a, t_eff, &rate, out);
             }
             (_, Some(d)) => {
-                let fill = self.ema.clone();
-                self.add_interval(last.t_eff, t_eff - d, &fill, out);
-                let r = self.own_rate(&value, d);
-                self.add_interval(t_eff - d, t_eff, &r, out);
-                r
+                self.add_interval(a, t_eff - d, &fill, out);
+                self.own_rate(value, d, &mut rate);
+                self.add_interval(t_eff - d, t_eff, &rate, out);
             }
             (_, None) => {
                 self.report.increments_replaced += 1;
-                let fill = self.ema.clone();
-                self.add_interval(last.t_eff, t_eff, &fill, out);
-                fill
+                self.add_interval(a, t_eff, &fill, out);
+                copy_into(&mut rate, &fill);
             }
-        };
-        self.last = Some(Last {
-            t_raw,
-            t_eff,
-            value,
-            rate,
-            regular_dt: None,
-        });
+        }
+        self.set_last(t_raw, t_eff, value, &rate, None);
+        self.rate = rate;
+        self.fill = fill;
     }
 
     /// Start a segment with the sample at raw time `t_raw`, placed at `t_eff`. A sample with a
@@ -714,7 +745,7 @@ impl<S: Stamp> Resampler<S> {
         t_raw: f64,
         t_eff: f64,
         own: Option<f64>,
-        value: Vec<f64>,
+        value: &[f64],
         out: &mut ResampleOutput,
     ) {
         let origin = own.map_or(t_eff, |d| t_eff - d);
@@ -728,26 +759,21 @@ impl<S: Stamp> Resampler<S> {
         self.ema_ready = false;
         self.anchor = t_eff;
         self.steps = 0.0;
-        let rate = match own {
+        let mut rate = std::mem::take(&mut self.rate);
+        match own {
             Some(d) => {
-                let r = self.own_rate(&value, d);
-                self.add_interval(origin, t_eff, &r, out);
-                r
+                self.own_rate(value, d, &mut rate);
+                self.add_interval(origin, t_eff, &rate, out);
             }
             None => {
                 if self.opts.sampling == Sampling::Delta {
                     self.report.increments_replaced += 1;
                 }
-                value.clone()
+                copy_into(&mut rate, value);
             }
-        };
-        self.last = Some(Last {
-            t_raw,
-            t_eff,
-            rate,
-            value,
-            regular_dt: None,
-        });
+        }
+        self.set_last(t_raw, t_eff, value, &rate, None);
+        self.rate = rate;
     }
 
     fn end_segment(&mut self) {
@@ -767,7 +793,7 @@ impl<S: Stamp> Resampler<S> {
                 *e += EMA_WEIGHT * (r - *e);
             }
         } else {
-            self.ema.copy_from_slice(rate);
+            copy_into(&mut self.ema, rate);
             self.ema_ready = true;
         }
         let step = self.step;
@@ -792,10 +818,12 @@ impl<S: Stamp> Resampler<S> {
                 self.bridge_sum += (cell_end - a) * (b - cell_end) / (b - a);
             }
             if seg.emitted == 0 {
-                out.segment_starts.push(out.rows());
+                out.segment_starts.push(out.values.len() / out.k);
             }
-            out.values.extend(seg.acc.iter().map(|v| v * fs));
-            seg.acc.iter_mut().for_each(|v| *v = 0.0);
+            for v in seg.acc.iter_mut() {
+                out.values.push(*v * fs);
+                *v = 0.0;
+            }
             seg.emitted += 1;
             seg.cell += 1;
             self.report.n_out += 1;
@@ -805,12 +833,20 @@ impl<S: Stamp> Resampler<S> {
     }
 }
 
+/// `dst[i] = src[i]`, inlined (`copy_from_slice` calls `memcpy`, slow for a few axes).
+#[inline(always)]
+fn copy_into(dst: &mut [f64], src: &[f64]) {
+    for (d, v) in dst.iter_mut().zip(src) {
+        *d = *v;
+    }
+}
+
 /// Resample whole arrays: `t` (one stamp per row), optional integration intervals `dt` (s),
 /// and one [`Series`] per axis.
 ///
 /// # Errors
-/// As [`Resampler::new`], [`Resampler::push`] and [`Resampler::push_with_dt`]; `TooShort` for
-/// fewer than 3 samples.
+/// As [`Resampler::new`], [`Resampler::push`] and [`Resampler::push_with_dt`];
+/// `InvalidParameter` for fewer than 3 samples.
 pub fn resample<S: Stamp, T: Sample>(
     t: &[S],
     dt: Option<&[f64]>,
@@ -820,6 +856,10 @@ pub fn resample<S: Stamp, T: Sample>(
     crate::timing::validate_stamps(t)?;
     let mut rs = Resampler::new(*opts, samples.len())?;
     let mut out = ResampleOutput::new(samples.len());
+    // one allocation for the expected rows (growth by doubling would copy and re-fault pages)
+    let span = t[t.len() - 1].seconds_since(t[0], opts.unit.scale()).abs();
+    let rows = (span * opts.fs).min(4.0 * t.len() as f64 + 16.0) as usize + 4;
+    out.values.reserve(rows * samples.len());
     match dt {
         Some(d) => rs.push_with_dt(t, d, samples, &mut out)?,
         None => rs.push(t, samples, &mut out)?,

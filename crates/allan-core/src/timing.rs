@@ -238,7 +238,7 @@ pub struct TimingReport {
 /// Check timestamps `t` (at least 3, finite, not all equal).
 ///
 /// # Errors
-/// `TooShort` (fewer than 3), `NonFiniteTime`, `InvalidParameter` (`t` never increases;
+/// `NonFiniteTime`, `InvalidParameter` (fewer than 3 stamps, `t` never increases;
 /// bad `nominal_fs`, `gap_factor` or `burst_factor`).
 pub fn check<S: Stamp>(t: &[S], opts: &CheckOptions) -> Result<TimingReport> {
     validate_options(opts)?;
@@ -291,9 +291,9 @@ fn validate_options(opts: &CheckOptions) -> Result<()> {
 /// At least 3 stamps, all finite.
 pub(crate) fn validate_stamps<S: Stamp>(t: &[S]) -> Result<()> {
     if t.len() < 3 {
-        return Err(AllanError::TooShort {
-            n: t.len(),
-            need: 3,
+        return Err(AllanError::InvalidParameter {
+            name: "t",
+            message: format!("needs at least 3 timestamps, got {}", t.len()),
         });
     }
     let mut count = 0usize;
@@ -371,10 +371,10 @@ struct Pass {
     burst_thr: f64,
     dt_min: f64,
     dt_max: f64,
-    regular: Welford,
-    lag1: Lag1,
+    regular: Moments,
+    lag1: Moments,
     prev_regular: Option<f64>,
-    fit: LineFit,
+    fit: BlockFit,
     k: f64,
     n_gaps: usize,
     longest_gap: f64,
@@ -391,7 +391,7 @@ struct Pass {
 
 impl Pass {
     fn new(median: f64, opts: &CheckOptions) -> Self {
-        let mut fit = LineFit::default();
+        let mut fit = BlockFit::default();
         fit.add(0.0, 0.0);
         Self {
             median,
@@ -399,8 +399,8 @@ impl Pass {
             burst_thr: opts.burst_factor * median,
             dt_min: f64::INFINITY,
             dt_max: f64::NEG_INFINITY,
-            regular: Welford::default(),
-            lag1: Lag1::default(),
+            regular: Moments::default(),
+            lag1: Moments::default(),
             prev_regular: None,
             fit,
             k: 0.0,
@@ -445,7 +445,12 @@ impl Pass {
             return;
         }
         self.dt_min = self.dt_min.min(dt);
-        let steps = (dt / self.median).round().max(1.0);
+        // round(dt/median) is 1 for every non-gap interval (dt <= 1.5·median), at least 1 always
+        let steps = if dt > self.gap_thr {
+            (dt / self.median).round().max(1.0)
+        } else {
+            1.0
+        };
         self.k += steps;
         // fit the small deviation from k·median (no cancellation in the residual sums)
         self.fit.add(self.k, t_rel - self.k * self.median);
@@ -458,7 +463,7 @@ impl Pass {
             return;
         }
         let x = dt - self.median;
-        self.regular.add(dt);
+        self.regular.add(x, x);
         if let Some(p) = self.prev_regular {
             self.lag1.add(p, x);
         }
@@ -473,9 +478,10 @@ impl Pass {
         exact: bool,
         opts: &CheckOptions,
     ) -> TimingReport {
-        let period = self.median + self.fit.slope();
+        let fit = self.fit.finish();
+        let period = self.median + fit.slope();
         let nominal_dt = opts.nominal_fs.map_or(f64::NAN, |fs| 1.0 / fs);
-        let dt_std = self.regular.std();
+        let dt_std = self.regular.std_x();
         let rel_jitter = dt_std / self.median;
         let r1 = self.lag1.corr();
         let mut defects = Vec::new();
@@ -504,8 +510,8 @@ impl Pass {
             fit_period_s: period,
             fit_rate_hz: 1.0 / period,
             clock_drift_ppm: (nominal_dt / period - 1.0) * 1e6,
-            fit_residual_rms_s: self.fit.residual_rms(),
-            dt_mean_s: self.regular.mean,
+            fit_residual_rms_s: fit.residual_rms(),
+            dt_mean_s: self.median + self.regular.mean_x(),
             dt_std_s: dt_std,
             rel_jitter,
             dt_lag1_autocorr: r1,
@@ -534,34 +540,65 @@ impl Pass {
     }
 }
 
-/// Welford running mean and variance.
+/// Plain sums of pairs of small (centred) values: `n, Σx, Σy, Σx², Σxy, Σy²`.
 #[derive(Debug, Clone, Copy, Default)]
-struct Welford {
+struct Moments {
     n: f64,
-    mean: f64,
-    m2: f64,
+    sx: f64,
+    sy: f64,
+    sxx: f64,
+    sxy: f64,
+    syy: f64,
 }
 
-impl Welford {
+impl Moments {
     #[inline(always)]
-    fn add(&mut self, x: f64) {
+    fn add(&mut self, x: f64, y: f64) {
         self.n += 1.0;
-        let d = x - self.mean;
-        self.mean += d / self.n;
-        self.m2 += d * (x - self.mean);
+        self.sx += x;
+        self.sy += y;
+        self.sxx += x * x;
+        self.sxy += x * y;
+        self.syy += y * y;
     }
 
-    /// Sample standard deviation (ddof = 1); NaN below 2 values.
-    fn std(&self) -> f64 {
+    fn mean_x(&self) -> f64 {
+        self.sx / self.n
+    }
+
+    fn cxx(&self) -> f64 {
+        self.sxx - self.sx * self.sx / self.n
+    }
+
+    fn cxy(&self) -> f64 {
+        self.sxy - self.sx * self.sy / self.n
+    }
+
+    fn cyy(&self) -> f64 {
+        self.syy - self.sy * self.sy / self.n
+    }
+
+    /// Sample standard deviation of x (ddof = 1); NaN below 2 values.
+    fn std_x(&self) -> f64 {
         if self.n < 2.0 {
             f64::NAN
         } else {
-            (self.m2 / (self.n - 1.0)).sqrt()
+            (self.cxx().max(0.0) / (self.n - 1.0)).sqrt()
+        }
+    }
+
+    /// Correlation of x and y; NaN below 2 pairs or without spread.
+    fn corr(&self) -> f64 {
+        let (a, b) = (self.cxx(), self.cyy());
+        if self.n < 2.0 || a <= 0.0 || b <= 0.0 {
+            f64::NAN
+        } else {
+            self.cxy() / (a * b).sqrt()
         }
     }
 }
 
-/// Online least-squares line `y = a + b x` (Welford-style co-moments; numerically stable).
+/// Least-squares line `y = a + b x` from centred co-moments (Chan et al. pairwise merging).
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct LineFit {
     n: f64,
@@ -573,16 +610,20 @@ pub(crate) struct LineFit {
 }
 
 impl LineFit {
-    #[inline(always)]
-    pub(crate) fn add(&mut self, x: f64, y: f64) {
-        self.n += 1.0;
-        let dx = x - self.mx;
-        let dy = y - self.my;
-        self.mx += dx / self.n;
-        self.my += dy / self.n;
-        self.sxx += dx * (x - self.mx);
-        self.sxy += dx * (y - self.my);
-        self.syy += dy * (y - self.my);
+    /// Merge another set of points given by its count, means and centred co-moments.
+    fn merge(&mut self, o: &LineFit) {
+        if o.n == 0.0 {
+            return;
+        }
+        let n = self.n + o.n;
+        let (dx, dy) = (o.mx - self.mx, o.my - self.my);
+        let f = self.n * o.n / n;
+        self.sxx += o.sxx + dx * dx * f;
+        self.sxy += o.sxy + dx * dy * f;
+        self.syy += o.syy + dy * dy * f;
+        self.mx += dx * o.n / n;
+        self.my += dy * o.n / n;
+        self.n = n;
     }
 
     pub(crate) fn slope(&self) -> f64 {
@@ -594,24 +635,51 @@ impl LineFit {
     }
 }
 
-/// Correlation of consecutive pairs `(x_i, x_{i+1})`.
+/// Points per block of [`BlockFit`].
+const FIT_BLOCK: f64 = 4096.0;
+
+/// Streaming line fit: plain sums over short blocks (values relative to the block's first
+/// point, so no cancellation), merged into a [`LineFit`] once per block.
 #[derive(Debug, Clone, Copy, Default)]
-struct Lag1 {
-    xy: LineFit,
+struct BlockFit {
+    x0: f64,
+    y0: f64,
+    block: Moments,
+    total: LineFit,
 }
 
-impl Lag1 {
+impl BlockFit {
     #[inline(always)]
     fn add(&mut self, x: f64, y: f64) {
-        self.xy.add(x, y);
+        if self.block.n == 0.0 {
+            self.x0 = x;
+            self.y0 = y;
+        }
+        self.block.add(x - self.x0, y - self.y0);
+        if self.block.n >= FIT_BLOCK {
+            self.flush();
+        }
     }
 
-    fn corr(&self) -> f64 {
-        let f = &self.xy;
-        if f.n < 2.0 || f.sxx <= 0.0 || f.syy <= 0.0 {
-            return f64::NAN;
+    fn flush(&mut self) {
+        let b = &self.block;
+        if b.n > 0.0 {
+            let piece = LineFit {
+                n: b.n,
+                mx: self.x0 + b.sx / b.n,
+                my: self.y0 + b.sy / b.n,
+                sxx: b.cxx(),
+                sxy: b.cxy(),
+                syy: b.cyy(),
+            };
+            self.total.merge(&piece);
         }
-        f.sxy / (f.sxx * f.syy).sqrt()
+        self.block = Moments::default();
+    }
+
+    fn finish(mut self) -> LineFit {
+        self.flush();
+        self.total
     }
 }
 
@@ -741,10 +809,8 @@ mod tests {
 
     #[test]
     fn bad_input() {
-        assert!(matches!(
-            check(&[0.0, 1.0], &CheckOptions::default()),
-            Err(AllanError::TooShort { .. })
-        ));
+        let e = check(&[0.0, 1.0], &CheckOptions::default()).unwrap_err();
+        assert_eq!(e.to_string(), "`t` needs at least 3 timestamps, got 2");
         let e = check(
             &[0.0, f64::NAN, 1.0, f64::INFINITY],
             &CheckOptions::default(),
