@@ -8,18 +8,7 @@ __version__: str
 class AllanError(ValueError): ...
 
 def oadev(
-    data: npt.NDArray[np.float64] | npt.NDArray[np.float32],
-    fs: float,
-    *,
-    kind: str,
-    convention: str,
-    taus_name: str | None,
-    n_taus: int,
-    taus: list[float] | None,
-    stop_ratio: float,
-) -> dict[str, Any]: ...
-def oadev_segments(
-    segments: list[npt.NDArray[np.float64]],
+    data: npt.NDArray[np.float64] | npt.NDArray[np.float32] | list[npt.NDArray[np.float64]],
     fs: float,
     *,
     kind: str,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any, Literal
 
@@ -13,7 +12,7 @@ from . import _core
 from ._units import default_axes, default_units
 from .exceptions import AllanError
 from .result import AllanResult
-from .timing import SamplingKind, Unit, resample
+from .timing import SamplingKind, Unit, positive, resample
 
 Kind = Literal["rate", "phase"]
 Convention = Literal["nist", "matlab"]
@@ -45,13 +44,7 @@ def _as_samples(data: npt.ArrayLike) -> tuple[np.ndarray, bool]:
 def _as_rate(fs: float | None) -> float:
     if fs is None:
         raise AllanError("`fs` (sample rate in Hz) is required unless timestamps `t` are given")
-    try:
-        f = float(fs)
-    except (TypeError, ValueError) as exc:
-        raise AllanError(f"`fs` must be a sample rate in Hz (a number > 0), got {fs!r}") from exc
-    if not (math.isfinite(f) and f > 0):
-        raise AllanError(f"`fs` must be a finite sample rate > 0 Hz, got {fs!r}")
-    return f
+    return positive(fs, "fs", "a finite sample rate > 0 Hz")
 
 
 def adev(
@@ -261,7 +254,7 @@ def _segmented(
     if not segs:
         raise AllanError("`data` has no valid samples (every row is a gap)")
     segs = [np.ascontiguousarray(s, dtype=np.float64) for s in segs]
-    out = _core.oadev_segments(segs, f, **grid)
+    out = _core.oadev(segs, f, **grid)
     if report is not None and report.repair is not None and correction == "white":
         rep = report.repair
         if sampling != "point" and rs.time_base == "timestamps" and rep.bridge_var_s > 0:

@@ -526,8 +526,8 @@ def resample(
         base = "timestamps" if report.time_base == "resample" else "index"
     else:
         base = time_base
-    out_fs = report.fit_rate_hz if fs is None else _positive(fs, "fs")
-    gap = 4.0 * input_dt if split_gap is None else _positive(split_gap, "split_gap")
+    out_fs = report.fit_rate_hz if fs is None else positive(fs, "fs")
+    gap = 4.0 * input_dt if split_gap is None else positive(split_gap, "split_gap")
     d = _core.resample(
         a,
         y2,
@@ -555,11 +555,12 @@ def resample(
     )
 
 
-def _positive(v: float, name: str) -> float:
+def positive(v: Any, name: str, what: str = "a finite number > 0") -> float:
+    """``float(v)`` if it is finite and > 0, else ``AllanError("`name` must be <what>, got v")``."""
     try:
         f = float(v)
     except (TypeError, ValueError) as exc:
-        raise AllanError(f"`{name}` must be a number > 0, got {v!r}") from exc
+        raise AllanError(f"`{name}` must be {what}, got {v!r}") from exc
     if not (math.isfinite(f) and f > 0):
-        raise AllanError(f"`{name}` must be a finite number > 0, got {v!r}")
+        raise AllanError(f"`{name}` must be {what}, got {v!r}")
     return f

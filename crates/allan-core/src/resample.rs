@@ -258,6 +258,14 @@ struct Pending {
     count: usize,
 }
 
+/// Where a sample goes: raw and effective (placed) time, and its own interval if known.
+#[derive(Debug, Clone, Copy)]
+struct At {
+    t_raw: f64,
+    t_eff: f64,
+    own: Option<f64>,
+}
+
 /// Current output segment.
 #[derive(Debug, Clone)]
 struct Segment {
@@ -629,7 +637,12 @@ impl<S: Stamp> Resampler<S> {
         let (t_raw, own) = (p.t, self.own_interval(p.own_dt));
         let own_given = p.own_dt.is_some();
         if !self.last.active {
-            self.start_segment(t_raw, t_raw, own, &value, out);
+            let at = At {
+                t_raw,
+                t_eff: t_raw,
+                own,
+            };
+            self.start_segment(at, &value, out);
             self.value = value;
             return;
         }
@@ -653,7 +666,7 @@ impl<S: Stamp> Resampler<S> {
             _ => dte > self.opts.gap_threshold_s,
         };
         if is_gap {
-            self.gap(t_raw, t_eff, own, &value, out);
+            self.gap(At { t_raw, t_eff, own }, &value, out);
             self.value = value;
             return;
         }
@@ -688,14 +701,8 @@ impl<S: Stamp> Resampler<S> {
     /// `input_dt` would leak the DC level, THEORY.md §5.2 (c)), so the whole interval is
     /// filled and the increment is counted in `increments_replaced`; point samples bound a
     /// trapezoid.
-    fn gap(
-        &mut self,
-        t_raw: f64,
-        t_eff: f64,
-        own: Option<f64>,
-        value: &[f64],
-        out: &mut ResampleOutput,
-    ) {
+    fn gap(&mut self, at: At, value: &[f64], out: &mut ResampleOutput) {
+        let At { t_raw, t_eff, own } = at;
         let sampling = self.opts.sampling;
         let a = self.last.t_eff;
         let dte = t_eff - a;
@@ -704,7 +711,7 @@ impl<S: Stamp> Resampler<S> {
             self.end_segment();
             self.report.gaps_split += 1;
             self.report.split_time_s += missing;
-            self.start_segment(t_raw, t_eff, own, value, out);
+            self.start_segment(at, value, out);
             return;
         }
         self.report.gaps_filled += 1;
@@ -740,14 +747,8 @@ impl<S: Stamp> Resampler<S> {
     /// known own interval `own` covers `[t_eff − own, t_eff]`; otherwise (points, increments
     /// without `dt`) it only anchors the time line (an increment is then counted in
     /// `increments_replaced`).
-    fn start_segment(
-        &mut self,
-        t_raw: f64,
-        t_eff: f64,
-        own: Option<f64>,
-        value: &[f64],
-        out: &mut ResampleOutput,
-    ) {
+    fn start_segment(&mut self, at: At, value: &[f64], out: &mut ResampleOutput) {
+        let At { t_raw, t_eff, own } = at;
         let origin = own.map_or(t_eff, |d| t_eff - d);
         self.seg = Some(Segment {
             origin,
@@ -1105,25 +1106,17 @@ mod tests {
             )
             .is_err()
         );
-        let bad = [0.0, f64::NAN, 2.0];
-        assert!(matches!(
+        let at1 = |t: &[f64], y: &[f64]| {
             resample(
-                &bad,
+                t,
                 None,
-                &[Series::contiguous(&y)],
-                &ResampleOptions::at_rate(1.0)
-            ),
-            Err(AllanError::NonFiniteTime { .. })
-        ));
-        let yn = [0.0, f64::NAN, 0.0];
-        assert!(matches!(
-            resample(
-                &t,
-                None,
-                &[Series::contiguous(&yn)],
-                &ResampleOptions::at_rate(1.0)
-            ),
-            Err(AllanError::NonFinite { .. })
-        ));
+                &[Series::contiguous(y)],
+                &ResampleOptions::at_rate(1.0),
+            )
+        };
+        let e = at1(&[0.0, f64::NAN, 2.0], &y).unwrap_err();
+        assert!(matches!(e, AllanError::NonFiniteTime { .. }));
+        let e = at1(&t, &[0.0, f64::NAN, 0.0]).unwrap_err();
+        assert!(matches!(e, AllanError::NonFinite { .. }));
     }
 }

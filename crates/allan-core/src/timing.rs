@@ -296,18 +296,15 @@ pub(crate) fn validate_stamps<S: Stamp>(t: &[S]) -> Result<()> {
             message: format!("needs at least 3 timestamps, got {}", t.len()),
         });
     }
-    let mut count = 0usize;
-    let mut first = usize::MAX;
-    for (i, v) in t.iter().enumerate() {
-        if !v.is_finite_stamp() {
-            count += 1;
-            first = first.min(i);
-        }
-    }
-    if count > 0 {
+    let mut bad = t
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| !v.is_finite_stamp())
+        .map(|(i, _)| i);
+    if let Some(first_index) = bad.next() {
         return Err(AllanError::NonFiniteTime {
-            count,
-            first_index: first,
+            count: 1 + bad.count(),
+            first_index,
         });
     }
     Ok(())

@@ -18,8 +18,6 @@ mod _core {
     #[pymodule_export]
     use super::oadev::oadev;
     #[pymodule_export]
-    use super::segmented::oadev_segments;
-    #[pymodule_export]
     use super::timing::{check_timing, resample};
 
     use pyo3::prelude::*;

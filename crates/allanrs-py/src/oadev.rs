@@ -8,7 +8,8 @@ use pyo3::types::PyDict;
 use crate::convert;
 use crate::error::PyAllanErr;
 
-/// Overlapping Allan variance of a 2-D float32/float64 array (see `allanrs.adev`).
+/// Overlapping Allan variance of a 2-D float32/float64 array, or pooled over a list of float64
+/// `(N_s, k)` segments (see `allanrs.adev`).
 #[pyfunction]
 #[pyo3(signature = (data, fs, *, kind, convention, taus_name, n_taus, taus, stop_ratio))]
 #[allow(clippy::too_many_arguments)]
@@ -29,6 +30,10 @@ pub fn oadev<'py>(
         grid: convert::grid(taus_name, n_taus, taus)?,
         stop_ratio,
     };
+    if let Ok(list) = data.cast::<pyo3::types::PyList>() {
+        let segments: Vec<PyReadonlyArray2<'py, f64>> = list.extract()?;
+        return crate::segmented::run(py, &segments, fs, &opts);
+    }
     let out = if let Ok(a) = data.extract::<PyReadonlyArray2<'py, f64>>() {
         run(py, &a, fs, &opts)?
     } else {

@@ -21,6 +21,19 @@ fn bad(name: &'static str, message: String) -> PyAllanErr {
     PyAllanErr(CoreError::InvalidParameter { name, message })
 }
 
+/// The contiguous data of a 1-D array (Python passes `np.ascontiguousarray`).
+fn contiguous<'a, S: numpy::Element>(
+    a: &'a PyReadonlyArray1<'_, S>,
+    name: &'static str,
+) -> Result<&'a [S], PyAllanErr> {
+    a.as_slice().map_err(|_| {
+        bad(
+            name,
+            "must be contiguous (internal: call np.ascontiguousarray)".into(),
+        )
+    })
+}
+
 /// `"s"` | `"ms"` | `"us"` | `"ns"`.
 fn unit(s: &str) -> Result<TimeUnit, PyAllanErr> {
     match s {
@@ -112,12 +125,7 @@ fn run_check<S: Stamp + numpy::Element>(
     t: &PyReadonlyArray1<'_, S>,
     opts: &CheckOptions,
 ) -> Result<TimingReport, PyAllanErr> {
-    let s = t.as_slice().map_err(|_| {
-        bad(
-            "t",
-            "must be contiguous (internal: call np.ascontiguousarray)".into(),
-        )
-    })?;
+    let s = contiguous(t, "t")?;
     py.detach(|| timing::check(s, opts)).map_err(PyAllanErr)
 }
 
@@ -191,12 +199,7 @@ pub fn resample<'py>(
     };
     let cols = convert::columns(&samples)?;
     let dt_slice = match &dt {
-        Some(d) => Some(d.as_slice().map_err(|_| {
-            bad(
-                "dt",
-                "must be contiguous (internal: call np.ascontiguousarray)".into(),
-            )
-        })?),
+        Some(d) => Some(contiguous(d, "dt")?),
         None => None,
     };
     let (out, report) = if let Ok(a) = t.extract::<PyReadonlyArray1<'py, i64>>() {
@@ -229,12 +232,7 @@ fn run_resample<S: Stamp + numpy::Element>(
     cols: &[Series<'_, f64>],
     opts: &ResampleOptions,
 ) -> Result<(ResampleOutput, ResampleReport), PyAllanErr> {
-    let s = t.as_slice().map_err(|_| {
-        bad(
-            "t",
-            "must be contiguous (internal: call np.ascontiguousarray)".into(),
-        )
-    })?;
+    let s = contiguous(t, "t")?;
     py.detach(|| allan_core::resample::resample(s, dt, cols, opts))
         .map_err(PyAllanErr)
 }
