@@ -6,13 +6,14 @@
 array([0.01, 0.02, 0.04])
 """
 
-from . import examples, plot
+from . import examples, plot, timing
 from ._core import __version__
 from .estimate import adev
 from .exceptions import AllanError
 from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff
 from .result import AllanResult
 from .simulation import simulate
+from .timing import Resampled, TimingReport, resample
 
 __all__ = [
     "AllanError",
@@ -20,11 +21,15 @@ __all__ = [
     "NoiseModel",
     "NoiseModelSet",
     "Readoff",
+    "Resampled",
+    "TimingReport",
     "__version__",
     "adev",
     "examples",
     "fit",
     "plot",
     "readoff",
+    "resample",
     "simulate",
+    "timing",
 ]

@@ -8,7 +8,7 @@ __version__: str
 class AllanError(ValueError): ...
 
 def oadev(
-    data: npt.NDArray[np.float64] | npt.NDArray[np.float32],
+    data: npt.NDArray[np.float64] | npt.NDArray[np.float32] | list[npt.NDArray[np.float64]],
     fs: float,
     *,
     estimator: str,
@@ -35,3 +35,26 @@ def fit_curve(
 def simulate(
     axes: list[tuple[list[tuple[str, float, float]], float]], fs: float, n: int, seed: int
 ) -> npt.NDArray[np.float64]: ...
+def check_timing(
+    t: npt.NDArray[np.float64] | npt.NDArray[np.int64],
+    *,
+    unit: str,
+    nominal_fs: float | None,
+    gap_factor: float,
+    burst_factor: float,
+) -> dict[str, Any]: ...
+def resample(
+    t: npt.NDArray[np.float64] | npt.NDArray[np.int64],
+    samples: npt.NDArray[np.float64],
+    *,
+    dt: npt.NDArray[np.float64] | None,
+    unit: str,
+    fs: float,
+    input_dt: float,
+    sampling: str,
+    time_base: str,
+    gap_threshold: float,
+    split_gap: float,
+    duplicates: str,
+    out_of_order: str,
+) -> dict[str, Any]: ...

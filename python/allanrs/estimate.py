@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -13,6 +12,7 @@ from . import _core
 from ._units import default_axes, default_units
 from .exceptions import AllanError
 from .result import AllanResult
+from .timing import SamplingKind, Unit, positive, resample
 
 Kind = Literal["rate", "phase"]
 Estimator = Literal["overlapping", "non-overlapping"]
@@ -42,20 +42,22 @@ def _as_samples(data: npt.ArrayLike) -> tuple[np.ndarray, bool]:
     return a, squeeze
 
 
-def _as_rate(fs: float) -> float:
-    try:
-        f = float(fs)
-    except (TypeError, ValueError) as exc:
-        raise AllanError(f"`fs` must be a sample rate in Hz (a number > 0), got {fs!r}") from exc
-    if not (math.isfinite(f) and f > 0):
-        raise AllanError(f"`fs` must be a finite sample rate > 0 Hz, got {fs!r}")
-    return f
+def _as_rate(fs: float | None) -> float:
+    if fs is None:
+        raise AllanError("`fs` (sample rate in Hz) is required unless timestamps `t` are given")
+    return positive(fs, "fs", "a finite sample rate > 0 Hz")
 
 
 def adev(
-    data: npt.ArrayLike,
-    fs: float,
+    data: npt.ArrayLike | Sequence[np.ndarray],
+    fs: float | None = None,
     *,
+    t: npt.ArrayLike | None = None,
+    unit: Unit = "s",
+    sampling: SamplingKind = "average",
+    dt: npt.ArrayLike | None = None,
+    gaps: Literal["error", "nan"] = "error",
+    short_tau_correction: Literal["white", "none"] = "white",
     kind: Kind = "rate",
     taus: GridName | npt.ArrayLike = "log",
     n_taus: int = 100,
@@ -70,12 +72,36 @@ def adev(
 
     Parameters
     ----------
-    data : (N,) or (N, k) array_like of real numbers
+    data : (N,) or (N, k) array_like of real numbers, or list of ndarray
         Samples, one column per axis (e.g. gyro x, y, z in rad/s and accel x, y, z in m/s²).
         float64 and float32 arrays in C or Fortran order are read without a copy; other real
         dtypes are converted to float64; other memory layouts are copied once.
-    fs : float
-        Sample rate in Hz (τ0 = 1/fs).
+        A list (or tuple) of numpy arrays is a record split by gaps into segments, each
+        (N_s,) or (N_s, k) at the same rate: only second differences whose clusters lie inside
+        one segment are summed, so every τ is exact; ``n_pairs`` counts the terms used.
+    fs : float, optional
+        Sample rate in Hz (τ0 = 1/fs). Required unless ``t`` is given; with ``t`` it is the rate
+        of the uniform grid (default: the fitted input rate).
+    t : (N,) array_like of float or int, optional
+        Timestamps of the rows of ``data`` (end of each sample's interval) in ``unit``. Runs
+        :func:`allanrs.timing.check` and :func:`allanrs.resample` first (gaps split the record,
+        duplicates and backward stamps are repaired by the documented rules) and attaches the
+        report to ``result.timing``.
+    unit : {"s", "ms", "us", "ns"}
+        Unit of ``t``.
+    sampling : {"average", "point", "delta"}
+        With ``t``: what each sample is (see :func:`allanrs.resample`; PX4 ``sensor_combined``
+        holds averages over each sample's own interval).
+    dt : (N,) array_like of float, optional
+        With ``t``: integration interval of each sample in seconds (PX4 ``gyro_integral_dt``),
+        see :func:`allanrs.resample`.
+    gaps : {"error", "nan"}
+        ``"nan"``: rows of a single array holding NaN in any column mark missing samples; the
+        record is split there (the count goes to ``extra["nan_rows"]``). By default NaN is an error.
+    short_tau_correction : {"white", "none"}
+        With ``t`` and resampling on the timestamps: add back the white-noise AVAR that linear
+        interpolation of the integral removes, ``3 N² v̄ / τ²`` (THEORY.md §5.2 (d); N² and v̄
+        from ``result.timing.repair``). The added AVAR is in ``extra["short_tau_correction"]``.
     kind : {"rate", "phase"}
         ``"rate"``: rate samples (rad/s, m/s²; "frequency" data). ``"phase"``: integrated
         samples (rad, m/s), N points spanning N - 1 intervals.
@@ -150,8 +176,38 @@ def adev(
     ...
     allanrs.AllanError: tau = 100 s is outside the valid range [1 s, 5 s] (m from 1 to 5 samples at fs = 1 Hz)
     """
+    taus_name, tau_list = _grid_args(taus, n_taus)
+    if estimator == "non-overlapping":
+        confidence = None  # the EDF formulas are those of the overlapping estimator
+    grid = {
+        "estimator": estimator,
+        "kind": kind,
+        "convention": convention,
+        "taus_name": taus_name,
+        "n_taus": int(n_taus),
+        "taus": tau_list,
+        "stop_ratio": float(stop_ratio),
+        "confidence": None if confidence is None else float(confidence),
+    }
+    if gaps not in ("error", "nan"):
+        raise AllanError(f"`gaps` must be 'error' or 'nan', got {gaps!r}")
+    if short_tau_correction not in ("white", "none"):
+        raise AllanError(f"`short_tau_correction` must be 'white' or 'none', got {short_tau_correction!r}")
+    is_list = (
+        isinstance(data, (list, tuple)) and len(data) > 0 and all(isinstance(x, np.ndarray) for x in data)
+    )
+    if t is not None or is_list or gaps == "nan":
+        return _segmented(
+            data, fs, t, dt, unit, sampling, gaps, short_tau_correction, grid, axes, units, is_list
+        )
     a, squeeze = _as_samples(data)
     f = _as_rate(fs)
+    out = _core.oadev(a, f, **grid)
+    return _result(out, f, a.shape[1], squeeze, grid, axes, units)
+
+
+def _grid_args(taus: GridName | npt.ArrayLike, n_taus: int) -> tuple[str | None, list[float] | None]:
+    """(grid name, explicit τ list) from the ``taus`` argument."""
     if isinstance(taus, str):
         taus_name: str | None = taus
         tau_list = None
@@ -166,46 +222,128 @@ def adev(
         tau_list = t.tolist()
     if int(n_taus) < 1:
         raise AllanError(f"`n_taus` must be >= 1, got {n_taus!r}")
-    if estimator == "non-overlapping":
-        confidence = None  # the EDF formulas are those of the overlapping estimator
-    out = _core.oadev(
-        a,
+    return taus_name, tau_list
+
+
+def _nan_segments(a: np.ndarray) -> tuple[list[np.ndarray], int]:
+    """Runs of rows without NaN (views), and the number of NaN rows."""
+    good = ~np.isnan(a).any(axis=1)
+    d = np.diff(np.r_[0, good.astype(np.int8), 0])
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    return [a[s:e] for s, e in zip(starts, ends, strict=True)], int(good.size - good.sum())
+
+
+def _segmented(
+    data: Any,
+    fs: float | None,
+    t: npt.ArrayLike | None,
+    dt: npt.ArrayLike | None,
+    unit: Unit,
+    sampling: SamplingKind,
+    gaps: str,
+    correction: str,
+    grid: dict[str, Any],
+    axes: Sequence[str] | None,
+    units: Sequence[str] | None,
+    is_list: bool,
+) -> AllanResult:
+    """The segmented paths of :func:`adev`: a list of segments, NaN gaps, or timestamps."""
+    extra: dict[str, Any] = {}
+    report = None
+    if t is not None:
+        if is_list or gaps == "nan":
+            raise AllanError(
+                "`t` needs a single (N,) or (N, k) array of samples (no segment list, no gaps='nan')"
+            )
+        if grid["kind"] != "rate":
+            raise AllanError(
+                f"`kind` must be 'rate' with timestamps `t` (use sampling='delta' for increments), "
+                f"got {grid['kind']!r}"
+            )
+        rs = resample(t, data, fs, unit=unit, sampling=sampling, dt=dt)
+        squeeze = rs.samples.ndim == 1
+        segs = [s.reshape(s.shape[0], -1) for s in rs.segments()]
+        f, report = rs.fs, rs.timing
+    else:
+        f = _as_rate(fs)
+        if is_list:
+            pairs = [_as_samples(x) for x in data]
+            segs, squeeze = [p[0] for p in pairs], pairs[0][1]
+        else:
+            a, squeeze = _as_samples(data)
+            segs, extra["nan_rows"] = _nan_segments(a)
+        ks = {s.shape[1] for s in segs}
+        if len(ks) > 1:
+            raise AllanError(f"all segments need the same number of columns, got {sorted(ks)}")
+    if not segs:
+        raise AllanError("`data` has no valid samples (every row is a gap)")
+    segs = [np.ascontiguousarray(s, dtype=np.float64) for s in segs]
+    out = _core.oadev(segs, f, **grid)
+    if report is not None and report.repair is not None and correction == "white":
+        rep = report.repair
+        if sampling != "point" and rs.time_base == "timestamps" and rep.bridge_var_s > 0:
+            n2 = np.asarray(rep.white_psd)
+            add = 3.0 * np.outer(1.0 / out["tau"] ** 2, n2) * rep.bridge_var_s
+            corrected = out["avar"] + add.T
+            if "ci_low" in out:  # the interval scales with the estimate (same EDF)
+                scale = np.sqrt(corrected / out["avar"])
+                out["ci_low"], out["ci_high"] = out["ci_low"] * scale, out["ci_high"] * scale
+            out["avar"] = corrected
+            extra["short_tau_correction"] = add
+    return _result(
+        out,
         f,
-        estimator=estimator,
-        kind=kind,
-        convention=convention,
-        taus_name=taus_name,
-        n_taus=int(n_taus),
-        taus=tau_list,
-        stop_ratio=float(stop_ratio),
-        confidence=None if confidence is None else float(confidence),
+        segs[0].shape[1],
+        squeeze,
+        grid,
+        axes,
+        units,
+        timing=report,
+        extra=extra,
     )
-    k = a.shape[1]
+
+
+def _result(
+    out: dict[str, Any],
+    f: float,
+    k: int,
+    squeeze: bool,
+    grid: dict[str, Any],
+    axes: Sequence[str] | None,
+    units: Sequence[str] | None,
+    timing: Any = None,
+    extra: dict[str, Any] | None = None,
+) -> AllanResult:
+    """Wrap a core result dict."""
+    extra = dict(extra or {})
     axes_t = tuple(axes) if axes is not None else default_axes(k)
     units_t = tuple(units) if units is not None else default_units(k)
     if len(axes_t) != k or len(units_t) != k:
         raise AllanError(
             f"`axes` and `units` need {k} names (one per column), got {len(axes_t)} and {len(units_t)}"
         )
+    if "alpha_carried" in out:
+        extra["alpha_carried"] = dict(zip(axes_t, out["alpha_carried"], strict=True))
     return AllanResult(
         tau=out["tau"],
         m=out["m"].astype(np.int64),
         avar_2d=np.ascontiguousarray(out["avar"].T),
         n_pairs=out["n_pairs"].astype(np.int64),
         fs=f,
-        kind=kind,
+        kind=grid["kind"],
         axes=axes_t,
         units=units_t,
         n_samples=int(out["n_rate_samples"]),
-        convention=convention,
-        estimator=estimator,
+        convention=grid["convention"],
+        estimator=grid["estimator"],
         squeeze=squeeze,
         edf_2d=_axes_last(out.get("edf")),
         ci_low_2d=_axes_last(out.get("ci_low")),
         ci_high_2d=_axes_last(out.get("ci_high")),
         alpha_2d=None if "alpha" not in out else np.ascontiguousarray(out["alpha"].T).astype(np.int64),
-        confidence=None if confidence is None else float(confidence),
-        extra={} if "alpha_carried" not in out else {"alpha_carried": dict(zip(axes_t, out["alpha_carried"], strict=True))},
+        confidence=grid["confidence"] if "edf" in out else None,
+        timing=timing,
+        extra=extra,
     )
 
 

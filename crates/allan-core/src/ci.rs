@@ -144,6 +144,39 @@ pub fn intervals(
     Ok(out)
 }
 
+/// Intervals of one axis pooled over independent segments of `lengths` rate samples each:
+/// the EDF of the pooled estimate is the sum of the segments' EDFs (segments that are too short
+/// for a τ contribute nothing to it).
+///
+/// # Errors
+/// `InvalidParameter` for a bad `confidence`.
+pub fn intervals_pooled(
+    avar: &[f64],
+    alpha: &[i32],
+    m: &[usize],
+    lengths: &[usize],
+    confidence: f64,
+) -> Result<Intervals> {
+    check_confidence(confidence)?;
+    let mut out = Intervals {
+        edf: Vec::new(),
+        adev_lo: Vec::new(),
+        adev_hi: Vec::new(),
+    };
+    for ((&v, &a), &mi) in avar.iter().zip(alpha).zip(m) {
+        let edf: f64 = lengths
+            .iter()
+            .filter(|&&l| l >= 2 * mi)
+            .map(|&l| edf_simple(a, l + 1, mi))
+            .sum();
+        let (lo, hi) = chi2_interval(v, edf, confidence)?;
+        out.edf.push(edf);
+        out.adev_lo.push(lo.sqrt());
+        out.adev_hi.push(hi.sqrt());
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

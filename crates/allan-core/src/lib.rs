@@ -12,6 +12,9 @@
 //! * [`ci`] — equivalent degrees of freedom and χ² intervals (§4.1, §4.2);
 //! * [`model`] — IEEE 952 terms with exact AVAR(τ) (§2) and the weighted fit (§2.6);
 //! * [`simulate`] — exact, seeded generators of every term (§8);
+//! * [`timing`] — timestamp check and classification of timing defects (§5);
+//! * [`resample`] — streaming resampler onto a uniform grid (§5.2 (d), §5.3);
+//! * [`segmented`] — overlapping ADEV pooled over gap-separated segments (§5.3 step 6);
 //! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against.
 #![warn(missing_docs)]
 
@@ -23,9 +26,12 @@ pub mod noise_id;
 pub mod oadev;
 pub mod phase;
 pub mod reference;
+pub mod resample;
+pub mod segmented;
 pub mod series;
 pub mod simulate;
 pub mod sum;
+pub mod timing;
 
 pub use error::{AllanError, Result};
 pub use grid::{Convention, TauGrid};

@@ -92,6 +92,8 @@ pub struct Oadev {
     pub alpha: Vec<Vec<i32>>,
     /// Per axis, τ with too few averages whose α was carried from a smaller τ.
     pub alpha_carried: Vec<usize>,
+    /// Rate samples of each contiguous segment (one entry for an unbroken record).
+    pub segment_lengths: Vec<usize>,
 }
 
 /// Overlapping AVAR of every axis in `axes` (all the same length) at sample rate `fs` Hz.
@@ -160,6 +162,7 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
         n_rate_samples: l,
         alpha,
         alpha_carried,
+        segment_lengths: vec![l],
     })
 }
 

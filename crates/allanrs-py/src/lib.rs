@@ -7,6 +7,8 @@ mod convert;
 mod error;
 mod model;
 mod oadev;
+mod segmented;
+mod timing;
 
 use pyo3::prelude::*;
 
@@ -18,6 +20,8 @@ mod _core {
     use super::model::{fit_curve, model_avar, simulate};
     #[pymodule_export]
     use super::oadev::oadev;
+    #[pymodule_export]
+    use super::timing::{check_timing, resample};
 
     use pyo3::prelude::*;
 

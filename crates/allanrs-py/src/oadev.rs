@@ -9,7 +9,8 @@ use pyo3::types::PyDict;
 use crate::convert;
 use crate::error::PyAllanErr;
 
-/// Overlapping Allan variance of a 2-D float32/float64 array (see `allanrs.adev`).
+/// Overlapping Allan variance of a 2-D float32/float64 array, or pooled over a list of float64
+/// `(N_s, k)` segments (see `allanrs.adev`).
 #[pyfunction]
 #[pyo3(signature = (data, fs, *, estimator, kind, convention, taus_name, n_taus, taus, stop_ratio, confidence=None))]
 #[allow(clippy::too_many_arguments)]
@@ -37,24 +38,31 @@ pub fn oadev<'py>(
         stop_ratio,
         identify_noise: confidence.is_some(),
     };
+    if let Ok(list) = data.cast::<pyo3::types::PyList>() {
+        let segments: Vec<PyReadonlyArray2<'py, f64>> = list.extract()?;
+        return crate::segmented::run(py, &segments, fs, &opts, confidence);
+    }
     let out = if let Ok(a) = data.extract::<PyReadonlyArray2<'py, f64>>() {
         run(py, &a, fs, &opts)?
     } else {
         let a = data.extract::<PyReadonlyArray2<'py, f32>>()?;
         run(py, &a, fs, &opts)?
     };
-    let intervals = match confidence {
-        Some(c) => Some(
-            out.avar
-                .iter()
-                .zip(&out.alpha)
-                .map(|(v, a)| ci::intervals(v, a, &out.m, out.n_rate_samples, c))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(PyAllanErr)?,
-        ),
-        None => None,
-    };
+    let intervals = intervals(&out, confidence)?;
     to_dict(py, out, intervals)
+}
+
+/// χ² intervals of every axis when a confidence level is given (EDF pooled over segments).
+pub(crate) fn intervals(out: &Oadev, confidence: Option<f64>) -> PyResult<Option<Vec<Intervals>>> {
+    let Some(c) = confidence else { return Ok(None) };
+    let iv = out
+        .avar
+        .iter()
+        .zip(&out.alpha)
+        .map(|(v, a)| ci::intervals_pooled(v, a, &out.m, &out.segment_lengths, c))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(PyAllanErr)?;
+    Ok(Some(iv))
 }
 
 fn run<T: Sample + Element>(
@@ -81,7 +89,7 @@ fn rows<'py, T: numpy::Element>(
     Ok(a.into_pyarray(py))
 }
 
-fn to_dict(
+pub(crate) fn to_dict(
     py: Python<'_>,
     r: Oadev,
     intervals: Option<Vec<Intervals>>,

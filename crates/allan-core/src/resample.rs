@@ -1,0 +1,1122 @@
+//! Resampling of aperiodic samples onto a uniform grid: integrate, interpolate the integral,
+//! difference (THEORY.md §5.2 (d), §5.3 steps 4–6).
+//!
+//! Each input sample `k` stands for a rate that is constant over its interval
+//! $[t_{k-1}, t_k]$, so the integrated signal $\theta(t)$ is piecewise linear through the exact
+//! values $\theta(t_k)$ and each output sample is the mean rate over one grid cell:
+//!
+//! $$y^{\rm out}_j = \frac{\theta(g_{j+1}) - \theta(g_j)}{h} = \frac1h \sum_k r_k\,
+//!   \bigl|[t_{k-1}, t_k] \cap [g_j, g_{j+1}]\bigr|, \qquad g_j = g_0 + j h,\ h = 1/f_s$$
+//!
+//! with $r_k = y_k$ for interval averages (PX4 `sensor_combined`), $r_k = \delta_k/\Delta_k$ for
+//! increments (delta angle / velocity) and $r_k = (y_{k-1} + y_k)/2$ for point samples
+//! (trapezoidal integral). Summing overlaps instead of differencing a running integral keeps
+//! full precision for any record length and DC level (§7.4).
+//!
+//! **Short-τ bias.** Linear interpolation replaces the white-noise path inside an interval by
+//! its chord; the missing Brownian bridge lowers the AVAR by (§5.2 (d))
+//!
+//! $$\Delta\sigma^2(\tau) = -\frac{3 N^2 \bar v}{\tau^2}, \qquad \bar v = \overline{\frac{(g - t_{k-1})(t_k - g)}{\Delta_k}}$$
+//!
+//! ($\bar v$ = mean bridge variance per unit $N^2$ over the grid points, $= E[\Delta^2]/(6E[\Delta])$ for
+//! random grid phase). The resampler reports $\bar v$ and, for averages and increments, an estimate
+//! of $N^2$ per axis from first differences of the rates, $\hat N^2 = \sum (r_k - r_{k-1})^2 /
+//! \sum (1/\Delta_{k-1} + 1/\Delta_k)$ (exact for white noise; other terms are negligible at one sample).
+//!
+//! **Rules** (all counted in [`ResampleReport`]):
+//! * the first sample of a segment covers `[t − input_dt, t]` (averages) or only anchors the
+//!   time line (increments, points);
+//! * repeated timestamps: identical payload → the repeat is dropped; different payload →
+//!   merged into one sample (mean for averages and points, sum for increments); or rejected;
+//! * a timestamp earlier than the previous one: split the record there, drop the sample, or reject;
+//! * an interval longer than `gap_threshold_s` lost samples. An average after it covers only
+//!   its last `input_dt`; an increment after it has an unknown interval, so the whole interval
+//!   is treated as missing (pairing it with `input_dt` would leak the DC level, §5.2 (c)). A
+//!   missing stretch up to `split_gap_s` is filled with the local mean rate (an exponential
+//!   average over about 16 samples, §5.3 step 6); a longer one ends the segment;
+//! * at the end of a segment the partial last cell is discarded.
+//!
+//! [`Resampler`] consumes successive chunks (a streaming reader can feed it message by message)
+//! and appends uniform rows and segment starts to a [`ResampleOutput`]; [`resample`] runs it on
+//! whole arrays.
+
+use crate::error::{AllanError, Result};
+use crate::series::{Sample, Series};
+use crate::timing::{Stamp, TimeUnit};
+
+/// What each input sample represents.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sampling {
+    /// Mean rate over the sample's own interval `[t_{k−1}, t_k]` (PX4 `sensor_combined`).
+    #[default]
+    Average,
+    /// Instantaneous rate at `t_k` (trapezoidal integration).
+    Point,
+    /// Increment (delta angle, delta velocity) over `[t_{k−1}, t_k]`, in rate unit · s.
+    Delta,
+}
+
+/// Which times place the samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ResampleTimeBase {
+    /// The timestamps as given (real interval variation).
+    #[default]
+    Timestamps,
+    /// Index time: each positive interval advances `max(1, round(Δ/input_dt))` steps of
+    /// `input_dt` (hardware-uniform samples with noisy stamps, §5.3 step 4).
+    Index,
+}
+
+/// What to do with repeated timestamps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DuplicatePolicy {
+    /// Drop identical repeats, merge different payloads (mean; sum for increments).
+    #[default]
+    Merge,
+    /// Fail with an error.
+    Error,
+}
+
+/// What to do with a timestamp earlier than the previous one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OrderPolicy {
+    /// End the segment and start a new one at this sample (THEORY.md §5.3 step 2).
+    #[default]
+    Split,
+    /// Drop the sample.
+    Drop,
+    /// Fail with an error.
+    Error,
+}
+
+/// Options of [`Resampler`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResampleOptions {
+    /// Output grid rate, Hz.
+    pub fs: f64,
+    /// Nominal interval of the input samples, s.
+    pub input_dt_s: f64,
+    /// What each sample represents.
+    pub sampling: Sampling,
+    /// Timestamps or index time.
+    pub time_base: ResampleTimeBase,
+    /// Unit of the timestamps.
+    pub unit: TimeUnit,
+    /// An interval longer than this lost samples, s (typically `1.5 · input_dt_s`).
+    pub gap_threshold_s: f64,
+    /// A missing stretch longer than this splits the record, s; shorter ones are filled.
+    pub split_gap_s: f64,
+    /// Repeated timestamps.
+    pub duplicates: DuplicatePolicy,
+    /// Backward timestamps.
+    pub out_of_order: OrderPolicy,
+}
+
+impl ResampleOptions {
+    /// Defaults for input at `fs` Hz resampled at the same rate: gap threshold 1.5 samples,
+    /// split beyond 5 missing samples.
+    pub fn at_rate(fs: f64) -> Self {
+        let dt = 1.0 / fs;
+        Self {
+            fs,
+            input_dt_s: dt,
+            sampling: Sampling::Average,
+            time_base: ResampleTimeBase::Timestamps,
+            unit: TimeUnit::Seconds,
+            gap_threshold_s: 1.5 * dt,
+            split_gap_s: 5.0 * dt,
+            duplicates: DuplicatePolicy::Merge,
+            out_of_order: OrderPolicy::Split,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        if !(self.fs.is_finite() && self.fs > 0.0) {
+            return Err(AllanError::BadRate { fs: self.fs });
+        }
+        let positive = [
+            ("input_dt", self.input_dt_s),
+            ("gap_threshold", self.gap_threshold_s),
+            ("split_gap", self.split_gap_s),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(AllanError::InvalidParameter {
+                    name,
+                    message: format!("must be a finite time > 0 s, got {v}"),
+                });
+            }
+        }
+        if self.gap_threshold_s <= self.input_dt_s {
+            return Err(AllanError::InvalidParameter {
+                name: "gap_threshold",
+                message: format!(
+                    "must exceed the input interval {} s, got {} s",
+                    self.input_dt_s, self.gap_threshold_s
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Uniform rows produced by a [`Resampler`]: `values` is row-major `(rows, k)`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ResampleOutput {
+    /// Axes per row.
+    pub k: usize,
+    /// Row-major samples, rate units (mean rate over each grid cell).
+    pub values: Vec<f64>,
+    /// Row indices (into this output) where a new segment starts. A segment continuing from
+    /// rows emitted into an earlier output has no entry.
+    pub segment_starts: Vec<usize>,
+}
+
+impl ResampleOutput {
+    /// An empty output for `k` axes.
+    pub fn new(k: usize) -> Self {
+        Self {
+            k,
+            values: Vec::new(),
+            segment_starts: Vec::new(),
+        }
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.values.len().checked_div(self.k).unwrap_or(0)
+    }
+
+    /// Remove all rows and segment starts (keeps the allocation).
+    pub fn clear(&mut self) {
+        self.values.clear();
+        self.segment_starts.clear();
+    }
+
+    /// `(start_row, end_row)` of each segment in this output (the first one may continue an
+    /// earlier output's segment).
+    pub fn segment_ranges(&self) -> Vec<(usize, usize)> {
+        let rows = self.rows();
+        let mut starts = self.segment_starts.clone();
+        if starts.first() != Some(&0) && rows > 0 {
+            starts.insert(0, 0);
+        }
+        starts
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| (s, starts.get(i + 1).copied().unwrap_or(rows)))
+            .collect()
+    }
+}
+
+/// What a [`Resampler`] did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ResampleReport {
+    /// Input samples consumed.
+    pub n_in: usize,
+    /// Uniform rows emitted.
+    pub n_out: usize,
+    /// Segments with at least one row.
+    pub n_segments: usize,
+    /// Repeated timestamps with identical payload, dropped.
+    pub duplicates_dropped: usize,
+    /// Repeated timestamps with a different payload, merged.
+    pub duplicates_merged: usize,
+    /// Backward timestamps dropped (`OrderPolicy::Drop`).
+    pub out_of_order_dropped: usize,
+    /// Backward timestamps that started a new segment (`OrderPolicy::Split`).
+    pub out_of_order_splits: usize,
+    /// Gaps filled with the local mean rate.
+    pub gaps_filled: usize,
+    /// Total filled time, s.
+    pub filled_time_s: f64,
+    /// Gaps that split the record.
+    pub gaps_split: usize,
+    /// Total missing time across splits, s.
+    pub split_time_s: f64,
+    /// Input time not on any emitted row (partial last cells of segments), s.
+    pub discarded_time_s: f64,
+    /// Increments not used as such (`Sampling::Delta`): the first of each segment (it anchors
+    /// the time line) and each one ending a filled gap (its own interval is unknown).
+    pub increments_replaced: usize,
+    /// Consecutive samples at different times with identical payload (possible oversampling).
+    pub repeated_payloads: usize,
+    /// Mean Brownian-bridge variance per grid point per unit `N²`, s (see module docs).
+    pub bridge_var_s: f64,
+    /// `N̂²` per axis, (rate unit)²·s (NaN for point samples or too few intervals).
+    pub white_psd: Vec<f64>,
+}
+
+/// The sample awaiting its successor (to merge repeated timestamps).
+#[derive(Debug, Clone, Default)]
+struct Pending {
+    active: bool,
+    t: f64,
+    own_dt: Option<f64>,
+    first: Vec<f64>,
+    sum: Vec<f64>,
+    count: usize,
+}
+
+/// Where a sample goes: raw and effective (placed) time, and its own interval if known.
+#[derive(Debug, Clone, Copy)]
+struct At {
+    t_raw: f64,
+    t_eff: f64,
+    own: Option<f64>,
+}
+
+/// Current output segment.
+#[derive(Debug, Clone)]
+struct Segment {
+    origin: f64,
+    cell: u64,
+    covered: f64,
+    acc: Vec<f64>,
+    emitted: usize,
+}
+
+/// State carried from one committed sample to the next.
+#[derive(Debug, Clone, Default)]
+struct Last {
+    active: bool,
+    t_raw: f64,
+    t_eff: f64,
+    value: Vec<f64>,
+    rate: Vec<f64>,
+    regular_dt: Option<f64>,
+}
+
+/// Streaming resampler: feed chunks with [`Resampler::push`], then call [`Resampler::finish`].
+///
+/// ```
+/// use allan_core::resample::{ResampleOptions, ResampleOutput, Resampler};
+/// use allan_core::Series;
+/// let opts = ResampleOptions::at_rate(100.0);
+/// let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+/// let mut out = ResampleOutput::new(1);
+/// let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.01).collect();
+/// let y = vec![2.0; 50];
+/// rs.push(&t[..20], &[Series::contiguous(&y[..20])], &mut out).unwrap();
+/// rs.push(&t[20..], &[Series::contiguous(&y[20..])], &mut out).unwrap();
+/// let report = rs.finish(&mut out);
+/// assert_eq!(out.rows(), 50);
+/// assert!(out.values.iter().all(|&v| (v - 2.0).abs() < 1e-12));
+/// assert_eq!(report.n_segments, 1);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Resampler<S: Stamp> {
+    opts: ResampleOptions,
+    k: usize,
+    step: f64,
+    origin: Option<S>,
+    index: usize,
+    pending: Pending,
+    last: Last,
+    seg: Option<Segment>,
+    value: Vec<f64>,
+    rate: Vec<f64>,
+    fill: Vec<f64>,
+    ema: Vec<f64>,
+    ema_ready: bool,
+    anchor: f64,
+    steps: f64,
+    d2: Vec<f64>,
+    w: f64,
+    bridge_sum: f64,
+    report: ResampleReport,
+}
+
+/// Weight of the newest rate in the local mean used to fill short gaps (about 16 samples).
+const EMA_WEIGHT: f64 = 1.0 / 16.0;
+
+impl<S: Stamp> Resampler<S> {
+    /// A resampler for `k ≥ 1` axes.
+    ///
+    /// # Errors
+    /// `BadRate`, `InvalidParameter` for invalid options or `k = 0`.
+    pub fn new(opts: ResampleOptions, k: usize) -> Result<Self> {
+        opts.validate()?;
+        if k == 0 {
+            return Err(AllanError::InvalidParameter {
+                name: "samples",
+                message: "must have at least one axis, got 0".into(),
+            });
+        }
+        Ok(Self {
+            opts,
+            k,
+            step: 1.0 / opts.fs,
+            origin: None,
+            index: 0,
+            pending: Pending {
+                first: vec![0.0; k],
+                sum: vec![0.0; k],
+                ..Pending::default()
+            },
+            last: Last {
+                value: vec![0.0; k],
+                rate: vec![0.0; k],
+                ..Last::default()
+            },
+            seg: None,
+            value: vec![0.0; k],
+            rate: vec![0.0; k],
+            fill: vec![0.0; k],
+            ema: vec![0.0; k],
+            ema_ready: false,
+            anchor: 0.0,
+            steps: 0.0,
+            d2: vec![0.0; k],
+            w: 0.0,
+            bridge_sum: 0.0,
+            report: ResampleReport::default(),
+        })
+    }
+
+    /// Consume one chunk: `t[i]` with `samples[axis].get(i)`; uniform rows go to `out`.
+    ///
+    /// # Errors
+    /// `InvalidParameter` (axis count or length mismatch, rejected duplicate or backward
+    /// timestamp), `NonFiniteTime`, `NonFinite`.
+    pub fn push<T: Sample>(
+        &mut self,
+        t: &[S],
+        samples: &[Series<'_, T>],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
+        self.push_inner(t, None, samples, out)
+    }
+
+    /// As [`Resampler::push`], with the integration interval `dt[i]` (s) of each sample
+    /// (PX4 `gyro_integral_dt`): sample `i` covers `[t[i] − dt[i], t[i]]`, so a long interval
+    /// the sample itself integrated over is not a gap, and an increment's own interval is known.
+    ///
+    /// # Errors
+    /// As [`Resampler::push`]; `InvalidParameter` if `dt` has another length or a value that
+    /// is not finite and > 0.
+    pub fn push_with_dt<T: Sample>(
+        &mut self,
+        t: &[S],
+        dt: &[f64],
+        samples: &[Series<'_, T>],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
+        if dt.len() != t.len() {
+            return Err(AllanError::InvalidParameter {
+                name: "dt",
+                message: format!(
+                    "must have one interval per timestamp: {} timestamps, {} intervals",
+                    t.len(),
+                    dt.len()
+                ),
+            });
+        }
+        if let Some(i) = dt.iter().position(|d| !(d.is_finite() && *d > 0.0)) {
+            return Err(AllanError::InvalidParameter {
+                name: "dt",
+                message: format!(
+                    "must be finite intervals > 0 s; dt[{}] = {}",
+                    self.index + i,
+                    dt[i]
+                ),
+            });
+        }
+        self.push_inner(t, Some(dt), samples, out)
+    }
+
+    fn push_inner<T: Sample>(
+        &mut self,
+        t: &[S],
+        dt: Option<&[f64]>,
+        samples: &[Series<'_, T>],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
+        self.validate_chunk(t, samples, out)?;
+        let scale = self.opts.unit.scale();
+        let Some(&first) = t.first() else {
+            return Ok(());
+        };
+        let origin = *self.origin.get_or_insert(first);
+        let mut vals = vec![0.0; self.k];
+        for (i, &ti) in t.iter().enumerate() {
+            for (v, s) in vals.iter_mut().zip(samples) {
+                *v = s.get(i);
+            }
+            let own = dt.map(|d| d[i]);
+            self.sample(ti.seconds_since(origin, scale), own, &vals, out)?;
+            self.index += 1;
+        }
+        Ok(())
+    }
+
+    /// Flush the last sample and close the segment; returns the report.
+    pub fn finish(mut self, out: &mut ResampleOutput) -> ResampleReport {
+        if self.pending.active {
+            self.commit(out);
+            self.pending.active = false;
+        }
+        self.end_segment();
+        let mut r = self.report;
+        r.bridge_var_s = if r.n_out > 0 {
+            self.bridge_sum / r.n_out as f64
+        } else {
+            f64::NAN
+        };
+        let point = self.opts.sampling == Sampling::Point;
+        r.white_psd = self
+            .d2
+            .iter()
+            .map(|&d| {
+                if point || self.w <= 0.0 {
+                    f64::NAN
+                } else {
+                    d / self.w
+                }
+            })
+            .collect();
+        r
+    }
+
+    fn validate_chunk<T: Sample>(
+        &self,
+        t: &[S],
+        samples: &[Series<'_, T>],
+        out: &ResampleOutput,
+    ) -> Result<()> {
+        if samples.len() != self.k || out.k != self.k {
+            return Err(AllanError::InvalidParameter {
+                name: "samples",
+                message: format!(
+                    "must have {} axes (as the resampler was created), got {}",
+                    self.k,
+                    samples.len()
+                ),
+            });
+        }
+        if let Some(s) = samples.iter().find(|s| s.len() != t.len()) {
+            return Err(AllanError::InvalidParameter {
+                name: "samples",
+                message: format!(
+                    "must have one row per timestamp: {} timestamps, {} samples",
+                    t.len(),
+                    s.len()
+                ),
+            });
+        }
+        if let Some(i) = t.iter().position(|v| !v.is_finite_stamp()) {
+            let count = t.iter().filter(|v| !v.is_finite_stamp()).count();
+            return Err(AllanError::NonFiniteTime {
+                count,
+                first_index: self.index + i,
+            });
+        }
+        for (axis, s) in samples.iter().enumerate() {
+            s.check_finite(axis)?;
+        }
+        Ok(())
+    }
+
+    fn sample(
+        &mut self,
+        t: f64,
+        own_dt: Option<f64>,
+        vals: &[f64],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
+        self.report.n_in += 1;
+        if !self.pending.active {
+            self.set_pending(t, own_dt, vals);
+            return Ok(());
+        }
+        let dt = t - self.pending.t;
+        if dt == 0.0 {
+            if self.opts.duplicates == DuplicatePolicy::Error {
+                return Err(self.rejected("repeats the previous timestamp", t));
+            }
+            let p = &mut self.pending;
+            if p.first.as_slice() == vals {
+                self.report.duplicates_dropped += 1;
+            } else {
+                self.report.duplicates_merged += 1;
+                p.sum.iter_mut().zip(vals).for_each(|(s, v)| *s += v);
+                p.count += 1;
+            }
+            return Ok(());
+        }
+        if dt < 0.0 {
+            match self.opts.out_of_order {
+                OrderPolicy::Error => {
+                    return Err(self.rejected("is earlier than the previous timestamp", t));
+                }
+                OrderPolicy::Drop => {
+                    self.report.out_of_order_dropped += 1;
+                    return Ok(());
+                }
+                OrderPolicy::Split => {
+                    self.report.out_of_order_splits += 1;
+                    self.commit(out);
+                    self.end_segment();
+                    self.last.active = false;
+                }
+            }
+        } else {
+            self.commit(out);
+        }
+        self.set_pending(t, own_dt, vals);
+        Ok(())
+    }
+
+    fn set_pending(&mut self, t: f64, own_dt: Option<f64>, vals: &[f64]) {
+        let p = &mut self.pending;
+        p.active = true;
+        p.t = t;
+        p.own_dt = own_dt;
+        copy_into(&mut p.first, vals);
+        copy_into(&mut p.sum, vals);
+        p.count = 1;
+    }
+
+    fn set_last(
+        &mut self,
+        t_raw: f64,
+        t_eff: f64,
+        value: &[f64],
+        rate: &[f64],
+        regular_dt: Option<f64>,
+    ) {
+        let l = &mut self.last;
+        l.active = true;
+        l.t_raw = t_raw;
+        l.t_eff = t_eff;
+        copy_into(&mut l.value, value);
+        copy_into(&mut l.rate, rate);
+        l.regular_dt = regular_dt;
+    }
+
+    fn rejected(&self, what: &str, t: f64) -> AllanError {
+        AllanError::InvalidParameter {
+            name: "t",
+            message: format!(
+                "timestamp at index {} ({t} s after the first) {what}; pass duplicates='merge' / out_of_order='split' or 'drop' to repair",
+                self.index
+            ),
+        }
+    }
+
+    /// Length of a sample's own interval when known: the given `dt`; for averages without
+    /// it, `input_dt`; `None` for points and for increments without `dt`.
+    fn own_interval(&self, given: Option<f64>) -> Option<f64> {
+        match self.opts.sampling {
+            Sampling::Average => Some(given.unwrap_or(self.opts.input_dt_s)),
+            Sampling::Delta => given,
+            Sampling::Point => None,
+        }
+    }
+
+    /// Rate of a sample over its own interval of length `d`, into `rate`.
+    fn own_rate(&self, value: &[f64], d: f64, rate: &mut [f64]) {
+        let scale = if self.opts.sampling == Sampling::Delta {
+            1.0 / d
+        } else {
+            1.0
+        };
+        rate.iter_mut().zip(value).for_each(|(r, v)| *r = v * scale);
+    }
+
+    /// Place the pending (merged) sample on the time line.
+    fn commit(&mut self, out: &mut ResampleOutput) {
+        let mut value = std::mem::take(&mut self.value);
+        let p = &self.pending;
+        let inv = if self.opts.sampling == Sampling::Delta {
+            1.0
+        } else {
+            1.0 / p.count as f64
+        };
+        value.iter_mut().zip(&p.sum).for_each(|(v, s)| *v = s * inv);
+        let (t_raw, own) = (p.t, self.own_interval(p.own_dt));
+        let own_given = p.own_dt.is_some();
+        if !self.last.active {
+            let at = At {
+                t_raw,
+                t_eff: t_raw,
+                own,
+            };
+            self.start_segment(at, &value, out);
+            self.value = value;
+            return;
+        }
+        if self.last.value == value {
+            self.report.repeated_payloads += 1;
+        }
+        let dt_in = self.opts.input_dt_s;
+        let raw_dt = t_raw - self.last.t_raw;
+        let t_eff = match self.opts.time_base {
+            ResampleTimeBase::Timestamps => self.last.t_eff + raw_dt,
+            ResampleTimeBase::Index => {
+                // anchor + integer steps: no accumulated rounding against the output grid
+                self.steps += (raw_dt / dt_in).round().max(1.0);
+                self.anchor + self.steps * dt_in
+            }
+        };
+        let dte = t_eff - self.last.t_eff;
+        // with a known integration interval, only the part the sample did not cover is missing
+        let is_gap = match (own_given, own) {
+            (true, Some(d)) => dte - d > self.opts.gap_threshold_s - dt_in,
+            _ => dte > self.opts.gap_threshold_s,
+        };
+        if is_gap {
+            self.gap(At { t_raw, t_eff, own }, &value, out);
+            self.value = value;
+            return;
+        }
+        let mut rate = std::mem::take(&mut self.rate);
+        match self.opts.sampling {
+            Sampling::Average => copy_into(&mut rate, &value),
+            Sampling::Delta => rate.iter_mut().zip(&value).for_each(|(r, v)| *r = v / dte),
+            Sampling::Point => {
+                rate.iter_mut()
+                    .zip(&self.last.value)
+                    .zip(&value)
+                    .for_each(|((r, a), b)| *r = 0.5 * (a + b));
+            }
+        }
+        if let Some(prev_dt) = self.last.regular_dt {
+            for ((d2, r), q) in self.d2.iter_mut().zip(&rate).zip(&self.last.rate) {
+                *d2 += (r - q) * (r - q);
+            }
+            self.w += 1.0 / prev_dt + 1.0 / dte;
+        }
+        let a = self.last.t_eff;
+        self.add_interval(a, t_eff, &rate, out);
+        self.set_last(t_raw, t_eff, &value, &rate, Some(dte));
+        self.rate = rate;
+        self.value = value;
+    }
+
+    /// A gap interval `[last.t_eff, t_eff]` ending with sample `value` whose own interval is
+    /// `own`: fill the missing part with the local mean rate, or split the record.
+    ///
+    /// An increment without `dt` has an unknown interval after a gap (pairing it with
+    /// `input_dt` would leak the DC level, THEORY.md §5.2 (c)), so the whole interval is
+    /// filled and the increment is counted in `increments_replaced`; point samples bound a
+    /// trapezoid.
+    fn gap(&mut self, at: At, value: &[f64], out: &mut ResampleOutput) {
+        let At { t_raw, t_eff, own } = at;
+        let sampling = self.opts.sampling;
+        let a = self.last.t_eff;
+        let dte = t_eff - a;
+        let missing = own.map_or(dte, |d| dte - d);
+        if missing > self.opts.split_gap_s || (sampling != Sampling::Point && !self.ema_ready) {
+            self.end_segment();
+            self.report.gaps_split += 1;
+            self.report.split_time_s += missing;
+            self.start_segment(at, value, out);
+            return;
+        }
+        self.report.gaps_filled += 1;
+        self.report.filled_time_s += missing;
+        let mut rate = std::mem::take(&mut self.rate);
+        let mut fill = std::mem::take(&mut self.fill);
+        copy_into(&mut fill, &self.ema);
+        match (sampling, own) {
+            (Sampling::Point, _) => {
+                rate.iter_mut()
+                    .zip(&self.last.value)
+                    .zip(value)
+                    .for_each(|((r, x), y)| *r = 0.5 * (x + y));
+                self.add_interval(a, t_eff, &rate, out);
+            }
+            (_, Some(d)) => {
+                self.add_interval(a, t_eff - d, &fill, out);
+                self.own_rate(value, d, &mut rate);
+                self.add_interval(t_eff - d, t_eff, &rate, out);
+            }
+            (_, None) => {
+                self.report.increments_replaced += 1;
+                self.add_interval(a, t_eff, &fill, out);
+                copy_into(&mut rate, &fill);
+            }
+        }
+        self.set_last(t_raw, t_eff, value, &rate, None);
+        self.rate = rate;
+        self.fill = fill;
+    }
+
+    /// Start a segment with the sample at raw time `t_raw`, placed at `t_eff`. A sample with a
+    /// known own interval `own` covers `[t_eff − own, t_eff]`; otherwise (points, increments
+    /// without `dt`) it only anchors the time line (an increment is then counted in
+    /// `increments_replaced`).
+    fn start_segment(&mut self, at: At, value: &[f64], out: &mut ResampleOutput) {
+        let At { t_raw, t_eff, own } = at;
+        let origin = own.map_or(t_eff, |d| t_eff - d);
+        self.seg = Some(Segment {
+            origin,
+            cell: 0,
+            covered: origin,
+            acc: vec![0.0; self.k],
+            emitted: 0,
+        });
+        self.ema_ready = false;
+        self.anchor = t_eff;
+        self.steps = 0.0;
+        let mut rate = std::mem::take(&mut self.rate);
+        match own {
+            Some(d) => {
+                self.own_rate(value, d, &mut rate);
+                self.add_interval(origin, t_eff, &rate, out);
+            }
+            None => {
+                if self.opts.sampling == Sampling::Delta {
+                    self.report.increments_replaced += 1;
+                }
+                copy_into(&mut rate, value);
+            }
+        }
+        self.set_last(t_raw, t_eff, value, &rate, None);
+        self.rate = rate;
+    }
+
+    fn end_segment(&mut self) {
+        if let Some(seg) = self.seg.take() {
+            let cell_start = seg.origin + seg.cell as f64 * self.step;
+            self.report.discarded_time_s += (seg.covered - cell_start).max(0.0);
+            if seg.emitted > 0 {
+                self.report.n_segments += 1;
+            }
+        }
+    }
+
+    /// Add a constant `rate` over `[a, b]` (contiguous with what came before); emit full cells.
+    fn add_interval(&mut self, a: f64, b: f64, rate: &[f64], out: &mut ResampleOutput) {
+        if self.ema_ready {
+            for (e, r) in self.ema.iter_mut().zip(rate) {
+                *e += EMA_WEIGHT * (r - *e);
+            }
+        } else {
+            copy_into(&mut self.ema, rate);
+            self.ema_ready = true;
+        }
+        let step = self.step;
+        let fs = self.opts.fs;
+        let Some(seg) = self.seg.as_mut() else { return };
+        let mut x = a.max(seg.covered);
+        while x < b {
+            let cell_end = seg.origin + (seg.cell + 1) as f64 * step;
+            if b < cell_end {
+                seg.acc
+                    .iter_mut()
+                    .zip(rate)
+                    .for_each(|(acc, r)| *acc += r * (b - x));
+                x = b;
+                break;
+            }
+            seg.acc
+                .iter_mut()
+                .zip(rate)
+                .for_each(|(acc, r)| *acc += r * (cell_end - x));
+            if cell_end < b {
+                self.bridge_sum += (cell_end - a) * (b - cell_end) / (b - a);
+            }
+            if seg.emitted == 0 {
+                out.segment_starts.push(out.values.len() / out.k);
+            }
+            for v in seg.acc.iter_mut() {
+                out.values.push(*v * fs);
+                *v = 0.0;
+            }
+            seg.emitted += 1;
+            seg.cell += 1;
+            self.report.n_out += 1;
+            x = cell_end;
+        }
+        seg.covered = x;
+    }
+}
+
+/// `dst[i] = src[i]`, inlined (`copy_from_slice` calls `memcpy`, slow for a few axes).
+#[inline(always)]
+fn copy_into(dst: &mut [f64], src: &[f64]) {
+    for (d, v) in dst.iter_mut().zip(src) {
+        *d = *v;
+    }
+}
+
+/// Resample whole arrays: `t` (one stamp per row), optional integration intervals `dt` (s),
+/// and one [`Series`] per axis.
+///
+/// # Errors
+/// As [`Resampler::new`], [`Resampler::push`] and [`Resampler::push_with_dt`];
+/// `InvalidParameter` for fewer than 3 samples.
+pub fn resample<S: Stamp, T: Sample>(
+    t: &[S],
+    dt: Option<&[f64]>,
+    samples: &[Series<'_, T>],
+    opts: &ResampleOptions,
+) -> Result<(ResampleOutput, ResampleReport)> {
+    crate::timing::validate_stamps(t)?;
+    let mut rs = Resampler::new(*opts, samples.len())?;
+    let mut out = ResampleOutput::new(samples.len());
+    // one allocation for the expected rows (growth by doubling would copy and re-fault pages)
+    let span = t[t.len() - 1].seconds_since(t[0], opts.unit.scale()).abs();
+    let rows = (span * opts.fs).min(4.0 * t.len() as f64 + 16.0) as usize + 4;
+    out.values.reserve(rows * samples.len());
+    match dt {
+        Some(d) => rs.push_with_dt(t, d, samples, &mut out)?,
+        None => rs.push(t, samples, &mut out)?,
+    }
+    let report = rs.finish(&mut out);
+    Ok((out, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(t: &[f64], y: &[f64], opts: ResampleOptions) -> (ResampleOutput, ResampleReport) {
+        resample(t, None, &[Series::contiguous(y)], &opts).unwrap()
+    }
+
+    #[test]
+    fn uniform_input_is_returned_unchanged() {
+        let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+        let y: Vec<f64> = (0..100).map(|i| ((i * 37) % 11) as f64).collect();
+        let (out, rep) = run(&t, &y, ResampleOptions::at_rate(100.0));
+        assert_eq!(out.rows(), 100);
+        for (a, b) in out.values.iter().zip(&y) {
+            assert!((a - b).abs() < 1e-9, "{a} {b}");
+        }
+        assert!(rep.bridge_var_s < 1e-12);
+        assert_eq!(rep.n_segments, 1);
+    }
+
+    #[test]
+    fn integral_is_preserved_for_averages_and_deltas() {
+        // intervals 1, 1.5, 0.5, 1, 1 (s); rates 1, 2, 3, 4, 5 → θ = 1, 4, 5.5, 9.5, 14.5 at t = 1 .. 5
+        let t = [1.0, 2.5, 3.0, 4.0, 5.0];
+        let y = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let mut opts = ResampleOptions::at_rate(1.0);
+        opts.gap_threshold_s = 10.0;
+        opts.split_gap_s = 10.0;
+        let (out, _) = run(&t, &y, opts);
+        // grid from 0 (first sample covers [0, 1]): cells [0,1] [1,2] [2,3] [3,4] [4,5]
+        let want = [1.0, 2.0, 0.5 * 2.0 + 0.5 * 3.0, 4.0, 5.0];
+        assert_eq!(out.rows(), 5);
+        for (a, b) in out.values.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{a} {b}");
+        }
+        let deltas: Vec<f64> = y
+            .iter()
+            .zip([1.0, 1.5, 0.5, 1.0, 1.0])
+            .map(|(r, d)| r * d)
+            .collect();
+        let (out_d, rep_d) = run(
+            &t,
+            &deltas,
+            ResampleOptions {
+                sampling: Sampling::Delta,
+                ..opts
+            },
+        );
+        // the first increment only anchors the time line at t = 1
+        assert_eq!(rep_d.increments_replaced, 1);
+        assert_eq!(out_d.rows(), 4);
+        for (a, b) in out_d.values.iter().zip(&want[1..]) {
+            assert!((a - b).abs() < 1e-12, "{a} {b}");
+        }
+    }
+
+    #[test]
+    fn duplicates_dropped_or_merged_and_counted() {
+        let t = [0.0, 1.0, 1.0, 2.0, 2.0, 3.0, 4.0];
+        let y = [1.0, 2.0, 2.0, 3.0, 5.0, 1.0, 1.0];
+        let (out, rep) = run(&t, &y, ResampleOptions::at_rate(1.0));
+        assert_eq!(rep.duplicates_dropped, 1);
+        assert_eq!(rep.duplicates_merged, 1);
+        assert_eq!(out.values, vec![1.0, 2.0, 4.0, 1.0, 1.0]);
+        let strict = ResampleOptions {
+            duplicates: DuplicatePolicy::Error,
+            ..ResampleOptions::at_rate(1.0)
+        };
+        let e = resample(&t, None, &[Series::contiguous(&y)], &strict).unwrap_err();
+        assert!(e.to_string().contains("index 2"), "{e}");
+    }
+
+    #[test]
+    fn out_of_order_split_drop_error() {
+        let t = [0.0, 1.0, 2.0, 1.5, 2.5, 3.5];
+        let y = [1.0; 6];
+        let (out, rep) = run(&t, &y, ResampleOptions::at_rate(1.0));
+        assert_eq!(rep.out_of_order_splits, 1);
+        assert_eq!(rep.n_segments, 2);
+        assert_eq!(out.segment_starts, vec![0, 3]);
+        let drop = ResampleOptions {
+            out_of_order: OrderPolicy::Drop,
+            ..ResampleOptions::at_rate(1.0)
+        };
+        let (out, rep) = run(&t, &y, drop);
+        assert_eq!(rep.out_of_order_dropped, 1);
+        assert_eq!(rep.n_segments, 1);
+        // intervals [-1,0] [0,1] [1,2] [2,2.5] [2.5,3.5]: four full cells, 0.5 s discarded
+        assert_eq!(out.rows(), 4);
+        assert!((rep.discarded_time_s - 0.5).abs() < 1e-12);
+        let err = ResampleOptions {
+            out_of_order: OrderPolicy::Error,
+            ..ResampleOptions::at_rate(1.0)
+        };
+        assert!(resample(&t, None, &[Series::contiguous(&y)], &err).is_err());
+    }
+
+    #[test]
+    fn short_gaps_filled_long_gaps_split() {
+        // one missing sample at t = 3 (filled), then 10 missing after t = 6 (split)
+        let t = [0.0, 1.0, 2.0, 4.0, 5.0, 6.0, 17.0, 18.0, 19.0];
+        let y = [2.0; 9];
+        let (out, rep) = run(&t, &y, ResampleOptions::at_rate(1.0));
+        assert_eq!(rep.gaps_filled, 1);
+        assert!((rep.filled_time_s - 1.0).abs() < 1e-12);
+        assert_eq!(rep.gaps_split, 1);
+        assert!((rep.split_time_s - 10.0).abs() < 1e-12);
+        assert_eq!(rep.n_segments, 2);
+        assert_eq!(out.segment_starts, vec![0, 7]);
+        assert_eq!(out.rows(), 10);
+        assert!(out.values.iter().all(|&v| (v - 2.0).abs() < 1e-12));
+    }
+
+    #[test]
+    fn chunked_equals_one_shot() {
+        let mut seed = 5u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / (1u64 << 53) as f64
+        };
+        let mut t = vec![0.0];
+        for _ in 0..19_999 {
+            let last = *t.last().unwrap();
+            t.push(last + 0.004 * (0.9 + 0.2 * next()));
+        }
+        let y: Vec<f64> = (0..20_000).map(|_| next() - 0.5).collect();
+        let opts = ResampleOptions::at_rate(250.0);
+        let (whole, rep_whole) = run(&t, &y, opts);
+        let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+        let mut out = ResampleOutput::new(1);
+        for (tc, yc) in t.chunks(777).zip(y.chunks(777)) {
+            rs.push(tc, &[Series::contiguous(yc)], &mut out).unwrap();
+        }
+        let rep = rs.finish(&mut out);
+        assert_eq!(out, whole);
+        assert_eq!(rep, rep_whole);
+        // ±10 % uniform intervals, grid phase randomised by the wandering time line:
+        // v̄ → E[Δ²]/(6E[Δ]) = Δ(1 + 0.01/3)/6 (THEORY.md §5.2 (d)); the first ~100 samples are
+        // still phase-locked to the grid (smaller v̄), hence the 5 % tolerance.
+        assert!(
+            (rep.bridge_var_s / (0.004 * (1.0 + 0.01 / 3.0) / 6.0) - 1.0).abs() < 0.05,
+            "{}",
+            rep.bridge_var_s
+        );
+    }
+
+    #[test]
+    fn index_time_base_snaps_noisy_stamps() {
+        let t: Vec<f64> = (0..200)
+            .map(|i| i as f64 * 0.01 + if i % 2 == 0 { 0.001 } else { -0.001 })
+            .collect();
+        let y: Vec<f64> = (0..200).map(|i| i as f64).collect();
+        let opts = ResampleOptions {
+            time_base: ResampleTimeBase::Index,
+            ..ResampleOptions::at_rate(100.0)
+        };
+        let (out, rep) = run(&t, &y, opts);
+        assert_eq!(out.rows(), 200);
+        for (a, b) in out.values.iter().zip(&y) {
+            assert!((a - b).abs() < 1e-9);
+        }
+        assert!(rep.bridge_var_s < 1e-12);
+    }
+
+    #[test]
+    fn integration_dt_bridges_long_intervals_and_places_increments() {
+        // PX4 sensor_combined: one sample integrated over two periods (dt = 2) is not a gap
+        let t = [1.0, 2.0, 4.0, 5.0];
+        let dt = [1.0, 1.0, 2.0, 1.0];
+        let y = [1.0, 2.0, 3.0, 4.0];
+        let opts = ResampleOptions::at_rate(1.0);
+        let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+        let mut out = ResampleOutput::new(1);
+        rs.push_with_dt(&t, &dt, &[Series::contiguous(&y)], &mut out)
+            .unwrap();
+        let rep = rs.finish(&mut out);
+        assert_eq!(rep.gaps_filled + rep.gaps_split, 0);
+        assert_eq!(out.values, vec![1.0, 2.0, 3.0, 3.0, 4.0]);
+        // increments with dt: a real gap [2, 3] is filled, the increment after it keeps its interval
+        let t = [1.0, 2.0, 4.0, 5.0];
+        let dt = [1.0, 1.0, 1.0, 1.0];
+        let d = [1.0, 2.0, 3.0, 4.0];
+        let opts = ResampleOptions {
+            sampling: Sampling::Delta,
+            ..ResampleOptions::at_rate(1.0)
+        };
+        let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+        let mut out = ResampleOutput::new(1);
+        rs.push_with_dt(&t, &dt, &[Series::contiguous(&d)], &mut out)
+            .unwrap();
+        let rep = rs.finish(&mut out);
+        assert_eq!((rep.gaps_filled, rep.increments_replaced), (1, 0));
+        assert_eq!(out.values[..2], [1.0, 2.0]);
+        assert_eq!(out.values[3..], [3.0, 4.0]);
+        // the filled cell holds the local mean (between the rates seen so far)
+        assert!(out.values[2] > 1.0 && out.values[2] < 2.0);
+        let mut rs = Resampler::<f64>::new(ResampleOptions::at_rate(1.0), 1).unwrap();
+        assert!(
+            rs.push_with_dt(
+                &t,
+                &[1.0, 0.0, 1.0, 1.0],
+                &[Series::contiguous(&d)],
+                &mut out
+            )
+            .is_err()
+        );
+        assert!(
+            rs.push_with_dt(&t, &[1.0], &[Series::contiguous(&d)], &mut out)
+                .is_err()
+        );
+    }
+
+    #[test]
+    fn bad_options_and_input() {
+        let t = [0.0, 1.0, 2.0];
+        let y = [0.0; 3];
+        assert!(
+            resample(
+                &t,
+                None,
+                &[Series::contiguous(&y[..2])],
+                &ResampleOptions::at_rate(1.0)
+            )
+            .is_err()
+        );
+        assert!(
+            resample(
+                &t,
+                None,
+                &[Series::contiguous(&y)],
+                &ResampleOptions::at_rate(0.0)
+            )
+            .is_err()
+        );
+        let at1 = |t: &[f64], y: &[f64]| {
+            resample(
+                t,
+                None,
+                &[Series::contiguous(y)],
+                &ResampleOptions::at_rate(1.0),
+            )
+        };
+        let e = at1(&[0.0, f64::NAN, 2.0], &y).unwrap_err();
+        assert!(matches!(e, AllanError::NonFiniteTime { .. }));
+        let e = at1(&t, &[0.0, f64::NAN, 0.0]).unwrap_err();
+        assert!(matches!(e, AllanError::NonFinite { .. }));
+    }
+}
