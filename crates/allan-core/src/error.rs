@@ -62,6 +62,39 @@ pub enum AllanError {
         /// What is wrong, with the value received.
         message: String,
     },
+    /// A ROS 2 CDR payload that cannot be decoded (unsupported encapsulation, truncated, malformed).
+    #[error("CDR payload: {message}")]
+    Cdr {
+        /// What is wrong, with the offending bytes or sizes.
+        message: String,
+    },
+    /// A file whose format is invalid or unsupported.
+    #[error("{path}: {message}")]
+    Format {
+        /// File path as given.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A recording without a usable IMU topic (or without the requested one).
+    #[error("{path}: {message}")]
+    NoImuTopic {
+        /// File path as given.
+        path: String,
+        /// Why, and which topics exist.
+        message: String,
+    },
+    /// An operating-system I/O error.
+    #[error("{path}: {message}")]
+    Io {
+        /// File path as given.
+        path: String,
+        /// The OS message.
+        message: String,
+    },
+    /// The caller asked to stop (Ctrl-C).
+    #[error("cancelled by the user")]
+    Cancelled,
 }
 
 /// Result alias used throughout allan-core.

@@ -8,15 +8,19 @@
 //! * [`phase`] — rate → integrated signal, mean removed (THEORY.md §7.4);
 //! * [`grid`] — τ grids and the stop rule (§1.2, §1.4);
 //! * [`oadev`] — the cache-blocked, parallel overlapping estimator (§1.2, §7);
+//! * [`stream`] — the same estimator in one streaming pass, bounded memory;
+//! * [`io`] — MCAP / ROS 2 CDR reading and the streaming analysis pass;
 //! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against.
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod grid;
+pub mod io;
 pub mod oadev;
 pub mod phase;
 pub mod reference;
 pub mod series;
+pub mod stream;
 pub mod sum;
 
 pub use error::{AllanError, Result};

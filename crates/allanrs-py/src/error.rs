@@ -32,7 +32,12 @@ impl From<PyAllanErr> for PyErr {
             | CoreError::BadRate { .. }
             | CoreError::TauOutOfRange { .. }
             | CoreError::EmptyGrid { .. }
-            | CoreError::InvalidParameter { .. } => AllanError::new_err(msg),
+            | CoreError::InvalidParameter { .. }
+            | CoreError::Cdr { .. }
+            | CoreError::Format { .. }
+            | CoreError::NoImuTopic { .. } => AllanError::new_err(msg),
+            CoreError::Io { .. } => pyo3::exceptions::PyOSError::new_err(msg),
+            CoreError::Cancelled => pyo3::exceptions::PyKeyboardInterrupt::new_err(msg),
         }
     }
 }

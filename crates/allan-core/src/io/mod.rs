@@ -1,0 +1,136 @@
+//! Reading IMU recordings and analysing them in one streaming pass.
+//!
+//! $$\text{file} \xrightarrow{\text{chunks, parallel}} \text{decode} \xrightarrow{\text{per chunk}}
+//!   \text{stage (timing repair)} \xrightarrow{} \text{stamp statistics} \xrightarrow{}
+//!   \text{streaming OADEV}$$
+//!
+//! * [`cdr`] — ROS 2 `sensor_msgs/msg/Imu` CDR decoder (ECOSYSTEM.md §3.2);
+//! * [`mcap`] — catalog, topic selection, parallel chunk decoding (ECOSYSTEM.md §3.1);
+//! * [`stamps`] — constant-memory statistics of the sample times;
+//! * [`stream_mcap_oadev`] — the whole pass for the CLI: bounded memory (see [`crate::stream`]).
+//!
+//! Timing repair plugs in as a [`ChunkStage`]: it sees every decoded batch (times and rows) before
+//! the statistics and the estimator do, and may reorder, drop or resample samples (counting what
+//! it changes). The default [`SortChunk`] only sorts each batch by time.
+
+pub mod cdr;
+pub mod mcap;
+pub mod stamps;
+
+use crate::error::Result;
+use crate::grid::{self, Convention, TauGrid};
+use crate::oadev::Oadev;
+use crate::stream::StreamOadev;
+use mcap::{Catalog, Control, ImuBatch, TimeSource};
+pub use stamps::StampStats;
+
+/// A per-chunk processing stage between decoding and estimation (timing check / repair).
+pub trait ChunkStage: Send {
+    /// Transform one batch in place (times in ns, rows of six values).
+    ///
+    /// # Errors
+    /// Whatever the stage considers fatal.
+    fn process(&mut self, batch: &mut ImuBatch) -> Result<()>;
+
+    /// Samples still held back by the stage, flushed at the end of the stream.
+    fn finish(&mut self) -> Result<ImuBatch> {
+        Ok(ImuBatch::default())
+    }
+}
+
+/// Default stage: sort each batch by time (stable); cross-batch order is kept and counted by
+/// [`StampStats`].
+#[derive(Debug, Default, Clone, Copy)]
+pub struct SortChunk;
+
+impl ChunkStage for SortChunk {
+    fn process(&mut self, batch: &mut ImuBatch) -> Result<()> {
+        if batch.t_ns.windows(2).any(|w| w[1] < w[0]) {
+            let mut idx: Vec<usize> = (0..batch.len()).collect();
+            idx.sort_by_key(|&i| batch.t_ns[i]);
+            batch.t_ns = idx.iter().map(|&i| batch.t_ns[i]).collect();
+            batch.rows = idx.iter().map(|&i| batch.rows[i]).collect();
+        }
+        Ok(())
+    }
+}
+
+/// Result of [`stream_mcap_oadev`].
+#[derive(Debug, Clone)]
+pub struct StreamAnalysis {
+    /// Topic read.
+    pub topic: String,
+    /// Six-axis AVAR (gyro x, y, z in (rad/s)², accel x, y, z in (m/s²)²).
+    pub oadev: Oadev,
+    /// Statistics of the sample times.
+    pub stamps: StampStats,
+    /// Sample rate used for τ, Hz (mean rate of the stamps).
+    pub fs: f64,
+    /// Bytes of estimator state (ring buffers + sums), for the memory report.
+    pub state_bytes: usize,
+}
+
+/// Options of [`stream_mcap_oadev`].
+#[derive(Debug, Clone)]
+pub struct StreamOptions {
+    /// IMU topic (`None`: the only one).
+    pub topic: Option<String>,
+    /// Time of each sample.
+    pub time: TimeSource,
+    /// Generated τ grid (explicit τ need the rate up front and are not supported here).
+    pub grid: TauGrid,
+    /// Stop rule `m ≤ L/stop_ratio`.
+    pub stop_ratio: f64,
+}
+
+/// Read the IMU topic of an MCAP file and compute its six-axis OADEV in one bounded-memory pass.
+///
+/// `L` (for the grid) comes from the catalog's message count; the estimator's state is
+/// `16·m_max` bytes per axis plus a block (see [`crate::stream`]).
+///
+/// # Errors
+/// Everything [`mcap::stream_imu`] returns; `InvalidParameter` for an explicit grid;
+/// `TooShort` / `EmptyGrid`; `BadRate` if the stamps do not advance.
+pub fn stream_mcap_oadev(
+    cat: &Catalog,
+    opts: &StreamOptions,
+    ctl: &Control,
+    stage: &mut dyn ChunkStage,
+) -> Result<StreamAnalysis> {
+    let (topic, ids) = mcap::select_imu(cat, opts.topic.as_deref())?;
+    let expected = usize::try_from(mcap::message_count(cat, &ids)).unwrap_or(usize::MAX);
+    if matches!(opts.grid, TauGrid::Explicit(_)) {
+        return Err(crate::AllanError::InvalidParameter {
+            name: "taus",
+            message: "must be a generated grid (log, octave, decade, all) for streaming; explicit τ need the rate up front".into(),
+        });
+    }
+    let ms = grid::cluster_sizes(&opts.grid, expected, 1.0, Convention::Nist, opts.stop_ratio)?;
+    let m_max = *ms.last().unwrap_or(&1);
+    let n_taus = ms.len();
+    let mut est = StreamOadev::new(6, ms)?;
+    let mut stats = StampStats::default();
+    let mut flat: Vec<f64> = Vec::new();
+    let mut feed = |b: &ImuBatch, est: &mut StreamOadev, stats: &mut StampStats| -> Result<()> {
+        stats.extend(&b.t_ns);
+        flat.clear();
+        flat.extend(b.rows.iter().flatten());
+        est.push(&flat)
+    };
+    mcap::stream_imu(cat, &ids, &topic, opts.time, ctl, &mut |mut b| {
+        stage.process(&mut b)?;
+        feed(&b, &mut est, &mut stats)
+    })?;
+    let tail = stage.finish()?;
+    feed(&tail, &mut est, &mut stats)?;
+    stats.close();
+    let fs = stats.mean_rate_hz().ok_or(crate::AllanError::BadRate { fs: f64::NAN })?;
+    let oadev = est.finish(fs)?;
+    Ok(StreamAnalysis {
+        topic,
+        oadev,
+        stamps: stats,
+        fs,
+        state_bytes: crate::stream::state_bytes(6, m_max, n_taus),
+    })
+}

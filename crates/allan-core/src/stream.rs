@@ -1,0 +1,273 @@
+//! Exact fully overlapping Allan variance in one streaming pass, in bounded memory.
+//!
+//! $$D_m = \sum_{j=0}^{L-2m} \left(\theta_{j+2m} - 2\theta_{j+m} + \theta_j\right)^2,\qquad
+//!   \hat\sigma^2(m\tau_0) = \frac{D_m}{2 m^2 (L - 2m + 1)},\qquad
+//!   \theta_k = \sum_{i=1}^{k} (y_i - \mu_0)$$
+//!
+//! (NIST SP 1065 eq. 11; THEORY.md §1.2). The term `j` of `D_m` is complete as soon as
+//! `θ_{j+2m}` arrives, so a stream needs only the last `2·m_max + B + 1` phase points per axis
+//! (a ring buffer; `B` = [`BLOCK`] new samples are integrated at a time) plus one compensated
+//! sum per τ. Memory per axis is therefore
+//!
+//! $$\text{bytes} \approx 8\,(2 m_{\max} + B + 1) + 32\,n_\tau
+//!   = 16\, f_s\, \tau_{\max} + O(B)$$
+//!
+//! independent of the recording length `L`. `μ_0` is the mean of the first block (a streaming
+//! stand-in for the global mean of [`crate::phase`], THEORY.md §7.4): it cancels exactly in every
+//! second difference and keeps `|θ|` small. Each block's sums use the same vectorised kernel as
+//! [`crate::oadev`]; block partials are added with Neumaier summation, so the result equals
+//! the batch estimator to rounding (tested: relative 1e-11 or better).
+//!
+//! The sample rate is not needed while streaming (AVAR of rate samples is scale-free in `τ0`);
+//! `τ = m/f_s` is formed at the end from the rate the caller measured.
+
+use rayon::prelude::*;
+
+use crate::error::{AllanError, Result};
+use crate::oadev::{Oadev, sumsq_second_difference};
+use crate::sum::Neumaier;
+
+/// New samples integrated per step.
+pub const BLOCK: usize = 16 * 1024;
+
+/// Per-axis state: phase ring buffer and per-τ sums.
+#[derive(Debug, Clone)]
+struct Axis {
+    ring: Vec<f64>,
+    theta: Neumaier,
+    sums: Vec<Neumaier>,
+}
+
+/// Streaming overlapping AVAR of `k` axes on a fixed list of cluster sizes.
+#[derive(Debug, Clone)]
+pub struct StreamOadev {
+    ms: Vec<usize>,
+    cap: usize,
+    axes: Vec<Axis>,
+    mean: Option<Vec<f64>>,
+    /// Phase points written so far (θ_0 … θ_{n}), i.e. samples pushed.
+    n: usize,
+    pending: Vec<f64>,
+}
+
+/// Bytes of state of [`StreamOadev::new`] for `k` axes and largest cluster size `m_max`.
+pub fn state_bytes(k: usize, m_max: usize, n_taus: usize) -> usize {
+    k * (8 * (2 * m_max + BLOCK + 1) + 32 * n_taus) + 8 * k * BLOCK
+}
+
+impl StreamOadev {
+    /// A stream for `k` axes and the ascending, unique cluster sizes `ms`.
+    ///
+    /// # Errors
+    /// `InvalidParameter` for `k = 0` or an empty, unsorted or zero-containing `ms`.
+    pub fn new(k: usize, ms: Vec<usize>) -> Result<Self> {
+        let bad = |message: String| AllanError::InvalidParameter { name: "m", message };
+        if k == 0 {
+            return Err(AllanError::InvalidParameter { name: "axes", message: "must be >= 1, got 0".into() });
+        }
+        if ms.is_empty() || ms[0] == 0 || ms.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(bad(format!("must be ascending, unique cluster sizes >= 1, got {ms:?}")));
+        }
+        let m_max = *ms.last().unwrap_or(&1);
+        let cap = 2 * m_max + BLOCK + 1;
+        let axis = Axis { ring: vec![0.0; cap], theta: Neumaier::new(), sums: vec![Neumaier::new(); ms.len()] };
+        Ok(Self { ms, cap, axes: vec![axis; k], mean: None, n: 0, pending: Vec::with_capacity(k * BLOCK) })
+    }
+
+    /// Number of axes.
+    pub fn n_axes(&self) -> usize {
+        self.axes.len()
+    }
+
+    /// Samples pushed so far.
+    pub fn n_samples(&self) -> usize {
+        self.n + self.pending.len() / self.axes.len()
+    }
+
+    /// Push samples given row by row (`k` values per sample, interleaved).
+    ///
+    /// # Errors
+    /// `InvalidParameter` if the length is not a multiple of `k`; `NonFinite` for NaN/inf.
+    pub fn push(&mut self, rows: &[f64]) -> Result<()> {
+        let k = self.axes.len();
+        if rows.len() % k != 0 {
+            return Err(AllanError::InvalidParameter {
+                name: "rows",
+                message: format!("length {} is not a multiple of the {k} axes", rows.len()),
+            });
+        }
+        if let Some(i) = rows.iter().position(|v| !v.is_finite()) {
+            let count = rows.iter().filter(|v| !v.is_finite()).count();
+            return Err(AllanError::NonFinite { count, first_index: self.n_samples() + i / k, axis: i % k });
+        }
+        let mut rest = rows;
+        while !rest.is_empty() {
+            let room = k * BLOCK - self.pending.len();
+            let take = room.min(rest.len());
+            self.pending.extend_from_slice(&rest[..take]);
+            rest = &rest[take..];
+            if self.pending.len() == k * BLOCK {
+                self.flush();
+            }
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) {
+        let k = self.axes.len();
+        let b = self.pending.len() / k;
+        if b == 0 {
+            return;
+        }
+        let mean = self.mean.get_or_insert_with(|| {
+            (0..k).map(|a| crate::sum::sum((0..b).map(|i| self.pending[i * k + a])) / b as f64).collect()
+        });
+        let (pending, ms, cap, n) = (&self.pending, &self.ms, self.cap, self.n);
+        self.axes.par_iter_mut().enumerate().for_each(|(a, ax)| {
+            ax.absorb(pending, k, a, mean[a], ms, cap, n, b);
+        });
+        self.n += b;
+        self.pending.clear();
+    }
+
+    /// Finish: AVAR per axis at every `m` with `2m ≤ L`, τ from the sample rate `fs` (Hz).
+    ///
+    /// # Errors
+    /// `BadRate` for a bad `fs`; `TooShort` when fewer than 2 samples were pushed.
+    pub fn finish(mut self, fs: f64) -> Result<Oadev> {
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(AllanError::BadRate { fs });
+        }
+        self.flush();
+        let l = self.n;
+        if l < 2 {
+            return Err(AllanError::TooShort { n: l, need: 2 });
+        }
+        let keep: Vec<usize> = (0..self.ms.len()).filter(|&t| 2 * self.ms[t] <= l).collect();
+        let m: Vec<usize> = keep.iter().map(|&t| self.ms[t]).collect();
+        let n_terms: Vec<usize> = m.iter().map(|&mi| l - 2 * mi + 1).collect();
+        let avar = self
+            .axes
+            .iter()
+            .map(|ax| {
+                keep.iter()
+                    .zip(&m)
+                    .zip(&n_terms)
+                    .map(|((&t, &mi), &nt)| ax.sums[t].value() / (2.0 * (mi as f64).powi(2) * nt as f64))
+                    .collect()
+            })
+            .collect();
+        let tau = m.iter().map(|&mi| mi as f64 / fs).collect();
+        Ok(Oadev { m, tau, n_terms, avar, n_rate_samples: l })
+    }
+}
+
+impl Axis {
+    /// Integrate `b` new samples of axis `a` and add the completed terms of every `m`.
+    #[allow(clippy::too_many_arguments)]
+    fn absorb(&mut self, rows: &[f64], k: usize, a: usize, mean: f64, ms: &[usize], cap: usize, n: usize, b: usize) {
+        // θ index of the new points: n+1 ..= n+b (θ_0 = 0 was written by `new`).
+        for i in 0..b {
+            self.theta.add(rows[i * k + a] - mean);
+            self.ring[(n + 1 + i) % cap] = self.theta.value();
+        }
+        let k_hi = n + b; // newest θ index
+        for (t, &m) in ms.iter().enumerate() {
+            // terms j with j + 2m in [n+1, n+b]
+            let j0 = (n + 1).saturating_sub(2 * m);
+            let Some(j1) = (k_hi + 1).checked_sub(2 * m) else { continue };
+            if j1 <= j0 {
+                continue;
+            }
+            let mut part = 0.0;
+            let mut j = j0;
+            while j < j1 {
+                let (p0, p1, p2) = (j % cap, (j + m) % cap, (j + 2 * m) % cap);
+                let len = (j1 - j).min(cap - p0).min(cap - p1).min(cap - p2);
+                part += sumsq_second_difference(
+                    &self.ring[p0..p0 + len],
+                    &self.ring[p1..p1 + len],
+                    &self.ring[p2..p2 + len],
+                );
+                j += len;
+            }
+            self.sums[t].add(part);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::TauGrid;
+    use crate::oadev::{Options, oadev};
+    use crate::reference;
+    use crate::series::Series;
+    use proptest::prelude::*;
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(1e-300)
+    }
+
+    fn stream(cols: &[Vec<f64>], ms: &[usize], piece: usize) -> Oadev {
+        let k = cols.len();
+        let n = cols[0].len();
+        let mut s = StreamOadev::new(k, ms.to_vec()).unwrap();
+        let rows: Vec<f64> = (0..n).flat_map(|i| cols.iter().map(move |c| c[i])).collect();
+        for p in rows.chunks(piece * k) {
+            s.push(p).unwrap();
+        }
+        s.finish(1.0).unwrap()
+    }
+
+    #[test]
+    fn equals_batch_across_many_blocks_and_wraps() {
+        let n = 3 * BLOCK + 1234;
+        let y: Vec<f64> = (0..n).map(|i| ((i * 7919) % 1013) as f64 * 1e-3 + 9.81).collect();
+        let z: Vec<f64> = (0..n).map(|i| (((i * 31) % 97) as f64).sin()).collect();
+        let ms = vec![1, 2, 7, 100, BLOCK - 1, BLOCK, BLOCK + 3, n / 2];
+        let s = stream(&[y.clone(), z.clone()], &ms, 5000);
+        let opts = Options { grid: TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect()), ..Options::default() };
+        let b = oadev(&[Series::contiguous(&y), Series::contiguous(&z)], 1.0, &opts).unwrap();
+        assert_eq!(s.m, b.m);
+        assert_eq!(s.n_terms, b.n_terms);
+        for a in 0..2 {
+            for (p, q) in s.avar[a].iter().zip(&b.avar[a]) {
+                assert!(rel(*p, *q) < 1e-11, "{p} vs {q}");
+            }
+        }
+    }
+
+    #[test]
+    fn drops_m_too_large_for_the_stream_and_rejects_bad_input() {
+        let y: Vec<f64> = (0..10).map(|i| i as f64 * 0.37 % 1.0).collect();
+        let s = stream(&[y.clone()], &[1, 5, 6], 3);
+        assert_eq!(s.m, vec![1, 5]);
+        assert!(rel(s.avar[0][0], reference::oavar_rate(&y, 1)) < 1e-12);
+        assert!(StreamOadev::new(1, vec![2, 1]).is_err());
+        assert!(StreamOadev::new(0, vec![1]).is_err());
+        let mut s = StreamOadev::new(2, vec![1]).unwrap();
+        assert!(s.push(&[1.0, 2.0, 3.0]).is_err());
+        assert!(matches!(s.push(&[1.0, f64::NAN]), Err(AllanError::NonFinite { axis: 1, .. })));
+        assert!(matches!(StreamOadev::new(1, vec![1]).unwrap().finish(1.0), Err(AllanError::TooShort { .. })));
+    }
+
+    #[test]
+    fn memory_formula_is_bounded_by_16_fs_tau_per_axis_plus_block() {
+        let m_max = 900_000;
+        let b = state_bytes(6, m_max, 100);
+        assert!(b <= 6 * 16 * m_max + 6 * 8 * 3 * BLOCK + 6 * 3200 + 6 * 8);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        #[test]
+        fn stream_equals_reference(y in prop::collection::vec(-1e3..1e3f64, 4..3000), m in 1usize..40, piece in 1usize..700) {
+            prop_assume!(2 * m <= y.len());
+            let s = stream(&[y.clone()], &[m], piece);
+            let want = reference::oavar_rate(&y, m);
+            let tol = 64.0 * f64::EPSILON * y.len() as f64;
+            prop_assert!((s.avar[0][0] - want).abs() <= tol * want.max(1e-300) + 1e-300, "{} vs {}", s.avar[0][0], want);
+        }
+    }
+}
