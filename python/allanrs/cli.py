@@ -1,78 +1,439 @@
 """``allanrs-cli``: IMU noise analysis from the command line.
 
-Exit codes: 0 success, 1 data or format error (one-line message), 2 usage error.
+``allanrs-cli info FILE`` and ``allanrs-cli analyze FILE | --example``.
+Exit codes: 0 success, 1 data or format error (one-line message), 2 usage error, 130 interrupted.
+
+``analyze`` is a pipeline of small stages, each a function below:
+read → timing → adev (+ CIs) → fit → compare/suggest → outputs. Stages whose implementation is
+not installed are skipped (``_optional``), so later issues plug in without touching the others.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from . import io as aio
+from ._core import __version__
 from .estimate import adev
 from .examples import white_plus_random_walk
 from .exceptions import AllanError
 from .result import AllanResult
 
+GRIDS = ("log", "octave", "decade", "all")
+
 
 def _parse_taus(spec: str) -> tuple[str, int]:
     """``log:100`` → ("log", 100); ``octave`` → ("octave", 100)."""
     name, _, n = spec.partition(":")
-    if name not in ("log", "octave", "decade", "all"):
+    if name not in GRIDS:
         raise argparse.ArgumentTypeError(f"--taus must be log[:N], octave, decade or all, got {spec!r}")
     try:
-        return name, int(n) if n else 100
+        k = int(n) if n else 100
     except ValueError as exc:
         raise argparse.ArgumentTypeError(f"--taus log:N needs an integer N, got {n!r}") from exc
+    if k < 1:
+        raise argparse.ArgumentTypeError(f"--taus log:N needs N >= 1, got {k}")
+    return name, k
+
+
+def _optional(name: str) -> Callable[..., Any] | None:
+    """``allanrs.<name>`` when that stage is installed (fit, compare, timing, ...), else None."""
+    import allanrs
+
+    return getattr(allanrs, name, None)
+
+
+# ---------------------------------------------------------------------------------------------
+# pipeline state
+
+
+@dataclass
+class Analysis:
+    """Everything ``analyze`` learns; written to result.json."""
+
+    result: AllanResult
+    source: dict[str, Any]
+    stamps: dict[str, Any] | None = None
+    timing: Any = None
+    model: Any = None
+    comparison: Any = None
+    kalibr: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------------------------------
+# stages
+
+
+def stage_read_and_adev(args: argparse.Namespace) -> Analysis:
+    """Read the input and compute the ADEV (streaming for MCAP, in memory otherwise)."""
+    name, n_taus = args.taus
+    if args.example:
+        rec = white_plus_random_walk()
+        res = adev(rec.samples, rec.fs, taus=name, n_taus=n_taus, axes=rec.axes, units=rec.units)
+        src = {"format": "example", "truth": rec.truth, "duration_s": rec.samples.shape[0] / rec.fs}
+        return Analysis(result=res, source=src)
+    path = Path(args.file)
+    if path.suffix.lower() == ".mcap" and not args.in_memory:
+        with aio.progress_bar(not args.quiet, "reading") as cb:
+            res = aio.stream_adev(path, args.topic, time=args.time, taus=name, n_taus=n_taus, progress=cb)
+        return Analysis(result=res, source=res.extra["source"], stamps=res.extra["stamps"])
+    with aio.progress_bar(not args.quiet, "reading") as cb:
+        rec = aio.read(path, args.topic, time=args.time, columns=args.columns, fs=args.fs, progress=cb)
+    a = stage_timing(rec)
+    if not math.isfinite(rec.fs):
+        raise AllanError(f"{path}: the sample times do not advance; cannot determine the sample rate")
+    res = adev(rec.samples, rec.fs, taus=name, n_taus=n_taus, axes=rec.axes, units=rec.axis_units)
+    a.result = res
+    return a
+
+
+def stage_timing(rec: aio.ImuRecording) -> Analysis:
+    """Timestamp statistics (and the full timing check when ``allanrs.timing`` is installed)."""
+    a = Analysis(result=None, source=rec.source, stamps=aio.stamp_summary(rec.t_ns))  # type: ignore[arg-type]
+    timing = _optional("timing")
+    if timing is not None and hasattr(timing, "check"):
+        a.timing = timing.check(rec.t_ns * 1e-9)
+    return a
+
+
+def stage_fit(a: Analysis, terms: str) -> None:
+    """Fit the noise model (``allanrs.fit``) and compare/suggest, when installed."""
+    fit = _optional("fit")
+    if fit is None:
+        return
+    kw = {} if terms == "auto" else {"terms": [t.strip() for t in terms.split(",") if t.strip()]}
+    a.model = fit(a.result, **kw)
+    if hasattr(a.model, "compare"):
+        a.comparison = a.model.compare(a.result)
+
+
+def readoff_kalibr(res: AllanResult) -> dict[str, Any]:
+    """Graphical read-off of N and K per axis (IEEE 952 slopes), and the Kalibr values.
+
+    N is the −½-slope line through the white-noise region (τ ≤ τ_min/10, τ_min = τ of the
+    ADEV minimum; the first point when that region is empty) evaluated at τ = 1 s: the geometric
+    mean of σ(τ)·√τ there. K is the +½ line through the region past the minimum (τ ≥ 3·τ_min)
+    evaluated at τ = 3 s: the geometric mean of σ(τ)·√(3/τ). Without points past 3·τ_min, K is
+    read at the last τ and flagged as an upper bound (``K_identified = False``). THEORY.md §2.5
+    lists the pitfalls; the fitted model replaces these values when available. The Kalibr value
+    of each field is the largest axis (conservative).
+    """
+    per_axis: dict[str, dict[str, Any]] = {}
+    tau = res.tau
+    for j, ax in enumerate(res.axes):
+        s = res.adev_2d[:, j]
+        t_min = float(tau[int(np.argmin(s))])
+        white = np.flatnonzero(tau <= t_min / 10)
+        if white.size == 0:
+            white = np.array([0])
+        rrw = np.flatnonzero(tau >= 3 * t_min)
+        identified = rrw.size >= 2
+        if not identified:
+            rrw = np.array([tau.size - 1])
+        per_axis[ax] = {
+            "N": float(np.exp(np.mean(np.log(s[white] * np.sqrt(tau[white]))))),
+            "N_tau_range_s": [float(tau[white[0]]), float(tau[white[-1]])],
+            "K": float(np.exp(np.mean(np.log(s[rrw] * np.sqrt(3.0 / tau[rrw]))))),
+            "K_tau_range_s": [float(tau[rrw[0]]), float(tau[rrw[-1]])],
+            "K_identified": bool(identified),
+            "tau_min_s": t_min,
+            "unit": res.units[j],
+        }
+    out: dict[str, Any] = {"method": "read-off (slope lines), not a fit", "axes": per_axis}
+    for sensor, prefix in (("gyroscope", "gyro_"), ("accelerometer", "accel_")):
+        axes = [a for a in per_axis if a.startswith(prefix)]
+        if axes:
+            out[f"{sensor}_noise_density"] = max(per_axis[a]["N"] for a in axes)
+            out[f"{sensor}_random_walk"] = max(per_axis[a]["K"] for a in axes)
+    return out
+
+
+def stage_kalibr(a: Analysis) -> None:
+    """Kalibr values: from the fitted model when available, else the labelled read-off."""
+    kal = getattr(a.model, "kalibr", None)
+    a.kalibr = kal() if callable(kal) else readoff_kalibr(a.result)
+    for ax, v in a.kalibr.get("axes", {}).items():
+        if not v.get("K_identified", True):
+            need = 40 * v.get("tau_min_s", a.result.tau[-1])  # τ up to 10·τ_min under the L/4 stop rule
+            a.warnings.append(
+                f"{ax}: no +1/2 (rate random walk) region: K is an upper bound read at τ = {v['K_tau_range_s'][1]:.3g} s; "
+                f"record longer (≈ {need / 3600:.1f} h or more) to identify it"
+            )
+    st = a.stamps or {}
+    if st.get("n_backwards") or st.get("n_duplicates"):
+        a.warnings.append(
+            f"timestamps: {st['n_backwards']} step(s) backwards and {st['n_duplicates']} duplicate(s); "
+            "the estimator assumed uniform sampling"
+        )
+    if st.get("n_gaps"):
+        a.warnings.append(
+            f"timestamps: {st['n_gaps']} gap(s) longer than 1.5 × the median interval (max {st['max_dt_ns'] / 1e6:.3g} ms)"
+        )
+    if a.source.get("truncated"):
+        a.warnings.append(f"file truncated: {a.source['truncated']}")
+
+
+# ---------------------------------------------------------------------------------------------
+# outputs
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
-    """``tau_s, m, n_pairs`` then one ADEV column per axis (unit in the header)."""
+    """``tau_s, m, n_pairs`` then one ADEV column per axis (unit in the header), CI columns if known."""
+
+    def unit_tag(u: str) -> str:
+        return u.replace("/", "per").replace("^", "")
+
     header = ["tau_s", "m", "n_pairs"] + [
-        f"adev_{a}_{u.replace('/', 'per').replace('^', '')}" if u else f"adev_{a}"
-        for a, u in zip(result.axes, result.units, strict=True)
+        f"adev_{a}_{unit_tag(u)}" if u else f"adev_{a}" for a, u in zip(result.axes, result.units, strict=True)
     ]
-    cols = np.column_stack([result.tau, result.m, result.n_pairs, result.adev_2d])
+    cols = [result.tau, result.m, result.n_pairs, result.adev_2d]
     fmt = ["%.9g", "%d", "%d"] + ["%.9e"] * result.n_axes
-    np.savetxt(path, cols, delimiter=",", header=",".join(header), comments="", fmt=fmt)
+    if result.ci_low_2d is not None and result.ci_high_2d is not None:
+        header += [f"ci_low_{a}" for a in result.axes] + [f"ci_high_{a}" for a in result.axes]
+        cols += [result.ci_low_2d, result.ci_high_2d]
+        fmt += ["%.9e"] * (2 * result.n_axes)
+    np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(header), comments="", fmt=fmt)
+
+
+def _jsonable(x: Any) -> Any:
+    if hasattr(x, "to_dict"):
+        return _jsonable(x.to_dict())
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def write_json(a: Analysis, path: Path) -> None:
+    """result.json: source, timing, ADEV (with units), Kalibr values, model, comparison, warnings."""
+    doc = {
+        "allanrs_version": __version__,
+        "source": a.source,
+        "timing": {"stamps": a.stamps, "check": a.timing},
+        "adev": a.result,
+        "kalibr": {
+            **a.kalibr,
+            "units": {
+                "gyroscope_noise_density": "rad/s/sqrt(Hz)",
+                "gyroscope_random_walk": "rad/s^2/sqrt(Hz)",
+                "accelerometer_noise_density": "m/s^2/sqrt(Hz)",
+                "accelerometer_random_walk": "m/s^3/sqrt(Hz)",
+            },
+        },
+        "model": a.model,
+        "comparison": a.comparison,
+        "warnings": a.warnings,
+    }
+    path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
+
+
+def write_yaml(a: Analysis, path: Path) -> None:
+    """imu.yaml in Kalibr's format (continuous-time noise densities), per-axis values in comments."""
+    k = a.kalibr
+    res = a.result
+    src = a.source.get("path", a.source.get("format", "?"))
+    lines = [
+        f"# Kalibr IMU noise model written by allanrs {__version__} from {src}",
+        "# Continuous-time units (Kalibr convention): *_noise_density = white-noise density N,",
+        "# *_random_walk = rate-random-walk density K (THEORY.md §3).",
+    ]
+    if "read-off" in str(k.get("method", "")):
+        lines += [
+            "# METHOD: graphical READ-OFF, not a fit: N = the -1/2 line through τ <= τ_min/10 read at τ = 1 s,",
+            "# K = the +1/2 line through τ >= 3 τ_min read at τ = 3 s (τ_min: τ of the ADEV minimum).",
+        ]
+    else:
+        lines.append(f"# METHOD: {k.get('method', 'fitted noise model')}")
+    lines.append("# Value used per field: the largest of the three axes (conservative for a filter). Per axis:")
+    for ax, v in k.get("axes", {}).items():
+        note = "" if v.get("K_identified", True) else " (no +1/2 region: upper bound)"
+        lines.append(
+            f"#   {ax:8s} N = {v['N']:.4e} {v['unit']}/sqrt(Hz) (τ {v['N_tau_range_s'][0]:.3g}..{v['N_tau_range_s'][1]:.3g} s)"
+            f"  K = {v['K']:.4e} (τ {v['K_tau_range_s'][0]:.3g}..{v['K_tau_range_s'][1]:.3g} s){note}"
+        )
+    for w in a.warnings:
+        lines.append(f"# WARNING: {w}")
+
+    def field_line(key: str, unit: str) -> None:
+        if key in k:
+            lines.append(f"{key}: {k[key]:.6e}  # {unit}")
+
+    field_line("accelerometer_noise_density", "m/s^2/sqrt(Hz)")
+    field_line("accelerometer_random_walk", "m/s^3/sqrt(Hz)")
+    field_line("gyroscope_noise_density", "rad/s/sqrt(Hz)")
+    field_line("gyroscope_random_walk", "rad/s^2/sqrt(Hz)")
+    topic = a.source.get("topic")
+    lines.append(f"rostopic: {topic if topic else '/imu0'}")
+    lines.append(f"update_rate: {res.fs:.6g}  # Hz")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def write_outputs(a: Analysis, out: Path) -> list[Path]:
+    """allan.csv, allan.png, result.json, imu.yaml in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "allan.csv", out / "allan.png", out / "result.json", out / "imu.yaml"]
+    write_csv(a.result, paths[0])
+    plot_compare = None
+    plot_mod = _optional("plot")
+    if a.model is not None and plot_mod is not None:
+        plot_compare = getattr(plot_mod, "compare", None)
+    if plot_compare is not None:
+        plot_compare(a.result, [a.model], path=str(paths[1]))
+    else:
+        a.result.plot(path=str(paths[1]))
+    write_json(a, paths[2])
+    write_yaml(a, paths[3])
+    return paths
+
+
+def print_summary(a: Analysis, paths: list[Path]) -> None:
+    """Concise summary: input, rate, Kalibr values, warnings, files written."""
+    res = a.result
+    what = a.source.get("path") or "example"
+    topic = f" {a.source['topic']}" if a.source.get("topic") else ""
+    dur = res.n_samples / res.fs
+    print(f"{what}{topic}: {res.n_axes} axes, {res.n_samples} samples at {res.fs:.6g} Hz ({dur:.1f} s)")
+    i1 = int(np.argmin(np.abs(res.tau - 1.0)))
+    for j, ax in enumerate(res.axes):
+        print(f"  {ax:8s} ADEV(τ={res.tau[i1]:.3g} s) = {res.adev_2d[i1, j]:.3e} {res.units[j]}")
+    k = a.kalibr
+    print(f"Kalibr ({k.get('method', '?')}):")
+    for key in ("gyroscope_noise_density", "gyroscope_random_walk", "accelerometer_noise_density",
+                "accelerometer_random_walk"):
+        if key in k:
+            print(f"  {key}: {k[key]:.4e}")
+    truth = a.source.get("truth")
+    if truth:
+        print("  (example truth: gyro N 2.0e-4, K 2.0e-5; accel N 1.5e-3, K 1.0e-4)")
+    for w in a.warnings:
+        print(f"warning: {w}")
+    print("wrote " + ", ".join(str(p) for p in paths))
 
 
 def _analyze(args: argparse.Namespace) -> int:
-    if not args.example and args.file is None:
-        print("allanrs-cli analyze: give a FILE or --example", file=sys.stderr)
+    if args.example == (args.file is not None):
+        print("allanrs-cli analyze: give either a FILE or --example", file=sys.stderr)
         return 2
-    if args.file is not None:
-        print("allanrs-cli analyze: reading files is not available yet; use --example", file=sys.stderr)
-        return 2
-    rec = white_plus_random_walk()
-    name, n_taus = args.taus
-    res = adev(rec.samples, rec.fs, taus=name, n_taus=n_taus, axes=rec.axes, units=rec.units)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_csv(res, out / "allan.csv")
-    res.plot(path=str(out / "allan.png"))
-    n = rec.samples.shape[0]
-    print(f"example: {rec.samples.shape[1]} axes, {n} samples at {rec.fs:g} Hz ({n / rec.fs:.0f} s)")
-    for j, a in enumerate(res.axes):
-        i1 = int(np.argmin(np.abs(res.tau - 1.0)))
-        print(f"  {a:8s} ADEV(τ={res.tau[i1]:.3g} s) = {res.adev_2d[i1, j]:.3e} {res.units[j]}")
-    print(f"wrote {out / 'allan.png'} and {out / 'allan.csv'}")
+    a = stage_read_and_adev(args)
+    stage_fit(a, args.terms)
+    stage_kalibr(a)
+    paths = write_outputs(a, Path(args.out))
+    print_summary(a, paths)
     return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# info
+
+
+def _fmt_stamps(st: dict[str, Any]) -> str:
+    rate = st.get("mean_rate_hz")
+    med = st.get("median_dt_ns") or 0
+    parts = [
+        f"{st['n']} samples",
+        f"{st['duration_s']:.3f} s",
+        f"mean rate {rate:.6g} Hz" if rate else "rate unknown",
+        f"median dt {med / 1e6:.4g} ms",
+    ]
+    if st.get("max_dt_ns") is not None:
+        parts.append(f"dt {st['min_dt_ns'] / 1e6:.4g}..{st['max_dt_ns'] / 1e6:.4g} ms")
+    parts.append(f"gaps {st['n_gaps']}, duplicates {st['n_duplicates']}, backwards {st['n_backwards']}")
+    return ", ".join(parts)
+
+
+def _info(args: argparse.Namespace) -> int:
+    path = Path(args.file)
+    if path.suffix.lower() != ".mcap":
+        rec = aio.read(path, args.topic, columns=args.columns, fs=args.fs)
+        print(f"{path}: {rec.source.get('format')}{' ' + rec.source['topic'] if rec.source.get('topic') else ''}")
+        print(f"  axes: {', '.join(rec.axes)}")
+        print(f"  timing: {_fmt_stamps(aio.stamp_summary(rec.t_ns))}")
+        return 0
+    cat = aio.catalog(path)
+    kind = "indexed (summary, chunk index, statistics)" if cat["indexed"] else "linear scan (no usable summary)"
+    comp = ", ".join(f"{k or 'none'} x{v}" for k, v in cat["compressions"].items()) or "no chunks"
+    print(f"{path}: MCAP, {cat['file_bytes']} bytes, {cat['n_chunks']} chunk(s) [{comp}], {kind}")
+    if cat["summary_note"]:
+        print(f"  note: {cat['summary_note']}")
+    if cat["truncated"]:
+        print(f"  warning: {cat['truncated']}")
+    t0, t1 = cat["log_time_range_ns"]
+    span = (t1 - t0) * 1e-9
+    print(f"  log time span {span:.3f} s")
+    if not cat["channels"]:
+        print("  no channels")
+    for ch in cat["channels"]:
+        rate = f", {ch['message_count'] / span:.4g} Hz (log time)" if span > 0 and ch["message_count"] > 1 else ""
+        schema = ch["schema_name"] or "no schema"
+        print(f"  {ch['topic']}  [{schema}, {ch['message_encoding'] or '?'}]  {ch['message_count']} msgs{rate}")
+    imu_topics = sorted({c["topic"] for c in cat["channels"] if c["is_imu"]})
+    if not imu_topics:
+        print("  no sensor_msgs/msg/Imu (CDR) topic")
+        return 0
+    for t in imu_topics:
+        with aio.progress_bar(not args.quiet, t) as cb:
+            st = aio._core.mcap_stamps(str(path), topic=t, time=args.time, progress=cb)
+        print(f"  {t} timing ({args.time}): {_fmt_stamps(st)}")
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and docs)."""
-    p = argparse.ArgumentParser(prog="allanrs-cli", description="IMU noise analysis with allanrs.")
-    p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    def common_flags(suppress: bool) -> argparse.ArgumentParser:
+        c = argparse.ArgumentParser(add_help=False)
+        kw: dict[str, Any] = {"default": argparse.SUPPRESS} if suppress else {}
+        c.add_argument("--debug", action="store_true", help="show tracebacks on errors", **kw)
+        c.add_argument("-q", "--quiet", action="store_true", help="no progress bar", **kw)
+        return c
+
+    common, sub_common = common_flags(False), common_flags(True)
+    reading = argparse.ArgumentParser(add_help=False)
+    reading.add_argument("--topic", help="MCAP IMU topic (default: the only one); ULog: sensor_combined, sensor_gyro[:i]")
+    reading.add_argument("--time", choices=("header", "log"), default="header",
+                         help="MCAP sample times: header.stamp (default) or MCAP log time")
+    reading.add_argument("--columns", help="CSV columns 'time,gx,gy,gz,ax,ay,az' when the header is not recognised")
+    reading.add_argument("--fs", type=float, help="sample rate in Hz for inputs without times (NPY (N,6))")
+    p = argparse.ArgumentParser(
+        prog="allanrs-cli",
+        description="IMU noise analysis with allanrs: overlapping Allan deviation, Kalibr imu.yaml.",
+        epilog="Exit codes: 0 success, 1 data or format error, 2 usage error, 130 interrupted.",
+        parents=[common],
+    )
+    p.add_argument("--version", action="version", version=f"allanrs {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
-    a = sub.add_parser("analyze", help="Allan deviation of a recording (or of the built-in example)")
-    a.add_argument("file", nargs="?", help="recording to analyse")
+    i = sub.add_parser("info", parents=[sub_common, reading], help="topics, counts, rate, duration, timing of a recording",
+                       description="Describe a recording: topics with schema and message counts, rate, duration, timing.")
+    i.add_argument("file", help="recording (.mcap, .ulg, .csv, .npy, .npz)")
+    i.set_defaults(func=_info)
+    a = sub.add_parser("analyze", parents=[sub_common, reading], help="Allan deviation and Kalibr noise model of a recording",
+                       description="Six-axis overlapping Allan deviation of a static recording (or of --example); "
+                       "writes allan.png, allan.csv, result.json and imu.yaml.")
+    a.add_argument("file", nargs="?", help="recording to analyse (.mcap, .ulg, .csv, .npy, .npz)")
     a.add_argument("--example", action="store_true", help="analyse an embedded synthetic six-axis recording")
     a.add_argument("--out", default=".", help="output directory (default: current directory)")
-    a.add_argument("--taus", type=_parse_taus, default=("log", 100), help="τ grid: log[:N], octave, decade, all")
+    a.add_argument("--taus", type=_parse_taus, default=("log", 100), help="τ grid: log[:N] (default log:100), octave, decade, all")
+    a.add_argument("--terms", default="auto", help="noise terms to fit: auto or e.g. white,flicker,rrw (needs the fit stage)")
+    a.add_argument("--in-memory", action="store_true", help="MCAP: read all samples into memory instead of streaming")
     a.set_defaults(func=_analyze)
     return p
 
@@ -83,6 +444,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        print("allanrs-cli: interrupted", file=sys.stderr)
+        return 130
     except (AllanError, OSError) as exc:
         if args.debug:
             raise

@@ -5,6 +5,7 @@
 
 mod convert;
 mod error;
+mod io;
 mod oadev;
 
 use pyo3::prelude::*;
@@ -13,6 +14,8 @@ use pyo3::prelude::*;
 mod _core {
     #[pymodule_export]
     use super::error::AllanError;
+    #[pymodule_export]
+    use super::io::{mcap_catalog, mcap_read, mcap_stamps, mcap_stream_oadev};
     #[pymodule_export]
     use super::oadev::oadev;
 

@@ -48,7 +48,7 @@ fn run<T: Sample + Element>(
     py.detach(|| core_oadev(&cols, fs, opts)).map_err(PyAllanErr)
 }
 
-fn to_dict(py: Python<'_>, r: Oadev) -> PyResult<Bound<'_, PyDict>> {
+pub fn to_dict(py: Python<'_>, r: Oadev) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     let k = r.avar.len();
     let n_tau = r.m.len();

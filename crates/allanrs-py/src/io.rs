@@ -1,0 +1,207 @@
+//! Binding of `allan_core::io`: MCAP catalog, reading, streaming analysis.
+//!
+//! Long calls run on a worker thread without the GIL; this thread polls every 100 ms, calls
+//! `progress(done_bytes, total_bytes)` and `check_signals()` (Ctrl-C sets the cancel flag,
+//! the worker stops at the next chunk group and the `KeyboardInterrupt` propagates).
+
+use std::sync::atomic::Ordering::Relaxed;
+use std::time::Duration;
+
+use allan_core::io::mcap::{self, Catalog, Control, TimeSource};
+use allan_core::io::{SortChunk, StampStats, StreamOptions, stream_mcap_oadev};
+use allan_core::{AllanError as CoreError, Result as CoreResult};
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::convert;
+use crate::error::PyAllanErr;
+
+fn time_source(s: &str) -> Result<TimeSource, PyAllanErr> {
+    match s {
+        "header" => Ok(TimeSource::Header),
+        "log" => Ok(TimeSource::Log),
+        other => Err(PyAllanErr(CoreError::InvalidParameter {
+            name: "time",
+            message: format!("must be 'header' or 'log', got {other:?}"),
+        })),
+    }
+}
+
+/// Run `job` on a worker thread, feeding `progress` and honouring Ctrl-C.
+fn run<T: Send>(
+    py: Python<'_>,
+    ctl: &Control,
+    progress: Option<&Py<PyAny>>,
+    job: impl FnOnce(&Control) -> CoreResult<T> + Send,
+) -> PyResult<T> {
+    py.detach(|| {
+        std::thread::scope(|s| {
+            let h = s.spawn(|| job(ctl));
+            let tick = || {
+                Python::attach(|py| -> PyResult<()> {
+                    py.check_signals()?;
+                    if let Some(cb) = progress {
+                        cb.call1(py, (ctl.done_bytes.load(Relaxed), ctl.total_bytes.load(Relaxed)))?;
+                    }
+                    Ok(())
+                })
+            };
+            while !h.is_finished() {
+                std::thread::sleep(Duration::from_millis(100));
+                if let Err(e) = tick() {
+                    ctl.cancel.store(true, Relaxed);
+                    let _ = h.join();
+                    return Err(e);
+                }
+            }
+            let out = h.join().map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("allanrs worker panicked"))?;
+            let out = out.map_err(PyAllanErr)?;
+            tick()?;
+            Ok(out)
+        })
+    })
+}
+
+fn catalog(py: Python<'_>, path: &str) -> PyResult<Catalog> {
+    py.detach(|| mcap::catalog(path)).map_err(|e| PyAllanErr(e).into())
+}
+
+fn catalog_dict<'py>(py: Python<'py>, c: &Catalog) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let chans = PyList::empty(py);
+    for ch in &c.channels {
+        let x = PyDict::new(py);
+        x.set_item("id", ch.id)?;
+        x.set_item("topic", &ch.topic)?;
+        x.set_item("schema_name", &ch.schema_name)?;
+        x.set_item("schema_encoding", &ch.schema_encoding)?;
+        x.set_item("message_encoding", &ch.message_encoding)?;
+        x.set_item("message_count", ch.message_count)?;
+        x.set_item("is_imu", ch.is_imu())?;
+        chans.append(x)?;
+    }
+    d.set_item("path", &c.path)?;
+    d.set_item("file_bytes", c.file_bytes)?;
+    d.set_item("channels", chans)?;
+    d.set_item("indexed", c.indexed)?;
+    d.set_item("n_chunks", c.n_chunks)?;
+    d.set_item("compressions", c.compressions.clone())?;
+    d.set_item("log_time_range_ns", c.log_time_range_ns)?;
+    d.set_item("truncated", c.truncated.clone())?;
+    d.set_item("summary_note", c.summary_note.clone())?;
+    Ok(d)
+}
+
+fn stamps_dict<'py>(py: Python<'py>, s: &StampStats) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("n", s.n)?;
+    d.set_item("first_ns", s.first_ns)?;
+    d.set_item("last_ns", s.last_ns)?;
+    d.set_item("duration_s", s.duration_s())?;
+    d.set_item("mean_rate_hz", s.mean_rate_hz())?;
+    d.set_item("median_dt_ns", s.median_dt_ns)?;
+    d.set_item("min_dt_ns", if s.n >= 2 { Some(s.min_dt_ns) } else { None })?;
+    d.set_item("max_dt_ns", if s.n >= 2 { Some(s.max_dt_ns) } else { None })?;
+    d.set_item("n_backwards", s.n_backwards)?;
+    d.set_item("n_duplicates", s.n_duplicates)?;
+    d.set_item("n_gaps", s.n_gaps)?;
+    Ok(d)
+}
+
+/// Catalog of an MCAP file: channels with schema and counts, chunking, truncation.
+#[pyfunction]
+pub fn mcap_catalog<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
+    let c = catalog(py, path)?;
+    catalog_dict(py, &c)
+}
+
+/// Stamp statistics of an IMU topic (one pass, constant memory).
+#[pyfunction]
+#[pyo3(signature = (path, *, topic, time, progress=None))]
+pub fn mcap_stamps<'py>(
+    py: Python<'py>,
+    path: &str,
+    topic: Option<&str>,
+    time: &str,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let time = time_source(time)?;
+    let c = catalog(py, path)?;
+    let ctl = Control::default();
+    let (topic, stats) = run(py, &ctl, progress.as_ref(), |ctl| {
+        let (topic, ids) = mcap::select_imu(&c, topic)?;
+        let mut s = StampStats::default();
+        mcap::stream_imu(&c, &ids, &topic, time, ctl, &mut |b| {
+            s.extend(&b.t_ns);
+            Ok(())
+        })?;
+        s.close();
+        Ok((topic, s))
+    })?;
+    let d = stamps_dict(py, &stats)?;
+    d.set_item("topic", topic)?;
+    Ok(d)
+}
+
+/// All samples of an IMU topic: `t_ns` (N,) int64 and `data` (N, 6) float64, sorted by time.
+#[pyfunction]
+#[pyo3(signature = (path, *, topic, time, progress=None))]
+pub fn mcap_read<'py>(
+    py: Python<'py>,
+    path: &str,
+    topic: Option<&str>,
+    time: &str,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let time = time_source(time)?;
+    let c = catalog(py, path)?;
+    let ctl = Control::default();
+    let (topic, batch) = run(py, &ctl, progress.as_ref(), |ctl| {
+        let (topic, ids) = mcap::select_imu(&c, topic)?;
+        let b = mcap::read_imu(&c, &ids, &topic, time, ctl)?;
+        Ok((topic, b))
+    })?;
+    let n = batch.len();
+    let flat: Vec<f64> = batch.rows.into_iter().flatten().collect();
+    let data = numpy::ndarray::Array2::from_shape_vec((n, 6), flat)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    let d = PyDict::new(py);
+    d.set_item("topic", topic)?;
+    d.set_item("t_ns", batch.t_ns.into_pyarray(py))?;
+    d.set_item("data", data.into_pyarray(py))?;
+    d.set_item("catalog", catalog_dict(py, &c)?)?;
+    Ok(d)
+}
+
+/// Six-axis OADEV of an IMU topic in one streaming pass (samples never reach Python).
+#[pyfunction]
+#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn mcap_stream_oadev<'py>(
+    py: Python<'py>,
+    path: &str,
+    topic: Option<String>,
+    time: &str,
+    taus_name: &str,
+    n_taus: usize,
+    stop_ratio: f64,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let opts = StreamOptions {
+        topic,
+        time: time_source(time)?,
+        grid: convert::grid(Some(taus_name), n_taus, None)?,
+        stop_ratio,
+    };
+    let c = catalog(py, path)?;
+    let ctl = Control::default();
+    let r = run(py, &ctl, progress.as_ref(), |ctl| stream_mcap_oadev(&c, &opts, ctl, &mut SortChunk))?;
+    let d = crate::oadev::to_dict(py, r.oadev)?;
+    d.set_item("topic", r.topic)?;
+    d.set_item("fs", r.fs)?;
+    d.set_item("stamps", stamps_dict(py, &r.stamps)?)?;
+    d.set_item("state_bytes", r.state_bytes)?;
+    d.set_item("catalog", catalog_dict(py, &c)?)?;
+    Ok(d)
+}
