@@ -1,0 +1,155 @@
+"""allanrs-cli analyze vs dedrunk noise on a 1 h, 1 kHz six-axis MCAP with known noise.
+
+Generates (once, cached in benches/out/) a ROS 2 MCAP of 3.6 M ``sensor_msgs/msg/Imu``
+messages in zstd chunks: white noise plus rate random walk with known N and K per axis, then
+times both tools on the same file in this script (best of ``--repeat``, warm page cache), with
+peak RSS from ``/usr/bin/time -v``, and compares both tools' Kalibr values with the truth.
+
+    .venv/bin/pip install -e ".[bench]"        # dedrunk-cli
+    .venv/bin/python benches/bench_cli.py [--duration 3600] [--fs 1000] [--repeat 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+OUT = Path(__file__).resolve().parent / "out"
+TRUTH = {
+    "gyroscope_noise_density": 2.0e-4,  # rad/s/sqrt(Hz)
+    "gyroscope_random_walk": 2.0e-5,  # rad/s^2/sqrt(Hz)
+    "accelerometer_noise_density": 1.5e-3,  # m/s^2/sqrt(Hz)
+    "accelerometer_random_walk": 1.0e-4,  # m/s^3/sqrt(Hz)
+}
+
+
+def generate(path: Path, duration_s: float, fs: float, seed: int = 42) -> None:
+    """White + RRW six-axis samples, packed as plain CDR Imu payloads (324 B) with numpy."""
+    from mcap.writer import CompressionType, Writer
+
+    n = int(round(duration_s * fs))
+    rng = np.random.default_rng(seed)
+    n_white = np.array([TRUTH["gyroscope_noise_density"]] * 3 + [TRUTH["accelerometer_noise_density"]] * 3)
+    k_rrw = np.array([TRUTH["gyroscope_random_walk"]] * 3 + [TRUTH["accelerometer_random_walk"]] * 3)
+    t_ns = 1_700_000_000_000_000_000 + np.rint(np.arange(n) * (1e9 / fs)).astype(np.int64)
+    buf = np.zeros((n, 324), dtype=np.uint8)
+    buf[:, 1] = 1  # CDR_LE
+    buf[:, 4:8] = (t_ns // 10**9).astype("<i4").view(np.uint8).reshape(n, 4)
+    buf[:, 8:12] = (t_ns % 10**9).astype("<u4").view(np.uint8).reshape(n, 4)
+    buf[:, 12:16] = np.array([9], "<u4").view(np.uint8)
+    buf[:, 16:25] = np.frombuffer(b"imu_link\x00", np.uint8)
+    step = 200_000
+    for i0 in range(0, n, step):
+        i1 = min(n, i0 + step)
+        m = i1 - i0
+        white = rng.standard_normal((m, 6)) * (n_white * np.sqrt(fs))
+        d = np.zeros((m, 37))
+        d[:, 3] = 1.0
+        d[:, 13:16] = white[:, :3]
+        d[:, 25:28] = white[:, 3:]
+        buf[i0:i1, 28:] = d.astype("<f8").view(np.uint8).reshape(m, 296)
+    # rate random walk, added in a second pass so the white draws above stay chunk independent
+    walk = np.zeros(6)
+    for i0 in range(0, n, step):
+        i1 = min(n, i0 + step)
+        m = i1 - i0
+        inc = rng.standard_normal((m, 6)) * (k_rrw / np.sqrt(fs))
+        w = walk + np.cumsum(inc, axis=0)
+        walk = w[-1]
+        d = buf[i0:i1, 28:].copy().view("<f8").reshape(m, 37)
+        d[:, 13:16] += w[:, :3]
+        d[:, 25:28] += w[:, 3:]
+        d[:, 27] += 9.80665
+        buf[i0:i1, 28:] = d.view(np.uint8).reshape(m, 296)
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "wb") as f:
+        w = Writer(f, compression=CompressionType.ZSTD, chunk_size=1 << 20)
+        w.start(profile="ros2", library="allanrs bench")
+        sid = w.register_schema(name="sensor_msgs/msg/Imu", encoding="ros2msg", data=b"")
+        ch = w.register_channel(topic="/imu/data", message_encoding="cdr", schema_id=sid)
+        for i in range(n):
+            ti = int(t_ns[i])
+            w.add_message(channel_id=ch, log_time=ti, publish_time=ti, data=buf[i].tobytes(), sequence=i)
+        w.finish()
+    tmp.rename(path)
+
+
+def timed(cmd: list[str], cwd: Path) -> tuple[float, float, str]:
+    """Wall time (s), peak RSS (MB) via /usr/bin/time -v, stdout+stderr."""
+    t0 = time.perf_counter()
+    p = subprocess.run(["/usr/bin/time", "-v", *cmd], cwd=cwd, capture_output=True, text=True, check=False)
+    wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        raise SystemExit(f"{cmd[0]} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
+    rss_kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", p.stderr).group(1))
+    return wall, rss_kb / 1024, p.stdout + p.stderr
+
+
+def kalibr_values(path: Path) -> dict[str, float]:
+    vals = {}
+    for line in path.read_text().splitlines():
+        m = re.match(r"^\s*(\w+)\s*:\s*([-+0-9.eE]+)", line)
+        if m and m.group(1) in TRUTH:
+            vals[m.group(1)] = float(m.group(2))
+    return vals
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--duration", type=float, default=3600.0)
+    ap.add_argument("--fs", type=float, default=1000.0)
+    ap.add_argument("--repeat", type=int, default=2)
+    args = ap.parse_args()
+    OUT.mkdir(parents=True, exist_ok=True)
+    bag = OUT / f"imu_{int(args.duration)}s_{int(args.fs)}hz.mcap"
+    if not bag.exists():
+        t0 = time.perf_counter()
+        generate(bag, args.duration, args.fs)
+        print(f"generated {bag.name} ({bag.stat().st_size / 1e6:.0f} MB) in {time.perf_counter() - t0:.0f} s")
+    bindir = Path(sys.executable).parent
+    allanrs_cli = str(bindir / "allanrs-cli")
+    dedrunk = shutil.which("dedrunk", path=str(bindir)) or shutil.which("dedrunk")
+    if dedrunk is None:
+        raise SystemExit("dedrunk not found: pip install -e '.[bench]'")
+    runs = {
+        "allanrs": ([allanrs_cli, "analyze", str(bag), "--out", str(OUT / "allanrs"), "-q"], OUT / "allanrs" / "imu.yaml"),
+        "dedrunk": ([dedrunk, "noise", str(bag), "-y", "-O", str(OUT / "dedrunk.yaml"), "--csv", str(OUT / "dedrunk.csv")],
+                    OUT / "dedrunk.yaml"),
+    }
+    res: dict[str, tuple[float, float]] = {}
+    for name, (cmd, _) in runs.items():
+        best = (float("inf"), 0.0)
+        for _ in range(args.repeat):
+            wall, rss, _log = timed(cmd, OUT)
+            best = min(best, (wall, rss))
+        res[name] = best
+    n = int(args.duration * args.fs)
+    print(f"file: {bag.name}, {n} Imu messages, {bag.stat().st_size / 1e6:.0f} MB (zstd chunks)")
+    for name, (wall, rss) in res.items():
+        print(f"  {name:8s} wall {wall:6.2f} s   peak RSS {rss:7.1f} MB")
+    ratio = res["dedrunk"][0] / res["allanrs"][0]
+    print(f"  speedup allanrs vs dedrunk: {ratio:.2f}x")
+    tau_max = n / 4 / args.fs
+    budget = (16 * args.fs * tau_max * 6) / 2**20 + 64
+    print(f"  RSS budget 16 B x fs x tau_max x 6 axes + 64 MB = {budget:.0f} MB (tau_max = {tau_max:.0f} s): "
+          f"{'OK' if res['allanrs'][1] <= budget else 'EXCEEDED'}")
+    print(f"  {'field':30s} {'truth':>10s} " + " ".join(f"{k:>18s}" for k in runs))
+    vals = {k: kalibr_values(p) for k, (_, p) in runs.items()}
+    for f, truth in TRUTH.items():
+        cells = []
+        for k in runs:
+            v = vals[k].get(f)
+            cells.append(f"{v:10.4e} ({100 * (v / truth - 1):+5.1f}%)" if v else f"{'-':>18s}")
+        print(f"  {f:30s} {truth:10.3e} " + " ".join(cells))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
