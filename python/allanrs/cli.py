@@ -11,6 +11,7 @@ not installed are skipped (``_optional``), so later issues plug in without touch
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
@@ -84,6 +85,7 @@ def stage_read_and_adev(args: argparse.Namespace) -> Analysis:
         return Analysis(result=res, source=src)
     path = Path(args.file)
     if path.suffix.lower() == ".mcap" and not args.in_memory:
+        _warm_up_plotting()
         with aio.progress_bar(not args.quiet, "reading") as cb:
             res = aio.stream_adev(path, args.topic, time=args.time, taus=name, n_taus=n_taus, progress=cb)
         return Analysis(result=res, source=res.extra["source"], stamps=res.extra["stamps"])
@@ -95,6 +97,19 @@ def stage_read_and_adev(args: argparse.Namespace) -> Analysis:
     res = adev(rec.samples, rec.fs, taus=name, n_taus=n_taus, axes=rec.axes, units=rec.axis_units)
     a.result = res
     return a
+
+
+def _warm_up_plotting() -> None:
+    """Import matplotlib on a thread while Rust streams the file without the GIL (saves ~0.5 s)."""
+    import threading
+
+    def warm() -> None:
+        with contextlib.suppress(Exception):
+            from . import plot
+
+            plot._pyplot()
+
+    threading.Thread(target=warm, daemon=True).start()
 
 
 def stage_timing(rec: aio.ImuRecording) -> Analysis:
@@ -153,8 +168,10 @@ def readoff_kalibr(res: AllanResult) -> dict[str, Any]:
     for sensor, prefix in (("gyroscope", "gyro_"), ("accelerometer", "accel_")):
         axes = [a for a in per_axis if a.startswith(prefix)]
         if axes:
-            out[f"{sensor}_noise_density"] = max(per_axis[a]["N"] for a in axes)
-            out[f"{sensor}_random_walk"] = max(per_axis[a]["K"] for a in axes)
+            out[f"{sensor}_noise_density"] = float(np.mean([per_axis[a]["N"] for a in axes]))
+            out[f"{sensor}_random_walk"] = float(np.mean([per_axis[a]["K"] for a in axes]))
+            out[f"{sensor}_noise_density_max"] = max(per_axis[a]["N"] for a in axes)
+            out[f"{sensor}_random_walk_max"] = max(per_axis[a]["K"] for a in axes)
     return out
 
 
@@ -261,7 +278,7 @@ def write_yaml(a: Analysis, path: Path) -> None:
         ]
     else:
         lines.append(f"# METHOD: {k.get('method', 'fitted noise model')}")
-    lines.append("# Value used per field: the largest of the three axes (conservative for a filter). Per axis:")
+    lines.append("# Value used per field: the mean of the three axes (the largest is in result.json). Per axis:")
     for ax, v in k.get("axes", {}).items():
         note = "" if v.get("K_identified", True) else " (no +1/2 region: upper bound)"
         lines.append(

@@ -289,10 +289,14 @@ def _read_ulog(path: Path, topic: str | None) -> ImuRecording:
     instance = int(inst) if inst.isdigit() else 0
     if name not in ("sensor_combined", "sensor_gyro", "sensor_accel"):
         raise AllanError(f"`topic` for ULog must be sensor_combined, sensor_gyro[:i] or sensor_accel[:i], got {topic!r}")
-    try:
-        u = ULog(str(path), message_name_filter_list=[name])
-    except Exception as exc:  # pyulog raises bare exceptions on damaged files
-        raise AllanError(f"{path}: not a readable ULog file ({exc})") from exc
+    with open(path, "rb") as f:
+        if f.read(7) != b"ULog\x01\x12\x35":
+            raise AllanError(f"{path}: not a readable ULog file (the magic bytes 'ULog' 01 12 35 are missing)")
+        f.seek(0)
+        try:
+            u = ULog(f, message_name_filter_list=[name])
+        except Exception as exc:  # pyulog raises bare exceptions on damaged files
+            raise AllanError(f"{path}: not a readable ULog file ({exc})") from exc
     found = [d for d in u.data_list if d.name == name and d.multi_id == instance]
     if not found:
         have = sorted({f"{d.name}:{d.multi_id}" for d in u.data_list})
@@ -524,6 +528,8 @@ def read(
     ext = p.suffix.lower()
     if time not in ("header", "log"):
         raise AllanError(f"`time` must be 'header' or 'log', got {time!r}")
+    if ext not in (".mcap", ".ulg", ".csv", ".npy", ".npz"):
+        raise AllanError(f"`path` must end in .mcap, .ulg, .csv, .npy or .npz, got {p.name!r}")
     if ext == ".mcap":
         return _read_mcap(p, topic, time, progress)
     if not p.exists():
@@ -532,9 +538,7 @@ def read(
         return _read_ulog(p, topic)
     if ext == ".csv":
         return _read_csv(p, columns)
-    if ext in (".npy", ".npz"):
-        return _read_npy(p, fs)
-    raise AllanError(f"`path` must end in .mcap, .ulg, .csv, .npy or .npz, got {p.name!r}")
+    return _read_npy(p, fs)
 
 
 def stamp_summary(t_ns: npt.ArrayLike) -> dict[str, Any]:

@@ -433,12 +433,67 @@ fn parse<'a>(src: &Src, opcode: u8, body: &'a [u8], pos: u64) -> Result<Record<'
     }
 }
 
+/// One record inside a block: a message (parsed here, without copying) or anything else.
+enum Rec<'a> {
+    Msg { channel_id: u16, sequence: u32, log_time: u64, data: &'a [u8] },
+    Other(u8, &'a [u8]),
+}
+
+fn le_u64(b: &[u8], at: usize) -> Option<u64> {
+    b.get(at..at + 8).and_then(|s| <[u8; 8]>::try_from(s).ok()).map(u64::from_le_bytes)
+}
+
+fn le_u32(b: &[u8], at: usize) -> Option<u32> {
+    b.get(at..at + 4).and_then(|s| <[u8; 4]>::try_from(s).ok()).map(u32::from_le_bytes)
+}
+
+fn message(body: &[u8]) -> Option<Rec<'_>> {
+    let channel_id = u16::from_le_bytes(body.get(0..2)?.try_into().ok()?);
+    Some(Rec::Msg { channel_id, sequence: le_u32(body, 2)?, log_time: le_u64(body, 6)?, data: body.get(22..)? })
+}
+
+/// Decompressed records of a chunk body (opcode and length stripped), CRC-checked.
+fn chunk_records(src: &Src, body: &[u8], offset: u64) -> Result<Vec<u8>> {
+    let bad = |what: &str| src.fmt(format!("malformed chunk at byte {offset}: {what}"));
+    let size = le_u64(body, 16).ok_or_else(|| bad("header too short"))?;
+    let crc = le_u32(body, 24).ok_or_else(|| bad("header too short"))?;
+    let clen = le_u32(body, 28).ok_or_else(|| bad("header too short"))? as usize;
+    let comp = body.get(32..32 + clen).ok_or_else(|| bad("compression name runs past the record"))?;
+    let csize = le_u64(body, 32 + clen).ok_or_else(|| bad("header too short"))?;
+    let start = 40 + clen;
+    let data = usize::try_from(csize)
+        .ok()
+        .and_then(|n| body.get(start..start.checked_add(n)?))
+        .ok_or_else(|| bad("compressed size runs past the record"))?;
+    if size > MAX_CHUNK_BYTES {
+        return Err(bad(&format!("{size} uncompressed bytes claimed (limit {MAX_CHUNK_BYTES})")));
+    }
+    let out = match comp {
+        b"" => data.to_vec(),
+        b"zstd" => zstd::bulk::decompress(data, size as usize).map_err(|e| bad(&format!("zstd: {e}")))?,
+        b"lz4" => {
+            let mut v = Vec::with_capacity(size as usize);
+            let dec = lz4::Decoder::new(data).map_err(|e| bad(&format!("lz4: {e}")))?;
+            dec.take(size + 1).read_to_end(&mut v).map_err(|e| bad(&format!("lz4: {e}")))?;
+            v
+        }
+        other => return Err(bad(&format!("unsupported compression {:?}", String::from_utf8_lossy(other)))),
+    };
+    if out.len() as u64 != size {
+        return Err(bad(&format!("decompressed to {} bytes, header says {size}", out.len())));
+    }
+    if crc != 0 && crc32fast::hash(&out) != crc {
+        return Err(bad("CRC mismatch of the decompressed records"));
+    }
+    Ok(out)
+}
+
 /// Visit every record of a block (the message itself, or each record of a chunk).
-fn for_each_record(src: &Src, block: &Block, f: &mut dyn FnMut(Record<'_>) -> Result<()>) -> Result<()> {
+fn for_each_record(src: &Src, block: &Block, f: &mut dyn FnMut(Rec<'_>) -> Result<()>) -> Result<()> {
     match block {
         Block::Message { offset, length } => {
             let buf = src.read_at(*offset, *length)?;
-            let rec = parse(src, op::MESSAGE, &buf[9..], *offset)?;
+            let rec = message(&buf[9..]).ok_or_else(|| src.fmt(format!("malformed message record at byte {offset}")))?;
             f(rec)
         }
         Block::Chunk { offset, length, .. } => {
@@ -446,21 +501,24 @@ fn for_each_record(src: &Src, block: &Block, f: &mut dyn FnMut(Record<'_>) -> Re
             if buf.first() != Some(&op::CHUNK) {
                 return Err(src.fmt(format!("chunk index points at byte {offset}, which is not a chunk record")));
             }
-            let Record::Chunk { header, data } = parse(src, op::CHUNK, &buf[9..], *offset)? else {
-                return Err(src.fmt(format!("record at byte {offset} is not a chunk")));
-            };
-            if header.uncompressed_size > MAX_CHUNK_BYTES {
-                return Err(src.fmt(format!(
-                    "chunk at byte {offset} claims {} uncompressed bytes (limit {MAX_CHUNK_BYTES})",
-                    header.uncompressed_size
-                )));
-            }
-            let comp = header.compression.clone();
-            let reader = mcap::read::ChunkReader::new(header, &data)
-                .map_err(|e| src.fmt(format!("chunk at byte {offset} ({comp:?} compression): {e}")))?;
-            for rec in reader {
-                let rec = rec.map_err(|e| src.fmt(format!("chunk at byte {offset}: {e}")))?;
+            let recs = chunk_records(src, &buf[9..], *offset)?;
+            let mut pos = 0usize;
+            while pos < recs.len() {
+                let (opcode, len) = match (recs.get(pos), le_u64(&recs, pos + 1)) {
+                    (Some(&o), Some(l)) => (o, l),
+                    _ => return Err(src.fmt(format!("chunk at byte {offset}: record header cut at {pos}"))),
+                };
+                let body = usize::try_from(len)
+                    .ok()
+                    .and_then(|n| recs.get(pos + 9..(pos + 9).checked_add(n)?))
+                    .ok_or_else(|| src.fmt(format!("chunk at byte {offset}: record of {len} bytes runs past the chunk")))?;
+                let rec = if opcode == op::MESSAGE {
+                    message(body).ok_or_else(|| src.fmt(format!("chunk at byte {offset}: malformed message record")))?
+                } else {
+                    Rec::Other(opcode, body)
+                };
                 f(rec)?;
+                pos += 9 + body.len();
             }
             Ok(())
         }
@@ -480,12 +538,14 @@ fn scan_block(src: &Src, block: &Block) -> BlockScan {
     let mut s = BlockScan { t_min: u64::MAX, ..BlockScan::default() };
     let r = guarded(src, block, || {
         for_each_record(src, block, &mut |rec| {
-            if let Record::Message { header, .. } = &rec {
-                *s.counts.entry(header.channel_id).or_insert(0) += 1;
-                s.t_min = s.t_min.min(header.log_time);
-                s.t_max = s.t_max.max(header.log_time);
-            } else {
-                s.defs.add(&rec);
+            match rec {
+                Rec::Msg { channel_id, log_time, .. } => {
+                    *s.counts.entry(channel_id).or_insert(0) += 1;
+                    s.t_min = s.t_min.min(log_time);
+                    s.t_max = s.t_max.max(log_time);
+                }
+                Rec::Other(o @ (op::SCHEMA | op::CHANNEL), body) => s.defs.add(&parse(src, o, body, 0)?),
+                Rec::Other(..) => {}
             }
             Ok(())
         })
@@ -557,16 +617,16 @@ fn decode_block(src: &Src, block: &Block, ids: &BTreeSet<u16>, time: TimeSource,
     let mut out = ImuBatch::default();
     guarded(src, block, || {
         for_each_record(src, block, &mut |rec| {
-            if let Record::Message { header, data } = rec
-                && ids.contains(&header.channel_id)
+            if let Rec::Msg { channel_id, sequence, log_time, data } = rec
+                && ids.contains(&channel_id)
             {
-                let m = cdr::decode_imu(&data).map_err(|e| {
-                    src.fmt(format!("message {} (log time {} ns) on {topic}: {e}", header.sequence, header.log_time))
+                let m = cdr::decode_imu(data).map_err(|e| {
+                    src.fmt(format!("message {sequence} (log time {log_time} ns) on {topic}: {e}"))
                 })?;
                 let t = match time {
                     TimeSource::Header => m.stamp_ns,
-                    TimeSource::Log => i64::try_from(header.log_time).map_err(|_| {
-                        src.fmt(format!("log time {} ns does not fit a signed 64-bit integer", header.log_time))
+                    TimeSource::Log => i64::try_from(log_time).map_err(|_| {
+                        src.fmt(format!("log time {log_time} ns does not fit a signed 64-bit integer"))
                     })?,
                 };
                 out.t_ns.push(t);
@@ -596,23 +656,41 @@ pub fn stream_imu(
     let blocks: Vec<&Block> = cat.blocks.iter().filter(|b| b.may_hold(ids)).collect();
     ctl.total_bytes.store(blocks.iter().map(|b| b.bytes()).sum(), Ordering::Relaxed);
     let group = 4 * rayon::current_num_threads().max(1);
-    for g in blocks.chunks(group) {
-        if ctl.cancel.load(Ordering::Relaxed) {
-            return Err(AllanError::Cancelled);
+    // Decode group g+1 (rayon, on a producer thread) while the caller consumes group g.
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<ImuBatch>>(2 * group);
+    std::thread::scope(|scope| {
+        let src = &src;
+        scope.spawn(move || {
+            for g in blocks.chunks(group) {
+                if ctl.cancel.load(Ordering::Relaxed) {
+                    let _ = tx.send(Err(AllanError::Cancelled));
+                    return;
+                }
+                let decoded: Vec<Result<ImuBatch>> = g
+                    .par_iter()
+                    .map(|b| {
+                        let r = decode_block(src, b, ids, time, topic);
+                        ctl.done_bytes.fetch_add(b.bytes(), Ordering::Relaxed);
+                        r
+                    })
+                    .collect();
+                for d in decoded {
+                    let stop = d.is_err();
+                    if tx.send(d).is_err() || stop {
+                        return;
+                    }
+                }
+            }
+        });
+        for d in rx.iter() {
+            if let Err(e) = d.and_then(|b| sink(b)) {
+                ctl.cancel.store(true, Ordering::Relaxed);
+                drop(rx);
+                return Err(e);
+            }
         }
-        let decoded: Vec<Result<ImuBatch>> = g
-            .par_iter()
-            .map(|b| {
-                let r = decode_block(&src, b, ids, time, topic);
-                ctl.done_bytes.fetch_add(b.bytes(), Ordering::Relaxed);
-                r
-            })
-            .collect();
-        for d in decoded {
-            sink(d?)?;
-        }
-    }
-    Ok(())
+        Ok(())
+    })
 }
 
 /// All IMU samples of channels `ids` in one batch, sorted by time (stable).
