@@ -34,7 +34,7 @@ def generate(path: Path, duration_s: float, fs: float, seed: int = 42) -> None:
     """White + RRW six-axis samples, packed as plain CDR Imu payloads (324 B) with numpy."""
     from mcap.writer import CompressionType, Writer
 
-    n = int(round(duration_s * fs))
+    n = round(duration_s * fs)
     rng = np.random.default_rng(seed)
     n_white = np.array([TRUTH["gyroscope_noise_density"]] * 3 + [TRUTH["accelerometer_noise_density"]] * 3)
     k_rrw = np.array([TRUTH["gyroscope_random_walk"]] * 3 + [TRUTH["accelerometer_random_walk"]] * 3)
@@ -119,9 +119,23 @@ def main() -> int:
     if dedrunk is None:
         raise SystemExit("dedrunk not found: pip install -e '.[bench]'")
     runs = {
-        "allanrs": ([allanrs_cli, "analyze", str(bag), "--out", str(OUT / "allanrs"), "-q"], OUT / "allanrs" / "imu.yaml"),
-        "dedrunk": ([dedrunk, "noise", str(bag), "-y", "-O", str(OUT / "dedrunk.yaml"), "--csv", str(OUT / "dedrunk.csv")],
-                    OUT / "dedrunk.yaml"),
+        "allanrs": (
+            [allanrs_cli, "analyze", str(bag), "--out", str(OUT / "allanrs"), "-q"],
+            OUT / "allanrs" / "imu.yaml",
+        ),
+        "dedrunk": (
+            [
+                dedrunk,
+                "noise",
+                str(bag),
+                "-y",
+                "-O",
+                str(OUT / "dedrunk.yaml"),
+                "--csv",
+                str(OUT / "dedrunk.csv"),
+            ],
+            OUT / "dedrunk.yaml",
+        ),
     }
     res: dict[str, tuple[float, float]] = {}
     for name, (cmd, _) in runs.items():
@@ -138,8 +152,10 @@ def main() -> int:
     print(f"  speedup allanrs vs dedrunk: {ratio:.2f}x")
     tau_max = n / 4 / args.fs
     budget = (16 * args.fs * tau_max * 6) / 2**20 + 64
-    print(f"  RSS budget 16 B x fs x tau_max x 6 axes + 64 MB = {budget:.0f} MB (tau_max = {tau_max:.0f} s): "
-          f"{'OK' if res['allanrs'][1] <= budget else 'EXCEEDED'}")
+    print(
+        f"  RSS budget 16 B x fs x tau_max x 6 axes + 64 MB = {budget:.0f} MB (tau_max = {tau_max:.0f} s): "
+        f"{'OK' if res['allanrs'][1] <= budget else 'EXCEEDED'}"
+    )
     print(f"  {'field':30s} {'truth':>10s} " + " ".join(f"{k:>18s}" for k in runs))
     vals = {k: kalibr_values(p) for k, (_, p) in runs.items()}
     for f, truth in TRUTH.items():

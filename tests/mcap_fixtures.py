@@ -44,7 +44,9 @@ float64 z
 """
 
 
-def imu_values(n: int, seed: int = 0, fs: float = 200.0, t0_ns: int = 1_700_000_000_123_456_789) -> tuple[np.ndarray, np.ndarray]:
+def imu_values(
+    n: int, seed: int = 0, fs: float = 200.0, t0_ns: int = 1_700_000_000_123_456_789
+) -> tuple[np.ndarray, np.ndarray]:
     """Times (ns, int64) and (n, 6) rows with awkward values (negative, tiny, large, gravity)."""
     rng = np.random.default_rng(seed)
     t = t0_ns + np.rint(np.arange(n) * (1e9 / fs)).astype(np.int64)
@@ -54,7 +56,13 @@ def imu_values(n: int, seed: int = 0, fs: float = 200.0, t0_ns: int = 1_700_000_
     return t, rows
 
 
-def cdr_imu(t_ns: int, row: np.ndarray, frame_id: str = "imu_link", big_endian: bool = False, encap: bytes | None = None) -> bytes:
+def cdr_imu(
+    t_ns: int,
+    row: np.ndarray,
+    frame_id: str = "imu_link",
+    big_endian: bool = False,
+    encap: bytes | None = None,
+) -> bytes:
     """Plain-CDR sensor_msgs/msg/Imu packed with struct (alignment relative to the byte after the header)."""
     e = ">" if big_endian else "<"
     head = encap if encap is not None else (b"\x00\x00\x00\x00" if big_endian else b"\x00\x01\x00\x00")
@@ -69,8 +77,15 @@ def cdr_imu(t_ns: int, row: np.ndarray, frame_id: str = "imu_link", big_endian: 
     return head + body + struct.pack(f"{e}37d", *d)
 
 
-def write_ros2(path: Path, t: np.ndarray, rows: np.ndarray, *, compression: CompressionType = CompressionType.ZSTD,
-               chunk_size: int = 16 * 1024, topic: str = "/imu/data") -> Path:
+def write_ros2(
+    path: Path,
+    t: np.ndarray,
+    rows: np.ndarray,
+    *,
+    compression: CompressionType = CompressionType.ZSTD,
+    chunk_size: int = 16 * 1024,
+    topic: str = "/imu/data",
+) -> Path:
     """Write with mcap-ros2-support's Writer (its own CDR serializer)."""
     from mcap_ros2.writer import Writer as Ros2Writer
 
@@ -96,17 +111,36 @@ def write_ros2(path: Path, t: np.ndarray, rows: np.ndarray, *, compression: Comp
     return path
 
 
-def write_raw(path: Path, topics: dict[str, tuple[np.ndarray, np.ndarray]], *, compression: CompressionType = CompressionType.ZSTD,
-              chunk_size: int = 16 * 1024, use_chunking: bool = True, index_types: IndexType = IndexType.ALL,
-              big_endian: bool = False, encap: bytes | None = None, other_schema: bool = False) -> Path:
-    """Raw mcap Writer with struct-packed CDR; optional extra non-IMU channels (another schema, schemaless)."""
+def write_raw(
+    path: Path,
+    topics: dict[str, tuple[np.ndarray, np.ndarray]],
+    *,
+    compression: CompressionType = CompressionType.ZSTD,
+    chunk_size: int = 16 * 1024,
+    use_chunking: bool = True,
+    index_types: IndexType = IndexType.ALL,
+    big_endian: bool = False,
+    encap: bytes | None = None,
+    other_schema: bool = False,
+) -> Path:
+    """Raw mcap Writer with struct-packed CDR; optional non-IMU channels (another schema, schemaless)."""
     with open(path, "wb") as f:
-        w = Writer(f, chunk_size=chunk_size, compression=compression, index_types=index_types, use_chunking=use_chunking)
+        w = Writer(
+            f,
+            chunk_size=chunk_size,
+            compression=compression,
+            index_types=index_types,
+            use_chunking=use_chunking,
+        )
         w.start(profile="ros2", library="allanrs-tests")
         sid = w.register_schema(name="sensor_msgs/msg/Imu", encoding="ros2msg", data=IMU_MSGDEF.encode())
-        chans = {name: w.register_channel(topic=name, message_encoding="cdr", schema_id=sid) for name in topics}
+        chans = {
+            name: w.register_channel(topic=name, message_encoding="cdr", schema_id=sid) for name in topics
+        }
         if other_schema:
-            pid = w.register_schema(name="geometry_msgs/msg/PoseStamped", encoding="ros2msg", data=b"std_msgs/Header header")
+            pid = w.register_schema(
+                name="geometry_msgs/msg/PoseStamped", encoding="ros2msg", data=b"std_msgs/Header header"
+            )
             pose = w.register_channel(topic="/pose", message_encoding="cdr", schema_id=pid)
             blob = w.register_channel(topic="/blob", message_encoding="json", schema_id=0)
         n_max = max((t.size for t, _ in topics.values()), default=0)
@@ -114,9 +148,20 @@ def write_raw(path: Path, topics: dict[str, tuple[np.ndarray, np.ndarray]], *, c
             for name, (t, rows) in topics.items():
                 if i < t.size:
                     data = cdr_imu(int(t[i]), rows[i], big_endian=big_endian, encap=encap)
-                    w.add_message(channel_id=chans[name], log_time=int(t[i]) + 500, publish_time=int(t[i]), data=data, sequence=i)
+                    w.add_message(
+                        channel_id=chans[name],
+                        log_time=int(t[i]) + 500,
+                        publish_time=int(t[i]),
+                        data=data,
+                        sequence=i,
+                    )
             if other_schema and i % 10 == 0:
-                w.add_message(channel_id=pose, log_time=int(i), publish_time=int(i), data=b"\x00\x01\x00\x00" + bytes(40))
+                w.add_message(
+                    channel_id=pose,
+                    log_time=int(i),
+                    publish_time=int(i),
+                    data=b"\x00\x01\x00\x00" + bytes(40),
+                )
                 w.add_message(channel_id=blob, log_time=int(i), publish_time=int(i), data=b'{"a": 1}')
         w.finish()
     return path

@@ -8,12 +8,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-import mcap_fixtures as mf
 import numpy as np
 import pytest
-from conftest import shared_dir
 
+import mcap_fixtures as mf
 from allanrs import cli
+from conftest import shared_dir
 
 DATA = shared_dir() / "data"
 
@@ -34,7 +34,9 @@ def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     rng = np.random.default_rng(4)
     rows = 0.01 * rng.standard_normal((20_000, 6))
     rows[:, 5] += 9.80665
-    return mf.write_raw(tmp_path_factory.mktemp("cli") / "static.mcap", {"/imu/data": (t, rows)}, other_schema=True)
+    return mf.write_raw(
+        tmp_path_factory.mktemp("cli") / "static.mcap", {"/imu/data": (t, rows)}, other_schema=True
+    )
 
 
 def test_info_mcap(capsys, bag: Path) -> None:
@@ -46,7 +48,7 @@ def test_info_mcap(capsys, bag: Path) -> None:
 
 
 def test_analyze_mcap_writes_all_outputs(capsys, bag: Path, tmp_path: Path) -> None:
-    rc, out, err = run(capsys, "analyze", str(bag), "--out", str(tmp_path), "-q", "--taus", "octave")
+    rc, _out, err = run(capsys, "analyze", str(bag), "--out", str(tmp_path), "-q", "--taus", "octave")
     assert rc == 0, err
     for name in ("allan.png", "allan.csv", "result.json", "imu.yaml"):
         assert (tmp_path / name).stat().st_size > 0
@@ -118,7 +120,9 @@ def test_help_everywhere(capsys, cmd) -> None:
 
 
 def test_console_script_exit_code() -> None:
-    p = subprocess.run([sys.executable, "-m", "allanrs.cli", "info", "/nonexistent.mcap"], capture_output=True, text=True)
+    p = subprocess.run(
+        [sys.executable, "-m", "allanrs.cli", "info", "/nonexistent.mcap"], capture_output=True, text=True
+    )
     assert p.returncode == 1
     assert p.stderr.strip().startswith("allanrs-cli: error:") and "Traceback" not in p.stderr
 

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import shared_dir
 
 import allanrs as ar
+from conftest import shared_dir
 
 DATA = shared_dir() / "data"
 
@@ -65,7 +65,9 @@ def test_ulog_values_equal_ulog2csv_export(ulg: str, csv: str) -> None:
     col = {n: i for i, n in enumerate(names)}
     np.testing.assert_array_equal(rec.t_ns, tab[:, col["timestamp"]].astype(np.int64) * 1000)
     for i in range(3):
-        np.testing.assert_array_equal(rec.gyro[:, i].astype(np.float32), tab[:, col[f"gyro_rad[{i}]"]].astype(np.float32))
+        np.testing.assert_array_equal(
+            rec.gyro[:, i].astype(np.float32), tab[:, col[f"gyro_rad[{i}]"]].astype(np.float32)
+        )
         np.testing.assert_array_equal(
             rec.accel[:, i].astype(np.float32), tab[:, col[f"accelerometer_m_s2[{i}]"]].astype(np.float32)
         )
@@ -88,7 +90,10 @@ def _csv(path: Path, header: str, t, rows) -> Path:
     with open(path, "w") as f:
         f.write(header + "\n")
         for ti, r in zip(t, rows, strict=True):
-            f.write(",".join([repr(ti if isinstance(ti, int) else float(ti))] + [repr(float(v)) for v in r]) + "\n")
+            f.write(
+                ",".join([repr(ti if isinstance(ti, int) else float(ti))] + [repr(float(v)) for v in r])
+                + "\n"
+            )
     return path
 
 
@@ -96,8 +101,11 @@ def _csv(path: Path, header: str, t, rows) -> Path:
     ("header", "scale"),
     [
         ("t,gx,gy,gz,ax,ay,az", 1e9),
-        ("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
-         "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]", 1.0),
+        (
+            "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+            "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]",
+            1.0,
+        ),
         ("timestamp_us,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z", 1e3),
     ],
     ids=["short", "euroc", "long-us"],

@@ -5,13 +5,13 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
-import mcap_fixtures as mf
 import numpy as np
 import pytest
-from conftest import shared_dir
 from mcap.writer import CompressionType, IndexType
 
 import allanrs as ar
+import mcap_fixtures as mf
+from conftest import shared_dir
 
 
 def bits(a: np.ndarray) -> np.ndarray:
@@ -97,7 +97,7 @@ def test_several_topics_and_other_schemas(tmp_path: Path, data) -> None:
     t, rows = data
     t2, rows2 = mf.imu_values(700, seed=9, fs=100.0)
     p = mf.write_raw(tmp_path / "multi.mcap", {"/imu/a": (t, rows), "/imu/b": (t2, rows2)}, other_schema=True)
-    with pytest.raises(ar.AllanError, match="2 IMU topics .*/imu/a, /imu/b"):
+    with pytest.raises(ar.AllanError, match=r"2 IMU topics .*/imu/a, /imu/b"):
         ar.io.read(p)
     assert_same(ar.io.read(p, "/imu/a"), t, rows)
     assert_same(ar.io.read(p, "/imu/b"), t2, rows2)
@@ -111,7 +111,9 @@ def test_several_topics_and_other_schemas(tmp_path: Path, data) -> None:
 
 
 @pytest.mark.parametrize("fraction", [0.5, 0.93])
-def test_truncated_file_reads_the_complete_prefix_and_warns(tmp_path: Path, ros2_zstd: Path, data, fraction) -> None:
+def test_truncated_file_reads_the_complete_prefix_and_warns(
+    tmp_path: Path, ros2_zstd: Path, data, fraction
+) -> None:
     t, rows = data
     p = mf.truncate(ros2_zstd, tmp_path / "cut.mcap", fraction)
     with pytest.warns(RuntimeWarning, match="ends"):
@@ -185,7 +187,9 @@ def test_conformance_catalog_counts_match_expected_json() -> None:
     checked = 0
     real = [f for f in conformance_files() if not is_lfs_pointer(f)]
     if not real:
-        pytest.skip("the shared conformance .mcap files are Git LFS pointers (only the .json expectations are real)")
+        pytest.skip(
+            "the shared conformance .mcap files are Git LFS pointers (only the .json expectations are real)"
+        )
     for f in real:
         exp = json.loads(f.with_suffix(".json").read_text())
         want: dict[str, int] = {}
@@ -214,5 +218,5 @@ def test_real_rosbag2_file_without_imu() -> None:
         "/cub1/joy_serial_status": ("std_msgs/msg/UInt16MultiArray", 1_555),
     }
     assert cat["n_chunks"] == 4
-    with pytest.raises(ar.AllanError, match="no sensor_msgs/msg/Imu.*topics: /cub1/"):
+    with pytest.raises(ar.AllanError, match=r"no sensor_msgs/msg/Imu.*topics: /cub1/"):
         ar.io.read(CUBS)

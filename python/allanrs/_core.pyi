@@ -1,3 +1,4 @@
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -17,4 +18,21 @@ def oadev(
     n_taus: int,
     taus: list[float] | None,
     stop_ratio: float,
+) -> dict[str, Any]: ...
+def mcap_catalog(path: str) -> dict[str, Any]: ...
+def mcap_stamps(
+    path: str, *, topic: str | None, time: str, progress: Callable[[int, int], None] | None = None
+) -> dict[str, Any]: ...
+def mcap_read(
+    path: str, *, topic: str | None, time: str, progress: Callable[[int, int], None] | None = None
+) -> dict[str, Any]: ...
+def mcap_stream_oadev(
+    path: str,
+    *,
+    topic: str | None,
+    time: str,
+    taus_name: str,
+    n_taus: int,
+    stop_ratio: float,
+    progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]: ...

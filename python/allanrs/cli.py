@@ -11,7 +11,6 @@ not installed are skipped (``_optional``), so later issues plug in without touch
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
 import sys
@@ -85,7 +84,6 @@ def stage_read_and_adev(args: argparse.Namespace) -> Analysis:
         return Analysis(result=res, source=src)
     path = Path(args.file)
     if path.suffix.lower() == ".mcap" and not args.in_memory:
-        _warm_up_plotting()
         with aio.progress_bar(not args.quiet, "reading") as cb:
             res = aio.stream_adev(path, args.topic, time=args.time, taus=name, n_taus=n_taus, progress=cb)
         return Analysis(result=res, source=res.extra["source"], stamps=res.extra["stamps"])
@@ -97,19 +95,6 @@ def stage_read_and_adev(args: argparse.Namespace) -> Analysis:
     res = adev(rec.samples, rec.fs, taus=name, n_taus=n_taus, axes=rec.axes, units=rec.axis_units)
     a.result = res
     return a
-
-
-def _warm_up_plotting() -> None:
-    """Import matplotlib on a thread while Rust streams the file without the GIL (saves ~0.5 s)."""
-    import threading
-
-    def warm() -> None:
-        with contextlib.suppress(Exception):
-            from . import plot
-
-            plot._pyplot()
-
-    threading.Thread(target=warm, daemon=True).start()
 
 
 def stage_timing(rec: aio.ImuRecording) -> Analysis:
@@ -183,7 +168,8 @@ def stage_kalibr(a: Analysis) -> None:
         if not v.get("K_identified", True):
             need = 40 * v.get("tau_min_s", a.result.tau[-1])  # τ up to 10·τ_min under the L/4 stop rule
             a.warnings.append(
-                f"{ax}: no +1/2 (rate random walk) region: K is an upper bound read at τ = {v['K_tau_range_s'][1]:.3g} s; "
+                f"{ax}: no +1/2 (rate random walk) region: K is an upper bound read at "
+                f"τ = {v['K_tau_range_s'][1]:.3g} s; "
                 f"record longer (≈ {need / 3600:.1f} h or more) to identify it"
             )
     st = a.stamps or {}
@@ -194,7 +180,8 @@ def stage_kalibr(a: Analysis) -> None:
         )
     if st.get("n_gaps"):
         a.warnings.append(
-            f"timestamps: {st['n_gaps']} gap(s) longer than 1.5 × the median interval (max {st['max_dt_ns'] / 1e6:.3g} ms)"
+            f"timestamps: {st['n_gaps']} gap(s) longer than 1.5 × the median interval "
+            f"(max {st['max_dt_ns'] / 1e6:.3g} ms)"
         )
     if a.source.get("truncated"):
         a.warnings.append(f"file truncated: {a.source['truncated']}")
@@ -211,7 +198,8 @@ def write_csv(result: AllanResult, path: Path) -> None:
         return u.replace("/", "per").replace("^", "")
 
     header = ["tau_s", "m", "n_pairs"] + [
-        f"adev_{a}_{unit_tag(u)}" if u else f"adev_{a}" for a, u in zip(result.axes, result.units, strict=True)
+        f"adev_{a}_{unit_tag(u)}" if u else f"adev_{a}"
+        for a, u in zip(result.axes, result.units, strict=True)
     ]
     cols = [result.tau, result.m, result.n_pairs, result.adev_2d]
     fmt = ["%.9g", "%d", "%d"] + ["%.9e"] * result.n_axes
@@ -273,16 +261,20 @@ def write_yaml(a: Analysis, path: Path) -> None:
     ]
     if "read-off" in str(k.get("method", "")):
         lines += [
-            "# METHOD: graphical READ-OFF, not a fit: N = the -1/2 line through τ <= τ_min/10 read at τ = 1 s,",
+            "# METHOD: graphical READ-OFF, not a fit:",
+            "# N = the -1/2 line through τ <= τ_min/10 read at τ = 1 s,",
             "# K = the +1/2 line through τ >= 3 τ_min read at τ = 3 s (τ_min: τ of the ADEV minimum).",
         ]
     else:
         lines.append(f"# METHOD: {k.get('method', 'fitted noise model')}")
-    lines.append("# Value used per field: the mean of the three axes (the largest is in result.json). Per axis:")
+    lines.append(
+        "# Value used per field: the mean of the three axes (the largest is in result.json). Per axis:"
+    )
     for ax, v in k.get("axes", {}).items():
         note = "" if v.get("K_identified", True) else " (no +1/2 region: upper bound)"
         lines.append(
-            f"#   {ax:8s} N = {v['N']:.4e} {v['unit']}/sqrt(Hz) (τ {v['N_tau_range_s'][0]:.3g}..{v['N_tau_range_s'][1]:.3g} s)"
+            f"#   {ax:8s} N = {v['N']:.4e} {v['unit']}/sqrt(Hz) "
+            f"(τ {v['N_tau_range_s'][0]:.3g}..{v['N_tau_range_s'][1]:.3g} s)"
             f"  K = {v['K']:.4e} (τ {v['K_tau_range_s'][0]:.3g}..{v['K_tau_range_s'][1]:.3g} s){note}"
         )
     for w in a.warnings:
@@ -332,8 +324,12 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
         print(f"  {ax:8s} ADEV(τ={res.tau[i1]:.3g} s) = {res.adev_2d[i1, j]:.3e} {res.units[j]}")
     k = a.kalibr
     print(f"Kalibr ({k.get('method', '?')}):")
-    for key in ("gyroscope_noise_density", "gyroscope_random_walk", "accelerometer_noise_density",
-                "accelerometer_random_walk"):
+    for key in (
+        "gyroscope_noise_density",
+        "gyroscope_random_walk",
+        "accelerometer_noise_density",
+        "accelerometer_random_walk",
+    ):
         if key in k:
             print(f"  {key}: {k[key]:.4e}")
     truth = a.source.get("truth")
@@ -379,12 +375,14 @@ def _info(args: argparse.Namespace) -> int:
     path = Path(args.file)
     if path.suffix.lower() != ".mcap":
         rec = aio.read(path, args.topic, columns=args.columns, fs=args.fs)
-        print(f"{path}: {rec.source.get('format')}{' ' + rec.source['topic'] if rec.source.get('topic') else ''}")
+        print(f"{path}: {rec.source.get('format')} {rec.source.get('topic') or ''}".rstrip())
         print(f"  axes: {', '.join(rec.axes)}")
         print(f"  timing: {_fmt_stamps(aio.stamp_summary(rec.t_ns))}")
         return 0
     cat = aio.catalog(path)
-    kind = "indexed (summary, chunk index, statistics)" if cat["indexed"] else "linear scan (no usable summary)"
+    kind = (
+        "indexed (summary, chunk index, statistics)" if cat["indexed"] else "linear scan (no usable summary)"
+    )
     comp = ", ".join(f"{k or 'none'} x{v}" for k, v in cat["compressions"].items()) or "no chunks"
     print(f"{path}: MCAP, {cat['file_bytes']} bytes, {cat['n_chunks']} chunk(s) [{comp}], {kind}")
     if cat["summary_note"]:
@@ -397,9 +395,15 @@ def _info(args: argparse.Namespace) -> int:
     if not cat["channels"]:
         print("  no channels")
     for ch in cat["channels"]:
-        rate = f", {ch['message_count'] / span:.4g} Hz (log time)" if span > 0 and ch["message_count"] > 1 else ""
+        rate = (
+            f", {ch['message_count'] / span:.4g} Hz (log time)"
+            if span > 0 and ch["message_count"] > 1
+            else ""
+        )
         schema = ch["schema_name"] or "no schema"
-        print(f"  {ch['topic']}  [{schema}, {ch['message_encoding'] or '?'}]  {ch['message_count']} msgs{rate}")
+        print(
+            f"  {ch['topic']}  [{schema}, {ch['message_encoding'] or '?'}]  {ch['message_count']} msgs{rate}"
+        )
     imu_topics = sorted({c["topic"] for c in cat["channels"] if c["is_imu"]})
     if not imu_topics:
         print("  no sensor_msgs/msg/Imu (CDR) topic")
@@ -416,6 +420,7 @@ def _info(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and docs)."""
+
     def common_flags(suppress: bool) -> argparse.ArgumentParser:
         c = argparse.ArgumentParser(add_help=False)
         kw: dict[str, Any] = {"default": argparse.SUPPRESS} if suppress else {}
@@ -425,10 +430,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     common, sub_common = common_flags(False), common_flags(True)
     reading = argparse.ArgumentParser(add_help=False)
-    reading.add_argument("--topic", help="MCAP IMU topic (default: the only one); ULog: sensor_combined, sensor_gyro[:i]")
-    reading.add_argument("--time", choices=("header", "log"), default="header",
-                         help="MCAP sample times: header.stamp (default) or MCAP log time")
-    reading.add_argument("--columns", help="CSV columns 'time,gx,gy,gz,ax,ay,az' when the header is not recognised")
+    reading.add_argument(
+        "--topic", help="MCAP IMU topic (default: the only one); ULog: sensor_combined, sensor_gyro[:i]"
+    )
+    reading.add_argument(
+        "--time",
+        choices=("header", "log"),
+        default="header",
+        help="MCAP sample times: header.stamp (default) or MCAP log time",
+    )
+    reading.add_argument(
+        "--columns", help="CSV columns 'time,gx,gy,gz,ax,ay,az' when the header is not recognised"
+    )
     reading.add_argument("--fs", type=float, help="sample rate in Hz for inputs without times (NPY (N,6))")
     p = argparse.ArgumentParser(
         prog="allanrs-cli",
@@ -438,19 +451,38 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"allanrs {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
-    i = sub.add_parser("info", parents=[sub_common, reading], help="topics, counts, rate, duration, timing of a recording",
-                       description="Describe a recording: topics with schema and message counts, rate, duration, timing.")
+    i = sub.add_parser(
+        "info",
+        parents=[sub_common, reading],
+        help="topics, counts, rate, duration, timing of a recording",
+        description="Describe a recording: topics with schema and message counts, rate, duration, timing.",
+    )
     i.add_argument("file", help="recording (.mcap, .ulg, .csv, .npy, .npz)")
     i.set_defaults(func=_info)
-    a = sub.add_parser("analyze", parents=[sub_common, reading], help="Allan deviation and Kalibr noise model of a recording",
-                       description="Six-axis overlapping Allan deviation of a static recording (or of --example); "
-                       "writes allan.png, allan.csv, result.json and imu.yaml.")
+    a = sub.add_parser(
+        "analyze",
+        parents=[sub_common, reading],
+        help="Allan deviation and Kalibr noise model of a recording",
+        description="Six-axis overlapping Allan deviation of a static recording (or of --example); "
+        "writes allan.png, allan.csv, result.json and imu.yaml.",
+    )
     a.add_argument("file", nargs="?", help="recording to analyse (.mcap, .ulg, .csv, .npy, .npz)")
     a.add_argument("--example", action="store_true", help="analyse an embedded synthetic six-axis recording")
     a.add_argument("--out", default=".", help="output directory (default: current directory)")
-    a.add_argument("--taus", type=_parse_taus, default=("log", 100), help="τ grid: log[:N] (default log:100), octave, decade, all")
-    a.add_argument("--terms", default="auto", help="noise terms to fit: auto or e.g. white,flicker,rrw (needs the fit stage)")
-    a.add_argument("--in-memory", action="store_true", help="MCAP: read all samples into memory instead of streaming")
+    a.add_argument(
+        "--taus",
+        type=_parse_taus,
+        default=("log", 100),
+        help="τ grid: log[:N] (default log:100), octave, decade, all",
+    )
+    a.add_argument(
+        "--terms",
+        default="auto",
+        help="noise terms to fit: auto or e.g. white,flicker,rrw (needs the fit stage)",
+    )
+    a.add_argument(
+        "--in-memory", action="store_true", help="MCAP: read all samples into memory instead of streaming"
+    )
     a.set_defaults(func=_analyze)
     return p
 

@@ -160,7 +160,9 @@ def adev(
     axes_t = tuple(axes) if axes is not None else default_axes(k)
     units_t = tuple(units) if units is not None else default_units(k)
     if len(axes_t) != k or len(units_t) != k:
-        raise AllanError(f"`axes` and `units` need {k} names (one per column), got {len(axes_t)} and {len(units_t)}")
+        raise AllanError(
+            f"`axes` and `units` need {k} names (one per column), got {len(axes_t)} and {len(units_t)}"
+        )
     return AllanResult(
         tau=out["tau"],
         m=out["m"].astype(np.int64),

@@ -77,7 +77,11 @@ class ImuRecording:
     @property
     def axes(self) -> tuple[str, ...]:
         """Names of the columns of :attr:`samples`."""
-        return tuple(a for a in IMU_AXES if (a[0] == "g" and self.gyro is not None) or (a[0] == "a" and self.accel is not None))
+        return tuple(
+            a
+            for a in IMU_AXES
+            if (a[0] == "g" and self.gyro is not None) or (a[0] == "a" and self.accel is not None)
+        )
 
     @property
     def axis_units(self) -> tuple[str, ...]:
@@ -156,7 +160,9 @@ def catalog(path: str | Path) -> dict[str, Any]:
     return _core.mcap_catalog(str(path))
 
 
-def _read_mcap(path: Path, topic: str | None, time: TimeSource, progress: ProgressCallback | None) -> ImuRecording:
+def _read_mcap(
+    path: Path, topic: str | None, time: TimeSource, progress: ProgressCallback | None
+) -> ImuRecording:
     out = _core.mcap_read(str(path), topic=topic, time=time, progress=progress)
     data = out["data"]
     cat = out["catalog"]
@@ -181,7 +187,9 @@ def _warn_truncated(cat: dict[str, Any]) -> None:
         import warnings
 
         warnings.warn(
-            f"{cat['path']}: {cat['truncated']}; the messages before that point were read", RuntimeWarning, stacklevel=3
+            f"{cat['path']}: {cat['truncated']}; the messages before that point were read",
+            RuntimeWarning,
+            stacklevel=3,
         )
 
 
@@ -288,10 +296,14 @@ def _read_ulog(path: Path, topic: str | None) -> ImuRecording:
     name, _, inst = (topic or "sensor_combined").partition(":")
     instance = int(inst) if inst.isdigit() else 0
     if name not in ("sensor_combined", "sensor_gyro", "sensor_accel"):
-        raise AllanError(f"`topic` for ULog must be sensor_combined, sensor_gyro[:i] or sensor_accel[:i], got {topic!r}")
+        raise AllanError(
+            f"`topic` for ULog must be sensor_combined, sensor_gyro[:i] or sensor_accel[:i], got {topic!r}"
+        )
     with open(path, "rb") as f:
         if f.read(7) != b"ULog\x01\x12\x35":
-            raise AllanError(f"{path}: not a readable ULog file (the magic bytes 'ULog' 01 12 35 are missing)")
+            raise AllanError(
+                f"{path}: not a readable ULog file (the magic bytes 'ULog' 01 12 35 are missing)"
+            )
         f.seek(0)
         try:
             u = ULog(f, message_name_filter_list=[name])
@@ -308,7 +320,9 @@ def _read_ulog(path: Path, topic: str | None) -> ImuRecording:
         t_us = d["timestamp"].astype(np.int64)
         gyro = np.column_stack([d[f"gyro_rad[{i}]"] for i in range(3)]).astype(np.float64)
         accel = np.column_stack([d[f"accelerometer_m_s2[{i}]"] for i in range(3)]).astype(np.float64)
-        src["time_source"] = "timestamp (gyro sample time; accel = timestamp + accelerometer_timestamp_relative)"
+        src["time_source"] = (
+            "timestamp (gyro sample time; accel = timestamp + accelerometer_timestamp_relative)"
+        )
     else:
         key = "timestamp_sample" if "timestamp_sample" in d else "timestamp"
         t_us = d[key].astype(np.int64)
@@ -327,19 +341,46 @@ def _read_ulog(path: Path, topic: str | None) -> ImuRecording:
 # ---------------------------------------------------------------------------------------------
 # CSV
 
-_TIME_NAMES = ("t", "time", "timestamp", "stamp", "t_s", "time_s", "t_ns", "timestamp_ns", "time_ns", "t_us",
-               "timestamp_us", "time_us", "t_ms", "timestamp_ms", "time_ms", "header.stamp", "field.header.stamp")
+_TIME_NAMES = (
+    "t",
+    "time",
+    "timestamp",
+    "stamp",
+    "t_s",
+    "time_s",
+    "t_ns",
+    "timestamp_ns",
+    "time_ns",
+    "t_us",
+    "timestamp_us",
+    "time_us",
+    "t_ms",
+    "timestamp_ms",
+    "time_ms",
+    "header.stamp",
+    "field.header.stamp",
+)
 _TRIPLES = {
-    "gyro": (("gx", "gy", "gz"), ("gyro_x", "gyro_y", "gyro_z"), ("gyr_x", "gyr_y", "gyr_z"), ("wx", "wy", "wz"),
-             ("omega_x", "omega_y", "omega_z"), ("w_rs_s_x", "w_rs_s_y", "w_rs_s_z"),
-             ("angular_velocity_x", "angular_velocity_y", "angular_velocity_z"),
-             ("angular_velocity.x", "angular_velocity.y", "angular_velocity.z"),
-             ("gyro_rad0", "gyro_rad1", "gyro_rad2")),
-    "accel": (("ax", "ay", "az"), ("accel_x", "accel_y", "accel_z"), ("acc_x", "acc_y", "acc_z"),
-              ("a_rs_s_x", "a_rs_s_y", "a_rs_s_z"),
-              ("linear_acceleration_x", "linear_acceleration_y", "linear_acceleration_z"),
-              ("linear_acceleration.x", "linear_acceleration.y", "linear_acceleration.z"),
-              ("accelerometer_m_s20", "accelerometer_m_s21", "accelerometer_m_s22")),
+    "gyro": (
+        ("gx", "gy", "gz"),
+        ("gyro_x", "gyro_y", "gyro_z"),
+        ("gyr_x", "gyr_y", "gyr_z"),
+        ("wx", "wy", "wz"),
+        ("omega_x", "omega_y", "omega_z"),
+        ("w_rs_s_x", "w_rs_s_y", "w_rs_s_z"),
+        ("angular_velocity_x", "angular_velocity_y", "angular_velocity_z"),
+        ("angular_velocity.x", "angular_velocity.y", "angular_velocity.z"),
+        ("gyro_rad0", "gyro_rad1", "gyro_rad2"),
+    ),
+    "accel": (
+        ("ax", "ay", "az"),
+        ("accel_x", "accel_y", "accel_z"),
+        ("acc_x", "acc_y", "acc_z"),
+        ("a_rs_s_x", "a_rs_s_y", "a_rs_s_z"),
+        ("linear_acceleration_x", "linear_acceleration_y", "linear_acceleration_z"),
+        ("linear_acceleration.x", "linear_acceleration.y", "linear_acceleration.z"),
+        ("accelerometer_m_s20", "accelerometer_m_s21", "accelerometer_m_s22"),
+    ),
 }
 
 
@@ -377,7 +418,9 @@ def _read_csv(path: Path, columns: Sequence[str] | None) -> ImuRecording:
     if columns is not None:
         want = [c.strip() for c in (columns.split(",") if isinstance(columns, str) else columns)]
         if len(want) != 7:
-            raise AllanError(f"`columns` must name 7 columns (time, gx, gy, gz, ax, ay, az), got {len(want)}: {want}")
+            raise AllanError(
+                f"`columns` must name 7 columns (time, gx, gy, gz, ax, ay, az), got {len(want)}: {want}"
+            )
         pick = []
         for w in want:
             if w in raw:
@@ -435,7 +478,10 @@ def _read_npy(path: Path, fs: float | None) -> ImuRecording:
         with obj:
             keys = set(obj.files)
             if not {"gyro", "accel"} <= keys:
-                raise AllanError(f"{path}: an .npz needs arrays 'gyro' and 'accel' (N, 3) and 't_ns' or 't_s'; has {sorted(keys)}")
+                raise AllanError(
+                    f"{path}: an .npz needs arrays 'gyro' and 'accel' (N, 3) and 't_ns' or 't_s'; "
+                    f"has {sorted(keys)}"
+                )
             gyro = np.asarray(obj["gyro"], dtype=np.float64)
             accel = np.asarray(obj["accel"], dtype=np.float64)
             if "t_ns" in keys:
@@ -449,7 +495,10 @@ def _read_npy(path: Path, fs: float | None) -> ImuRecording:
     else:
         a = np.asarray(obj, dtype=np.float64)
         if a.ndim != 2 or a.shape[1] not in (6, 7):
-            raise AllanError(f"{path}: an .npy must be (N, 7) [t_s, gx, gy, gz, ax, ay, az] or (N, 6) with fs=, got {a.shape}")
+            raise AllanError(
+                f"{path}: an .npy must be (N, 7) [t_s, gx, gy, gz, ax, ay, az] or (N, 6) with fs=, "
+                f"got {a.shape}"
+            )
         if a.shape[1] == 7:
             t_ns = np.rint(a[:, 0] * 1e9).astype(np.int64)
             a = a[:, 1:]
@@ -459,7 +508,9 @@ def _read_npy(path: Path, fs: float | None) -> ImuRecording:
             raise AllanError(f"{path}: an (N, 6) .npy has no times; give the sample rate (fs=, CLI --fs)")
         gyro, accel = a[:, :3], a[:, 3:]
     if gyro.shape != accel.shape or gyro.ndim != 2 or gyro.shape[1] != 3 or t_ns.shape != (gyro.shape[0],):
-        raise AllanError(f"{path}: shapes do not match: t {t_ns.shape}, gyro {gyro.shape}, accel {accel.shape}")
+        raise AllanError(
+            f"{path}: shapes do not match: t {t_ns.shape}, gyro {gyro.shape}, accel {accel.shape}"
+        )
     order = np.argsort(t_ns, kind="stable")
     return ImuRecording(t_ns=t_ns[order], gyro=gyro[order], accel=accel[order], source=src)
 
@@ -519,7 +570,8 @@ def read(
     >>> import numpy as np, allanrs as ar, tempfile, os
     >>> d = tempfile.mkdtemp(); p = os.path.join(d, "imu.npz")
     >>> rng = np.random.default_rng(0)
-    >>> np.savez(p, t_s=np.arange(1000) / 100.0, gyro=rng.standard_normal((1000, 3)), accel=rng.standard_normal((1000, 3)))
+    >>> g, a = rng.standard_normal((1000, 3)), rng.standard_normal((1000, 3))
+    >>> np.savez(p, t_s=np.arange(1000) / 100.0, gyro=g, accel=a)
     >>> rec = ar.io.read(p)
     >>> rec.n, round(rec.fs, 6), rec.samples.shape
     (1000, 100.0, (1000, 6))

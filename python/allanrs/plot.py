@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -46,7 +44,9 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
     for j, u in enumerate(result.units):
         groups.setdefault(u, []).append(j)
     if ax is None:
-        fig, axs = plt.subplots(1, len(groups), figsize=(6.4 * len(groups), 4.8), layout="constrained", squeeze=False)
+        fig, axs = plt.subplots(
+            1, len(groups), figsize=(6.4 * len(groups), 4.8), layout="constrained", squeeze=False
+        )
         panels = list(axs[0])
     else:
         fig, panels = ax.figure, [ax] * len(groups)
@@ -62,5 +62,3 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
         fig.savefig(path, dpi=120)
         plt.close(fig)
     return fig
-
-

@@ -63,15 +63,31 @@ impl StreamOadev {
     pub fn new(k: usize, ms: Vec<usize>) -> Result<Self> {
         let bad = |message: String| AllanError::InvalidParameter { name: "m", message };
         if k == 0 {
-            return Err(AllanError::InvalidParameter { name: "axes", message: "must be >= 1, got 0".into() });
+            return Err(AllanError::InvalidParameter {
+                name: "axes",
+                message: "must be >= 1, got 0".into(),
+            });
         }
         if ms.is_empty() || ms[0] == 0 || ms.windows(2).any(|w| w[0] >= w[1]) {
-            return Err(bad(format!("must be ascending, unique cluster sizes >= 1, got {ms:?}")));
+            return Err(bad(format!(
+                "must be ascending, unique cluster sizes >= 1, got {ms:?}"
+            )));
         }
         let m_max = *ms.last().unwrap_or(&1);
         let cap = 2 * m_max + BLOCK + 1;
-        let axis = Axis { ring: vec![0.0; cap], theta: Neumaier::new(), sums: vec![Neumaier::new(); ms.len()] };
-        Ok(Self { ms, cap, axes: vec![axis; k], mean: None, n: 0, pending: Vec::with_capacity(k * BLOCK) })
+        let axis = Axis {
+            ring: vec![0.0; cap],
+            theta: Neumaier::new(),
+            sums: vec![Neumaier::new(); ms.len()],
+        };
+        Ok(Self {
+            ms,
+            cap,
+            axes: vec![axis; k],
+            mean: None,
+            n: 0,
+            pending: Vec::with_capacity(k * BLOCK),
+        })
     }
 
     /// Number of axes.
@@ -98,7 +114,11 @@ impl StreamOadev {
         }
         if let Some(i) = rows.iter().position(|v| !v.is_finite()) {
             let count = rows.iter().filter(|v| !v.is_finite()).count();
-            return Err(AllanError::NonFinite { count, first_index: self.n_samples() + i / k, axis: i % k });
+            return Err(AllanError::NonFinite {
+                count,
+                first_index: self.n_samples() + i / k,
+                axis: i % k,
+            });
         }
         let mut rest = rows;
         while !rest.is_empty() {
@@ -120,7 +140,9 @@ impl StreamOadev {
             return;
         }
         let mean = self.mean.get_or_insert_with(|| {
-            (0..k).map(|a| crate::sum::sum((0..b).map(|i| self.pending[i * k + a])) / b as f64).collect()
+            (0..k)
+                .map(|a| crate::sum::sum((0..b).map(|i| self.pending[i * k + a])) / b as f64)
+                .collect()
         });
         let (pending, ms, cap, n) = (&self.pending, &self.ms, self.cap, self.n);
         self.axes.par_iter_mut().enumerate().for_each(|(a, ax)| {
@@ -143,7 +165,9 @@ impl StreamOadev {
         if l < 2 {
             return Err(AllanError::TooShort { n: l, need: 2 });
         }
-        let keep: Vec<usize> = (0..self.ms.len()).filter(|&t| 2 * self.ms[t] <= l).collect();
+        let keep: Vec<usize> = (0..self.ms.len())
+            .filter(|&t| 2 * self.ms[t] <= l)
+            .collect();
         let m: Vec<usize> = keep.iter().map(|&t| self.ms[t]).collect();
         let n_terms: Vec<usize> = m.iter().map(|&mi| l - 2 * mi + 1).collect();
         let avar = self
@@ -153,29 +177,54 @@ impl StreamOadev {
                 keep.iter()
                     .zip(&m)
                     .zip(&n_terms)
-                    .map(|((&t, &mi), &nt)| ax.sums[t].value() / (2.0 * (mi as f64).powi(2) * nt as f64))
+                    .map(|((&t, &mi), &nt)| {
+                        ax.sums[t].value() / (2.0 * (mi as f64).powi(2) * nt as f64)
+                    })
                     .collect()
             })
             .collect();
         let tau = m.iter().map(|&mi| mi as f64 / fs).collect();
-        Ok(Oadev { m, tau, n_terms, avar, n_rate_samples: l })
+        Ok(Oadev {
+            m,
+            tau,
+            n_terms,
+            avar,
+            n_rate_samples: l,
+        })
     }
 }
 
 impl Axis {
     /// Integrate `b` new samples of axis `a` and add the completed terms of every `m`.
     #[allow(clippy::too_many_arguments)]
-    fn absorb(&mut self, rows: &[f64], k: usize, a: usize, mean: f64, ms: &[usize], cap: usize, n: usize, b: usize) {
+    fn absorb(
+        &mut self,
+        rows: &[f64],
+        k: usize,
+        a: usize,
+        mean: f64,
+        ms: &[usize],
+        cap: usize,
+        n: usize,
+        b: usize,
+    ) {
         // θ index of the new points: n+1 ..= n+b (θ_0 = 0 was written by `new`).
+        let mut pos = (n + 1) % cap;
         for i in 0..b {
             self.theta.add(rows[i * k + a] - mean);
-            self.ring[(n + 1 + i) % cap] = self.theta.value();
+            self.ring[pos] = self.theta.value();
+            pos += 1;
+            if pos == cap {
+                pos = 0;
+            }
         }
         let k_hi = n + b; // newest θ index
         for (t, &m) in ms.iter().enumerate() {
             // terms j with j + 2m in [n+1, n+b]
             let j0 = (n + 1).saturating_sub(2 * m);
-            let Some(j1) = (k_hi + 1).checked_sub(2 * m) else { continue };
+            let Some(j1) = (k_hi + 1).checked_sub(2 * m) else {
+                continue;
+            };
             if j1 <= j0 {
                 continue;
             }
@@ -213,7 +262,9 @@ mod tests {
         let k = cols.len();
         let n = cols[0].len();
         let mut s = StreamOadev::new(k, ms.to_vec()).unwrap();
-        let rows: Vec<f64> = (0..n).flat_map(|i| cols.iter().map(move |c| c[i])).collect();
+        let rows: Vec<f64> = (0..n)
+            .flat_map(|i| cols.iter().map(move |c| c[i]))
+            .collect();
         for p in rows.chunks(piece * k) {
             s.push(p).unwrap();
         }
@@ -223,12 +274,22 @@ mod tests {
     #[test]
     fn equals_batch_across_many_blocks_and_wraps() {
         let n = 3 * BLOCK + 1234;
-        let y: Vec<f64> = (0..n).map(|i| ((i * 7919) % 1013) as f64 * 1e-3 + 9.81).collect();
+        let y: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 1013) as f64 * 1e-3 + 9.81)
+            .collect();
         let z: Vec<f64> = (0..n).map(|i| (((i * 31) % 97) as f64).sin()).collect();
         let ms = vec![1, 2, 7, 100, BLOCK - 1, BLOCK, BLOCK + 3, n / 2];
         let s = stream(&[y.clone(), z.clone()], &ms, 5000);
-        let opts = Options { grid: TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect()), ..Options::default() };
-        let b = oadev(&[Series::contiguous(&y), Series::contiguous(&z)], 1.0, &opts).unwrap();
+        let opts = Options {
+            grid: TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect()),
+            ..Options::default()
+        };
+        let b = oadev(
+            &[Series::contiguous(&y), Series::contiguous(&z)],
+            1.0,
+            &opts,
+        )
+        .unwrap();
         assert_eq!(s.m, b.m);
         assert_eq!(s.n_terms, b.n_terms);
         for a in 0..2 {
@@ -241,15 +302,21 @@ mod tests {
     #[test]
     fn drops_m_too_large_for_the_stream_and_rejects_bad_input() {
         let y: Vec<f64> = (0..10).map(|i| i as f64 * 0.37 % 1.0).collect();
-        let s = stream(&[y.clone()], &[1, 5, 6], 3);
+        let s = stream(std::slice::from_ref(&y), &[1, 5, 6], 3);
         assert_eq!(s.m, vec![1, 5]);
         assert!(rel(s.avar[0][0], reference::oavar_rate(&y, 1)) < 1e-12);
         assert!(StreamOadev::new(1, vec![2, 1]).is_err());
         assert!(StreamOadev::new(0, vec![1]).is_err());
         let mut s = StreamOadev::new(2, vec![1]).unwrap();
         assert!(s.push(&[1.0, 2.0, 3.0]).is_err());
-        assert!(matches!(s.push(&[1.0, f64::NAN]), Err(AllanError::NonFinite { axis: 1, .. })));
-        assert!(matches!(StreamOadev::new(1, vec![1]).unwrap().finish(1.0), Err(AllanError::TooShort { .. })));
+        assert!(matches!(
+            s.push(&[1.0, f64::NAN]),
+            Err(AllanError::NonFinite { axis: 1, .. })
+        ));
+        assert!(matches!(
+            StreamOadev::new(1, vec![1]).unwrap().finish(1.0),
+            Err(AllanError::TooShort { .. })
+        ));
     }
 
     #[test]
@@ -264,7 +331,7 @@ mod tests {
         #[test]
         fn stream_equals_reference(y in prop::collection::vec(-1e3..1e3f64, 4..3000), m in 1usize..40, piece in 1usize..700) {
             prop_assume!(2 * m <= y.len());
-            let s = stream(&[y.clone()], &[m], piece);
+            let s = stream(std::slice::from_ref(&y), &[m], piece);
             let want = reference::oavar_rate(&y, m);
             let tol = 64.0 * f64::EPSILON * y.len() as f64;
             prop_assert!((s.avar[0][0] - want).abs() <= tol * want.max(1e-300) + 1e-300, "{} vs {}", s.avar[0][0], want);

@@ -42,7 +42,10 @@ fn run<T: Send>(
                 Python::attach(|py| -> PyResult<()> {
                     py.check_signals()?;
                     if let Some(cb) = progress {
-                        cb.call1(py, (ctl.done_bytes.load(Relaxed), ctl.total_bytes.load(Relaxed)))?;
+                        cb.call1(
+                            py,
+                            (ctl.done_bytes.load(Relaxed), ctl.total_bytes.load(Relaxed)),
+                        )?;
                     }
                     Ok(())
                 })
@@ -55,7 +58,9 @@ fn run<T: Send>(
                     return Err(e);
                 }
             }
-            let out = h.join().map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("allanrs worker panicked"))?;
+            let out = h.join().map_err(|_| {
+                pyo3::exceptions::PyRuntimeError::new_err("allanrs worker panicked")
+            })?;
             let out = out.map_err(PyAllanErr)?;
             tick()?;
             Ok(out)
@@ -64,7 +69,8 @@ fn run<T: Send>(
 }
 
 fn catalog(py: Python<'_>, path: &str) -> PyResult<Catalog> {
-    py.detach(|| mcap::catalog(path)).map_err(|e| PyAllanErr(e).into())
+    py.detach(|| mcap::catalog(path))
+        .map_err(|e| PyAllanErr(e).into())
 }
 
 fn catalog_dict<'py>(py: Python<'py>, c: &Catalog) -> PyResult<Bound<'py, PyDict>> {
@@ -196,7 +202,9 @@ pub fn mcap_stream_oadev<'py>(
     };
     let c = catalog(py, path)?;
     let ctl = Control::default();
-    let r = run(py, &ctl, progress.as_ref(), |ctl| stream_mcap_oadev(&c, &opts, ctl, &mut SortChunk))?;
+    let r = run(py, &ctl, progress.as_ref(), |ctl| {
+        stream_mcap_oadev(&c, &opts, ctl, &mut SortChunk)
+    })?;
     let d = crate::oadev::to_dict(py, r.oadev)?;
     d.set_item("topic", r.topic)?;
     d.set_item("fs", r.fs)?;

@@ -45,7 +45,8 @@ fn run<T: Sample + Element>(
     opts: &Options,
 ) -> Result<Oadev, PyAllanErr> {
     let cols = convert::columns(arr)?;
-    py.detach(|| core_oadev(&cols, fs, opts)).map_err(PyAllanErr)
+    py.detach(|| core_oadev(&cols, fs, opts))
+        .map_err(PyAllanErr)
 }
 
 pub fn to_dict(py: Python<'_>, r: Oadev) -> PyResult<Bound<'_, PyDict>> {
@@ -55,9 +56,22 @@ pub fn to_dict(py: Python<'_>, r: Oadev) -> PyResult<Bound<'_, PyDict>> {
     let flat: Vec<f64> = r.avar.into_iter().flatten().collect();
     let avar = numpy::ndarray::Array2::from_shape_vec((k, n_tau), flat)
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    d.set_item("m", r.m.into_iter().map(|m| m as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item(
+        "m",
+        r.m.into_iter()
+            .map(|m| m as u64)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
     d.set_item("tau", r.tau.into_pyarray(py))?;
-    d.set_item("n_pairs", r.n_terms.into_iter().map(|m| m as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item(
+        "n_pairs",
+        r.n_terms
+            .into_iter()
+            .map(|m| m as u64)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
     d.set_item("avar", avar.into_pyarray(py))?;
     d.set_item("n_rate_samples", r.n_rate_samples)?;
     Ok(d)

@@ -47,7 +47,10 @@ pub fn byte_order(buf: &[u8]) -> Result<bool> {
             "unsupported encapsulation {h:02x?}: only plain CDR (00 01 = little endian, 00 00 = big endian) \
              is decoded; XCDR2 and parameter-list encodings align float64 differently"
         ))),
-        None => Err(err(format!("payload of {} byte(s) is shorter than the 4-byte encapsulation header", buf.len()))),
+        None => Err(err(format!(
+            "payload of {} byte(s) is shorter than the 4-byte encapsulation header",
+            buf.len()
+        ))),
     }
 }
 
@@ -63,25 +66,48 @@ pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
         let s: [u8; 4] = body
             .get(o..o + 4)
             .and_then(|s| s.try_into().ok())
-            .ok_or_else(|| err(format!("truncated: {} byte(s), the Imu header needs at least 16", buf.len())))?;
-        Ok(if le { u32::from_le_bytes(s) } else { u32::from_be_bytes(s) })
+            .ok_or_else(|| {
+                err(format!(
+                    "truncated: {} byte(s), the Imu header needs at least 16",
+                    buf.len()
+                ))
+            })?;
+        Ok(if le {
+            u32::from_le_bytes(s)
+        } else {
+            u32::from_be_bytes(s)
+        })
     };
     let sec = u32_at(0)? as i32;
     let nsec = u32_at(4)?;
     let len = u32_at(8)? as usize;
     if nsec >= 1_000_000_000 {
-        return Err(err(format!("header.stamp.nanosec = {nsec} is not below 1e9 (not an Imu message?)")));
+        return Err(err(format!(
+            "header.stamp.nanosec = {nsec} is not below 1e9 (not an Imu message?)"
+        )));
     }
-    let str_end = 12usize.checked_add(len).filter(|&e| e <= body.len()).ok_or_else(|| {
-        err(format!("truncated: frame_id length {len} runs past the end of a {}-byte payload", buf.len()))
-    })?;
+    let str_end = 12usize
+        .checked_add(len)
+        .filter(|&e| e <= body.len())
+        .ok_or_else(|| {
+            err(format!(
+                "truncated: frame_id length {len} runs past the end of a {}-byte payload",
+                buf.len()
+            ))
+        })?;
     if len > 0 && body[str_end - 1] != 0 {
-        return Err(err(format!("frame_id of length {len} is not NUL-terminated (not plain CDR?)")));
+        return Err(err(format!(
+            "frame_id of length {len} is not NUL-terminated (not plain CDR?)"
+        )));
     }
     let a = (str_end + 7) & !7;
     let end = a + 8 * BODY_DOUBLES;
     if body.len() < end {
-        return Err(err(format!("truncated: an Imu with a {len}-byte frame_id needs {} bytes, got {}", end + 4, buf.len())));
+        return Err(err(format!(
+            "truncated: an Imu with a {len}-byte frame_id needs {} bytes, got {}",
+            end + 4,
+            buf.len()
+        )));
     }
     if body.len() - end > 7 {
         return Err(err(format!(
@@ -93,7 +119,11 @@ pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
     let f = |i: usize| {
         let mut s = [0u8; 8];
         s.copy_from_slice(&body[a + 8 * i..a + 8 * i + 8]);
-        if le { f64::from_le_bytes(s) } else { f64::from_be_bytes(s) }
+        if le {
+            f64::from_le_bytes(s)
+        } else {
+            f64::from_be_bytes(s)
+        }
     };
     Ok(ImuMessage {
         stamp_ns: i64::from(sec) * 1_000_000_000 + i64::from(nsec),
@@ -106,7 +136,13 @@ pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
 /// [`decode_imu`], for fixtures and round-trip tests.
 pub fn encode_imu(m: &ImuMessage, frame_id: &str, little_endian: bool) -> Vec<u8> {
     let mut b: Vec<u8> = vec![0, u8::from(little_endian), 0, 0];
-    let put32 = |b: &mut Vec<u8>, v: u32| b.extend(if little_endian { v.to_le_bytes() } else { v.to_be_bytes() });
+    let put32 = |b: &mut Vec<u8>, v: u32| {
+        b.extend(if little_endian {
+            v.to_le_bytes()
+        } else {
+            v.to_be_bytes()
+        })
+    };
     let sec = m.stamp_ns.div_euclid(1_000_000_000);
     let nsec = m.stamp_ns.rem_euclid(1_000_000_000);
     put32(&mut b, sec as i32 as u32);
@@ -122,7 +158,11 @@ pub fn encode_imu(m: &ImuMessage, frame_id: &str, little_endian: bool) -> Vec<u8
     d[13..16].copy_from_slice(&m.gyro);
     d[25..28].copy_from_slice(&m.accel);
     for v in d {
-        b.extend(if little_endian { v.to_le_bytes() } else { v.to_be_bytes() });
+        b.extend(if little_endian {
+            v.to_le_bytes()
+        } else {
+            v.to_be_bytes()
+        });
     }
     b
 }
@@ -159,7 +199,11 @@ mod tests {
 
     #[test]
     fn big_endian_and_negative_sec() {
-        let m = ImuMessage { stamp_ns: -1_500_000_000, gyro: [1.0, -2.0, 3.5], accel: [0.1, 0.2, 9.81] };
+        let m = ImuMessage {
+            stamp_ns: -1_500_000_000,
+            gyro: [1.0, -2.0, 3.5],
+            accel: [0.1, 0.2, 9.81],
+        };
         let b = encode_imu(&m, "", false);
         assert_eq!(&b[..2], &[0, 0]);
         assert_eq!(b.len(), 316);
@@ -172,7 +216,10 @@ mod tests {
         let cases: Vec<(Vec<u8>, &str)> = vec![
             (vec![], "shorter than the 4-byte"),
             (vec![0, 7, 0, 0], "unsupported encapsulation"),
-            ([&[0u8, 0x0b, 0, 0][..], &good[4..]].concat(), "unsupported encapsulation"),
+            (
+                [&[0u8, 0x0b, 0, 0][..], &good[4..]].concat(),
+                "unsupported encapsulation",
+            ),
             (good[..10].to_vec(), "truncated"),
             (good[..300].to_vec(), "truncated"),
             ([&good[..], &[0u8; 8][..]].concat(), "bytes after the end"),
@@ -183,7 +230,12 @@ mod tests {
         }
         let mut huge = good.clone();
         huge[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
-        assert!(decode_imu(&huge).unwrap_err().to_string().contains("runs past"));
+        assert!(
+            decode_imu(&huge)
+                .unwrap_err()
+                .to_string()
+                .contains("runs past")
+        );
         let mut nonul = good.clone();
         nonul[24] = b'x';
         assert!(decode_imu(&nonul).unwrap_err().to_string().contains("NUL"));

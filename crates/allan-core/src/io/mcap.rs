@@ -78,7 +78,11 @@ impl ChannelInfo {
 enum Block {
     /// A chunk record at `offset` (opcode byte) of `length` bytes (whole record); the channels
     /// it holds when known.
-    Chunk { offset: u64, length: u64, channels: Option<BTreeSet<u16>> },
+    Chunk {
+        offset: u64,
+        length: u64,
+        channels: Option<BTreeSet<u16>>,
+    },
     /// A message record outside any chunk.
     Message { offset: u64, length: u64 },
 }
@@ -92,7 +96,9 @@ impl Block {
 
     fn may_hold(&self, ids: &BTreeSet<u16>) -> bool {
         match self {
-            Block::Chunk { channels: Some(c), .. } => !c.is_disjoint(ids),
+            Block::Chunk {
+                channels: Some(c), ..
+            } => !c.is_disjoint(ids),
             _ => true,
         }
     }
@@ -162,31 +168,55 @@ struct Src {
 
 impl Src {
     fn io(&self, e: std::io::Error) -> AllanError {
-        AllanError::Io { path: self.path.clone(), message: e.to_string() }
+        AllanError::Io {
+            path: self.path.clone(),
+            message: e.to_string(),
+        }
     }
 
     fn fmt(&self, message: String) -> AllanError {
-        AllanError::Format { path: self.path.clone(), message }
+        AllanError::Format {
+            path: self.path.clone(),
+            message,
+        }
     }
 
     fn read_at(&self, offset: u64, len: u64) -> Result<Vec<u8>> {
         let end = offset.checked_add(len).filter(|&e| e <= self.len);
         if end.is_none() || len > MAX_CHUNK_BYTES {
-            return Err(self.fmt(format!("record of {len} bytes at byte {offset} runs past the end of the file")));
+            return Err(self.fmt(format!(
+                "record of {len} bytes at byte {offset} runs past the end of the file"
+            )));
         }
         let mut buf = vec![0u8; len as usize];
-        self.file.read_exact_at(&mut buf, offset).map_err(|e| self.io(e))?;
+        self.file
+            .read_exact_at(&mut buf, offset)
+            .map_err(|e| self.io(e))?;
         Ok(buf)
     }
 }
 
 fn open(path: &str) -> Result<Src> {
-    let file = File::open(path).map_err(|e| AllanError::Io { path: path.into(), message: e.to_string() })?;
-    let len = file.metadata().map_err(|e| AllanError::Io { path: path.into(), message: e.to_string() })?.len();
-    let src = Src { file, len, path: path.into() };
+    let file = File::open(path).map_err(|e| AllanError::Io {
+        path: path.into(),
+        message: e.to_string(),
+    })?;
+    let len = file
+        .metadata()
+        .map_err(|e| AllanError::Io {
+            path: path.into(),
+            message: e.to_string(),
+        })?
+        .len();
+    let src = Src {
+        file,
+        len,
+        path: path.into(),
+    };
     let head = src.read_at(0, 8.min(len))?;
     if head.as_slice() != MAGIC {
-        return Err(src.fmt("not an MCAP file (the magic bytes 89 4d 43 41 50 30 0d 0a are missing)".into()));
+        return Err(src
+            .fmt("not an MCAP file (the magic bytes 89 4d 43 41 50 30 0d 0a are missing)".into()));
     }
     Ok(src)
 }
@@ -214,7 +244,9 @@ fn read_summary(src: &Src) -> std::result::Result<Option<mcap::Summary>, String>
     let mut f = src.file.try_clone().map_err(|e| e.to_string())?;
     let run = || -> std::result::Result<Option<mcap::Summary>, String> {
         let mut r = SummaryReader::new_with_options(
-            SummaryReaderOptions::default().with_file_size(src.len).with_record_length_limit(MAX_CHUNK_BYTES as usize),
+            SummaryReaderOptions::default()
+                .with_file_size(src.len)
+                .with_record_length_limit(MAX_CHUNK_BYTES as usize),
         );
         while let Some(ev) = r.next_event() {
             match ev.map_err(|e| e.to_string())? {
@@ -230,11 +262,15 @@ fn read_summary(src: &Src) -> std::result::Result<Option<mcap::Summary>, String>
         }
         Ok(r.finish())
     };
-    catch_unwind(AssertUnwindSafe(run)).unwrap_or_else(|_| Err("the MCAP summary parser failed".into()))
+    catch_unwind(AssertUnwindSafe(run))
+        .unwrap_or_else(|_| Err("the MCAP summary parser failed".into()))
 }
 
 fn from_summary(src: &Src, s: &mcap::Summary) -> std::result::Result<Catalog, String> {
-    let stats = s.stats.as_ref().ok_or("the summary has no statistics record")?;
+    let stats = s
+        .stats
+        .as_ref()
+        .ok_or("the summary has no statistics record")?;
     if s.chunk_indexes.is_empty() {
         return Err("the summary has no chunk index".into());
     }
@@ -243,9 +279,16 @@ fn from_summary(src: &Src, s: &mcap::Summary) -> std::result::Result<Catalog, St
     let mut idx: Vec<&records::ChunkIndex> = s.chunk_indexes.iter().collect();
     idx.sort_by_key(|c| c.chunk_start_offset);
     for ci in idx {
-        let ok = ci.chunk_start_offset.checked_add(ci.chunk_length).is_some_and(|e| e <= src.len) && ci.chunk_length > 9;
+        let ok = ci
+            .chunk_start_offset
+            .checked_add(ci.chunk_length)
+            .is_some_and(|e| e <= src.len)
+            && ci.chunk_length > 9;
         if !ok {
-            return Err(format!("chunk index points outside the file (offset {}, length {})", ci.chunk_start_offset, ci.chunk_length));
+            return Err(format!(
+                "chunk index points outside the file (offset {}, length {})",
+                ci.chunk_start_offset, ci.chunk_length
+            ));
         }
         *compressions.entry(ci.compression.clone()).or_insert(0) += 1;
         let channels = if ci.message_index_offsets.is_empty() {
@@ -253,7 +296,11 @@ fn from_summary(src: &Src, s: &mcap::Summary) -> std::result::Result<Catalog, St
         } else {
             Some(ci.message_index_offsets.keys().copied().collect())
         };
-        blocks.push(Block::Chunk { offset: ci.chunk_start_offset, length: ci.chunk_length, channels });
+        blocks.push(Block::Chunk {
+            offset: ci.chunk_start_offset,
+            length: ci.chunk_length,
+            channels,
+        });
     }
     let mut channels: Vec<ChannelInfo> = s
         .channels
@@ -261,14 +308,30 @@ fn from_summary(src: &Src, s: &mcap::Summary) -> std::result::Result<Catalog, St
         .map(|c| ChannelInfo {
             id: c.id,
             topic: c.topic.clone(),
-            schema_name: c.schema.as_ref().map(|x| x.name.clone()).unwrap_or_default(),
-            schema_encoding: c.schema.as_ref().map(|x| x.encoding.clone()).unwrap_or_default(),
+            schema_name: c
+                .schema
+                .as_ref()
+                .map(|x| x.name.clone())
+                .unwrap_or_default(),
+            schema_encoding: c
+                .schema
+                .as_ref()
+                .map(|x| x.encoding.clone())
+                .unwrap_or_default(),
             message_encoding: c.message_encoding.clone(),
-            message_count: stats.channel_message_counts.get(&c.id).copied().unwrap_or(0),
+            message_count: stats
+                .channel_message_counts
+                .get(&c.id)
+                .copied()
+                .unwrap_or(0),
         })
         .collect();
     channels.sort_by_key(|c| c.id);
-    let range = if stats.message_count == 0 { (0, 0) } else { (stats.message_start_time, stats.message_end_time) };
+    let range = if stats.message_count == 0 {
+        (0, 0)
+    } else {
+        (stats.message_start_time, stats.message_end_time)
+    };
     Ok(Catalog {
         path: src.path.clone(),
         file_bytes: src.len,
@@ -293,10 +356,14 @@ impl Defs {
     fn add(&mut self, rec: &Record<'_>) {
         match rec {
             Record::Schema { header, .. } => {
-                self.schemas.entry(header.id).or_insert_with(|| (header.name.clone(), header.encoding.clone()));
+                self.schemas
+                    .entry(header.id)
+                    .or_insert_with(|| (header.name.clone(), header.encoding.clone()));
             }
             Record::Channel(c) => {
-                self.channels.entry(c.id).or_insert_with(|| (c.topic.clone(), c.schema_id, c.message_encoding.clone()));
+                self.channels
+                    .entry(c.id)
+                    .or_insert_with(|| (c.topic.clone(), c.schema_id, c.message_encoding.clone()));
             }
             _ => {}
         }
@@ -321,11 +388,15 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
     let mut pos = 8u64;
     loop {
         if pos == src.len {
-            truncated = Some(format!("the file ends at byte {pos} without a footer (recording not finished?)"));
+            truncated = Some(format!(
+                "the file ends at byte {pos} without a footer (recording not finished?)"
+            ));
             break;
         }
         if pos + 9 > src.len {
-            truncated = Some(format!("the file ends inside a record header at byte {pos}"));
+            truncated = Some(format!(
+                "the file ends inside a record header at byte {pos}"
+            ));
             break;
         }
         let h = src.read_at(pos, 9)?;
@@ -334,7 +405,9 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
         lb.copy_from_slice(&h[1..9]);
         let len = u64::from_le_bytes(lb);
         let Some(end) = (pos + 9).checked_add(len).filter(|&e| e <= src.len) else {
-            truncated = Some(format!("record (opcode 0x{opcode:02x}) at byte {pos} needs {len} bytes; the file ends first"));
+            truncated = Some(format!(
+                "record (opcode 0x{opcode:02x}) at byte {pos} needs {len} bytes; the file ends first"
+            ));
             break;
         };
         match opcode {
@@ -344,7 +417,10 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
                 let rec = parse(src, opcode, &body, pos)?;
                 defs.add(&rec);
             }
-            op::MESSAGE => blocks.push(Block::Message { offset: pos, length: 9 + len }),
+            op::MESSAGE => blocks.push(Block::Message {
+                offset: pos,
+                length: 9 + len,
+            }),
             op::CHUNK => {
                 // compression string sits after three u64 and a u32
                 let head = src.read_at(pos + 9, (len).min(32 + 4 + 256))?;
@@ -356,13 +432,19 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
                     .map(|b| String::from_utf8_lossy(b).into_owned())
                     .unwrap_or_else(|| "?".into());
                 *compressions.entry(comp).or_insert(0) += 1;
-                blocks.push(Block::Chunk { offset: pos, length: 9 + len, channels: None });
+                blocks.push(Block::Chunk {
+                    offset: pos,
+                    length: 9 + len,
+                    channels: None,
+                });
             }
             _ => {}
         }
         pos = end;
         if pos == src.len && truncated.is_none() {
-            truncated = Some(format!("the file ends at byte {pos} without a data-end record or footer"));
+            truncated = Some(format!(
+                "the file ends at byte {pos} without a data-end record or footer"
+            ));
             break;
         }
     }
@@ -410,7 +492,10 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
             }
         })
         .collect();
-    let n_chunks = kept.iter().filter(|b| matches!(b, Block::Chunk { .. })).count();
+    let n_chunks = kept
+        .iter()
+        .filter(|b| matches!(b, Block::Chunk { .. }))
+        .count();
     Ok(Catalog {
         path: src.path.clone(),
         file_bytes: src.len,
@@ -418,7 +503,11 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
         indexed: false,
         n_chunks,
         compressions,
-        log_time_range_ns: if t_min == u64::MAX { (0, 0) } else { (t_min, t_max) },
+        log_time_range_ns: if t_min == u64::MAX {
+            (0, 0)
+        } else {
+            (t_min, t_max)
+        },
         truncated,
         summary_note: None,
         blocks: kept,
@@ -428,28 +517,51 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
 fn parse<'a>(src: &Src, opcode: u8, body: &'a [u8], pos: u64) -> Result<Record<'a>> {
     match catch_unwind(AssertUnwindSafe(|| mcap::parse_record(opcode, body))) {
         Ok(Ok(r)) => Ok(r),
-        Ok(Err(e)) => Err(src.fmt(format!("malformed record (opcode 0x{opcode:02x}) at byte {pos}: {e}"))),
-        Err(_) => Err(src.fmt(format!("malformed record (opcode 0x{opcode:02x}) at byte {pos}"))),
+        Ok(Err(e)) => Err(src.fmt(format!(
+            "malformed record (opcode 0x{opcode:02x}) at byte {pos}: {e}"
+        ))),
+        Err(_) => Err(src.fmt(format!(
+            "malformed record (opcode 0x{opcode:02x}) at byte {pos}"
+        ))),
     }
 }
 
 /// One record inside a block: a message (parsed here, without copying) or anything else.
 enum Rec<'a> {
-    Msg { channel_id: u16, sequence: u32, log_time: u64, data: &'a [u8] },
+    Msg {
+        channel_id: u16,
+        sequence: u32,
+        log_time: u64,
+        data: &'a [u8],
+    },
     Other(u8, &'a [u8]),
 }
 
 fn le_u64(b: &[u8], at: usize) -> Option<u64> {
-    b.get(at..at + 8).and_then(|s| <[u8; 8]>::try_from(s).ok()).map(u64::from_le_bytes)
+    b.get(at..at + 8)
+        .and_then(|s| <[u8; 8]>::try_from(s).ok())
+        .map(u64::from_le_bytes)
 }
 
 fn le_u32(b: &[u8], at: usize) -> Option<u32> {
-    b.get(at..at + 4).and_then(|s| <[u8; 4]>::try_from(s).ok()).map(u32::from_le_bytes)
+    b.get(at..at + 4)
+        .and_then(|s| <[u8; 4]>::try_from(s).ok())
+        .map(u32::from_le_bytes)
 }
 
 fn message(body: &[u8]) -> Option<Rec<'_>> {
     let channel_id = u16::from_le_bytes(body.get(0..2)?.try_into().ok()?);
-    Some(Rec::Msg { channel_id, sequence: le_u32(body, 2)?, log_time: le_u64(body, 6)?, data: body.get(22..)? })
+    Some(Rec::Msg {
+        channel_id,
+        sequence: le_u32(body, 2)?,
+        log_time: le_u64(body, 6)?,
+        data: body.get(22..)?,
+    })
+}
+
+thread_local! {
+    /// One zstd decompression context per worker thread (creating one per chunk costs ~6 %).
+    static ZSTD: std::cell::RefCell<Option<zstd::bulk::Decompressor<'static>>> = const { std::cell::RefCell::new(None) };
 }
 
 /// Decompressed records of a chunk body (opcode and length stripped), CRC-checked.
@@ -458,7 +570,9 @@ fn chunk_records(src: &Src, body: &[u8], offset: u64) -> Result<Vec<u8>> {
     let size = le_u64(body, 16).ok_or_else(|| bad("header too short"))?;
     let crc = le_u32(body, 24).ok_or_else(|| bad("header too short"))?;
     let clen = le_u32(body, 28).ok_or_else(|| bad("header too short"))? as usize;
-    let comp = body.get(32..32 + clen).ok_or_else(|| bad("compression name runs past the record"))?;
+    let comp = body
+        .get(32..32 + clen)
+        .ok_or_else(|| bad("compression name runs past the record"))?;
     let csize = le_u64(body, 32 + clen).ok_or_else(|| bad("header too short"))?;
     let start = 40 + clen;
     let data = usize::try_from(csize)
@@ -466,21 +580,41 @@ fn chunk_records(src: &Src, body: &[u8], offset: u64) -> Result<Vec<u8>> {
         .and_then(|n| body.get(start..start.checked_add(n)?))
         .ok_or_else(|| bad("compressed size runs past the record"))?;
     if size > MAX_CHUNK_BYTES {
-        return Err(bad(&format!("{size} uncompressed bytes claimed (limit {MAX_CHUNK_BYTES})")));
+        return Err(bad(&format!(
+            "{size} uncompressed bytes claimed (limit {MAX_CHUNK_BYTES})"
+        )));
     }
     let out = match comp {
         b"" => data.to_vec(),
-        b"zstd" => zstd::bulk::decompress(data, size as usize).map_err(|e| bad(&format!("zstd: {e}")))?,
+        b"zstd" => ZSTD.with(|z| -> Result<Vec<u8>> {
+            let mut z = z.borrow_mut();
+            if z.is_none() {
+                *z = Some(zstd::bulk::Decompressor::new().map_err(|e| bad(&format!("zstd: {e}")))?);
+            }
+            let d = z.as_mut().ok_or_else(|| bad("zstd context"))?;
+            d.decompress(data, size as usize)
+                .map_err(|e| bad(&format!("zstd: {e}")))
+        })?,
         b"lz4" => {
             let mut v = Vec::with_capacity(size as usize);
             let dec = lz4::Decoder::new(data).map_err(|e| bad(&format!("lz4: {e}")))?;
-            dec.take(size + 1).read_to_end(&mut v).map_err(|e| bad(&format!("lz4: {e}")))?;
+            dec.take(size + 1)
+                .read_to_end(&mut v)
+                .map_err(|e| bad(&format!("lz4: {e}")))?;
             v
         }
-        other => return Err(bad(&format!("unsupported compression {:?}", String::from_utf8_lossy(other)))),
+        other => {
+            return Err(bad(&format!(
+                "unsupported compression {:?}",
+                String::from_utf8_lossy(other)
+            )));
+        }
     };
     if out.len() as u64 != size {
-        return Err(bad(&format!("decompressed to {} bytes, header says {size}", out.len())));
+        return Err(bad(&format!(
+            "decompressed to {} bytes, header says {size}",
+            out.len()
+        )));
     }
     if crc != 0 && crc32fast::hash(&out) != crc {
         return Err(bad("CRC mismatch of the decompressed records"));
@@ -489,31 +623,48 @@ fn chunk_records(src: &Src, body: &[u8], offset: u64) -> Result<Vec<u8>> {
 }
 
 /// Visit every record of a block (the message itself, or each record of a chunk).
-fn for_each_record(src: &Src, block: &Block, f: &mut dyn FnMut(Rec<'_>) -> Result<()>) -> Result<()> {
+fn for_each_record(
+    src: &Src,
+    block: &Block,
+    f: &mut dyn FnMut(Rec<'_>) -> Result<()>,
+) -> Result<()> {
     match block {
         Block::Message { offset, length } => {
             let buf = src.read_at(*offset, *length)?;
-            let rec = message(&buf[9..]).ok_or_else(|| src.fmt(format!("malformed message record at byte {offset}")))?;
+            let rec = message(&buf[9..])
+                .ok_or_else(|| src.fmt(format!("malformed message record at byte {offset}")))?;
             f(rec)
         }
         Block::Chunk { offset, length, .. } => {
             let buf = src.read_at(*offset, *length)?;
             if buf.first() != Some(&op::CHUNK) {
-                return Err(src.fmt(format!("chunk index points at byte {offset}, which is not a chunk record")));
+                return Err(src.fmt(format!(
+                    "chunk index points at byte {offset}, which is not a chunk record"
+                )));
             }
             let recs = chunk_records(src, &buf[9..], *offset)?;
             let mut pos = 0usize;
             while pos < recs.len() {
                 let (opcode, len) = match (recs.get(pos), le_u64(&recs, pos + 1)) {
                     (Some(&o), Some(l)) => (o, l),
-                    _ => return Err(src.fmt(format!("chunk at byte {offset}: record header cut at {pos}"))),
+                    _ => {
+                        return Err(src.fmt(format!(
+                            "chunk at byte {offset}: record header cut at {pos}"
+                        )));
+                    }
                 };
                 let body = usize::try_from(len)
                     .ok()
                     .and_then(|n| recs.get(pos + 9..(pos + 9).checked_add(n)?))
-                    .ok_or_else(|| src.fmt(format!("chunk at byte {offset}: record of {len} bytes runs past the chunk")))?;
+                    .ok_or_else(|| {
+                        src.fmt(format!(
+                            "chunk at byte {offset}: record of {len} bytes runs past the chunk"
+                        ))
+                    })?;
                 let rec = if opcode == op::MESSAGE {
-                    message(body).ok_or_else(|| src.fmt(format!("chunk at byte {offset}: malformed message record")))?
+                    message(body).ok_or_else(|| {
+                        src.fmt(format!("chunk at byte {offset}: malformed message record"))
+                    })?
                 } else {
                     Rec::Other(opcode, body)
                 };
@@ -535,16 +686,25 @@ fn guarded<T>(src: &Src, block: &Block, run: impl FnOnce() -> Result<T>) -> Resu
 }
 
 fn scan_block(src: &Src, block: &Block) -> BlockScan {
-    let mut s = BlockScan { t_min: u64::MAX, ..BlockScan::default() };
+    let mut s = BlockScan {
+        t_min: u64::MAX,
+        ..BlockScan::default()
+    };
     let r = guarded(src, block, || {
         for_each_record(src, block, &mut |rec| {
             match rec {
-                Rec::Msg { channel_id, log_time, .. } => {
+                Rec::Msg {
+                    channel_id,
+                    log_time,
+                    ..
+                } => {
                     *s.counts.entry(channel_id).or_insert(0) += 1;
                     s.t_min = s.t_min.min(log_time);
                     s.t_max = s.t_max.max(log_time);
                 }
-                Rec::Other(o @ (op::SCHEMA | op::CHANNEL), body) => s.defs.add(&parse(src, o, body, 0)?),
+                Rec::Other(o @ (op::SCHEMA | op::CHANNEL), body) => {
+                    s.defs.add(&parse(src, o, body, 0)?)
+                }
                 Rec::Other(..) => {}
             }
             Ok(())
@@ -569,12 +729,29 @@ pub fn select_imu(cat: &Catalog, topic: Option<&str>) -> Result<(String, BTreeSe
         let v: Vec<String> = cat
             .channels
             .iter()
-            .map(|c| format!("{} [{}{}]", c.topic, if c.schema_name.is_empty() { "no schema" } else { &c.schema_name },
-                             if c.message_encoding.is_empty() { String::new() } else { format!(", {}", c.message_encoding) }))
+            .map(|c| {
+                format!(
+                    "{} [{}{}]",
+                    c.topic,
+                    if c.schema_name.is_empty() {
+                        "no schema"
+                    } else {
+                        &c.schema_name
+                    },
+                    if c.message_encoding.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", {}", c.message_encoding)
+                    }
+                )
+            })
             .collect();
         format!("topics: {}", v.join(", "))
     };
-    let no = |message: String| AllanError::NoImuTopic { path: cat.path.clone(), message };
+    let no = |message: String| AllanError::NoImuTopic {
+        path: cat.path.clone(),
+        message,
+    };
     if let Some(t) = topic {
         let chans: Vec<&ChannelInfo> = cat.channels.iter().filter(|c| c.topic == t).collect();
         if chans.is_empty() {
@@ -589,12 +766,25 @@ pub fn select_imu(cat: &Catalog, topic: Option<&str>) -> Result<(String, BTreeSe
         }
         return Ok((t.to_string(), ids));
     }
-    let topics: BTreeSet<&str> = cat.channels.iter().filter(|c| c.is_imu()).map(|c| c.topic.as_str()).collect();
+    let topics: BTreeSet<&str> = cat
+        .channels
+        .iter()
+        .filter(|c| c.is_imu())
+        .map(|c| c.topic.as_str())
+        .collect();
     match topics.len() {
-        0 => Err(no(format!("no sensor_msgs/msg/Imu (CDR) topic in the file; {}", listing()))),
+        0 => Err(no(format!(
+            "no sensor_msgs/msg/Imu (CDR) topic in the file; {}",
+            listing()
+        ))),
         1 => {
             let t = topics.into_iter().next().unwrap_or_default().to_string();
-            let ids = cat.channels.iter().filter(|c| c.is_imu() && c.topic == t).map(|c| c.id).collect();
+            let ids = cat
+                .channels
+                .iter()
+                .filter(|c| c.is_imu() && c.topic == t)
+                .map(|c| c.id)
+                .collect();
             Ok((t, ids))
         }
         _ => Err(AllanError::InvalidParameter {
@@ -610,27 +800,48 @@ pub fn select_imu(cat: &Catalog, topic: Option<&str>) -> Result<(String, BTreeSe
 
 /// Number of messages on the channels `ids` (from the catalog).
 pub fn message_count(cat: &Catalog, ids: &BTreeSet<u16>) -> u64 {
-    cat.channels.iter().filter(|c| ids.contains(&c.id)).map(|c| c.message_count).sum()
+    cat.channels
+        .iter()
+        .filter(|c| ids.contains(&c.id))
+        .map(|c| c.message_count)
+        .sum()
 }
 
-fn decode_block(src: &Src, block: &Block, ids: &BTreeSet<u16>, time: TimeSource, topic: &str) -> Result<ImuBatch> {
+fn decode_block(
+    src: &Src,
+    block: &Block,
+    ids: &BTreeSet<u16>,
+    time: TimeSource,
+    topic: &str,
+) -> Result<ImuBatch> {
     let mut out = ImuBatch::default();
     guarded(src, block, || {
         for_each_record(src, block, &mut |rec| {
-            if let Rec::Msg { channel_id, sequence, log_time, data } = rec
+            if let Rec::Msg {
+                channel_id,
+                sequence,
+                log_time,
+                data,
+            } = rec
                 && ids.contains(&channel_id)
             {
                 let m = cdr::decode_imu(data).map_err(|e| {
-                    src.fmt(format!("message {sequence} (log time {log_time} ns) on {topic}: {e}"))
+                    src.fmt(format!(
+                        "message {sequence} (log time {log_time} ns) on {topic}: {e}"
+                    ))
                 })?;
                 let t = match time {
                     TimeSource::Header => m.stamp_ns,
                     TimeSource::Log => i64::try_from(log_time).map_err(|_| {
-                        src.fmt(format!("log time {log_time} ns does not fit a signed 64-bit integer"))
+                        src.fmt(format!(
+                            "log time {log_time} ns does not fit a signed 64-bit integer"
+                        ))
                     })?,
                 };
                 out.t_ns.push(t);
-                out.rows.push([m.gyro[0], m.gyro[1], m.gyro[2], m.accel[0], m.accel[1], m.accel[2]]);
+                out.rows.push([
+                    m.gyro[0], m.gyro[1], m.gyro[2], m.accel[0], m.accel[1], m.accel[2],
+                ]);
             }
             Ok(())
         })
@@ -654,7 +865,8 @@ pub fn stream_imu(
 ) -> Result<()> {
     let src = open(&cat.path)?;
     let blocks: Vec<&Block> = cat.blocks.iter().filter(|b| b.may_hold(ids)).collect();
-    ctl.total_bytes.store(blocks.iter().map(|b| b.bytes()).sum(), Ordering::Relaxed);
+    ctl.total_bytes
+        .store(blocks.iter().map(|b| b.bytes()).sum(), Ordering::Relaxed);
     let group = 4 * rayon::current_num_threads().max(1);
     // Decode group g+1 (rayon, on a producer thread) while the caller consumes group g.
     let (tx, rx) = std::sync::mpsc::sync_channel::<Result<ImuBatch>>(2 * group);
@@ -683,7 +895,7 @@ pub fn stream_imu(
             }
         });
         for d in rx.iter() {
-            if let Err(e) = d.and_then(|b| sink(b)) {
+            if let Err(e) = d.and_then(&mut *sink) {
                 ctl.cancel.store(true, Ordering::Relaxed);
                 drop(rx);
                 return Err(e);
@@ -697,9 +909,18 @@ pub fn stream_imu(
 ///
 /// # Errors
 /// As [`stream_imu`].
-pub fn read_imu(cat: &Catalog, ids: &BTreeSet<u16>, topic: &str, time: TimeSource, ctl: &Control) -> Result<ImuBatch> {
+pub fn read_imu(
+    cat: &Catalog,
+    ids: &BTreeSet<u16>,
+    topic: &str,
+    time: TimeSource,
+    ctl: &Control,
+) -> Result<ImuBatch> {
     let n = usize::try_from(message_count(cat, ids)).unwrap_or(0);
-    let mut all = ImuBatch { t_ns: Vec::with_capacity(n), rows: Vec::with_capacity(n) };
+    let mut all = ImuBatch {
+        t_ns: Vec::with_capacity(n),
+        rows: Vec::with_capacity(n),
+    };
     stream_imu(cat, ids, topic, time, ctl, &mut |b| {
         all.t_ns.extend(b.t_ns);
         all.rows.extend(b.rows);
@@ -708,7 +929,137 @@ pub fn read_imu(cat: &Catalog, ids: &BTreeSet<u16>, topic: &str, time: TimeSourc
     if all.t_ns.windows(2).any(|w| w[1] < w[0]) {
         let mut idx: Vec<usize> = (0..all.len()).collect();
         idx.sort_by_key(|&i| all.t_ns[i]);
-        all = ImuBatch { t_ns: idx.iter().map(|&i| all.t_ns[i]).collect(), rows: idx.iter().map(|&i| all.rows[i]).collect() };
+        all = ImuBatch {
+            t_ns: idx.iter().map(|&i| all.t_ns[i]).collect(),
+            rows: idx.iter().map(|&i| all.rows[i]).collect(),
+        };
     }
     Ok(all)
+}
+
+/// Fuzzing entry point: catalog the file at `path` and read its IMU topic (if any), returning
+/// the number of samples or the error text. Never panics on any input (that is what is fuzzed).
+pub fn fuzz_read(path: &str) -> std::result::Result<usize, String> {
+    let cat = catalog(path).map_err(|e| e.to_string())?;
+    let (topic, ids) = select_imu(&cat, None).map_err(|e| e.to_string())?;
+    let ctl = Control::default();
+    read_imu(&cat, &ids, &topic, TimeSource::Header, &ctl)
+        .map(|b| b.len())
+        .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::cdr::{ImuMessage, encode_imu};
+    use proptest::prelude::*;
+    use std::io::Cursor;
+
+    fn write_mcap(
+        n: usize,
+        comp: Option<mcap::Compression>,
+        chunk: u64,
+        big_endian: bool,
+    ) -> (Vec<u8>, Vec<ImuMessage>) {
+        let mut cur = Cursor::new(Vec::new());
+        let msgs: Vec<ImuMessage> = (0..n)
+            .map(|i| ImuMessage {
+                stamp_ns: 1_000_000_000 + i as i64 * 5_000_000,
+                gyro: [i as f64 * 1e-3, -(i as f64), 0.5],
+                accel: [0.1, 0.2, 9.80665 + i as f64 * 1e-9],
+            })
+            .collect();
+        {
+            let mut w = mcap::WriteOptions::new()
+                .compression(comp)
+                .chunk_size(Some(chunk))
+                .profile("ros2")
+                .create(&mut cur)
+                .unwrap();
+            let sid = w.add_schema("sensor_msgs/msg/Imu", "ros2msg", b"").unwrap();
+            let ch = w.add_channel(sid, "/imu", "cdr", &BTreeMap::new()).unwrap();
+            for (i, m) in msgs.iter().enumerate() {
+                let h = records::MessageHeader {
+                    channel_id: ch,
+                    sequence: i as u32,
+                    log_time: i as u64,
+                    publish_time: i as u64,
+                };
+                w.write_to_known_channel(&h, &encode_imu(m, "imu_link", !big_endian))
+                    .unwrap();
+            }
+            w.finish().unwrap();
+        }
+        (cur.into_inner(), msgs)
+    }
+
+    fn tmp(name: &str, bytes: &[u8]) -> String {
+        let dir = std::env::temp_dir().join(format!("allanrs-mcap-tests-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p.to_string_lossy().into_owned()
+    }
+
+    #[test]
+    fn rust_writer_round_trip_all_compressions() {
+        for (i, comp) in [
+            None,
+            Some(mcap::Compression::Zstd),
+            Some(mcap::Compression::Lz4),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let (bytes, msgs) = write_mcap(500, comp, 4096, i == 1);
+            let p = tmp(&format!("rt{i}.mcap"), &bytes);
+            let cat = catalog(&p).unwrap();
+            assert!(cat.indexed);
+            let (topic, ids) = select_imu(&cat, None).unwrap();
+            let b = read_imu(&cat, &ids, &topic, TimeSource::Header, &Control::default()).unwrap();
+            assert_eq!(b.len(), 500);
+            for (k, m) in msgs.iter().enumerate() {
+                assert_eq!(b.t_ns[k], m.stamp_ns);
+                assert_eq!(b.rows[k][..3], m.gyro);
+                assert_eq!(b.rows[k][3..], m.accel);
+            }
+        }
+    }
+
+    #[test]
+    fn cancel_stops_reading() {
+        let (bytes, _) = write_mcap(200, Some(mcap::Compression::Zstd), 1024, false);
+        let p = tmp("cancel.mcap", &bytes);
+        let cat = catalog(&p).unwrap();
+        let (topic, ids) = select_imu(&cat, None).unwrap();
+        let ctl = Control::default();
+        ctl.cancel.store(true, Ordering::Relaxed);
+        assert!(matches!(
+            read_imu(&cat, &ids, &topic, TimeSource::Header, &ctl),
+            Err(AllanError::Cancelled)
+        ));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        /// Mutation fuzz of the whole MCAP path: flip, overwrite, cut and splice bytes of valid
+        /// files; reading must return Ok or a clean error, never panic.
+        #[test]
+        fn mutated_files_never_panic(seed_file in 0usize..3, edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..4), 1..12)) {
+            let comps = [None, Some(mcap::Compression::Zstd), Some(mcap::Compression::Lz4)];
+            let (mut bytes, _) = write_mcap(60, comps[seed_file], 512, false);
+            for (idx, val, kind) in edits {
+                if bytes.is_empty() { break; }
+                let i = idx.index(bytes.len());
+                match kind {
+                    0 => bytes[i] = val,
+                    1 => bytes[i] ^= 1 << (val % 8),
+                    2 => bytes.truncate(i),
+                    _ => { let j = (i + val as usize) % bytes.len(); bytes.copy_within(i..i + 1, j); }
+                }
+            }
+            let p = tmp(&format!("fz{}.mcap", std::thread::current().name().unwrap_or("t").len()), &bytes);
+            let _ = fuzz_read(&p);
+        }
+    }
 }

@@ -124,7 +124,9 @@ pub fn stream_mcap_oadev(
     let tail = stage.finish()?;
     feed(&tail, &mut est, &mut stats)?;
     stats.close();
-    let fs = stats.mean_rate_hz().ok_or(crate::AllanError::BadRate { fs: f64::NAN })?;
+    let fs = stats
+        .mean_rate_hz()
+        .ok_or(crate::AllanError::BadRate { fs: f64::NAN })?;
     let oadev = est.finish(fs)?;
     Ok(StreamAnalysis {
         topic,

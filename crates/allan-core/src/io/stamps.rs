@@ -89,7 +89,11 @@ impl StampStats {
 
     /// Duration `t_n − t_1`, s.
     pub fn duration_s(&self) -> f64 {
-        if self.n < 2 { 0.0 } else { (self.last_ns as f64 - self.first_ns as f64) * 1e-9 }
+        if self.n < 2 {
+            0.0
+        } else {
+            (self.last_ns as f64 - self.first_ns as f64) * 1e-9
+        }
     }
 }
 
