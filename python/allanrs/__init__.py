@@ -6,7 +6,7 @@
 array([0.01, 0.02, 0.04])
 """
 
-from . import examples, plot, timing
+from . import examples, io, plot, timing
 from ._core import __version__
 from .estimate import adev
 from .exceptions import AllanError
@@ -27,6 +27,7 @@ __all__ = [
     "adev",
     "examples",
     "fit",
+    "io",
     "plot",
     "readoff",
     "resample",

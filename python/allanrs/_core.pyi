@@ -1,3 +1,4 @@
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -57,4 +58,21 @@ def resample(
     split_gap: float,
     duplicates: str,
     out_of_order: str,
+) -> dict[str, Any]: ...
+def mcap_catalog(path: str) -> dict[str, Any]: ...
+def mcap_stamps(
+    path: str, *, topic: str | None, time: str, progress: Callable[[int, int], None] | None = None
+) -> dict[str, Any]: ...
+def mcap_read(
+    path: str, *, topic: str | None, time: str, progress: Callable[[int, int], None] | None = None
+) -> dict[str, Any]: ...
+def mcap_stream_oadev(
+    path: str,
+    *,
+    topic: str | None,
+    time: str,
+    taus_name: str,
+    n_taus: int,
+    stop_ratio: float,
+    progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]: ...

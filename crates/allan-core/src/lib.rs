@@ -15,6 +15,8 @@
 //! * [`timing`] — timestamp check and classification of timing defects (§5);
 //! * [`resample`] — streaming resampler onto a uniform grid (§5.2 (d), §5.3);
 //! * [`segmented`] — overlapping ADEV pooled over gap-separated segments (§5.3 step 6);
+//! * [`stream`] — the same estimator in one streaming pass, bounded memory;
+//! * [`io`] — MCAP / ROS 2 CDR reading and the streaming analysis pass;
 //! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against.
 #![warn(missing_docs)]
 
@@ -23,6 +25,7 @@ pub mod error;
 pub mod grid;
 pub mod model;
 pub mod noise_id;
+pub mod io;
 pub mod oadev;
 pub mod phase;
 pub mod reference;
@@ -30,6 +33,7 @@ pub mod resample;
 pub mod segmented;
 pub mod series;
 pub mod simulate;
+pub mod stream;
 pub mod sum;
 pub mod timing;
 

@@ -128,6 +128,32 @@ pub fn alphas(theta: &[f64], ms: &[usize]) -> (Vec<i32>, usize) {
     (out, carried)
 }
 
+/// Noise type per τ from the local log-log slope `μ` of the AVAR curve itself, for streams that do
+/// not keep the phase: `AVAR ∝ τ^μ` with `μ = −α − 1` (THEORY.md §2.2), rounded and clamped to
+/// `α ∈ {−2, −1, 0, +2}` (`μ = −2` is read as quantization, +2; flicker angle noise shares it).
+///
+/// The slope at `i` is taken between the neighbours `i − 1` and `i + 1` (one-sided at the ends);
+/// a single τ is taken as white (`α = 0`).
+pub fn alphas_from_slope(tau: &[f64], avar: &[f64]) -> Vec<i32> {
+    let n = tau.len().min(avar.len());
+    (0..n)
+        .map(|i| {
+            if n < 2 {
+                return 0;
+            }
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            let mu = (avar[b].ln() - avar[a].ln()) / (tau[b].ln() - tau[a].ln());
+            if !mu.is_finite() {
+                return 0;
+            }
+            match (-mu - 1.0).round() as i32 {
+                a if a >= 1 => 2,
+                a => a.max(-2),
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -190,5 +216,18 @@ mod tests {
     fn constant_series_does_not_panic() {
         let th: Vec<f64> = (0..200).map(|i| i as f64).collect();
         assert!(lag1(&th, 1).is_some());
+    }
+
+    #[test]
+    fn slope_identification_reads_the_power_law() {
+        let tau: Vec<f64> = (0..10).map(|i| 2f64.powi(i)).collect();
+        let white: Vec<f64> = tau.iter().map(|t| 1.0 / t).collect();
+        let rrw: Vec<f64> = tau.iter().map(|t| t / 3.0).collect();
+        let quant: Vec<f64> = tau.iter().map(|t| 3.0 / (t * t)).collect();
+        let flat = vec![0.44; 10];
+        assert!(alphas_from_slope(&tau, &white).iter().all(|&a| a == 0));
+        assert!(alphas_from_slope(&tau, &rrw).iter().all(|&a| a == -2));
+        assert!(alphas_from_slope(&tau, &quant).iter().all(|&a| a == 2));
+        assert!(alphas_from_slope(&tau, &flat).iter().all(|&a| a == -1));
     }
 }

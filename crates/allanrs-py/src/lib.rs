@@ -5,6 +5,7 @@
 
 mod convert;
 mod error;
+mod io;
 mod model;
 mod oadev;
 mod segmented;
@@ -18,6 +19,8 @@ mod _core {
     use super::error::AllanError;
     #[pymodule_export]
     use super::model::{fit_curve, model_avar, simulate};
+    #[pymodule_export]
+    use super::io::{mcap_catalog, mcap_read, mcap_stamps, mcap_stream_oadev};
     #[pymodule_export]
     use super::oadev::oadev;
     #[pymodule_export]
