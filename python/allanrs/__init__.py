@@ -6,10 +6,10 @@
 array([0.01, 0.02, 0.04])
 """
 
-from . import examples, plot
+from . import drift, examples, plot
 from ._core import __version__
 from .estimate import adev
 from .exceptions import AllanError
 from .result import AllanResult
 
-__all__ = ["AllanError", "AllanResult", "__version__", "adev", "examples", "plot"]
+__all__ = ["AllanError", "AllanResult", "__version__", "adev", "drift", "examples", "plot"]

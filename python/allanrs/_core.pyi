@@ -18,3 +18,16 @@ def oadev(
     taus: list[float] | None,
     stop_ratio: float,
 ) -> dict[str, Any]: ...
+
+def strapdown_windows(
+    gyro: npt.NDArray[np.float64] | None,
+    accel: npt.NDArray[np.float64],
+    fs: float,
+    *,
+    n_window: int,
+    n_calibration: int,
+    stride: int,
+    gravity: float,
+    mode: str,
+    outputs: list[int],
+) -> dict[str, Any]: ...

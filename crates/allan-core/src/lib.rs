@@ -8,7 +8,8 @@
 //! * [`phase`] — rate → integrated signal, mean removed (THEORY.md §7.4);
 //! * [`grid`] — τ grids and the stop rule (§1.2, §1.4);
 //! * [`oadev`] — the cache-blocked, parallel overlapping estimator (§1.2, §7);
-//! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against.
+//! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against;
+//! * [`strapdown`] — calibrated dead-reckoning windows of a static recording (§6).
 #![warn(missing_docs)]
 
 pub mod error;
@@ -17,6 +18,7 @@ pub mod oadev;
 pub mod phase;
 pub mod reference;
 pub mod series;
+pub mod strapdown;
 pub mod sum;
 
 pub use error::{AllanError, Result};

@@ -4,6 +4,7 @@
 //! documentation users read lives in `python/allanrs`.
 
 mod convert;
+mod drift;
 mod error;
 mod oadev;
 
@@ -11,6 +12,8 @@ use pyo3::prelude::*;
 
 #[pymodule]
 mod _core {
+    #[pymodule_export]
+    use super::drift::strapdown_windows;
     #[pymodule_export]
     use super::error::AllanError;
     #[pymodule_export]

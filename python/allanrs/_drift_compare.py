@@ -1,0 +1,412 @@
+"""``compare``: predicted vs measured drift, where the prediction fails, and what is missing.
+
+The measured second moment of each channel (velocity, position and, with a gyro, tilt) is split
+into a systematic part (the mean over windows, squared: the same in every run, e.g. a temperature
+ramp) and a random part (the spread about it). The excess over the prediction is explained by a
+greedy non-negative fit of candidate growth laws, each a missing noise term of one sensor with
+the prediction's own calibration (THEORY.md §6):
+
+====================  =======================================================  ============
+candidate             physical effect                                          part
+====================  =======================================================  ============
+accel_white           more accelerometer white noise than modelled             random
+accel_bias            residual accelerometer bias (random constant per run)    random
+accel_flicker         accelerometer bias instability                           random
+accel_rrw             accelerometer bias random walk                           random
+accel_ramp            temperature ramp of the accelerometer bias               systematic
+gyro_*                the same gyro terms acting through tilt (g ∫ δθ)         as above
+====================  =======================================================  ============
+
+Gyro candidates also predict a tilt error, which the measured attitude confirms or refutes. When
+no candidate brings the prediction inside the measured confidence band, the excess is "more than
+any IMU term: estimator or timing" (the seed paper's EKF2 case).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _drift_laws as laws
+from .exceptions import AllanError
+
+if TYPE_CHECKING:
+    from ._drift_measure import DriftMeasurement
+    from .drift import DriftPrediction
+
+FloatArray = npt.NDArray[np.float64]
+
+EFFECTS = {
+    "white": "white noise above the model",
+    "bias": "residual bias (not removed by calibration)",
+    "flicker": "bias instability",
+    "rrw": "bias random walk",
+    "ramp": "temperature ramp (bias drift)",
+}
+UNITS = {
+    ("accel", "white"): "m/s/√s",
+    ("accel", "bias"): "m/s²",
+    ("accel", "flicker"): "m/s²",
+    ("accel", "rrw"): "m/s²/√s",
+    ("accel", "ramp"): "m/s³",
+    ("gyro", "white"): "rad/√s",
+    ("gyro", "bias"): "rad/s",
+    ("gyro", "flicker"): "rad/s",
+    ("gyro", "rrw"): "rad/s/√s",
+    ("gyro", "ramp"): "rad/s²",
+}
+#: Largest fraction of compared points outside the measured band that still counts as agreement.
+AGREE_FRACTION = 0.05
+UNEXPLAINED = "more than any IMU term: estimator or timing"
+
+
+@dataclass(frozen=True)
+class FailRange:
+    """A contiguous time range where the prediction lies outside the measured confidence band."""
+
+    channel: str
+    t_start_s: float
+    t_end_s: float
+    direction: str  # "under" (measured above prediction) or "over"
+
+
+@dataclass(frozen=True)
+class Explanation:
+    """One missing term fitted to the excess, with its amplitude in SI units."""
+
+    term: str
+    effect: str
+    amplitude: float
+    unit: str
+    chi2_before: float
+    chi2_after: float
+
+    def __str__(self) -> str:
+        sensor = "gyro via tilt-gravity coupling" if self.term.startswith("gyro") else "accelerometer"
+        return f"{self.effect} ({sensor}): {self.term.split('_', 1)[1]} = {self.amplitude:.3g} {self.unit}"
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class DriftComparison:
+    """Result of :func:`compare`.
+
+    Attributes
+    ----------
+    t : (n,) ndarray of float
+        Measurement times, s.
+    ratio_attitude, ratio_velocity, ratio_position : (n,) ndarray of float
+        Measured RMS / predicted 1-σ (NaN where the prediction is 0).
+    fails : list of FailRange
+        Time ranges where the prediction is outside the measured confidence band.
+    fail_fraction : float
+        Fraction of compared points outside the band (all channels).
+    explanations : list of Explanation
+        Missing terms, best first, with fitted amplitudes.
+    fail_fraction_after : float
+        The same fraction once the explanations are added to the prediction.
+    verdict : str
+        One line: agreement, the missing effect(s), or :data:`UNEXPLAINED`.
+    """
+
+    t: FloatArray
+    ratio_attitude: FloatArray
+    ratio_velocity: FloatArray
+    ratio_position: FloatArray
+    fails: list[FailRange]
+    fail_fraction: float
+    explanations: list[Explanation]
+    fail_fraction_after: float
+    verdict: str
+
+    @property
+    def missing(self) -> list[str]:
+        """Names of the fitted missing terms (``accel_rrw``, ``gyro_white``, ...)."""
+        return [e.term for e in self.explanations]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable copy."""
+        return {
+            "t_s": self.t.tolist(),
+            "ratio_attitude": np.nan_to_num(self.ratio_attitude, nan=-1.0).tolist(),
+            "ratio_velocity": np.nan_to_num(self.ratio_velocity, nan=-1.0).tolist(),
+            "ratio_position": np.nan_to_num(self.ratio_position, nan=-1.0).tolist(),
+            "fails": [vars(f) for f in self.fails],
+            "fail_fraction": self.fail_fraction,
+            "explanations": [vars(e) for e in self.explanations],
+            "fail_fraction_after": self.fail_fraction_after,
+            "verdict": self.verdict,
+        }
+
+    def __repr__(self) -> str:
+        lines = [f"DriftComparison: {self.verdict}"]
+        lines.append(f"{'t [s]':>7} {'meas/pred tilt':>15} {'vel':>8} {'pos':>8}")
+        for tt in (1.0, 10.0, 30.0, 60.0, 300.0):
+            if tt > self.t[-1] * (1 + 1e-9) or tt < self.t[0]:
+                continue
+            i = int(np.argmin(np.abs(self.t - tt)))
+            lines.append(
+                f"{self.t[i]:>7.4g} {self.ratio_attitude[i]:>15.3g} {self.ratio_velocity[i]:>8.3g} "
+                f"{self.ratio_position[i]:>8.3g}"
+            )
+        for f in self.fails:
+            lines.append(
+                f"  fails ({f.direction}-predicts) {f.channel}: {f.t_start_s:.3g} s to {f.t_end_s:.3g} s"
+            )
+        for e in self.explanations:
+            lines.append(f"  missing: {e}")
+        lines.append(f"  points outside the band: {self.fail_fraction:.0%} -> {self.fail_fraction_after:.0%}")
+        return "\n".join(lines)
+
+
+def _unit_laws(
+    sensor: str, term: str, t: FloatArray, tc: float | None, g: float
+) -> dict[str, tuple[FloatArray, bool]]:
+    """{channel: (law for unit amplitude (variance), systematic?)}."""
+    ks = {"attitude": 1, "velocity": 2, "position": 3} if sensor == "gyro" else {"velocity": 1, "position": 2}
+    out: dict[str, tuple[FloatArray, bool]] = {}
+    for ch, k in ks.items():
+        scale = 1.0 if ch == "attitude" or sensor == "accel" else g**2
+        if term == "white":
+            v = laws.white(k, t, 1.0) + (0.0 if tc is None else laws.calibration_white(k, t, 1.0, tc))
+        elif term == "bias":
+            v = laws.constant(k, t, 1.0) ** 2
+        elif term == "flicker":
+            v = laws.flicker(k, t, 1.0, tc)
+        elif term == "rrw":
+            v = laws.rrw(k, t, 1.0, tc)
+        else:
+            v = laws.ramp(k, t, 1.0, tc) ** 2
+        out[ch] = (scale * v, term == "ramp")
+    return out
+
+
+def _nnls(a: np.ndarray, y: np.ndarray, iters: int = 200) -> np.ndarray:
+    """Non-negative least squares by cyclic coordinate descent (few columns)."""
+    x = np.zeros(a.shape[1])
+    norms = np.sum(a**2, axis=0)
+    for _ in range(iters):
+        for j in range(a.shape[1]):
+            if norms[j] == 0:
+                continue
+            r = y - a @ x + a[:, j] * x[j]
+            x[j] = max(0.0, float(a[:, j] @ r) / norms[j])
+    return x
+
+
+def _runs(mask: np.ndarray, t: FloatArray) -> list[tuple[float, float]]:
+    out, i = [], 0
+    while i < mask.size:
+        if mask[i]:
+            j = i
+            while j + 1 < mask.size and mask[j + 1]:
+                j += 1
+            out.append((float(t[i]), float(t[j])))
+            i = j + 1
+        else:
+            i += 1
+    return out
+
+
+def compare(
+    prediction: DriftPrediction,
+    measurement: DriftMeasurement,
+    *,
+    t_min: float | None = None,
+    max_terms: int = 3,
+    confidence: float = 0.997,
+) -> DriftComparison:
+    """Compare a drift prediction with a measurement and name what the prediction misses.
+
+    Parameters
+    ----------
+    prediction : DriftPrediction
+        From :func:`allanrs.drift.predict` (evaluated again at the measurement times).
+    measurement : DriftMeasurement
+        From :func:`allanrs.drift.measure`.
+    t_min : float, optional
+        Earliest time compared, s (default 10/fs: the first samples are discretisation-limited).
+    max_terms : int
+        Most missing terms to add.
+    confidence : float
+        Level of the band that decides where the prediction fails (default 99.7 %, "3σ";
+        independent of the measurement's own display level, because neighbouring times share
+        the same windows and a 68 % band is left by a third of a correct prediction).
+
+    Returns
+    -------
+    DriftComparison
+        Ratios vs time, failing ranges, fitted missing terms and a verdict.
+
+    Notes
+    -----
+    Fit: for each channel c and time t, the excess of the measured random variance
+    (RMS² − mean²) and systematic variance (mean², less its noise V/n) over the prediction is
+    fitted as Σ a_j² L_j(t) with a_j ≥ 0 (greedy forward selection, NNLS), weighted by the χ²
+    standard deviation √(2/ν) of each measured value. A term is added while it lowers χ² by at
+    least 25 % and points remain outside the confidence band.
+
+    Examples
+    --------
+    >>> import numpy as np, allanrs as ar
+    >>> rng = np.random.default_rng(2)
+    >>> n, fs = 360_000, 100.0
+    >>> walk = np.cumsum(rng.standard_normal((n, 3)), axis=0) * 3e-4 / np.sqrt(fs)   # hidden RRW
+    >>> acc = 1e-3 * rng.standard_normal((n, 3)) + walk + [0, 0, 9.80665]
+    >>> m = ar.drift.measure(acc, None, fs, window=30.0, calibration=30.0, mode="accel")
+    >>> p = ar.drift.predict({"white": 1e-3 / np.sqrt(fs)}, t=m.t)
+    >>> c = ar.drift.compare(p, m)
+    >>> c.missing, round(c.explanations[0].amplitude, 5)
+    (['accel_rrw'], 0.00031)
+    """
+    from ._drift_measure import DriftMeasurement, chi2_quantile
+    from .drift import DriftPrediction
+
+    if not isinstance(prediction, DriftPrediction):
+        raise AllanError(f"`prediction` must be a DriftPrediction, got {type(prediction)!r}")
+    if not isinstance(measurement, DriftMeasurement):
+        raise AllanError(f"`measurement` must be a DriftMeasurement, got {type(measurement)!r}")
+    m = measurement
+    tc = prediction.calibration_s
+    if tc is not None and abs(tc - m.calibration_s) > 0.5 / m.fs:
+        import warnings
+
+        warnings.warn(
+            f"prediction assumes a {tc:g} s calibration, the measurement used {m.calibration_s:g} s",
+            stacklevel=2,
+        )
+    p = prediction.at(m.t)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratios = {
+            c: np.where(getattr(p, c) > 0, getattr(m, c) / getattr(p, c), np.nan)
+            for c in ("attitude", "velocity", "position")
+        }
+    channels = ["velocity", "position"] + (["attitude"] if m.mode == "strapdown" else [])
+    t0 = 10.0 / m.fs if t_min is None else float(t_min)
+    use = m.t >= t0
+    # fit grid: at most ~40 log-spaced points
+    idx = np.nonzero(use)[0]
+    if idx.size == 0:
+        raise AllanError(f"`t_min` = {t0:g} s leaves no measured time (window ends at {m.t[-1]:g} s)")
+    pick = np.unique(np.round(np.geomspace(1, idx.size, min(40, idx.size))).astype(int) - 1)
+    fi = idx[pick]
+    tf = m.t[fi]
+    nu = 2.0 * max(m.n_eff, 1.0)
+    if not (0.0 < float(confidence) < 1.0):
+        raise AllanError(f"`confidence` must lie in (0, 1), got {confidence!r}")
+    alpha = 1.0 - float(confidence)
+    lo_f = math.sqrt(nu / chi2_quantile(1 - alpha / 2, nu))
+    hi_f = math.sqrt(nu / chi2_quantile(alpha / 2, nu))
+    rows_y, rows_s, rows_ch, rows_sys = [], [], [], []
+    pred_rand: dict[str, FloatArray] = {}
+    pred_sys: dict[str, FloatArray] = {}
+    for c in channels:
+        terms = getattr(p, f"{c}_terms")
+        pr = sum((v for k, v in terms.items() if k not in p.deterministic), np.zeros_like(m.t))
+        ps = sum((v for k, v in terms.items() if k in p.deterministic), np.zeros_like(m.t))
+        pred_rand[c], pred_sys[c] = pr, ps
+        rms2 = getattr(m, c) ** 2
+        sys2_raw = m.systematic(c) ** 2
+        rand2 = np.maximum(rms2 - sys2_raw, 0.0)
+        sys2 = np.maximum(sys2_raw - rand2 / (2 * max(m.n_windows, 1)), 0.0)
+        floor = 1e-12 * rms2[fi] + 1e-300
+        rows_y += [rand2[fi] - pr[fi], sys2[fi] - ps[fi]]
+        sd_rand = rand2[fi] * math.sqrt(2.0 / nu) + floor
+        sd_sys = 2 * np.sqrt(sys2[fi] * rand2[fi] / nu) + rand2[fi] * 2.0 / nu + floor
+        rows_s += [sd_rand, sd_sys]
+        rows_ch += [c, c]
+        rows_sys += [False, True]
+    y = np.concatenate(rows_y)
+    s = np.concatenate(rows_s)
+    sensors = ["accel"] + (["gyro"] if m.mode == "strapdown" else [])
+    cands: dict[str, np.ndarray] = {}
+    for sensor in sensors:
+        for term in EFFECTS:
+            ul = _unit_laws(sensor, term, tf, tc, prediction.g)
+            col = []
+            for c, is_sys in zip(rows_ch, rows_sys, strict=True):
+                law, law_sys = ul.get(c, (np.zeros_like(tf), False))
+                col.append(law if law_sys == is_sys else np.zeros_like(tf))
+            cands[f"{sensor}_{term}"] = np.concatenate(col)
+
+    def chi2(sel: list[str]) -> tuple[float, np.ndarray]:
+        if not sel:
+            return float(np.sum((y / s) ** 2)), np.zeros(0)
+        a = np.column_stack([cands[k] / s for k in sel])
+        x = _nnls(a, y / s)
+        return float(np.sum((y / s - a @ x) ** 2)), x
+
+    def outside(extra: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        masks = {}
+        for c in channels:
+            tot = pred_rand[c] + pred_sys[c]
+            for k, a2 in extra.items():
+                sensor, term = k.split("_", 1)
+                law = _unit_laws(sensor, term, m.t, tc, prediction.g).get(c)
+                if law is not None:
+                    tot = tot + a2 * law[0]
+            pt = np.sqrt(tot)
+            lo, hi = getattr(m, c) * lo_f, getattr(m, c) * hi_f
+            masks[c] = np.where(pt < lo, -1, np.where(pt > hi, 1, 0)) * use
+        allm = np.concatenate([np.abs(v) for v in masks.values()])
+        return allm, masks
+
+    before, masks = outside({})
+    n_cmp = max(1, int(use.sum()) * len(channels))
+    frac0 = float(before.sum()) / n_cmp
+    fails: list[FailRange] = []
+    for c, mk in masks.items():
+        for d, name in ((-1, "under"), (1, "over")):
+            fails += [FailRange(c, a, b, name) for a, b in _runs(mk == d, m.t)]
+    selected: list[str] = []
+    amps = np.zeros(0)
+    chi_now, _ = chi2([])
+    expl: list[Explanation] = []
+    frac = frac0
+    while frac > AGREE_FRACTION and len(selected) < max_terms:
+        best, best_chi, best_x = None, chi_now, amps
+        for k in cands:
+            if k in selected:
+                continue
+            c2, x = chi2([*selected, k])
+            if c2 < best_chi:
+                best, best_chi, best_x = k, c2, x
+        if best is None or best_chi > 0.75 * chi_now or best_x[-1] <= 0:
+            break
+        selected.append(best)
+        amps = best_x
+        sensor, term = best.split("_", 1)
+        expl.append(Explanation(best, EFFECTS[term], 0.0, UNITS[(sensor, term)], chi_now, best_chi))
+        chi_now = best_chi
+        fb, _ = outside(dict(zip(selected, amps, strict=True)))
+        frac = float(fb.sum()) / n_cmp
+    expl = [
+        Explanation(e.term, e.effect, math.sqrt(float(a2)), e.unit, e.chi2_before, e.chi2_after)
+        for e, a2 in zip(expl, amps, strict=True)
+    ]
+    expl = [e for e in expl if e.amplitude > 0]
+    n_under = sum(1 for f in fails if f.direction == "under")
+    if frac0 <= AGREE_FRACTION:
+        verdict = "prediction agrees with the measurement"
+    elif frac <= 2 * AGREE_FRACTION and expl:
+        verdict = "missing: " + "; ".join(str(e) for e in expl)
+    elif n_under == 0:
+        verdict = "prediction too pessimistic (measured below it everywhere it fails)"
+    elif expl:
+        verdict = f"{UNEXPLAINED}; partly " + "; ".join(str(e) for e in expl)
+    else:
+        verdict = UNEXPLAINED
+    return DriftComparison(
+        t=m.t,
+        ratio_attitude=ratios["attitude"],
+        ratio_velocity=ratios["velocity"],
+        ratio_position=ratios["position"],
+        fails=fails,
+        fail_fraction=frac0,
+        explanations=expl,
+        fail_fraction_after=frac,
+        verdict=verdict,
+    )

@@ -1,0 +1,567 @@
+"""Dead-reckoning drift: predict it from a noise model, measure it from static data, compare.
+
+The seed paper (Analysis of State Estimation Drift on a MAV) predicted the velocity drift of a
+still quadcopter from accelerometer white noise alone (its eq. 7–9) and measured 14–100× more.
+This module closes the loop:
+
+* :func:`white` — the seed's eq. 7 and 8 exactly;
+* :func:`predict` — 1-σ attitude, velocity and position error vs time, per noise term and in
+  total, for accelerometer terms and gyroscope terms through tilt (gravity coupling);
+* :func:`measure` — the spread of the error over many calibrated strapdown windows cut from a
+  long static recording (Rust kernel, parallel, GIL released);
+* :func:`compare` — ratio measured/predicted, where the prediction fails, and which physical
+  effect explains the excess; :func:`budget` — a one-line dead-reckoning budget.
+
+Units: accelerometer parameters in SI (N m/s/√s, B m/s², K m/s²/√s, R m/s³), gyroscope in
+rad (N rad/√s, B rad/s, K rad/s/√s, R rad/s²); time in s; errors in rad, m/s and m.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _drift_laws as laws
+from .exceptions import AllanError
+
+FloatArray = npt.NDArray[np.float64]
+Bias = Literal["calibrated", "uncalibrated"]
+Mode = Literal["strapdown", "accel"]
+
+#: Standard gravity, m/s².
+G0 = 9.80665
+#: Times of the summary table in ``repr``, s.
+TABLE_TIMES = (1.0, 10.0, 30.0, 60.0, 300.0)
+#: Parameter keys of a fitted noise model (issue 3 contract), SI units.
+PARAM_KEYS = (
+    "quantization",
+    "white",
+    "flicker",
+    "rrw",
+    "ramp",
+    "sinusoid_amplitude",
+    "sinusoid_frequency",
+    "gauss_markov_sigma",
+    "gauss_markov_tau",
+)
+TERM_NAMES = {
+    "quantization": "quantization",
+    "white": "white noise (random walk)",
+    "bias": "residual constant bias",
+    "flicker": "bias instability",
+    "rrw": "bias random walk",
+    "ramp": "bias ramp (temperature)",
+    "sinusoid": "sinusoid",
+    "gauss_markov": "Gauss-Markov bias",
+}
+
+
+def _params(model: Any) -> dict[str, float]:
+    """{term: value} in SI from a fitted model (``.params``) or a plain mapping; validated."""
+    if model is None:
+        return {}
+    raw = getattr(model, "params", model)
+    if not isinstance(raw, Mapping):
+        raise AllanError(
+            f"a noise model must have `.params` or be a mapping {{term: value}}, got {type(model)!r}"
+        )
+    out: dict[str, float] = {}
+    for key, value in raw.items():
+        if key not in PARAM_KEYS:
+            raise AllanError(f"unknown noise term {key!r}; allowed: {', '.join(PARAM_KEYS)}")
+        try:
+            v = float(value)
+        except (TypeError, ValueError) as exc:
+            raise AllanError(f"noise term {key!r} must be a number, got {value!r}") from exc
+        if not (math.isfinite(v) and v >= 0.0):
+            raise AllanError(f"noise term {key!r} must be finite and >= 0, got {v!r}")
+        out[key] = v
+    for a, b in (("sinusoid_amplitude", "sinusoid_frequency"), ("gauss_markov_sigma", "gauss_markov_tau")):
+        if out.get(a, 0.0) > 0.0 and out.get(b, 0.0) <= 0.0:
+            raise AllanError(f"noise term {a!r} needs {b!r} > 0, got {out.get(b)!r}")
+    return out
+
+
+def _times(t: npt.ArrayLike) -> FloatArray:
+    try:
+        a = np.atleast_1d(np.asarray(t, dtype=np.float64)).ravel()
+    except (TypeError, ValueError) as exc:
+        raise AllanError(f"`t` must be times in seconds, got {t!r}") from exc
+    if a.size == 0:
+        raise AllanError("`t` is empty; give at least one time in seconds")
+    bad = ~(np.isfinite(a) & (a > 0))
+    if bad.any():
+        raise AllanError(f"`t` must be finite times > 0 s, got {a[bad][0]!r}")
+    return a
+
+
+def _positive(name: str, value: float, unit: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise AllanError(f"`{name}` must be a number in {unit}, got {value!r}") from exc
+    if not (math.isfinite(v) and v > 0):
+        raise AllanError(f"`{name}` must be finite and > 0 {unit}, got {value!r}")
+    return v
+
+
+# --------------------------------------------------------------------------------------------
+# white: the seed paper's equations
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class WhiteDrift:
+    """Single and double integral of white noise (seed eq. 7 and 8).
+
+    Attributes
+    ----------
+    t : (n,) ndarray of float
+        Times, s.
+    velocity : (n,) ndarray of float
+        σ1(t) = σ0 √t / √fs (eq. 7), in the rate unit × s (m/s for an accelerometer).
+    position : (n,) ndarray of float
+        σ2(t) = σ0 t^1.5 / (√3 √fs) (eq. 8), in the rate unit × s² (m).
+    """
+
+    t: FloatArray
+    velocity: FloatArray
+    position: FloatArray
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable copy."""
+        return {
+            "t_s": self.t.tolist(),
+            "velocity": self.velocity.tolist(),
+            "position": self.position.tolist(),
+        }
+
+    def __repr__(self) -> str:
+        rows = [f"{'t [s]':>9} {'sigma_vel':>12} {'sigma_pos':>12}"]
+        rows += [
+            f"{a:>9.4g} {b:>12.4e} {c:>12.4e}"
+            for a, b, c in zip(self.t, self.velocity, self.position, strict=True)
+        ]
+        return "WhiteDrift (seed eq. 7, 8)\n" + "\n".join(rows)
+
+
+def white(sigma0: float, fs: float, t: npt.ArrayLike) -> WhiteDrift:
+    """Velocity and position drift from integrating white noise: the seed paper's eq. 7 and 8.
+
+    Parameters
+    ----------
+    sigma0 : float
+        Standard deviation of one white-noise sample (m/s² for an accelerometer).
+    fs : float
+        Sample rate, Hz.
+    t : float or array_like of float
+        Integration times, s (> 0).
+
+    Returns
+    -------
+    WhiteDrift
+        ``velocity`` = σ0 √t/√fs (eq. 7), ``position`` = σ0 t^1.5/(√3 √fs) (eq. 8).
+
+    Raises
+    ------
+    AllanError
+        ``sigma0`` < 0 or not finite, ``fs`` <= 0, any ``t`` <= 0.
+
+    Notes
+    -----
+    With N = σ0/√fs these are the N √t and N t^1.5/√3 rows of THEORY.md §6.2: the error of a
+    bias-free integrator, without the calibration error of a bias estimate.
+
+    Examples
+    --------
+    The seed's MPU-9250 accelerometer (σ0 = 0.0103 m/s² at 1 kHz), eq. 9–11:
+
+    >>> import allanrs as ar
+    >>> w = ar.drift.white(0.0103, 1000.0, [7.0, 30.0])
+    >>> [round(float(v), 5) for v in w.velocity], round(float(w.position[0]), 4)
+    ([0.00086, 0.00178], 0.0035)
+    """
+    s0 = float(sigma0)
+    if not (math.isfinite(s0) and s0 >= 0):
+        raise AllanError(f"`sigma0` must be a finite standard deviation >= 0, got {sigma0!r}")
+    f = _positive("fs", fs, "Hz")
+    tt = _times(t)
+    return WhiteDrift(
+        t=tt, velocity=s0 * tt**0.5 / math.sqrt(f), position=s0 * tt**1.5 / (math.sqrt(3) * math.sqrt(f))
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# predict
+
+
+def _sensor_terms(
+    p: Mapping[str, float], k: int, t: FloatArray, tc: float | None, bias: float
+) -> tuple[dict[str, FloatArray], set[str]]:
+    """Variance (deterministic terms: signed value) of the k-fold integral per term; names of the
+    deterministic terms."""
+    out: dict[str, FloatArray] = {}
+    det: set[str] = set()
+    if p.get("quantization", 0.0) > 0:
+        out["quantization"] = laws.quantization(k, t, p["quantization"], tc)
+    if p.get("white", 0.0) > 0:
+        out["white"] = laws.white(k, t, p["white"])
+    bvar = (laws.constant(k, t, bias)) ** 2
+    if tc is not None and p.get("white", 0.0) > 0:
+        bvar = bvar + laws.calibration_white(k, t, p["white"], tc)
+    if np.any(bvar > 0):
+        out["bias"] = bvar
+    if p.get("flicker", 0.0) > 0:
+        out["flicker"] = laws.flicker(k, t, p["flicker"], tc)
+    if p.get("rrw", 0.0) > 0:
+        out["rrw"] = laws.rrw(k, t, p["rrw"], tc)
+    if p.get("ramp", 0.0) > 0:
+        out["ramp"] = laws.ramp(k, t, p["ramp"], tc) ** 2
+        det.add("ramp")
+    if p.get("sinusoid_amplitude", 0.0) > 0:
+        out["sinusoid"] = laws.sinusoid(k, t, p["sinusoid_amplitude"], p["sinusoid_frequency"], tc)
+    if p.get("gauss_markov_sigma", 0.0) > 0:
+        out["gauss_markov"] = laws.gauss_markov(k, t, p["gauss_markov_sigma"], p["gauss_markov_tau"], tc)
+    return out, det
+
+
+def _channels(
+    accel: Mapping[str, float],
+    gyro: Mapping[str, float],
+    t: FloatArray,
+    tc: float | None,
+    g: float,
+    accel_bias: float,
+    gyro_bias: float,
+) -> tuple[dict[str, dict[str, FloatArray]], set[str]]:
+    """Per-channel {term: variance} for attitude (gyro k=1), velocity and position."""
+    ch: dict[str, dict[str, FloatArray]] = {"attitude": {}, "velocity": {}, "position": {}}
+    det: set[str] = set()
+    for chan, k in (("velocity", 1), ("position", 2)):
+        terms, d = _sensor_terms(accel, k, t, tc, accel_bias)
+        ch[chan].update({f"accel_{n}": v for n, v in terms.items()})
+        det |= {f"accel_{n}" for n in d}
+    if gyro or gyro_bias:
+        for chan, k, scale in (("attitude", 1, 1.0), ("velocity", 2, g), ("position", 3, g)):
+            terms, d = _sensor_terms(gyro, k, t, tc, gyro_bias)
+            ch[chan].update({f"gyro_{n}": scale**2 * v for n, v in terms.items()})
+            det |= {f"gyro_{n}" for n in d}
+    return ch, det
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class DriftPrediction:
+    """1-σ dead-reckoning error of one horizontal axis of a still IMU, versus time.
+
+    Independent terms add in variance; the deterministic ramp is added as its square (its
+    contribution is the same in every run). The 2-D horizontal RMS error is √2 times the
+    per-axis value.
+
+    Attributes
+    ----------
+    t : (n,) ndarray of float
+        Times since the start of dead reckoning, s.
+    attitude, velocity, position : (n,) ndarray of float
+        Total 1-σ tilt (rad), horizontal velocity (m/s) and position (m) error per axis.
+    attitude_terms, velocity_terms, position_terms : dict of str to (n,) ndarray
+        The contribution of each term (same units), keyed ``accel_<term>`` or ``gyro_<term>``
+        (gyro terms act on velocity and position through tilt: v = g ∫ δθ).
+    deterministic : frozenset of str
+        Terms that are the same in every run (``accel_ramp``, ``gyro_ramp``).
+    bias : {"calibrated", "uncalibrated"}
+        Whether biases are estimated over ``calibration_s`` before each run.
+    calibration_s : float or None
+        Calibration period, s.
+    g : float
+        Gravity, m/s².
+    accel_params, gyro_params : dict
+        The noise parameters used (SI).
+    accel_bias, gyro_bias : float
+        Constant bias left in the data (m/s², rad/s).
+    """
+
+    t: FloatArray
+    attitude: FloatArray
+    velocity: FloatArray
+    position: FloatArray
+    attitude_terms: dict[str, FloatArray]
+    velocity_terms: dict[str, FloatArray]
+    position_terms: dict[str, FloatArray]
+    deterministic: frozenset[str]
+    bias: str
+    calibration_s: float | None
+    g: float
+    accel_params: dict[str, float] = field(default_factory=dict)
+    gyro_params: dict[str, float] = field(default_factory=dict)
+    accel_bias: float = 0.0
+    gyro_bias: float = 0.0
+
+    @property
+    def has_gyro(self) -> bool:
+        """True when gyroscope terms are part of the prediction."""
+        return bool(self.attitude_terms)
+
+    def at(self, t: npt.ArrayLike) -> DriftPrediction:
+        """The same prediction evaluated at other times ``t`` (s)."""
+        return predict(
+            self.accel_params,
+            self.gyro_params or None,
+            t=t,
+            g=self.g,
+            bias=self.bias,  # type: ignore[arg-type]
+            calibration=self.calibration_s if self.calibration_s is not None else 30.0,
+            accel_bias=self.accel_bias,
+            gyro_bias=self.gyro_bias,
+        )
+
+    def time_to(
+        self,
+        *,
+        velocity: float | None = None,
+        position: float | None = None,
+        attitude: float | None = None,
+        k_sigma: float = 1.0,
+    ) -> float:
+        """Time (s) until ``k_sigma`` × the 1-σ error first reaches any of the given limits.
+
+        Parameters
+        ----------
+        velocity, position, attitude : float, optional
+            Limits in m/s, m and rad (per horizontal axis). At least one is required.
+        k_sigma : float
+            Confidence multiplier (1 → 68 %, 2 → 95 % for Gaussian errors).
+
+        Returns
+        -------
+        float
+            Seconds; ``inf`` if no limit is reached within 10⁷ s.
+
+        Examples
+        --------
+        >>> import allanrs as ar
+        >>> p = ar.drift.predict({"white": 0.0103 / 1000**0.5}, t=[1.0], bias="uncalibrated")
+        >>> round(p.time_to(velocity=0.00178), 1)  # the seed's eq. 9 backwards
+        29.9
+        """
+        limits = {"velocity": velocity, "position": position, "attitude": attitude}
+        given = {k: _positive(k, v, "(m/s, m or rad)") for k, v in limits.items() if v is not None}
+        if not given:
+            raise AllanError("`time_to` needs at least one of velocity=, position=, attitude=")
+        ks = _positive("k_sigma", k_sigma, "sigma")
+        grid = np.logspace(-6, 7, 1301)
+        dense = self.at(grid)
+        best = math.inf
+        for name, lim in given.items():
+            y = ks * getattr(dense, name)
+            hit = np.nonzero(y >= lim)[0]
+            if hit.size == 0:
+                continue
+            i = int(hit[0])
+            if i == 0:
+                best = min(best, float(grid[0]))
+                continue
+            lo, hi = float(grid[i - 1]), float(grid[i])
+            for _ in range(60):  # bisection in log t
+                mid = math.sqrt(lo * hi)
+                if ks * float(getattr(self.at([mid]), name)[0]) >= lim:
+                    hi = mid
+                else:
+                    lo = mid
+            best = min(best, hi)
+        return best
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable copy (units in the keys)."""
+        return {
+            "t_s": self.t.tolist(),
+            "bias": self.bias,
+            "calibration_s": self.calibration_s,
+            "g_m_s2": self.g,
+            "attitude_rad": self.attitude.tolist(),
+            "velocity_m_s": self.velocity.tolist(),
+            "position_m": self.position.tolist(),
+            "attitude_terms_rad": {k: np.sqrt(v).tolist() for k, v in self.attitude_terms.items()},
+            "velocity_terms_m_s": {k: np.sqrt(v).tolist() for k, v in self.velocity_terms.items()},
+            "position_terms_m": {k: np.sqrt(v).tolist() for k, v in self.position_terms.items()},
+            "deterministic": sorted(self.deterministic),
+            "accel_params": dict(self.accel_params),
+            "gyro_params": dict(self.gyro_params),
+        }
+
+    def plot(self, measurement: DriftMeasurement | None = None, path: str | None = None) -> Any:
+        """Log-log error vs time; see :func:`allanrs.plot.drift`."""
+        from . import plot
+
+        return plot.drift(self, measurement, path=path)
+
+    def __repr__(self) -> str:
+        cal = f", calibration={self.calibration_s:g} s" if self.calibration_s is not None else ""
+        head = f"DriftPrediction(bias={self.bias!r}{cal}, terms: {', '.join(self.velocity_terms) or 'none'})"
+        tab = self.at(TABLE_TIMES)
+        lines = [
+            head,
+            f"{'t [s]':>7} {'tilt [rad]':>11} {'vel [m/s]':>11} {'pos [m]':>11}  dominant (velocity)",
+        ]
+        for i, tt in enumerate(tab.t):
+            dom = (
+                max(tab.velocity_terms, key=lambda k: tab.velocity_terms[k][i]) if tab.velocity_terms else "-"
+            )
+            att = f"{tab.attitude[i]:>11.3e}" if self.has_gyro else f"{'-':>11}"
+            lines.append(f"{tt:>7g} {att} {tab.velocity[i]:>11.3e} {tab.position[i]:>11.3e}  {dom}")
+        return "\n".join(lines)
+
+
+def predict(
+    accel_model: Any,
+    gyro_model: Any = None,
+    *,
+    t: npt.ArrayLike | None = None,
+    g: float = G0,
+    bias: Bias = "calibrated",
+    calibration: float = 30.0,
+    accel_bias: float = 0.0,
+    gyro_bias: float = 0.0,
+) -> DriftPrediction:
+    """Predict the 1-σ dead-reckoning error of a still IMU from its noise model.
+
+    Parameters
+    ----------
+    accel_model : fitted model or mapping of str to float
+        Accelerometer noise of one horizontal axis: an object with ``.params`` (the noise-model
+        fit) or a mapping ``{term: value}`` with keys ``white`` (N, m/s/√s), ``flicker`` (B,
+        m/s²), ``rrw`` (K, m/s²/√s), ``ramp`` (R, m/s³), ``quantization`` (Q, m/s),
+        ``sinusoid_amplitude`` (m/s²) and ``sinusoid_frequency`` (Hz), ``gauss_markov_sigma``
+        (m/s²) and ``gauss_markov_tau`` (s).
+    gyro_model : fitted model or mapping, optional
+        Gyroscope noise of one tilt axis, same keys in rad units; it acts through tilt, which
+        projects gravity into the horizontal channel (THEORY.md §6.3).
+    t : array_like of float, optional
+        Times since the start of dead reckoning, s (> 0). Default: 200 log-spaced from 0.01 s
+        to 1000 s.
+    g : float
+        Gravity, m/s².
+    bias : {"calibrated", "uncalibrated"}
+        ``"calibrated"``: biases (and the initial tilt, by levelling) are estimated from the mean
+        over ``calibration`` seconds just before dead reckoning starts, as :func:`measure` does;
+        the estimate's error is included exactly. ``"uncalibrated"``: nothing is removed; noise
+        processes start at zero at t = 0 (the textbook laws of THEORY.md §6.2, §6.3) and
+        bias instability acts as a random constant of size B.
+    calibration : float
+        Calibration period, s (used when ``bias="calibrated"``).
+    accel_bias, gyro_bias : float
+        A constant bias the calibration does not remove (m/s², rad/s), or the turn-on bias when
+        uncalibrated. Default 0.
+
+    Returns
+    -------
+    DriftPrediction
+        Totals and per-term contributions of attitude, velocity and position error.
+
+    Raises
+    ------
+    AllanError
+        Unknown term names, negative or non-finite values, ``t`` <= 0, a bad ``bias``.
+
+    Notes
+    -----
+    Each channel is a k-fold integral of one sensor's error minus its calibration estimate;
+    closed forms per term are in :mod:`allanrs._drift_laws` (white N √t and N t^1.5/√3, RRW
+    K t^1.5/√3, ramp R t²/2, gyro g N t^1.5/√3 in velocity, ... plus calibration terms). The
+    laws neglect the Schuler loop (valid to 5 % for t < 800 s) and Earth rotation.
+
+    Examples
+    --------
+    The seed's accelerometer white noise alone, then with a gyro acting through tilt:
+
+    >>> import allanrs as ar
+    >>> acc = {"white": 0.0103 / 1000**0.5}
+    >>> p = ar.drift.predict(acc, t=[30.0], bias="uncalibrated")
+    >>> round(float(p.velocity[0]), 5)  # eq. 9
+    0.00178
+    >>> q = ar.drift.predict(acc, {"white": 2e-4}, t=[30.0], calibration=30.0)
+    >>> sorted(q.velocity_terms)
+    ['accel_bias', 'accel_white', 'gyro_bias', 'gyro_white']
+    >>> round(float(q.velocity[0]), 4)
+    0.0508
+    """
+    if bias not in ("calibrated", "uncalibrated"):
+        raise AllanError(f"`bias` must be 'calibrated' or 'uncalibrated', got {bias!r}")
+    tt = np.logspace(-2, 3, 200) if t is None else _times(t)
+    gg = _positive("g", g, "m/s^2")
+    tc = _positive("calibration", calibration, "s") if bias == "calibrated" else None
+    ab, gb = (float(accel_bias), float(gyro_bias))
+    if not (math.isfinite(ab) and math.isfinite(gb)):
+        raise AllanError(f"`accel_bias` and `gyro_bias` must be finite, got {accel_bias!r}, {gyro_bias!r}")
+    pa, pg = _params(accel_model), _params(gyro_model)
+    ch, det = _channels(pa, pg, tt, tc, gg, ab, gb)
+    total = {c: np.sqrt(sum(ch[c].values(), np.zeros_like(tt))) for c in ch}
+    return DriftPrediction(
+        t=tt,
+        attitude=total["attitude"],
+        velocity=total["velocity"],
+        position=total["position"],
+        attitude_terms=ch["attitude"],
+        velocity_terms=ch["velocity"],
+        position_terms=ch["position"],
+        deterministic=frozenset(det),
+        bias=bias,
+        calibration_s=tc,
+        g=gg,
+        accel_params=pa,
+        gyro_params=pg,
+        accel_bias=ab,
+        gyro_bias=gb,
+    )
+
+
+def budget(
+    prediction: DriftPrediction, *, position: float = 1.0, velocity: float = 0.1, k_sigma: float = 1.0
+) -> str:
+    """One-line dead-reckoning budget: time to ``position`` (m) and ``velocity`` (m/s) error.
+
+    Examples
+    --------
+    >>> import allanrs as ar
+    >>> p = ar.drift.predict({"white": 3.3e-4, "rrw": 1e-4}, {"white": 2e-4}, t=[1.0])
+    >>> print(ar.drift.budget(p))
+    dead-reckoning budget (1σ per horizontal axis, calibrated 30 s): 1 m position after ...
+    """
+    tp = prediction.time_to(position=position, k_sigma=k_sigma)
+    tv = prediction.time_to(velocity=velocity, k_sigma=k_sigma)
+    how = (
+        f"calibrated {prediction.calibration_s:g} s"
+        if prediction.calibration_s is not None
+        else "uncalibrated"
+    )
+    ks = "1σ" if k_sigma == 1 else f"{k_sigma:g}σ"
+
+    def fmt(x: float) -> str:
+        return "never (< 1e7 s)" if math.isinf(x) else f"{x:.3g} s"
+
+    return (
+        f"dead-reckoning budget ({ks} per horizontal axis, {how}): {position:g} m position after {fmt(tp)}, "
+        f"{velocity:g} m/s velocity after {fmt(tv)}"
+    )
+
+
+from ._drift_compare import DriftComparison, Explanation, FailRange, compare  # noqa: E402
+from ._drift_measure import DriftMeasurement, measure  # noqa: E402
+
+__all__ = [
+    "G0",
+    "DriftComparison",
+    "DriftMeasurement",
+    "DriftPrediction",
+    "Explanation",
+    "FailRange",
+    "WhiteDrift",
+    "budget",
+    "compare",
+    "measure",
+    "predict",
+    "white",
+]
