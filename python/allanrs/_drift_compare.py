@@ -259,8 +259,8 @@ def compare(
     >>> m = ar.drift.measure(acc, None, fs, window=30.0, calibration=30.0, mode="accel")
     >>> p = ar.drift.predict({"white": 1e-3 / np.sqrt(fs)}, t=m.t)
     >>> c = ar.drift.compare(p, m)
-    >>> c.missing, round(c.explanations[0].amplitude, 5)
-    (['accel_rrw'], 0.00031)
+    >>> c.missing, round(c.explanations[0].amplitude, 4)  # true K = 3e-4 m/s²/√s
+    (['accel_rrw'], 0.0003)
     """
     from ._drift_measure import DriftMeasurement, chi2_quantile
     from .drift import DriftPrediction

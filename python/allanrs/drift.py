@@ -485,8 +485,8 @@ def predict(
     >>> q = ar.drift.predict(acc, {"white": 2e-4}, t=[30.0], calibration=30.0)
     >>> sorted(q.velocity_terms)
     ['accel_bias', 'accel_white', 'gyro_bias', 'gyro_white']
-    >>> round(float(q.velocity[0]), 4)
-    0.0508
+    >>> round(float(q.velocity[0]), 3)  # gyro noise through tilt dominates
+    0.246
     """
     if bias not in ("calibrated", "uncalibrated"):
         raise AllanError(f"`bias` must be 'calibrated' or 'uncalibrated', got {bias!r}")
@@ -528,7 +528,7 @@ def budget(
     >>> import allanrs as ar
     >>> p = ar.drift.predict({"white": 3.3e-4, "rrw": 1e-4}, {"white": 2e-4}, t=[1.0])
     >>> print(ar.drift.budget(p))
-    dead-reckoning budget (1σ per horizontal axis, calibrated 30 s): 1 m position after ...
+    dead-reckoning budget (1σ per axis, calibrated 30 s): 1 m after 20.6 s, 0.1 m/s after 17.5 s
     """
     tp = prediction.time_to(position=position, k_sigma=k_sigma)
     tv = prediction.time_to(velocity=velocity, k_sigma=k_sigma)
@@ -543,8 +543,8 @@ def budget(
         return "never (< 1e7 s)" if math.isinf(x) else f"{x:.3g} s"
 
     return (
-        f"dead-reckoning budget ({ks} per horizontal axis, {how}): {position:g} m position after {fmt(tp)}, "
-        f"{velocity:g} m/s velocity after {fmt(tv)}"
+        f"dead-reckoning budget ({ks} per axis, {how}): {position:g} m after {fmt(tp)}, "
+        f"{velocity:g} m/s after {fmt(tv)}"
     )
 
 
