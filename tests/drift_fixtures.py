@@ -57,7 +57,7 @@ def recording(
     Keys: ``white``, ``flicker``, ``rrw``, ``ramp``. Accel z carries +g.
     """
     rng = np.random.default_rng(seed)
-    n = int(round(hours * 3600 * fs))
+    n = round(hours * 3600 * fs)
 
     def build(p: dict[str, float]) -> np.ndarray:
         x = np.zeros((n, 3))
