@@ -96,7 +96,7 @@ def _times(t: npt.ArrayLike) -> FloatArray:
         raise AllanError("`t` is empty; give at least one time in seconds")
     bad = ~(np.isfinite(a) & (a > 0))
     if bad.any():
-        raise AllanError(f"`t` must be finite times > 0 s, got {a[bad][0]!r}")
+        raise AllanError(f"`t` must be finite times > 0 s, got {float(a[bad][0])!r}")
     return a
 
 
