@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from .estimate import _as_rate
 from .exceptions import AllanError
 
 if TYPE_CHECKING:
@@ -45,14 +46,13 @@ def _samples(name: str, x: npt.ArrayLike) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _seconds(name: str, v: float) -> float:
-    try:
-        f = float(v)
-    except (TypeError, ValueError) as exc:
-        raise AllanError(f"`{name}` must be a duration in s, got {v!r}") from exc
-    if not (math.isfinite(f) and f > 0):
-        raise AllanError(f"`{name}` must be a finite duration > 0 s, got {v!r}")
-    return f
+def positive(name: str, value: Any, unit: str) -> float:
+    """``value`` as a finite float > 0, else an AllanError naming ``name`` and ``unit``."""
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    v = float(value) if ok else math.nan
+    if math.isfinite(v) and v > 0:
+        return v
+    raise AllanError(f"`{name}` must be a finite number > 0 {unit}, got {value!r}")
 
 
 @dataclass(frozen=True, repr=False, eq=False)
@@ -250,14 +250,9 @@ def measure(
         raise AllanError(f"`mode` must be 'strapdown' or 'accel', got {mode!r}")
     if mode == "strapdown" and gy is None:
         raise AllanError("`gyro` is required for mode='strapdown' (use mode='accel' for accelerometer only)")
-    try:
-        f = float(fs)
-    except (TypeError, ValueError) as exc:
-        raise AllanError(f"`fs` must be a sample rate in Hz, got {fs!r}") from exc
-    if not (math.isfinite(f) and f > 0):
-        raise AllanError(f"`fs` must be a finite sample rate > 0 Hz, got {fs!r}")
-    w, c = _seconds("window", window), _seconds("calibration", calibration)
-    s = w if stride is None else _seconds("stride", stride)
+    f = _as_rate(fs)
+    w, c = positive("window", window, "s"), positive("calibration", calibration, "s")
+    s = w if stride is None else positive("stride", stride, "s")
     if not (0.0 < float(confidence) < 1.0):
         raise AllanError(f"`confidence` must lie in (0, 1), got {confidence!r}")
     n = a.shape[0]

@@ -27,6 +27,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _drift_laws as laws
+from ._drift_measure import positive as _positive
+from .estimate import _as_rate
 from .exceptions import AllanError
 
 FloatArray = npt.NDArray[np.float64]
@@ -98,16 +100,6 @@ def _times(t: npt.ArrayLike) -> FloatArray:
     if bad.any():
         raise AllanError(f"`t` must be finite times > 0 s, got {float(a[bad][0])!r}")
     return a
-
-
-def _positive(name: str, value: float, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise AllanError(f"`{name}` must be a number in {unit}, got {value!r}") from exc
-    if not (math.isfinite(v) and v > 0):
-        raise AllanError(f"`{name}` must be finite and > 0 {unit}, got {value!r}")
-    return v
 
 
 # --------------------------------------------------------------------------------------------
@@ -188,7 +180,7 @@ def white(sigma0: float, fs: float, t: npt.ArrayLike) -> WhiteDrift:
     s0 = float(sigma0)
     if not (math.isfinite(s0) and s0 >= 0):
         raise AllanError(f"`sigma0` must be a finite standard deviation >= 0, got {sigma0!r}")
-    f = _positive("fs", fs, "Hz")
+    f = _as_rate(fs)
     tt = _times(t)
     return WhiteDrift(
         t=tt, velocity=s0 * tt**0.5 / math.sqrt(f), position=s0 * tt**1.5 / (math.sqrt(3) * math.sqrt(f))

@@ -94,6 +94,9 @@ def drift(prediction: Any = None, measurement: Any = None, path: str | None = No
     size = (5.2 * len(chans), 4.4)
     fig, axs = plt.subplots(1, len(chans), figsize=size, layout="constrained", squeeze=False)
     for ax, (ch, label) in zip(axs[0], chans, strict=True):
+        ax.grid(True, which="both", ls=":", lw=0.5)
+        ax.set_xlabel("time since start of dead reckoning [s]")
+        ax.set_ylabel(label)
         if measurement is not None:
             mt = measurement.t
             ax.fill_between(
@@ -112,11 +115,9 @@ def drift(prediction: Any = None, measurement: Any = None, path: str | None = No
                     ax.loglog(p.t, np.sqrt(var), "--", lw=0.9, label=name)
             if np.any(getattr(p, ch) > 0):
                 ax.loglog(p.t, getattr(p, ch), "C3-", lw=2, label="predicted total")
-        ax.set_xlabel("time since start of dead reckoning [s]")
-        ax.set_ylabel(label)
-        ax.grid(True, which="both", ls=":", lw=0.5)
         ax.legend(fontsize="x-small")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
+    if path is None:
+        return fig
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
     return fig
