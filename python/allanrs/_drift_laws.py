@@ -62,18 +62,21 @@ def phi(k: int, z: npt.ArrayLike) -> np.ndarray:
     return out
 
 
-def _gm_f(k: int, t: FloatArray, tc_corr: float) -> FloatArray:
-    """F_k(t)/σ²: variance of the uncalibrated k-fold integral of a unit-variance GM (corr. time T)."""
-    x = t / tc_corr
-    out = np.empty_like(t)
+def _gm_f(k: int, t: np.ndarray, tau: np.ndarray | float) -> np.ndarray:
+    """F_k(t)/σ²: variance of the uncalibrated k-fold integral of a unit-variance GM (corr. time τ).
+
+    ``t`` and ``tau`` broadcast; the series in x = t/τ is used for x < 1, the closed form above.
+    """
+    t, T = np.broadcast_arrays(np.asarray(t, dtype=np.float64), np.asarray(tau, dtype=np.float64))
+    x = t / T
+    out = np.empty(t.shape)
     small = x < 1.0
-    xs = x[small]
+    xs, ts = x[small], t[small]
     acc = np.zeros_like(xs)
     for m in range(_SERIES_TERMS):
         acc += (-xs) ** m / (_fact(k + m) * (2 * k + m))
-    out[small] = 2.0 * t[small] ** (2 * k) / _fact(k - 1) * acc
-    T = tc_corr
-    tl = t[~small]
+    out[small] = 2.0 * ts ** (2 * k) / _fact(k - 1) * acc
+    tl, T = t[~small], T[~small]
     e = np.exp(-tl / T)
     if k == 1:
         out[~small] = 2 * T * (tl - T * (1 - e))
@@ -91,15 +94,21 @@ def _gm_f(k: int, t: FloatArray, tc_corr: float) -> FloatArray:
     return out
 
 
-def gauss_markov(k: int, t: FloatArray, sigma: float, tau: float, tc: float | None) -> FloatArray:
-    """Variance of e_k(t) for a first-order Gauss–Markov error of std ``sigma`` and time ``tau``."""
+def gauss_markov(
+    k: int, t: np.ndarray, sigma: float, tau: np.ndarray | float, tc: float | None
+) -> np.ndarray:
+    """Variance of e_k(t) for a first-order Gauss–Markov error of std ``sigma`` and time ``tau``.
+
+    ``t`` and ``tau`` broadcast (e.g. ``t[:, None]`` against an array of correlation times).
+    """
     f = _gm_f(k, t, tau)
     if tc is None:
         return sigma**2 * f
+    tau_a = np.asarray(tau, dtype=np.float64)
     ck = t**k / (_fact(k) * tc)
-    d = float(_gm_f(1, np.array([tc]), tau)[0])
-    g = t**k * phi(k, -t / tau).real
-    cross = tau * -math.expm1(-tc / tau) * g
+    d = _gm_f(1, np.full(tau_a.shape, tc), tau_a)
+    g = t**k * phi(k, -t / tau_a).real
+    cross = tau_a * -np.expm1(-tc / tau_a) * g
     return sigma**2 * np.maximum(f + ck**2 * d - 2 * ck * cross, 0.0)
 
 
@@ -111,10 +120,8 @@ def flicker(k: int, t: FloatArray, b: float, tc: float | None) -> FloatArray:
     hi = 1e4 * (float(np.max(t)) + tc)
     n = math.ceil(math.log(hi / lo) / math.log(FLICKER_RATIO)) + 1
     s2 = b**2 * math.log(FLICKER_RATIO) / math.pi
-    total = np.zeros_like(t)
-    for tau in lo * FLICKER_RATIO ** np.arange(n):
-        total += gauss_markov(k, t, math.sqrt(s2), float(tau), tc)
-    return total
+    taus = lo * FLICKER_RATIO ** np.arange(n)
+    return np.sum(gauss_markov(k, t[:, None], math.sqrt(s2), taus[None, :], tc), axis=1)
 
 
 def white(k: int, t: FloatArray, n: float) -> FloatArray:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .drift import budget, predict
 from .estimate import adev
 from .examples import white_plus_random_walk
 from .exceptions import AllanError
@@ -59,6 +60,8 @@ def _analyze(args: argparse.Namespace) -> int:
     for j, a in enumerate(res.axes):
         i1 = int(np.argmin(np.abs(res.tau - 1.0)))
         print(f"  {a:8s} ADEV(τ={res.tau[i1]:.3g} s) = {res.adev_2d[i1, j]:.3e} {res.units[j]}")
+    acc_p, gyr_p = rec.truth["accel_x"], rec.truth["gyro_y"]  # TODO(lead): use the fitted model
+    print(f"{budget(predict(acc_p, gyr_p))} [example's true noise]")
     print(f"wrote {out / 'allan.png'} and {out / 'allan.csv'}")
     return 0
 

@@ -357,7 +357,7 @@ class DriftPrediction:
                 best = min(best, float(grid[0]))
                 continue
             lo, hi = float(grid[i - 1]), float(grid[i])
-            for _ in range(60):  # bisection in log t
+            for _ in range(36):  # bisection in log t: relative precision ~1e-12
                 mid = math.sqrt(lo * hi)
                 if ks * float(getattr(self.at([mid]), name)[0]) >= lim:
                     hi = mid
