@@ -346,6 +346,24 @@ mod tests {
         assert!((r.velocity[3 * k] - expect).abs() < 0.02 * expect, "{} vs {expect}", r.velocity[3 * k]);
     }
 
+    proptest::proptest! {
+        #[test]
+        fn any_static_attitude_and_constant_biases_calibrate_away(
+            r in proptest::array::uniform3(-1.2f64..1.2),
+            ba in proptest::array::uniform3(-0.5f64..0.5),
+            bg in proptest::array::uniform3(-0.01f64..0.01),
+        ) {
+            let c = rotation(&r);
+            let fb = matvec(&transpose(&c), &[0.0, 0.0, 9.80665]);
+            let n = 250;
+            let accel: Vec<f64> = (0..n).flat_map(|_| [fb[0] + ba[0], fb[1] + ba[1], fb[2] + ba[2]]).collect();
+            let gyro: Vec<f64> = (0..n).flat_map(|_| bg).collect();
+            let runs = measure(Some(&gyro), &accel, &opts(150, 100, Mode::Strapdown)).unwrap();
+            let worst = runs.velocity.iter().chain(&runs.attitude).fold(0.0f64, |m, v| m.max(v.abs()));
+            proptest::prop_assert!(worst < 1e-9, "worst {}", worst);
+        }
+    }
+
     #[test]
     fn bad_input_is_an_error() {
         let accel = vec![0.0; 30];
