@@ -75,3 +75,21 @@ def recording(
     a[:, 2] += G
     g = build(gyro or {})
     return a, g
+
+
+def reference_accel_only(
+    acc: np.ndarray, fs: float, nw: int, nc: int, stride: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The seed's simple integrator in numpy (velocity, position per window): level over the
+    calibration, remove its mean, rotate to the level frame, integrate (zero-order hold)."""
+    vel, pos = [], []
+    for s in range(nc, acc.shape[0] - nw + 1, stride):
+        f = acc[s - nc : s].mean(axis=0)
+        roll, pitch = np.arctan2(f[1], f[2]), np.arctan2(-f[0], np.hypot(f[1], f[2]))
+        rx = np.array([[1, 0, 0], [0, np.cos(roll), -np.sin(roll)], [0, np.sin(roll), np.cos(roll)]])
+        ry = np.array([[np.cos(pitch), 0, np.sin(pitch)], [0, 1, 0], [-np.sin(pitch), 0, np.cos(pitch)]])
+        a = (acc[s : s + nw] - f) @ (ry @ rx).T  # = C (f - b_a) - g z
+        v = np.cumsum(a, axis=0) / fs
+        vel.append(v)
+        pos.append(np.cumsum(v - a / (2 * fs), axis=0) / fs)  # p_k = Σ (v_{j-1} dt + a_j dt²/2)
+    return np.array(vel), np.array(pos)

@@ -9,35 +9,20 @@ import numpy as np
 import pytest
 
 import allanrs as ar
-from drift_fixtures import G, recording
+from drift_fixtures import G, recording, reference_accel_only
 
 FS = 100.0
-
-
-def _reference_accel_only(acc: np.ndarray, fs: float, nw: int, nc: int, stride: int) -> np.ndarray:
-    """Seed-style simple integrator in numpy: level, remove the calibration mean, integrate (ZOH)."""
-    out = []
-    for s in range(nc, acc.shape[0] - nw + 1, stride):
-        f = acc[s - nc : s].mean(axis=0)
-        roll, pitch = math.atan2(f[1], f[2]), math.atan2(-f[0], math.hypot(f[1], f[2]))
-        cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-        c = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]]) @ np.array(
-            [[1, 0, 0], [0, cr, -sr], [0, sr, cr]]
-        )
-        a = (acc[s : s + nw] - f) @ c.T  # = C (f - b_a) - g z
-        v = np.cumsum(a, axis=0) / fs
-        out.append(v)
-    return np.array(out)
 
 
 def test_accel_only_mode_equals_numpy_reference() -> None:
     rng = np.random.default_rng(11)
     acc = 0.01 * rng.standard_normal((5000, 3)) + [0.3, -0.2, G]
     m = ar.drift.measure(acc, None, FS, window=7.0, calibration=3.0, stride=2.5, mode="accel", n_times=50)
-    ref = _reference_accel_only(acc, FS, 700, 300, 250)
+    vel, pos = reference_accel_only(acc, FS, 700, 300, 250)
     idx = np.round(m.t * FS).astype(int) - 1
-    assert m.n_windows == ref.shape[0] == len(range(300, 5000 - 700 + 1, 250))
-    np.testing.assert_allclose(m.runs["velocity"], ref[:, idx, :], rtol=1e-9, atol=1e-12)
+    assert m.n_windows == vel.shape[0] == len(range(300, 5000 - 700 + 1, 250))
+    np.testing.assert_allclose(m.runs["velocity"], vel[:, idx, :], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(m.runs["position"], pos[:, idx, :], rtol=1e-9, atol=1e-12)
 
 
 def test_white_accel_matches_calibrated_law_and_exceeds_the_seed_formula() -> None:
