@@ -311,7 +311,7 @@ def compare(
         rms2 = getattr(m, c) ** 2
         sys2_raw = m.systematic(c) ** 2
         rand2 = np.maximum(rms2 - sys2_raw, 0.0)
-        sys2 = np.maximum(sys2_raw - rand2 / (2 * max(m.n_windows, 1)), 0.0)
+        sys2 = np.maximum(sys2_raw - rand2 / max(m.n_windows, 1), 0.0)  # E[mean²] = μ² + V/n
         floor = 1e-12 * rms2[fi] + 1e-300
         rows_y += [rand2[fi] - pr[fi], sys2[fi] - ps[fi]]
         sd_rand = rand2[fi] * math.sqrt(2.0 / nu) + floor
