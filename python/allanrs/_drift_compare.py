@@ -339,6 +339,34 @@ def compare(
         x = _nnls(a, y / s)
         return float(np.sum((y / s - a @ x) ** 2)), x
 
+    def _irls(sel: list[str], x: np.ndarray, iters: int = 4) -> np.ndarray:
+        """Refit with weights from the model, not the measurement (noisy weights bias low, §2.6)."""
+        laws_at = {k: _unit_laws(k.split("_", 1)[0], k.split("_", 1)[1], tf, tc, prediction.g) for k in sel}
+        for _ in range(iters):
+            sds = []
+            for c in channels:
+                v = pred_rand[c][fi] + sum(
+                    (
+                        a2 * laws_at[k][c][0]
+                        for k, a2 in zip(sel, x, strict=True)
+                        if c in laws_at[k] and not laws_at[k][c][1]
+                    ),
+                    np.zeros_like(tf),
+                )
+                sy = pred_sys[c][fi] + sum(
+                    (
+                        a2 * laws_at[k][c][0]
+                        for k, a2 in zip(sel, x, strict=True)
+                        if c in laws_at[k] and laws_at[k][c][1]
+                    ),
+                    np.zeros_like(tf),
+                )
+                fl = 1e-12 * (v + sy) + 1e-300
+                sds += [v * math.sqrt(2.0 / nu) + fl, 2 * np.sqrt(sy * v / nu) + v * 2.0 / nu + fl]
+            sw = np.concatenate(sds)
+            x = _nnls(np.column_stack([cands[k] / sw for k in sel]), y / sw)
+        return x
+
     def outside(extra: dict[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         masks = {}
         for c in channels:
@@ -381,6 +409,10 @@ def compare(
         sensor, term = best.split("_", 1)
         expl.append(Explanation(best, EFFECTS[term], 0.0, UNITS[(sensor, term)], chi_now, best_chi))
         chi_now = best_chi
+        fb, _ = outside(dict(zip(selected, amps, strict=True)))
+        frac = float(fb.sum()) / n_cmp
+    if selected:
+        amps = _irls(selected, amps)
         fb, _ = outside(dict(zip(selected, amps, strict=True)))
         frac = float(fb.sum()) / n_cmp
     expl = [
