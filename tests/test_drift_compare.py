@@ -100,6 +100,14 @@ def test_calibration_mismatch_warns() -> None:
         ar.drift.compare(ar.drift.predict(WHITE_ONLY), m)
 
 
+def test_gyro_terms_are_left_out_against_an_accelerometer_only_measurement() -> None:
+    acc, _ = recording(9, 0.5, FS, WHITE_ONLY)
+    m = ar.drift.measure(acc, None, FS, window=30.0, calibration=30.0, mode="accel")
+    with pytest.warns(UserWarning, match="gyro terms are left out"):
+        c = ar.drift.compare(ar.drift.predict(WHITE_ONLY, {"white": 3e-5}, t=m.t), m)
+    assert c.verdict == "prediction agrees with the measurement"
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [5, 6, 7, 8])
 @pytest.mark.parametrize(

@@ -25,7 +25,7 @@ any IMU term: estimator or timing" (the seed paper's EKF2 case).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -278,6 +278,15 @@ def compare(
             f"prediction assumes a {tc:g} s calibration, the measurement used {m.calibration_s:g} s",
             stacklevel=2,
         )
+    if m.mode == "accel" and prediction.has_gyro:
+        import warnings
+
+        warnings.warn(
+            "the measurement integrates the accelerometer only (mode='accel'): the prediction's gyro "
+            "terms are left out of the comparison",
+            stacklevel=2,
+        )
+        prediction = replace(prediction, gyro_params={}, gyro_bias=0.0)
     p = prediction.at(m.t)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratios = {

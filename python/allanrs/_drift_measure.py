@@ -226,7 +226,8 @@ def measure(
     The confidence interval treats the windows as ``n_eff = n_windows · min(1, stride /
     (window + calibration))`` independent Gaussian runs, pooled over the two horizontal axes:
     ``n·RMS²/σ² ~ χ²(2 n_eff)``. Windows whose calibration overlaps a neighbour are correlated;
-    the reduction to ``n_eff`` is a conservative allowance for that.
+    the reduction to ``n_eff`` is a conservative allowance for that. Memory: the per-window runs
+    take ``72 · n_windows · n_times`` bytes (a small ``stride`` makes many windows).
 
     Examples
     --------
