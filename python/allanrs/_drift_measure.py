@@ -67,7 +67,8 @@ class DriftMeasurement:
     t : (n,) ndarray of float
         Time since the start of dead reckoning, s.
     attitude, velocity, position : (n,) ndarray of float
-        Per-axis RMS tilt (rad, roll and pitch pooled), horizontal velocity (m/s) and position (m).
+        Per-axis RMS tilt (rad, roll and pitch pooled; drift relative to the levelled initial
+        attitude), horizontal velocity (m/s) and position (m).
     attitude_low, attitude_high, velocity_low, velocity_high, position_low, position_high : (n,) ndarray
         Confidence interval of the RMS at level ``confidence`` (χ², ``2 n_eff`` degrees of freedom).
     attitude_xyz, velocity_xyz, position_xyz : (n, 3) ndarray

@@ -258,7 +258,8 @@ class DriftPrediction:
     t : (n,) ndarray of float
         Times since the start of dead reckoning, s.
     attitude, velocity, position : (n,) ndarray of float
-        Total 1-σ tilt (rad), horizontal velocity (m/s) and position (m) error per axis.
+        Total 1-σ tilt (rad; gyro drift since the start, the levelling error cancels the
+        accelerometer-bias estimate), horizontal velocity (m/s) and position (m) error per axis.
     attitude_terms, velocity_terms, position_terms : dict of str to (n,) ndarray
         The contribution of each term (same units), keyed ``accel_<term>`` or ``gyro_<term>``
         (gyro terms act on velocity and position through tilt: v = g ∫ δθ).
