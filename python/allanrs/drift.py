@@ -194,8 +194,8 @@ def white(sigma0: float, fs: float, t: npt.ArrayLike) -> WhiteDrift:
 def _sensor_terms(
     p: Mapping[str, float], k: int, t: FloatArray, tc: float | None, bias: float
 ) -> tuple[dict[str, FloatArray], set[str]]:
-    """Variance (deterministic terms: signed value) of the k-fold integral per term; names of the
-    deterministic terms."""
+    """Variance of the k-fold integral per term (deterministic ones squared) and the names of the
+    deterministic terms (the same in every run)."""
     out: dict[str, FloatArray] = {}
     det: set[str] = set()
     if p.get("quantization", 0.0) > 0:
@@ -446,8 +446,8 @@ def predict(
     calibration : float
         Calibration period, s (used when ``bias="calibrated"``).
     accel_bias, gyro_bias : float
-        A constant bias the calibration does not remove (m/s², rad/s), or the turn-on bias when
-        uncalibrated. Default 0.
+        1-σ of a constant bias the calibration does not remove (m/s², rad/s), or of the turn-on
+        bias when uncalibrated: a random constant in each run. Default 0.
 
     Returns
     -------
