@@ -18,7 +18,6 @@ def oadev(
     taus: list[float] | None,
     stop_ratio: float,
 ) -> dict[str, Any]: ...
-
 def strapdown_windows(
     gyro: npt.NDArray[np.float64] | None,
     accel: npt.NDArray[np.float64],

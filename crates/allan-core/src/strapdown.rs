@@ -83,7 +83,11 @@ fn check_finite(data: &[f64], axis0: usize) -> Result<()> {
         }
     }
     match first {
-        Some((first_index, axis)) => Err(AllanError::NonFinite { count, first_index, axis }),
+        Some((first_index, axis)) => Err(AllanError::NonFinite {
+            count,
+            first_index,
+            axis,
+        }),
         None => Ok(()),
     }
 }
@@ -93,19 +97,29 @@ fn validate(gyro: Option<&[f64]>, accel: &[f64], o: &Options) -> Result<usize> {
         return Err(AllanError::BadRate { fs: o.fs });
     }
     if accel.len() % 3 != 0 {
-        return Err(bad("accel", format!("must hold 3 values per sample, got {} values", accel.len())));
+        return Err(bad(
+            "accel",
+            format!("must hold 3 values per sample, got {} values", accel.len()),
+        ));
     }
     let n = accel.len() / 3;
     if let Some(g) = gyro {
         if g.len() != accel.len() {
             return Err(bad(
                 "gyro",
-                format!("must have as many samples as `accel` ({n}), got {} values ({} samples)", g.len(), g.len() / 3),
+                format!(
+                    "must have as many samples as `accel` ({n}), got {} values ({} samples)",
+                    g.len(),
+                    g.len() / 3
+                ),
             ));
         }
         check_finite(g, 0)?;
     } else if o.mode == Mode::Strapdown {
-        return Err(bad("gyro", "is required for the strapdown mode, got none".into()));
+        return Err(bad(
+            "gyro",
+            "is required for the strapdown mode, got none".into(),
+        ));
     }
     check_finite(accel, 3)?;
     if o.n_window == 0 || o.n_calibration == 0 || o.stride == 0 {
@@ -127,16 +141,26 @@ fn validate(gyro: Option<&[f64]>, accel: &[f64], o: &Options) -> Result<usize> {
         ));
     }
     if !(o.gravity.is_finite() && o.gravity > 0.0) {
-        return Err(bad("g", format!("must be a finite gravity > 0 m/s^2, got {}", o.gravity)));
+        return Err(bad(
+            "g",
+            format!("must be a finite gravity > 0 m/s^2, got {}", o.gravity),
+        ));
     }
     if let Some(&k) = o.outputs.iter().find(|&&k| k == 0 || k > o.n_window) {
-        return Err(bad("outputs", format!("sample counts must lie in [1, {}], got {k}", o.n_window)));
+        return Err(bad(
+            "outputs",
+            format!("sample counts must lie in [1, {}], got {k}", o.n_window),
+        ));
     }
     Ok(n)
 }
 
 fn mean3(data: &[f64], from: usize, to: usize) -> Vec3 {
-    let mut s = [crate::sum::Neumaier::new(), crate::sum::Neumaier::new(), crate::sum::Neumaier::new()];
+    let mut s = [
+        crate::sum::Neumaier::new(),
+        crate::sum::Neumaier::new(),
+        crate::sum::Neumaier::new(),
+    ];
     for i in from..to {
         for (a, acc) in s.iter_mut().enumerate() {
             acc.add(data[3 * i + a]);
@@ -165,7 +189,11 @@ fn matvec(a: &Mat3, v: &Vec3) -> Vec3 {
 }
 
 fn transpose(a: &Mat3) -> Mat3 {
-    [[a[0][0], a[1][0], a[2][0]], [a[0][1], a[1][1], a[2][1]], [a[0][2], a[1][2], a[2][2]]]
+    [
+        [a[0][0], a[1][0], a[2][0]],
+        [a[0][1], a[1][1], a[2][1]],
+        [a[0][2], a[1][2], a[2][2]],
+    ]
 }
 
 /// Body-to-nav attitude `C = R_y(pitch) R_x(roll)` (yaw 0) that maps the mean specific force
@@ -184,7 +212,10 @@ pub fn level(f: &Vec3) -> Mat3 {
 pub fn rotation(r: &Vec3) -> Mat3 {
     let th2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
     let (a, b) = if th2 < 1e-8 {
-        (1.0 - th2 / 6.0 + th2 * th2 / 120.0, 0.5 - th2 / 24.0 + th2 * th2 / 720.0)
+        (
+            1.0 - th2 / 6.0 + th2 * th2 / 120.0,
+            0.5 - th2 / 24.0 + th2 * th2 / 720.0,
+        )
     } else {
         let th = th2.sqrt();
         (th.sin() / th, (1.0 - th.cos()) / th2)
@@ -202,7 +233,11 @@ pub fn rotation(r: &Vec3) -> Mat3 {
 
 /// Rotation vector (rad) of a rotation matrix (inverse of [`rotation`] for angles < π).
 pub fn rotation_vector(m: &Mat3) -> Vec3 {
-    let s = [(m[2][1] - m[1][2]) / 2.0, (m[0][2] - m[2][0]) / 2.0, (m[1][0] - m[0][1]) / 2.0];
+    let s = [
+        (m[2][1] - m[1][2]) / 2.0,
+        (m[0][2] - m[2][0]) / 2.0,
+        (m[1][0] - m[0][1]) / 2.0,
+    ];
     let sn = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
     let c = (m[0][0] + m[1][1] + m[2][2] - 1.0) / 2.0;
     let th = sn.atan2(c);
@@ -212,12 +247,20 @@ pub fn rotation_vector(m: &Mat3) -> Vec3 {
 
 fn window(gyro: Option<&[f64]>, accel: &[f64], start: usize, o: &Options) -> [Vec<f64>; 3] {
     let n_out = o.outputs.len();
-    let (mut att, mut vel, mut pos) = (vec![0.0; 3 * n_out], vec![0.0; 3 * n_out], vec![0.0; 3 * n_out]);
+    let (mut att, mut vel, mut pos) = (
+        vec![0.0; 3 * n_out],
+        vec![0.0; 3 * n_out],
+        vec![0.0; 3 * n_out],
+    );
     let cal = start - o.n_calibration;
     let f_mean = mean3(accel, cal, start);
     let c0 = level(&f_mean);
     let g_body = matvec(&transpose(&c0), &[0.0, 0.0, o.gravity]);
-    let b_a = [f_mean[0] - g_body[0], f_mean[1] - g_body[1], f_mean[2] - g_body[2]];
+    let b_a = [
+        f_mean[0] - g_body[0],
+        f_mean[1] - g_body[1],
+        f_mean[2] - g_body[2],
+    ];
     let b_g = gyro.map(|g| mean3(g, cal, start)).unwrap_or([0.0; 3]);
     let dt = 1.0 / o.fs;
     let (mut c, mut v, mut p) = (c0, [0.0f64; 3], [0.0f64; 3]);
@@ -226,7 +269,11 @@ fn window(gyro: Option<&[f64]>, accel: &[f64], start: usize, o: &Options) -> [Ve
     order.sort_by_key(|&j| o.outputs[j]);
     for k in 0..o.n_window {
         let i = start + k;
-        let f = [accel[3 * i] - b_a[0], accel[3 * i + 1] - b_a[1], accel[3 * i + 2] - b_a[2]];
+        let f = [
+            accel[3 * i] - b_a[0],
+            accel[3 * i + 1] - b_a[1],
+            accel[3 * i + 2] - b_a[2],
+        ];
         let fnav = matvec(&c, &f);
         let a = [fnav[0], fnav[1], fnav[2] - o.gravity];
         for ax in 0..3 {
@@ -234,7 +281,11 @@ fn window(gyro: Option<&[f64]>, accel: &[f64], start: usize, o: &Options) -> [Ve
             v[ax] += a[ax] * dt;
         }
         if let (Mode::Strapdown, Some(g)) = (o.mode, gyro) {
-            let w = [(g[3 * i] - b_g[0]) * dt, (g[3 * i + 1] - b_g[1]) * dt, (g[3 * i + 2] - b_g[2]) * dt];
+            let w = [
+                (g[3 * i] - b_g[0]) * dt,
+                (g[3 * i + 1] - b_g[1]) * dt,
+                (g[3 * i + 2] - b_g[2]) * dt,
+            ];
             c = matmul(&c, &rotation(&w));
         }
         while next < n_out && o.outputs[order[next]] == k + 1 {
@@ -260,9 +311,19 @@ fn window(gyro: Option<&[f64]>, accel: &[f64], start: usize, o: &Options) -> [Ve
 /// `NonFinite` for NaN/inf samples (axes 0–2 gyro, 3–5 accel).
 pub fn measure(gyro: Option<&[f64]>, accel: &[f64], o: &Options) -> Result<Runs> {
     let n = validate(gyro, accel, o)?;
-    let starts: Vec<usize> = (o.n_calibration..=n - o.n_window).step_by(o.stride).collect();
-    let per: Vec<[Vec<f64>; 3]> = starts.par_iter().map(|&s| window(gyro, accel, s, o)).collect();
-    let mut runs = Runs { starts, attitude: Vec::new(), velocity: Vec::new(), position: Vec::new() };
+    let starts: Vec<usize> = (o.n_calibration..=n - o.n_window)
+        .step_by(o.stride)
+        .collect();
+    let per: Vec<[Vec<f64>; 3]> = starts
+        .par_iter()
+        .map(|&s| window(gyro, accel, s, o))
+        .collect();
+    let mut runs = Runs {
+        starts,
+        attitude: Vec::new(),
+        velocity: Vec::new(),
+        position: Vec::new(),
+    };
     for [a, v, p] in per {
         runs.attitude.extend(a);
         runs.velocity.extend(v);
@@ -312,11 +373,18 @@ mod tests {
         let c = rotation(&[0.05, -0.02, 0.3]);
         let fb = matvec(&transpose(&c), &[0.0, 0.0, 9.80665]);
         let n = 600;
-        let accel: Vec<f64> = (0..n).flat_map(|_| [fb[0] + 0.02, fb[1] - 0.01, fb[2] + 0.03]).collect();
+        let accel: Vec<f64> = (0..n)
+            .flat_map(|_| [fb[0] + 0.02, fb[1] - 0.01, fb[2] + 0.03])
+            .collect();
         let gyro: Vec<f64> = (0..n).flat_map(|_| [1e-3, -2e-3, 5e-4]).collect();
         let r = measure(Some(&gyro), &accel, &opts(200, 100, Mode::Strapdown)).unwrap();
         assert_eq!(r.starts, vec![100, 300]);
-        let worst = r.velocity.iter().chain(&r.position).chain(&r.attitude).fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = r
+            .velocity
+            .iter()
+            .chain(&r.position)
+            .chain(&r.attitude)
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(worst < 1e-9, "worst error {worst}");
     }
 
@@ -324,7 +392,9 @@ mod tests {
     fn accel_step_integrates_like_zero_order_hold() {
         // A 0.1 m/s² step on accel x after calibration: v = a t, p = a t²/2 exactly.
         let n = 300;
-        let accel: Vec<f64> = (0..n).flat_map(|i| [if i >= 100 { 0.1 } else { 0.0 }, 0.0, 9.80665]).collect();
+        let accel: Vec<f64> = (0..n)
+            .flat_map(|i| [if i >= 100 { 0.1 } else { 0.0 }, 0.0, 9.80665])
+            .collect();
         let r = measure(None, &accel, &opts(200, 100, Mode::AccelOnly)).unwrap();
         let k = 199; // output index of t = 2 s
         assert!((r.velocity[3 * k] - 0.2).abs() < 1e-12);
@@ -336,14 +406,20 @@ mod tests {
         // Gyro y rate w after calibration: pitch grows as w t, nav x velocity as g w t²/2.
         let (n, w) = (300, 1e-4);
         let accel: Vec<f64> = (0..n).flat_map(|_| [0.0, 0.0, 9.80665]).collect();
-        let gyro: Vec<f64> = (0..n).flat_map(|i| [0.0, if i >= 100 { w } else { 0.0 }, 0.0]).collect();
+        let gyro: Vec<f64> = (0..n)
+            .flat_map(|i| [0.0, if i >= 100 { w } else { 0.0 }, 0.0])
+            .collect();
         let r = measure(Some(&gyro), &accel, &opts(200, 100, Mode::Strapdown)).unwrap();
         let k = 199;
         let t = 2.0;
         assert!((r.attitude[3 * k + 1] - w * t).abs() < 1e-12);
         let expect = 9.80665 * w * t * t / 2.0;
         // rectangular (first-order) attitude/force ordering: O(dt) relative difference
-        assert!((r.velocity[3 * k] - expect).abs() < 0.02 * expect, "{} vs {expect}", r.velocity[3 * k]);
+        assert!(
+            (r.velocity[3 * k] - expect).abs() < 0.02 * expect,
+            "{} vs {expect}",
+            r.velocity[3 * k]
+        );
     }
 
     proptest::proptest! {
@@ -380,7 +456,11 @@ mod tests {
         nan[7] = f64::NAN;
         assert_eq!(
             measure(None, &nan, &opts(5, 2, Mode::AccelOnly)),
-            Err(AllanError::NonFinite { count: 1, first_index: 2, axis: 4 })
+            Err(AllanError::NonFinite {
+                count: 1,
+                first_index: 2,
+                axis: 4
+            })
         );
     }
 }

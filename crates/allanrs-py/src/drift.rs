@@ -19,11 +19,16 @@ fn mode(s: &str) -> Result<Mode, PyAllanErr> {
     }
 }
 
-fn slice<'a>(a: &'a PyReadonlyArray2<'_, f64>, name: &'static str) -> Result<&'a [f64], PyAllanErr> {
+fn slice<'a>(
+    a: &'a PyReadonlyArray2<'_, f64>,
+    name: &'static str,
+) -> Result<&'a [f64], PyAllanErr> {
     a.as_slice().map_err(|_| {
         PyAllanErr(allan_core::AllanError::InvalidParameter {
             name,
-            message: "must be a C-contiguous (N, 3) float64 array (internal: call np.ascontiguousarray)".into(),
+            message:
+                "must be a C-contiguous (N, 3) float64 array (internal: call np.ascontiguousarray)"
+                    .into(),
         })
     })
 }
@@ -44,13 +49,23 @@ pub fn strapdown_windows<'py>(
     mode: &str,
     outputs: Vec<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = Options { fs, n_window, n_calibration, stride, gravity, mode: self::mode(mode)?, outputs };
+    let opts = Options {
+        fs,
+        n_window,
+        n_calibration,
+        stride,
+        gravity,
+        mode: self::mode(mode)?,
+        outputs,
+    };
     let a = slice(&accel, "accel")?;
     let g = match &gyro {
         Some(g) => Some(slice(g, "gyro")?),
         None => None,
     };
-    let runs = py.detach(|| strapdown::measure(g, a, &opts)).map_err(PyAllanErr)?;
+    let runs = py
+        .detach(|| strapdown::measure(g, a, &opts))
+        .map_err(PyAllanErr)?;
     let shape = (runs.starts.len(), opts.outputs.len(), 3);
     let arr = |v: Vec<f64>| -> PyResult<Bound<'py, PyArray3<f64>>> {
         let a = numpy::ndarray::Array3::from_shape_vec(shape, v)
@@ -58,7 +73,14 @@ pub fn strapdown_windows<'py>(
         Ok(a.into_pyarray(py))
     };
     let d = PyDict::new(py);
-    d.set_item("starts", runs.starts.iter().map(|&s| s as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item(
+        "starts",
+        runs.starts
+            .iter()
+            .map(|&s| s as u64)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
     d.set_item("attitude", arr(runs.attitude)?)?;
     d.set_item("velocity", arr(runs.velocity)?)?;
     d.set_item("position", arr(runs.position)?)?;
