@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 
@@ -86,11 +87,16 @@ def test_measurement_result_object() -> None:
     np.testing.assert_array_equal(again.runs["position"], m.runs["position"])  # thread-count independent
 
 
+@functools.cache
+def _mixed_accel() -> np.ndarray:
+    return recording(31, 3.0, FS, {"white": 3.3e-4, "flicker": 1e-4, "rrw": 2e-5})[0]
+
+
 @pytest.mark.parametrize("tau", [0.5, 2.0, 10.0, 30.0])
 def test_measured_drift_equals_sqrt2_tau_adev_when_calibration_equals_window(tau: float) -> None:
     # THEORY §6.4, model-free: v(tau) = tau (mean of the window - mean of the calibration), so
     # RMS(tau) = sqrt(2) tau ADEV(tau) for any noise mix; ADEV from the foundation kernel.
-    acc, _ = recording(31, 3.0, FS, {"white": 3.3e-4, "flicker": 1e-4, "rrw": 2e-5})
+    acc = _mixed_accel()
     m = ar.drift.measure(acc, None, FS, window=tau, calibration=tau, mode="accel", n_times=5)
     avar = ar.adev(acc[:, :2], FS, taus=[tau]).avar.mean()
     ratio = m.velocity[-1] / (math.sqrt(2) * tau * math.sqrt(avar))
