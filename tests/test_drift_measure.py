@@ -101,3 +101,12 @@ def test_measured_drift_equals_sqrt2_tau_adev_when_calibration_equals_window(tau
     avar = ar.adev(acc[:, :2], FS, taus=[tau]).avar.mean()
     ratio = m.velocity[-1] / (math.sqrt(2) * tau * math.sqrt(avar))
     assert abs(ratio - 1) < 4 / math.sqrt(2 * m.n_windows), ratio
+
+
+def test_per_axis_intervals_are_wider_than_the_pooled_ones() -> None:
+    acc, gyr = recording(24, 0.5, FS, {"white": 3e-4}, {"white": 1e-5})
+    m = ar.drift.measure(acc, gyr, FS, window=10.0, calibration=10.0)
+    for ch in ("attitude", "velocity", "position"):
+        xyz, lo, hi = (getattr(m, f"{ch}_xyz{s}") for s in ("", "_low", "_high"))
+        assert np.all(lo < xyz) and np.all(xyz < hi)
+        assert np.all((hi / xyz)[:, 0] > getattr(m, f"{ch}_high") / getattr(m, ch))

@@ -73,6 +73,8 @@ class DriftMeasurement:
         Confidence interval of the RMS at level ``confidence`` (χ², ``2 n_eff`` degrees of freedom).
     attitude_xyz, velocity_xyz, position_xyz : (n, 3) ndarray
         RMS per nav axis (attitude: roll, pitch, yaw; velocity/position: x, y, z up).
+    attitude_xyz_low, attitude_xyz_high, ... : (n, 3) ndarray
+        Their confidence intervals (χ², ``n_eff`` degrees of freedom per axis).
     attitude_mean, velocity_mean, position_mean : (n, 3) ndarray
         Mean over windows per axis: the systematic part (a ramp drifts the same way every time).
     runs : dict of str to (n_windows, n, 3) ndarray
@@ -102,6 +104,12 @@ class DriftMeasurement:
     attitude_xyz: FloatArray
     velocity_xyz: FloatArray
     position_xyz: FloatArray
+    attitude_xyz_low: FloatArray
+    attitude_xyz_high: FloatArray
+    velocity_xyz_low: FloatArray
+    velocity_xyz_high: FloatArray
+    position_xyz_low: FloatArray
+    position_xyz_high: FloatArray
     attitude_mean: FloatArray
     velocity_mean: FloatArray
     position_mean: FloatArray
@@ -138,7 +146,8 @@ class DriftMeasurement:
             d[f"{c}_{u}"] = getattr(self, c).tolist()
             d[f"{c}_low_{u}"] = getattr(self, f"{c}_low").tolist()
             d[f"{c}_high_{u}"] = getattr(self, f"{c}_high").tolist()
-            d[f"{c}_xyz_{u}"] = getattr(self, f"{c}_xyz").tolist()
+            for part in ("xyz", "xyz_low", "xyz_high"):
+                d[f"{c}_{part}_{u}"] = getattr(self, f"{c}_{part}").tolist()
         return d
 
     def plot(self, prediction: DriftPrediction | None = None, path: str | None = None) -> Any:
@@ -279,13 +288,17 @@ def measure(
     alpha = 1.0 - float(confidence)
     lo_f = math.sqrt(nu / chi2_quantile(1 - alpha / 2, nu))
     hi_f = math.sqrt(nu / chi2_quantile(alpha / 2, nu))
+    nu1 = max(n_eff, 1e-9)  # one axis
+    lo1 = math.sqrt(nu1 / chi2_quantile(1 - alpha / 2, nu1))
+    hi1 = math.sqrt(nu1 / chi2_quantile(alpha / 2, nu1))
     stats: dict[str, Any] = {}
     for ch in ("attitude", "velocity", "position"):
         r = out[ch]
         rms = np.sqrt(np.mean(r[:, :, :2] ** 2, axis=(0, 2)))
         stats[ch] = rms
         stats[f"{ch}_low"], stats[f"{ch}_high"] = rms * lo_f, rms * hi_f
-        stats[f"{ch}_xyz"] = np.sqrt(np.mean(r**2, axis=0))
+        stats[f"{ch}_xyz"] = xyz = np.sqrt(np.mean(r**2, axis=0))
+        stats[f"{ch}_xyz_low"], stats[f"{ch}_xyz_high"] = xyz * lo1, xyz * hi1
         stats[f"{ch}_mean"] = np.mean(r, axis=0)
     return DriftMeasurement(
         t=outs / f,
