@@ -110,3 +110,21 @@ def test_per_axis_intervals_are_wider_than_the_pooled_ones() -> None:
         xyz, lo, hi = (getattr(m, f"{ch}_xyz{s}") for s in ("", "_low", "_high"))
         assert np.all(lo < xyz) and np.all(xyz < hi)
         assert np.all((hi / xyz)[:, 0] > getattr(m, f"{ch}_high") / getattr(m, ch))
+
+
+def test_fitted_model_predicts_the_measured_spread_within_20_percent() -> None:
+    # Issue 7's target with the noise-model fit of issue 3 (contract: model.params in SI).
+    # Skipped until allanrs.fit is merged; the lead removes nothing, the test then runs.
+    fit = getattr(ar, "fit", None)
+    if fit is None:
+        pytest.skip("allanrs.fit (noise-model issue) is not on this branch yet")
+    acc, gyr = recording(1, 3.0, FS, FULL_ACCEL, FULL_GYRO)
+    terms = ["white", "flicker", "rrw", "ramp"]
+    acc_model = fit(ar.adev(acc[:, 0], FS), terms=terms)
+    gyr_model = fit(ar.adev(gyr[:, 1], FS), terms=terms)
+    m = ar.drift.measure(acc, gyr, FS, window=30.0, calibration=30.0)
+    p = ar.drift.predict(acc_model, gyr_model, t=m.t)
+    sel = m.t >= 1.0
+    for ch in ("attitude", "velocity", "position"):
+        r = getattr(m, ch)[sel] / getattr(p, ch)[sel]
+        assert np.all(np.abs(r - 1) < 0.2), (ch, r.min(), r.max())
