@@ -111,6 +111,21 @@ CASES = [
         "`window` \\+ calibration = 1001 samples must not exceed the recording \\(1000 samples\\)",
     ),
     (
+        "core: Fortran order",
+        lambda: _core.strapdown_windows(
+            None,
+            np.asfortranarray(ACC),
+            100.0,
+            n_window=5,
+            n_calibration=2,
+            stride=1,
+            gravity=G,
+            mode="accel",
+            outputs=[1],
+        ),
+        "`accel` must be a C-contiguous",
+    ),
+    (
         "core: mode",
         lambda: _core.strapdown_windows(
             None, ACC, 100.0, n_window=5, n_calibration=2, stride=1, gravity=G, mode="x", outputs=[1]

@@ -23,14 +23,18 @@ fn slice<'a>(
     a: &'a PyReadonlyArray2<'_, f64>,
     name: &'static str,
 ) -> Result<&'a [f64], PyAllanErr> {
-    a.as_slice().map_err(|_| {
+    let bad = || {
         PyAllanErr(allan_core::AllanError::InvalidParameter {
             name,
             message:
                 "must be a C-contiguous (N, 3) float64 array (internal: call np.ascontiguousarray)"
                     .into(),
         })
-    })
+    };
+    if a.shape()[1] != 3 || !a.is_c_contiguous() {
+        return Err(bad());
+    }
+    a.as_slice().map_err(|_| bad())
 }
 
 /// Error trajectories of every calibrated dead-reckoning window (see `allanrs.drift.measure`).
