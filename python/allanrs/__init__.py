@@ -6,7 +6,7 @@
 array([0.01, 0.02, 0.04])
 """
 
-from . import examples, io, plot, timing
+from . import drift, examples, io, plot, timing
 from ._core import __version__
 from .estimate import adev
 from .exceptions import AllanError
@@ -34,3 +34,4 @@ __all__ = [
     "simulate",
     "timing",
 ]
+__all__ = ["AllanError", "AllanResult", "__version__", "adev", "drift", "examples", "plot"]

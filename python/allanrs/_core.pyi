@@ -76,3 +76,15 @@ def mcap_stream_oadev(
     stop_ratio: float,
     progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]: ...
+def strapdown_windows(
+    gyro: npt.NDArray[np.float64] | None,
+    accel: npt.NDArray[np.float64],
+    fs: float,
+    *,
+    n_window: int,
+    n_calibration: int,
+    stride: int,
+    gravity: float,
+    mode: str,
+    outputs: list[int],
+) -> dict[str, Any]: ...

@@ -25,6 +25,27 @@ def _pyplot() -> Any:
     return plt
 
 
+def drift(prediction: Any = None, measurement: Any = None, path: str | None = None) -> Figure:
+    """Log-log dead-reckoning error vs time: predicted terms and total, measured RMS and band.
+
+    One panel per channel (tilt when a gyro is involved, horizontal velocity, position). The
+    prediction's total is a solid line and each term a thin dashed line; the measurement is a
+    dotted line with its confidence band shaded. Either argument may be ``None``. With
+    ``path`` the figure is saved and closed.
+
+    Examples
+    --------
+    >>> import allanrs as ar
+    >>> p = ar.drift.predict({"white": 3.3e-4, "rrw": 3e-5}, {"white": 3e-5}, t=[0.1, 1.0, 10.0])
+    >>> fig = ar.plot.drift(p)
+    >>> [a.get_ylabel() for a in fig.axes]
+    ['tilt [rad]', 'velocity [m/s]', 'position [m]']
+    """
+    from ._plot_drift import drift_figure
+
+    return drift_figure(prediction, measurement, path)
+
+
 def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure:
     """Log-log Allan deviation of every axis of ``result``, one panel per unit.
 

@@ -17,15 +17,16 @@
 //! * [`segmented`] — overlapping ADEV pooled over gap-separated segments (§5.3 step 6);
 //! * [`stream`] — the same estimator in one streaming pass, bounded memory;
 //! * [`io`] — MCAP / ROS 2 CDR reading and the streaming analysis pass;
-//! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against.
+//! * [`reference`] — direct O(L·m) sums that the fast kernels are tested against;
+//! * [`strapdown`] — calibrated dead-reckoning windows of a static recording (§6).
 #![warn(missing_docs)]
 
 pub mod ci;
 pub mod error;
 pub mod grid;
+pub mod io;
 pub mod model;
 pub mod noise_id;
-pub mod io;
 pub mod oadev;
 pub mod phase;
 pub mod reference;
@@ -33,6 +34,7 @@ pub mod resample;
 pub mod segmented;
 pub mod series;
 pub mod simulate;
+pub mod strapdown;
 pub mod stream;
 pub mod sum;
 pub mod timing;

@@ -4,6 +4,7 @@
 //! documentation users read lives in `python/allanrs`.
 
 mod convert;
+mod drift;
 mod error;
 mod io;
 mod model;
@@ -16,11 +17,13 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
+    use super::drift::strapdown_windows;
+    #[pymodule_export]
     use super::error::AllanError;
     #[pymodule_export]
-    use super::model::{fit_curve, model_avar, simulate};
-    #[pymodule_export]
     use super::io::{mcap_catalog, mcap_read, mcap_stamps, mcap_stream_oadev};
+    #[pymodule_export]
+    use super::model::{fit_curve, model_avar, simulate};
     #[pymodule_export]
     use super::oadev::oadev;
     #[pymodule_export]
