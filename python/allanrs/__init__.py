@@ -25,6 +25,7 @@ __all__ = [
     "TimingReport",
     "__version__",
     "adev",
+    "drift",
     "examples",
     "fit",
     "io",
@@ -34,4 +35,3 @@ __all__ = [
     "simulate",
     "timing",
 ]
-__all__ = ["AllanError", "AllanResult", "__version__", "adev", "drift", "examples", "plot"]
