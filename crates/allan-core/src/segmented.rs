@@ -13,7 +13,7 @@
 use crate::error::{AllanError, Result};
 use crate::grid;
 use crate::noise_id;
-use crate::oadev::{Kind, Oadev, Options, second_difference_sums};
+use crate::oadev::{Estimator, Kind, Oadev, Options, second_difference_sums};
 use crate::phase;
 use crate::series::{Sample, Series};
 use crate::sum::Neumaier;
@@ -30,6 +30,12 @@ pub fn oadev_segments<T: Sample>(
 ) -> Result<Oadev> {
     if !(fs.is_finite() && fs > 0.0) {
         return Err(AllanError::BadRate { fs });
+    }
+    if opts.estimator != Estimator::Overlapping {
+        return Err(AllanError::InvalidParameter {
+            name: "estimator",
+            message: "must be 'overlapping' for segmented data, got 'non-overlapping'".into(),
+        });
     }
     if opts.kind != Kind::Rate {
         return Err(AllanError::InvalidParameter {
