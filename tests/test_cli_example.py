@@ -23,7 +23,7 @@ def test_analyze_example_writes_png_and_csv(tmp_path):
     with open(out / "allan.csv") as f:
         rows = list(csv.reader(f))
     header, body = rows[0], np.array(rows[1:], dtype=float)
-    assert header[:3] == ["tau_s", "m", "n_pairs"] and len(header) == 9
+    assert header[:3] == ["tau_s", "m", "n_pairs"] and len([h for h in header if h.startswith("adev_")]) == 6
     # white noise of the example: gyro N = 2e-4 rad/sqrt(s) -> ADEV(tau0 = 1 ms) = N*sqrt(1000)
     assert abs(body[0, 3] / (2e-4 * np.sqrt(1000.0)) - 1) < 0.02
 
