@@ -124,3 +124,36 @@ CASES = [
 def test_bad_input(call, fragment):
     with pytest.raises(ar.AllanError, match=fragment):
         call()
+
+
+# --- properties (hypothesis): check() against a direct numpy computation -------------------
+
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@given(
+    dts=st.lists(
+        st.sampled_from([0.0, -0.3, 0.2, 0.9, 1.0, 1.0, 1.1, 1.0, 2.0, 3.7]), min_size=3, max_size=300
+    ),
+    scale=st.sampled_from([1e-3, 4e-3, 1.0]),
+)
+def test_check_counts_match_numpy(dts, scale):
+    t = np.concatenate([[0.0], np.cumsum(np.asarray(dts) * scale)])
+    dt = np.diff(t)
+    pos = dt[dt > 0]
+    if pos.size == 0:
+        with pytest.raises(ar.AllanError):
+            ar.timing.check(t)
+        return
+    r = ar.timing.check(t)
+    med = np.median(pos)
+    assert r.median_dt_s == pytest.approx(med, rel=1e-12)
+    assert r.n_duplicates == int((dt == 0).sum())
+    assert r.n_out_of_order == int((dt < 0).sum())
+    gap = dt > 1.5 * med
+    assert r.n_gaps == int(gap.sum())
+    assert r.missing_samples == int((np.round(dt[gap] / med) - 1).sum())
+    assert r.n_burst_intervals == int(((dt > 0) & (dt < 0.5 * med)).sum())
+    np.testing.assert_allclose(r.dt_quantiles_s, np.quantile(pos, r.dt_quantile_levels), rtol=1e-12)
+    assert r.dt_max_s == dt.max()

@@ -1119,4 +1119,65 @@ mod tests {
         let e = at1(&t, &[0.0, f64::NAN, 0.0]).unwrap_err();
         assert!(matches!(e, AllanError::NonFinite { .. }));
     }
+
+    /// Reference: θ at the stamps (first sample covers `[t0 − dt, t0]`), linear interpolation at
+    /// the grid, differences × fs — the definition, computed directly.
+    fn reference_rows(t: &[f64], y: &[f64], dt_in: f64, fs: f64, rows: usize) -> Vec<f64> {
+        let mut knots = vec![(t[0] - dt_in, 0.0)];
+        for (i, (&ti, &yi)) in t.iter().zip(y).enumerate() {
+            let (a, th) = knots[i];
+            knots.push((ti, th + yi * (ti - a)));
+        }
+        let theta = |g: f64| {
+            let k = knots
+                .partition_point(|&(x, _)| x <= g)
+                .clamp(1, knots.len() - 1);
+            let ((a, ta), (b, tb)) = (knots[k - 1], knots[k]);
+            ta + (tb - ta) * (g - a) / (b - a)
+        };
+        let g0 = knots[0].0;
+        (0..rows)
+            .map(|j| (theta(g0 + (j + 1) as f64 / fs) - theta(g0 + j as f64 / fs)) * fs)
+            .collect()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        #[test]
+        fn matches_direct_integrate_interpolate_difference(
+            steps in proptest::collection::vec(0.7..1.3f64, 3..400),
+            vals in proptest::collection::vec(-5.0..5.0f64, 400),
+            fs_out in 0.5..2.0f64,
+            chunk in 1usize..50,
+        ) {
+            let mut t = Vec::with_capacity(steps.len());
+            let mut acc = 0.0;
+            for s in &steps {
+                acc += s;
+                t.push(acc);
+            }
+            let y = &vals[..t.len()];
+            let mut opts = ResampleOptions::at_rate(fs_out);
+            opts.input_dt_s = 1.0;
+            opts.gap_threshold_s = 10.0;
+            opts.split_gap_s = 10.0;
+            let (out, rep) = resample(&t, None, &[Series::contiguous(y)], &opts).unwrap();
+            let want = reference_rows(&t, y, 1.0, fs_out, out.rows());
+            for (a, b) in out.values.iter().zip(&want) {
+                proptest::prop_assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{} vs {}", a, b);
+            }
+            // every input second is on a row or counted as discarded
+            let covered = out.rows() as f64 / fs_out + rep.discarded_time_s;
+            proptest::prop_assert!((covered - (t[t.len() - 1] - t[0] + 1.0)).abs() < 1e-9);
+            // chunk by chunk gives the same rows
+            let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+            let mut o2 = ResampleOutput::new(1);
+            for (tc, yc) in t.chunks(chunk).zip(y.chunks(chunk)) {
+                rs.push(tc, &[Series::contiguous(yc)], &mut o2).unwrap();
+            }
+            let rep2 = rs.finish(&mut o2);
+            proptest::prop_assert_eq!(&o2, &out);
+            proptest::prop_assert_eq!(rep2, rep);
+        }
+    }
 }
