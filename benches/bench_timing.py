@@ -14,13 +14,18 @@ import numpy as np
 import allanrs as ar
 
 
-def best_of(k: int, fn) -> float:
-    best = float("inf")
+def best_of(k: int, fn) -> tuple[float, float]:
+    """Best wall time and best CPU time (process_time) over k runs, s.
+
+    Every timed call is single-threaded, so CPU time is the fair comparison on a shared,
+    loaded machine (wall time also counts the time the process waits for a core)."""
+    wall = cpu = float("inf")
     for _ in range(k):
-        t0 = time.perf_counter()
+        w0, c0 = time.perf_counter(), time.process_time()
         fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+        wall = min(wall, time.perf_counter() - w0)
+        cpu = min(cpu, time.process_time() - c0)
+    return wall, cpu
 
 
 def main() -> None:
@@ -35,18 +40,19 @@ def main() -> None:
     t = t[rng.random(n) >= 1e-3]
     y = rng.standard_normal(t.size)
     n = t.size
-    t_diff = best_of(args.repeat, lambda: np.diff(t))
-    t_sum = best_of(args.repeat, lambda: t.sum())
-    t_check = best_of(args.repeat, lambda: ar.timing.check(t))
-    t_resample = best_of(args.repeat, lambda: ar.resample(t, y))  # includes its own check
-    print(f"N = {n:.3g} timestamps (1 axis of samples)")
-    print(f"numpy np.diff(t)          {t_diff:8.3f} s")
-    print(f"numpy t.sum()             {t_sum:8.3f} s")
-    print(f"allanrs timing.check(t)   {t_check:8.3f} s   ratio to np.diff {t_check / t_diff:5.2f}x")
-    print(
-        f"allanrs resample(t, y)    {t_resample:8.3f} s   ratio to np.diff {t_resample / t_diff:5.2f}x"
-        "   (check + resample)"
-    )
+    base = best_of(args.repeat, lambda: np.diff(t))
+    rows = [
+        ("numpy np.diff(t)", base),
+        ("numpy t.sum()", best_of(args.repeat, lambda: t.sum())),
+        ("allanrs timing.check(t)", best_of(args.repeat, lambda: ar.timing.check(t))),
+        ("allanrs resample(t, y) [check + resample]", best_of(args.repeat, lambda: ar.resample(t, y))),
+    ]
+    print(f"N = {n:.3g} timestamps (1 axis of samples); ratios to np.diff(t)")
+    for name, (wall, cpu) in rows:
+        print(
+            f"{name:44s} wall {wall:7.3f} s ({wall / base[0]:5.2f}x)   "
+            f"cpu {cpu:7.3f} s ({cpu / base[1]:5.2f}x)"
+        )
 
 
 if __name__ == "__main__":

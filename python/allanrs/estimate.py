@@ -155,9 +155,24 @@ def adev(
     Traceback (most recent call last):
     ...
     allanrs.AllanError: tau = 100 s is outside the valid range [1 s, 5 s] (m from 1 to 5 samples at fs = 1 Hz)
+
+    A gap marked by NaN rows: only terms inside each piece are summed (white noise stays N²/τ):
+
+    >>> x = rng.standard_normal(20_000)
+    >>> x[5_000:5_100] = np.nan
+    >>> res = ar.adev(x, 100.0, gaps="nan", taus=[0.01, 1.0])
+    >>> res.n_pairs.tolist(), res.extra["nan_rows"], np.round(res.adev * np.sqrt(res.tau), 2).tolist()
+    ([19898, 19502], 100, [0.1, 0.11])
+
+    Timestamped samples (interval averages with ±5 % jitter) are checked and resampled first:
+
+    >>> t = np.cumsum(0.01 * (1 + rng.uniform(-0.05, 0.05, 20_000)))
+    >>> res = ar.adev(rng.standard_normal(20_000), t=t, taus=[0.01, 1.0])
+    >>> res.timing.time_base, round(res.fs), np.round(res.adev * np.sqrt(res.tau), 2).tolist()
+    ('resample', 100, [0.1, 0.1])
     """
     taus_name, tau_list = _grid_args(taus, n_taus)
-    grid = {
+    grid: dict[str, Any] = {
         "kind": kind,
         "convention": convention,
         "taus_name": taus_name,

@@ -270,7 +270,8 @@ struct At {
 #[derive(Debug, Clone)]
 struct Segment {
     origin: f64,
-    cell: u64,
+    /// Index of the open cell (an f64: exact below 2^53, and no slow u64 → f64 conversion).
+    cell: f64,
     covered: f64,
     acc: Vec<f64>,
     emitted: usize,
@@ -517,6 +518,7 @@ impl<S: Stamp> Resampler<S> {
         Ok(())
     }
 
+    #[inline]
     fn sample(
         &mut self,
         t: f64,
@@ -567,6 +569,7 @@ impl<S: Stamp> Resampler<S> {
         Ok(())
     }
 
+    #[inline]
     fn set_pending(&mut self, t: f64, own_dt: Option<f64>, vals: &[f64]) {
         let p = &mut self.pending;
         p.active = true;
@@ -577,6 +580,7 @@ impl<S: Stamp> Resampler<S> {
         p.count = 1;
     }
 
+    #[inline]
     fn set_last(
         &mut self,
         t_raw: f64,
@@ -606,6 +610,7 @@ impl<S: Stamp> Resampler<S> {
 
     /// Length of a sample's own interval when known: the given `dt`; for averages without
     /// it, `input_dt`; `None` for points and for increments without `dt`.
+    #[inline]
     fn own_interval(&self, given: Option<f64>) -> Option<f64> {
         match self.opts.sampling {
             Sampling::Average => Some(given.unwrap_or(self.opts.input_dt_s)),
@@ -615,6 +620,7 @@ impl<S: Stamp> Resampler<S> {
     }
 
     /// Rate of a sample over its own interval of length `d`, into `rate`.
+    #[inline]
     fn own_rate(&self, value: &[f64], d: f64, rate: &mut [f64]) {
         let scale = if self.opts.sampling == Sampling::Delta {
             1.0 / d
@@ -625,6 +631,7 @@ impl<S: Stamp> Resampler<S> {
     }
 
     /// Place the pending (merged) sample on the time line.
+    #[inline]
     fn commit(&mut self, out: &mut ResampleOutput) {
         let mut value = std::mem::take(&mut self.value);
         let p = &self.pending;
@@ -752,7 +759,7 @@ impl<S: Stamp> Resampler<S> {
         let origin = own.map_or(t_eff, |d| t_eff - d);
         self.seg = Some(Segment {
             origin,
-            cell: 0,
+            cell: 0.0,
             covered: origin,
             acc: vec![0.0; self.k],
             emitted: 0,
@@ -779,7 +786,7 @@ impl<S: Stamp> Resampler<S> {
 
     fn end_segment(&mut self) {
         if let Some(seg) = self.seg.take() {
-            let cell_start = seg.origin + seg.cell as f64 * self.step;
+            let cell_start = seg.origin + seg.cell * self.step;
             self.report.discarded_time_s += (seg.covered - cell_start).max(0.0);
             if seg.emitted > 0 {
                 self.report.n_segments += 1;
@@ -788,6 +795,7 @@ impl<S: Stamp> Resampler<S> {
     }
 
     /// Add a constant `rate` over `[a, b]` (contiguous with what came before); emit full cells.
+    #[inline]
     fn add_interval(&mut self, a: f64, b: f64, rate: &[f64], out: &mut ResampleOutput) {
         if self.ema_ready {
             for (e, r) in self.ema.iter_mut().zip(rate) {
@@ -802,7 +810,7 @@ impl<S: Stamp> Resampler<S> {
         let Some(seg) = self.seg.as_mut() else { return };
         let mut x = a.max(seg.covered);
         while x < b {
-            let cell_end = seg.origin + (seg.cell + 1) as f64 * step;
+            let cell_end = seg.origin + (seg.cell + 1.0) * step;
             if b < cell_end {
                 seg.acc
                     .iter_mut()
@@ -826,7 +834,7 @@ impl<S: Stamp> Resampler<S> {
                 *v = 0.0;
             }
             seg.emitted += 1;
-            seg.cell += 1;
+            seg.cell += 1.0;
             self.report.n_out += 1;
             x = cell_end;
         }
