@@ -157,3 +157,18 @@ def test_check_counts_match_numpy(dts, scale):
     assert r.n_burst_intervals == int(((dt > 0) & (dt < 0.5 * med)).sum())
     np.testing.assert_allclose(r.dt_quantiles_s, np.quantile(pos, r.dt_quantile_levels), rtol=1e-12)
     assert r.dt_max_s == dt.max()
+
+
+def test_reports_are_strict_json_and_readable():
+    import json
+
+    rng = np.random.default_rng(2)
+    t = np.cumsum(0.004 * (1 + rng.uniform(-0.05, 0.05, 1000)))
+    rs = ar.resample(t, rng.standard_normal((1000, 3)))
+    d = rs.to_dict()
+    json.dumps(d, allow_nan=False)  # NaN drift (no nominal_fs) becomes null
+    assert d["timing"]["clock_drift_ppm"] is None
+    assert d["segment_lengths"] == [rs.samples.shape[0]]
+    text = repr(rs.timing)
+    assert "clock drift n/a (no nominal_fs)" in text and "repair" in text
+    assert rs.samples.shape[1] == 3 and len(rs.timing.repair.white_psd) == 3
