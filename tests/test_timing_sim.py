@@ -159,3 +159,14 @@ def test_gaps_split_and_nan_marked_gaps_give_identical_results():
     np.testing.assert_array_equal(seg.n_pairs, (12_000 - 2 * seg.m + 1) + (7_500 - 2 * seg.m + 1))
     # white noise: every τ within its CI of σ²/m (pooled terms are still white-FM terms)
     assert inside_ci(seg, 0.01 / seg.tau, np.zeros(seg.m.size)).all()
+
+
+def test_resampled_adev_is_offset_invariant_and_scales():
+    """THEORY.md §7.4 invariances through the whole timestamp path: a constant offset of
+    1e3·σ changes nothing (to 1e-9), scaling the samples by c scales ADEV by |c|."""
+    rec = px4_like_timing(100.0, 250.0, dc=0.0, seed=7)
+    base = ar.adev(rec.average, t=rec.t, taus="octave")
+    shifted = ar.adev(rec.average + 1e3 * rec.white * np.sqrt(rec.fs), t=rec.t, taus="octave")
+    np.testing.assert_allclose(shifted.avar, base.avar, rtol=1e-9)
+    scaled = ar.adev(-3.0 * rec.average, t=rec.t, taus="octave")
+    np.testing.assert_allclose(scaled.adev, 3.0 * base.adev, rtol=1e-12)
