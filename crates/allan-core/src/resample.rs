@@ -286,6 +286,8 @@ struct Last {
     value: Vec<f64>,
     rate: Vec<f64>,
     regular_dt: Option<f64>,
+    /// `1 / regular_dt` (0 when not regular).
+    inv_dt: f64,
 }
 
 /// Streaming resampler: feed chunks with [`Resampler::push`], then call [`Resampler::finish`].
@@ -440,15 +442,120 @@ impl<S: Stamp> Resampler<S> {
         };
         let origin = *self.origin.get_or_insert(first);
         let mut vals = vec![0.0; self.k];
+        let fast = dt.is_none()
+            && self.opts.time_base == ResampleTimeBase::Timestamps
+            && self.opts.sampling != Sampling::Point;
         for (i, &ti) in t.iter().enumerate() {
-            for (v, s) in vals.iter_mut().zip(samples) {
-                *v = s.get(i);
+            let ts = ti.seconds_since(origin, scale);
+            if !(fast && self.fast_regular(ts, samples, i, out)) {
+                for (v, s) in vals.iter_mut().zip(samples) {
+                    *v = s.get(i);
+                }
+                self.sample(ts, dt.map(|d| d[i]), &vals, out)?;
             }
-            let own = dt.map(|d| d[i]);
-            self.sample(ti.seconds_since(origin, scale), own, &vals, out)?;
             self.index += 1;
         }
         Ok(())
+    }
+
+    /// The common case in one fused pass: the pending sample (single, no `dt`) ends a regular
+    /// interval crossing at most one cell boundary and the new sample at `ts` comes later.
+    /// Does exactly what `sample` → `commit` → `add_interval` → `set_pending` would do, and
+    /// returns false (doing nothing) when any condition fails.
+    #[inline]
+    fn fast_regular<T: Sample>(
+        &mut self,
+        ts: f64,
+        samples: &[Series<'_, T>],
+        i: usize,
+        out: &mut ResampleOutput,
+    ) -> bool {
+        let (p, last) = (&self.pending, &self.last);
+        if !(p.active && last.active && p.count == 1 && p.own_dt.is_none() && ts > p.t) {
+            return false;
+        }
+        let (a, b) = (last.t_eff, p.t);
+        let dte = b - a;
+        if !(dte <= self.opts.gap_threshold_s) {
+            return false;
+        }
+        let step = self.step;
+        let Some(seg) = self.seg.as_mut() else {
+            return false;
+        };
+        let x0 = a.max(seg.covered);
+        if x0 > a {
+            return false; // not contiguous with what came before: the general path decides
+        }
+        let cell_end = seg.origin + (seg.cell + 1.0) * step;
+        let emit = b >= cell_end;
+        if emit && b >= seg.origin + (seg.cell + 2.0) * step {
+            return false; // more than one boundary: the general loop
+        }
+        let inv = 1.0 / dte;
+        let (w1, w2) = if emit {
+            (cell_end - x0, b - cell_end)
+        } else {
+            (b - x0, 0.0)
+        };
+        if emit {
+            if cell_end < b {
+                self.bridge_sum += (cell_end - a) * (b - cell_end) * inv;
+            }
+            if seg.emitted == 0 {
+                out.segment_starts.push(out.values.len() / out.k);
+            }
+        }
+        let delta = self.opts.sampling == Sampling::Delta;
+        let prev = last.regular_dt;
+        let ema_ready = self.ema_ready;
+        let fs = self.opts.fs;
+        let mut same = true;
+        for j in 0..self.k {
+            let v = self.pending.sum[j];
+            same &= self.last.value[j] == v;
+            let r = if delta { v * inv } else { v };
+            if prev.is_some() {
+                let d = r - self.last.rate[j];
+                self.d2[j] += d * d;
+            }
+            let e = &mut self.ema[j];
+            *e = if ema_ready {
+                *e + EMA_WEIGHT * (r - *e)
+            } else {
+                r
+            };
+            let acc = &mut seg.acc[j];
+            *acc += r * w1;
+            if emit {
+                out.values.push(*acc * fs);
+                *acc = r * w2;
+            }
+            self.last.value[j] = v;
+            self.last.rate[j] = r;
+            // the new sample becomes pending
+            let y = samples[j].get(i);
+            self.pending.first[j] = y;
+            self.pending.sum[j] = y;
+        }
+        if prev.is_some() {
+            self.w += self.last.inv_dt + inv;
+        }
+        if emit {
+            seg.emitted += 1;
+            seg.cell += 1.0;
+            self.report.n_out += 1;
+        }
+        seg.covered = b;
+        self.ema_ready = true;
+        self.report.repeated_payloads += usize::from(same);
+        self.report.n_in += 1;
+        self.last.t_raw = b;
+        self.last.t_eff = b;
+        self.last.regular_dt = Some(dte);
+        self.last.inv_dt = inv;
+        self.pending.t = ts;
+        true
     }
 
     /// Flush the last sample and close the segment; returns the report.
@@ -596,6 +703,7 @@ impl<S: Stamp> Resampler<S> {
         copy_into(&mut l.value, value);
         copy_into(&mut l.rate, rate);
         l.regular_dt = regular_dt;
+        l.inv_dt = regular_dt.map_or(0.0, |d| 1.0 / d);
     }
 
     fn rejected(&self, what: &str, t: f64) -> AllanError {
@@ -659,7 +767,7 @@ impl<S: Stamp> Resampler<S> {
         let dt_in = self.opts.input_dt_s;
         let raw_dt = t_raw - self.last.t_raw;
         let t_eff = match self.opts.time_base {
-            ResampleTimeBase::Timestamps => self.last.t_eff + raw_dt,
+            ResampleTimeBase::Timestamps => t_raw,
             ResampleTimeBase::Index => {
                 // anchor + integer steps: no accumulated rounding against the output grid
                 self.steps += (raw_dt / dt_in).round().max(1.0);
