@@ -476,7 +476,7 @@ impl<S: Stamp> Resampler<S> {
         }
         let (a, b) = (last.t_eff, p.t);
         let dte = b - a;
-        if !(dte <= self.opts.gap_threshold_s) {
+        if dte > self.opts.gap_threshold_s {
             return false;
         }
         let step = self.step;
@@ -511,6 +511,8 @@ impl<S: Stamp> Resampler<S> {
         let ema_ready = self.ema_ready;
         let fs = self.opts.fs;
         let mut same = true;
+        // one index over seven parallel per-axis buffers
+        #[allow(clippy::needless_range_loop)]
         for j in 0..self.k {
             let v = self.pending.sum[j];
             same &= self.last.value[j] == v;
