@@ -292,7 +292,9 @@ def check(
     ----------
     t : (N,) array_like of float or int
         Timestamps: float in ``unit`` (seconds by default), or integer counts of ``unit``
-        (``"us"`` for PX4 ULog, ``"ns"`` for ROS 2 / MCAP). N >= 3.
+        (``"us"`` for PX4 ULog, ``"ns"`` for ROS 2 / MCAP). N >= 3. Keep epoch times as integers:
+        float seconds near 1.7e9 s resolve only 0.24 µs; integers are exact (all arithmetic is
+        relative to ``t[0]``).
     unit : {"s", "ms", "us", "ns"}
         Unit of ``t``.
     nominal_fs : float, optional
