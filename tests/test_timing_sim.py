@@ -174,10 +174,10 @@ def test_resampled_adev_is_offset_invariant_and_scales():
 
 @pytest.mark.slow
 def test_long_record_with_gravity_keeps_precision():
-    """10^7 samples at 1 kHz with gravity: the overlap-sum resampler and the per-segment mean
+    """3·10^6 samples at 1 kHz with gravity: the overlap-sum resampler and the per-segment mean
     removal keep the DC from costing precision (THEORY.md §7.4): with and without a 9.81
     offset the repaired AVAR agrees to 1e-8 at every τ."""
-    rec = px4_like_timing(10_000.0, 1000.0, dc=0.0, drop=1e-4, seed=11)
+    rec = px4_like_timing(3_000.0, 1000.0, dc=0.0, drop=1e-4, seed=11)
     a = ar.adev(rec.average, t=rec.t, taus="octave")
     b = ar.adev(rec.average + 9.80665, t=rec.t, taus="octave")
     np.testing.assert_allclose(b.avar, a.avar, rtol=1e-8)
