@@ -159,3 +159,27 @@ def test_gaps_split_and_nan_marked_gaps_give_identical_results():
     np.testing.assert_array_equal(seg.n_pairs, (12_000 - 2 * seg.m + 1) + (7_500 - 2 * seg.m + 1))
     # white noise: every τ within its CI of σ²/m (pooled terms are still white-FM terms)
     assert inside_ci(seg, 0.01 / seg.tau, np.zeros(seg.m.size)).all()
+
+
+def test_resampled_adev_is_offset_invariant_and_scales():
+    """THEORY.md §7.4 invariances through the whole timestamp path: a constant offset of
+    1e3·σ changes nothing (to 1e-9), scaling the samples by c scales ADEV by |c|."""
+    rec = px4_like_timing(100.0, 250.0, dc=0.0, seed=7)
+    base = ar.adev(rec.average, t=rec.t, taus="octave")
+    shifted = ar.adev(rec.average + 1e3 * rec.white * np.sqrt(rec.fs), t=rec.t, taus="octave")
+    np.testing.assert_allclose(shifted.avar, base.avar, rtol=1e-9)
+    scaled = ar.adev(-3.0 * rec.average, t=rec.t, taus="octave")
+    np.testing.assert_allclose(scaled.adev, 3.0 * base.adev, rtol=1e-12)
+
+
+@pytest.mark.slow
+def test_long_record_with_gravity_keeps_precision():
+    """3·10^6 samples at 1 kHz with gravity: the overlap-sum resampler and the per-segment mean
+    removal keep the DC from costing precision (THEORY.md §7.4): with and without a 9.81
+    offset the repaired AVAR agrees to 1e-8 at every τ."""
+    rec = px4_like_timing(3_000.0, 1000.0, dc=0.0, drop=1e-4, seed=11)
+    a = ar.adev(rec.average, t=rec.t, taus="octave")
+    b = ar.adev(rec.average + 9.80665, t=rec.t, taus="octave")
+    np.testing.assert_allclose(b.avar, a.avar, rtol=1e-8)
+    white, rrw = truth_parts(rec, a.tau)
+    assert inside_ci(a, white, rrw).all()

@@ -270,7 +270,8 @@ struct At {
 #[derive(Debug, Clone)]
 struct Segment {
     origin: f64,
-    cell: u64,
+    /// Index of the open cell (an f64: exact below 2^53, and no slow u64 → f64 conversion).
+    cell: f64,
     covered: f64,
     acc: Vec<f64>,
     emitted: usize,
@@ -285,6 +286,8 @@ struct Last {
     value: Vec<f64>,
     rate: Vec<f64>,
     regular_dt: Option<f64>,
+    /// `1 / regular_dt` (0 when not regular).
+    inv_dt: f64,
 }
 
 /// Streaming resampler: feed chunks with [`Resampler::push`], then call [`Resampler::finish`].
@@ -439,15 +442,122 @@ impl<S: Stamp> Resampler<S> {
         };
         let origin = *self.origin.get_or_insert(first);
         let mut vals = vec![0.0; self.k];
+        let fast = dt.is_none()
+            && self.opts.time_base == ResampleTimeBase::Timestamps
+            && self.opts.sampling != Sampling::Point;
         for (i, &ti) in t.iter().enumerate() {
-            for (v, s) in vals.iter_mut().zip(samples) {
-                *v = s.get(i);
+            let ts = ti.seconds_since(origin, scale);
+            if !(fast && self.fast_regular(ts, samples, i, out)) {
+                for (v, s) in vals.iter_mut().zip(samples) {
+                    *v = s.get(i);
+                }
+                self.sample(ts, dt.map(|d| d[i]), &vals, out)?;
             }
-            let own = dt.map(|d| d[i]);
-            self.sample(ti.seconds_since(origin, scale), own, &vals, out)?;
             self.index += 1;
         }
         Ok(())
+    }
+
+    /// The common case in one fused pass: the pending sample (single, no `dt`) ends a regular
+    /// interval crossing at most one cell boundary and the new sample at `ts` comes later.
+    /// Does exactly what `sample` → `commit` → `add_interval` → `set_pending` would do, and
+    /// returns false (doing nothing) when any condition fails.
+    #[inline]
+    fn fast_regular<T: Sample>(
+        &mut self,
+        ts: f64,
+        samples: &[Series<'_, T>],
+        i: usize,
+        out: &mut ResampleOutput,
+    ) -> bool {
+        let (p, last) = (&self.pending, &self.last);
+        if !(p.active && last.active && p.count == 1 && p.own_dt.is_none() && ts > p.t) {
+            return false;
+        }
+        let (a, b) = (last.t_eff, p.t);
+        let dte = b - a;
+        if dte > self.opts.gap_threshold_s {
+            return false;
+        }
+        let step = self.step;
+        let Some(seg) = self.seg.as_mut() else {
+            return false;
+        };
+        let x0 = a.max(seg.covered);
+        if x0 > a {
+            return false; // not contiguous with what came before: the general path decides
+        }
+        let cell_end = seg.origin + (seg.cell + 1.0) * step;
+        let emit = b >= cell_end;
+        if emit && b >= seg.origin + (seg.cell + 2.0) * step {
+            return false; // more than one boundary: the general loop
+        }
+        let inv = 1.0 / dte;
+        let (w1, w2) = if emit {
+            (cell_end - x0, b - cell_end)
+        } else {
+            (b - x0, 0.0)
+        };
+        if emit {
+            if cell_end < b {
+                self.bridge_sum += (cell_end - a) * (b - cell_end) * inv;
+            }
+            if seg.emitted == 0 {
+                out.segment_starts.push(out.values.len() / out.k);
+            }
+        }
+        let delta = self.opts.sampling == Sampling::Delta;
+        let prev = last.regular_dt;
+        let ema_ready = self.ema_ready;
+        let fs = self.opts.fs;
+        let mut same = true;
+        // one index over seven parallel per-axis buffers
+        #[allow(clippy::needless_range_loop)]
+        for j in 0..self.k {
+            let v = self.pending.sum[j];
+            same &= self.last.value[j] == v;
+            let r = if delta { v * inv } else { v };
+            if prev.is_some() {
+                let d = r - self.last.rate[j];
+                self.d2[j] += d * d;
+            }
+            let e = &mut self.ema[j];
+            *e = if ema_ready {
+                *e + EMA_WEIGHT * (r - *e)
+            } else {
+                r
+            };
+            let acc = &mut seg.acc[j];
+            *acc += r * w1;
+            if emit {
+                out.values.push(*acc * fs);
+                *acc = r * w2;
+            }
+            self.last.value[j] = v;
+            self.last.rate[j] = r;
+            // the new sample becomes pending
+            let y = samples[j].get(i);
+            self.pending.first[j] = y;
+            self.pending.sum[j] = y;
+        }
+        if prev.is_some() {
+            self.w += self.last.inv_dt + inv;
+        }
+        if emit {
+            seg.emitted += 1;
+            seg.cell += 1.0;
+            self.report.n_out += 1;
+        }
+        seg.covered = b;
+        self.ema_ready = true;
+        self.report.repeated_payloads += usize::from(same);
+        self.report.n_in += 1;
+        self.last.t_raw = b;
+        self.last.t_eff = b;
+        self.last.regular_dt = Some(dte);
+        self.last.inv_dt = inv;
+        self.pending.t = ts;
+        true
     }
 
     /// Flush the last sample and close the segment; returns the report.
@@ -517,6 +627,7 @@ impl<S: Stamp> Resampler<S> {
         Ok(())
     }
 
+    #[inline]
     fn sample(
         &mut self,
         t: f64,
@@ -567,6 +678,7 @@ impl<S: Stamp> Resampler<S> {
         Ok(())
     }
 
+    #[inline]
     fn set_pending(&mut self, t: f64, own_dt: Option<f64>, vals: &[f64]) {
         let p = &mut self.pending;
         p.active = true;
@@ -577,6 +689,7 @@ impl<S: Stamp> Resampler<S> {
         p.count = 1;
     }
 
+    #[inline]
     fn set_last(
         &mut self,
         t_raw: f64,
@@ -592,6 +705,7 @@ impl<S: Stamp> Resampler<S> {
         copy_into(&mut l.value, value);
         copy_into(&mut l.rate, rate);
         l.regular_dt = regular_dt;
+        l.inv_dt = regular_dt.map_or(0.0, |d| 1.0 / d);
     }
 
     fn rejected(&self, what: &str, t: f64) -> AllanError {
@@ -606,6 +720,7 @@ impl<S: Stamp> Resampler<S> {
 
     /// Length of a sample's own interval when known: the given `dt`; for averages without
     /// it, `input_dt`; `None` for points and for increments without `dt`.
+    #[inline]
     fn own_interval(&self, given: Option<f64>) -> Option<f64> {
         match self.opts.sampling {
             Sampling::Average => Some(given.unwrap_or(self.opts.input_dt_s)),
@@ -615,6 +730,7 @@ impl<S: Stamp> Resampler<S> {
     }
 
     /// Rate of a sample over its own interval of length `d`, into `rate`.
+    #[inline]
     fn own_rate(&self, value: &[f64], d: f64, rate: &mut [f64]) {
         let scale = if self.opts.sampling == Sampling::Delta {
             1.0 / d
@@ -625,6 +741,7 @@ impl<S: Stamp> Resampler<S> {
     }
 
     /// Place the pending (merged) sample on the time line.
+    #[inline]
     fn commit(&mut self, out: &mut ResampleOutput) {
         let mut value = std::mem::take(&mut self.value);
         let p = &self.pending;
@@ -652,7 +769,7 @@ impl<S: Stamp> Resampler<S> {
         let dt_in = self.opts.input_dt_s;
         let raw_dt = t_raw - self.last.t_raw;
         let t_eff = match self.opts.time_base {
-            ResampleTimeBase::Timestamps => self.last.t_eff + raw_dt,
+            ResampleTimeBase::Timestamps => t_raw,
             ResampleTimeBase::Index => {
                 // anchor + integer steps: no accumulated rounding against the output grid
                 self.steps += (raw_dt / dt_in).round().max(1.0);
@@ -752,7 +869,7 @@ impl<S: Stamp> Resampler<S> {
         let origin = own.map_or(t_eff, |d| t_eff - d);
         self.seg = Some(Segment {
             origin,
-            cell: 0,
+            cell: 0.0,
             covered: origin,
             acc: vec![0.0; self.k],
             emitted: 0,
@@ -779,7 +896,7 @@ impl<S: Stamp> Resampler<S> {
 
     fn end_segment(&mut self) {
         if let Some(seg) = self.seg.take() {
-            let cell_start = seg.origin + seg.cell as f64 * self.step;
+            let cell_start = seg.origin + seg.cell * self.step;
             self.report.discarded_time_s += (seg.covered - cell_start).max(0.0);
             if seg.emitted > 0 {
                 self.report.n_segments += 1;
@@ -788,6 +905,7 @@ impl<S: Stamp> Resampler<S> {
     }
 
     /// Add a constant `rate` over `[a, b]` (contiguous with what came before); emit full cells.
+    #[inline]
     fn add_interval(&mut self, a: f64, b: f64, rate: &[f64], out: &mut ResampleOutput) {
         if self.ema_ready {
             for (e, r) in self.ema.iter_mut().zip(rate) {
@@ -802,7 +920,7 @@ impl<S: Stamp> Resampler<S> {
         let Some(seg) = self.seg.as_mut() else { return };
         let mut x = a.max(seg.covered);
         while x < b {
-            let cell_end = seg.origin + (seg.cell + 1) as f64 * step;
+            let cell_end = seg.origin + (seg.cell + 1.0) * step;
             if b < cell_end {
                 seg.acc
                     .iter_mut()
@@ -826,7 +944,7 @@ impl<S: Stamp> Resampler<S> {
                 *v = 0.0;
             }
             seg.emitted += 1;
-            seg.cell += 1;
+            seg.cell += 1.0;
             self.report.n_out += 1;
             x = cell_end;
         }
@@ -1118,5 +1236,66 @@ mod tests {
         assert!(matches!(e, AllanError::NonFiniteTime { .. }));
         let e = at1(&t, &[0.0, f64::NAN, 0.0]).unwrap_err();
         assert!(matches!(e, AllanError::NonFinite { .. }));
+    }
+
+    /// Reference: θ at the stamps (first sample covers `[t0 − dt, t0]`), linear interpolation at
+    /// the grid, differences × fs — the definition, computed directly.
+    fn reference_rows(t: &[f64], y: &[f64], dt_in: f64, fs: f64, rows: usize) -> Vec<f64> {
+        let mut knots = vec![(t[0] - dt_in, 0.0)];
+        for (i, (&ti, &yi)) in t.iter().zip(y).enumerate() {
+            let (a, th) = knots[i];
+            knots.push((ti, th + yi * (ti - a)));
+        }
+        let theta = |g: f64| {
+            let k = knots
+                .partition_point(|&(x, _)| x <= g)
+                .clamp(1, knots.len() - 1);
+            let ((a, ta), (b, tb)) = (knots[k - 1], knots[k]);
+            ta + (tb - ta) * (g - a) / (b - a)
+        };
+        let g0 = knots[0].0;
+        (0..rows)
+            .map(|j| (theta(g0 + (j + 1) as f64 / fs) - theta(g0 + j as f64 / fs)) * fs)
+            .collect()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        #[test]
+        fn matches_direct_integrate_interpolate_difference(
+            steps in proptest::collection::vec(0.7..1.3f64, 3..400),
+            vals in proptest::collection::vec(-5.0..5.0f64, 400),
+            fs_out in 0.5..2.0f64,
+            chunk in 1usize..50,
+        ) {
+            let mut t = Vec::with_capacity(steps.len());
+            let mut acc = 0.0;
+            for s in &steps {
+                acc += s;
+                t.push(acc);
+            }
+            let y = &vals[..t.len()];
+            let mut opts = ResampleOptions::at_rate(fs_out);
+            opts.input_dt_s = 1.0;
+            opts.gap_threshold_s = 10.0;
+            opts.split_gap_s = 10.0;
+            let (out, rep) = resample(&t, None, &[Series::contiguous(y)], &opts).unwrap();
+            let want = reference_rows(&t, y, 1.0, fs_out, out.rows());
+            for (a, b) in out.values.iter().zip(&want) {
+                proptest::prop_assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{} vs {}", a, b);
+            }
+            // every input second is on a row or counted as discarded
+            let covered = out.rows() as f64 / fs_out + rep.discarded_time_s;
+            proptest::prop_assert!((covered - (t[t.len() - 1] - t[0] + 1.0)).abs() < 1e-9);
+            // chunk by chunk gives the same rows
+            let mut rs = Resampler::<f64>::new(opts, 1).unwrap();
+            let mut o2 = ResampleOutput::new(1);
+            for (tc, yc) in t.chunks(chunk).zip(y.chunks(chunk)) {
+                rs.push(tc, &[Series::contiguous(yc)], &mut o2).unwrap();
+            }
+            let rep2 = rs.finish(&mut o2);
+            proptest::prop_assert_eq!(&o2, &out);
+            proptest::prop_assert_eq!(rep2, rep);
+        }
     }
 }
