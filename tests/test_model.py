@@ -7,9 +7,9 @@ import math
 
 import numpy as np
 import pytest
-from conftest import shared_dir
 
 import allanrs as ar
+from conftest import shared_dir
 
 FS = 100.0
 
@@ -27,7 +27,7 @@ TERM_CASES = [
     ({"rrw": 1e-4}, 0.0),
     ({"ramp": 1e-6}, 0.0),
     ({"flicker": 1e-4}, 0.16),  # Kasdin's discrete 1/f is above the continuous floor for m < 16
-        ({"gauss_markov_sigma": 1e-3, "gauss_markov_tau": 2.0}, 0.0),
+    ({"gauss_markov_sigma": 1e-3, "gauss_markov_tau": 2.0}, 0.0),
 ]
 # The sinusoid and the ramp are deterministic: χ² intervals do not describe their scatter (where
 # a sinusoid dominates, noise identification sees alpha = +2/+1 and the EDF is far too large).
@@ -145,7 +145,9 @@ def test_from_arrays_roundtrip_and_weights_without_n_pairs():
     for k in ("white", "flicker", "rrw"):
         assert m.params[k] == pytest.approx(truth.params[k], rel=1e-6)
     assert m.fit_info["edf_known"] is False
-    with_pairs = ar.AllanResult.from_arrays(tau, truth.adev(tau), n_pairs=360_001 - 2 * np.rint(tau * 100) + 1, fs=100.0)
+    with_pairs = ar.AllanResult.from_arrays(
+        tau, truth.adev(tau), n_pairs=360_001 - 2 * np.rint(tau * 100) + 1, fs=100.0
+    )
     assert with_pairs.n_samples == 360_001
     assert ar.fit(with_pairs).fit_info["edf_known"] is True
 
@@ -169,10 +171,13 @@ def _curve(adev):
 
 
 BAD = [
-    ("unknown term", lambda: ar.fit(_curve(_A), terms=["white", "pink"]), r"`terms` must name terms among .*'pink'"),
+    (
+        "unknown term",
+        lambda: ar.fit(_curve(_A), terms=["white", "pink"]),
+        r"`terms` must name terms among .*'pink'",
+    ),
     ("repeated term", lambda: ar.fit(_curve(_A), terms=["white", "white"]), "must not repeat"),
     ("no term", lambda: ar.fit(_curve(_A), terms=[]), "at least one term"),
-    
     (
         "fewer tau than params (4 > 3)",
         lambda: ar.fit(_curve(_A), terms=["white", "rrw", "sinusoid"]),
@@ -191,13 +196,23 @@ BAD = [
         lambda: ar.fit(_curve(np.array([np.nan, 1e-3, 1e-3])), terms=["white"], tau_range=(0.05, 0.2)),
         r"no usable point: 3 point\(s\), 1 NaN/inf, 2 outside",
     ),
-    ("bad tau_range", lambda: ar.fit(_curve(_A), terms=["white"], tau_range=(5.0, 1.0)), "`tau_range` must be"),
+    (
+        "bad tau_range",
+        lambda: ar.fit(_curve(_A), terms=["white"], tau_range=(5.0, 1.0)),
+        "`tau_range` must be",
+    ),
     ("tau <= 0", lambda: ar.AllanResult.from_arrays([0.0, 1.0], [1.0, 1.0]), r"`tau` must be finite and > 0"),
     ("shape", lambda: ar.AllanResult.from_arrays([1.0, 2.0], [1.0]), "`adev` must have shape"),
     ("add twice", lambda: ar.NoiseModel(["white"]).add("white"), "already in the model"),
     ("add unknown", lambda: ar.NoiseModel(["white"]).add("drift"), "must name terms among"),
     ("unfitted eval", lambda: ar.NoiseModel(["white"]).adev(1.0), "no parameters yet"),
-    ("multi-axis model.fit", lambda: ar.NoiseModel(["white"]).fit(ar.adev(np.ones((100, 2)) + np.arange(200).reshape(100, 2) % 7, 1.0)), "has 2 axes"),
+    (
+        "multi-axis model.fit",
+        lambda: ar.NoiseModel(["white"]).fit(
+            ar.adev(np.ones((100, 2)) + np.arange(200).reshape(100, 2) % 7, 1.0)
+        ),
+        "has 2 axes",
+    ),
     ("simulate unknown key", lambda: ar.simulate({"whte": 1.0}, FS, 1.0), "`terms` keys must be among"),
     ("simulate half a pair", lambda: ar.simulate({"sinusoid_amplitude": 1.0}, FS, 1.0), "must also give"),
     ("simulate negative", lambda: ar.simulate({"white": -1.0}, FS, 1.0), "must be a finite value >= 0"),
@@ -205,7 +220,13 @@ BAD = [
     ("simulate duration", lambda: ar.simulate({"white": 1.0}, FS, 0.0), "`duration` must be"),
     ("simulate too short", lambda: ar.simulate({"white": 1.0}, FS, 0.01), "at least 2 samples"),
     ("readoff b_rule", lambda: ar.readoff(_curve(_A), b_rule="median"), "`b_rule` must be"),
-    ("kalibr combine", lambda: ar.fit(ar.adev(np.random.default_rng(0).standard_normal((400, 2)), 1.0), terms=["white"]).kalibr("mean"), "`combine` must be"),
+    (
+        "kalibr combine",
+        lambda: ar.fit(
+            ar.adev(np.random.default_rng(0).standard_normal((400, 2)), 1.0), terms=["white"]
+        ).kalibr("mean"),
+        "`combine` must be",
+    ),
 ]
 
 
@@ -238,8 +259,14 @@ def test_readoff_reproduces_the_mathworks_example(name):
 
 
 AVROS = {  # allan_variance_ros fixture README: truth and the tool's imu.yaml
-    "truth": {"accel": (0.0025019929573561175, 6.972435158192731e-05), "gyro": (0.0001888339269965301, 2.5565313322052523e-06)},
-    "allan_variance_ros": {"accel": (0.002561528431294409, 9.079971439106259e-05), "gyro": (0.00019087356904881286, 4.118240612064778e-06)},
+    "truth": {
+        "accel": (0.0025019929573561175, 6.972435158192731e-05),
+        "gyro": (0.0001888339269965301, 2.5565313322052523e-06),
+    },
+    "allan_variance_ros": {
+        "accel": (0.002561528431294409, 9.079971439106259e-05),
+        "gyro": (0.00019087356904881286, 4.118240612064778e-06),
+    },
 }
 
 
@@ -271,10 +298,12 @@ def test_allan_variance_ros_fixture_table():
     for sensor in ("accel", "gyro"):
         for i, what in enumerate(("noise_density", "random_walk")):
             t, o, a = AVROS["truth"][sensor][i], ours[sensor][i], AVROS["allan_variance_ros"][sensor][i]
-            print(f"{sensor + ' ' + what:28} {t:11.4e} {o:11.4e} {100 * (o / t - 1):+6.1f}% {a:11.4e} {100 * (a / t - 1):+6.1f}%")
+            row = f"{sensor + ' ' + what:28} {t:11.4e} {o:11.4e} {100 * (o / t - 1):+6.1f}%"
+            print(f"{row} {a:11.4e} {100 * (a / t - 1):+6.1f}%")
     for m in models:
         t = AVROS["truth"]["gyro" if m.unit == "rad/s" else "accel"]
-        print(f"  per axis {m.axis}: N {100 * (m.params['white'] / t[0] - 1):+.1f} %, K {100 * (m.params['rrw'] / t[1] - 1):+.1f} %")
+        n_err, k_err = 100 * (m.params["white"] / t[0] - 1), 100 * (m.params["rrw"] / t[1] - 1)
+        print(f"  per axis {m.axis}: N {n_err:+.1f} %, K {k_err:+.1f} %")
         assert m.params["white"] == pytest.approx(t[0], rel=0.03)
     assert ours["accel"][0] == pytest.approx(AVROS["truth"]["accel"][0], rel=0.10)
     assert ours["accel"][1] == pytest.approx(AVROS["truth"]["accel"][1], rel=0.10)

@@ -3,6 +3,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+__all__ = ["AllanError", "__version__", "fit_curve", "model_avar", "oadev", "simulate"]
+
 __version__: str
 
 class AllanError(ValueError): ...
@@ -19,7 +21,9 @@ def oadev(
     stop_ratio: float,
     confidence: float | None = None,
 ) -> dict[str, Any]: ...
-def model_avar(terms: list[tuple[str, float, float]], tau: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+def model_avar(
+    terms: list[tuple[str, float, float]], tau: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]: ...
 def fit_curve(
     tau: npt.NDArray[np.float64],
     avar: npt.NDArray[np.float64],

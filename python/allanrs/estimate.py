@@ -137,7 +137,7 @@ def adev(
     >>> round(float(res.adev[0] * np.sqrt(res.tau[0])), 4)
     0.001
     >>> int(res.alpha[0]), round(float(res.edf[0]))  # white noise, ~2/3 of the 99 999 terms
-    (0, 66667)
+    (0, 66666)
     >>> ar.adev(np.ones(10), 1.0, taus=[100.0])
     Traceback (most recent call last):
     ...
@@ -174,7 +174,9 @@ def adev(
     axes_t = tuple(axes) if axes is not None else default_axes(k)
     units_t = tuple(units) if units is not None else default_units(k)
     if len(axes_t) != k or len(units_t) != k:
-        raise AllanError(f"`axes` and `units` need {k} names (one per column), got {len(axes_t)} and {len(units_t)}")
+        raise AllanError(
+            f"`axes` and `units` need {k} names (one per column), got {len(axes_t)} and {len(units_t)}"
+        )
     return AllanResult(
         tau=out["tau"],
         m=out["m"].astype(np.int64),
@@ -192,7 +194,9 @@ def adev(
         ci_high_2d=_axes_last(out.get("ci_high")),
         alpha_2d=None if "alpha" not in out else np.ascontiguousarray(out["alpha"].T).astype(np.int64),
         confidence=None if confidence is None else float(confidence),
-        extra={} if "alpha_carried" not in out else {"alpha_carried": dict(zip(axes_t, out["alpha_carried"], strict=True))},
+        extra={}
+        if "alpha_carried" not in out
+        else {"alpha_carried": dict(zip(axes_t, out["alpha_carried"], strict=True))},
     )
 
 

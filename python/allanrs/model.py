@@ -129,8 +129,11 @@ class NoiseModel:
     axis, unit : str
         Axis name and rate unit of the data the model describes.
     fit_info : mapping, optional
-        How the fit went: ``chi2``, ``n_used``, ``n_nonfinite``, ``n_outside``, ``n_params``,
-        ``edf_known``, ``inflation``, ``scale``, ``tau_range``, ``at_zero``.
+        How the fit went: ``chi2``, ``n_used``, ``n_nonfinite`` (NaN/inf points skipped),
+        ``n_outside`` (outside ``tau_range``), ``n_params``, ``edf_known``, ``n_eff``
+        (octave-equivalent points; χ² has ``n_eff - n_params`` dof), ``inflation``
+        (points per octave-equivalent), ``scale`` (residual variance scale, 1 with known EDFs),
+        ``tau_range``, ``at_zero`` (terms the data do not support).
 
     Examples
     --------
@@ -153,7 +156,9 @@ class NoiseModel:
         object.__setattr__(self, "term_names", _check_terms(self.term_names))
         unknown = [k for k in self.params if _KEY_TO_TERM.get(k) not in self.term_names]
         if unknown:
-            raise AllanError(f"`params` has key(s) {unknown} that belong to no term of {list(self.term_names)}")
+            raise AllanError(
+                f"`params` has key(s) {unknown} that belong to no term of {list(self.term_names)}"
+            )
         object.__setattr__(self, "params", {k: float(v) for k, v in self.params.items()})
 
     # -- construction -------------------------------------------------------------------------
@@ -164,7 +169,8 @@ class NoiseModel:
         Examples
         --------
         >>> import allanrs as ar
-        >>> ar.NoiseModel.from_params({"white": 2e-4, "sinusoid_amplitude": 1e-3, "sinusoid_frequency": 5.0}).terms
+        >>> params = {"white": 2e-4, "sinusoid_amplitude": 1e-3, "sinusoid_frequency": 5.0}
+        >>> ar.NoiseModel.from_params(params).terms
         ['white', 'sinusoid']
         """
         terms: list[str] = []
@@ -202,7 +208,11 @@ class NoiseModel:
         if name in self.term_names:
             raise AllanError(f"`term` {name!r} is already in the model {self.terms}")
         return NoiseModel(
-            (*self.term_names, name), params={}, axis=self.axis, unit=self.unit, fit_info={"start": dict(self.params)}
+            (*self.term_names, name),
+            params={},
+            axis=self.axis,
+            unit=self.unit,
+            fit_info={"start": dict(self.params)},
         )
 
     def fit(self, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> NoiseModel:
@@ -268,7 +278,9 @@ class NoiseModel:
         """Units of :meth:`kalibr`'s values."""
         prefix = {"rad/s": "gyroscope_", "m/s^2": "accelerometer_"}.get(self.unit, "")
         return {
-            f"{prefix}noise_density": param_unit("white", self.unit).replace("√", "sqrt(").replace("Hz", "Hz)"),
+            f"{prefix}noise_density": param_unit("white", self.unit)
+            .replace("√", "sqrt(")
+            .replace("Hz", "Hz)"),
             f"{prefix}random_walk": param_unit("rrw", self.unit).replace("√", "sqrt(").replace("Hz", "Hz)"),
         }
 
@@ -295,12 +307,12 @@ class NoiseModel:
         if not self.is_fitted:
             return f"NoiseModel(axis={self.axis!r}{unit}, terms={self.terms}, not fitted)"
         info = self.fit_info
-        head = f"NoiseModel(axis={self.axis!r}{unit}, terms={self.terms}"
+        lines = [f"NoiseModel(axis={self.axis!r}{unit}, terms={self.terms})"]
         if "n_used" in info:
             lo, hi = info.get("tau_range", (math.nan, math.nan))
-            red = info["chi2"] / max(1, info["n_used"] - info["n_params"])
-            head += f", fitted on {info['n_used']} τ in [{lo:.3g}, {hi:.3g}] s, χ²/dof = {red:.3g}"
-        lines = [head + ")"]
+            dof = info.get("n_eff", info["n_used"]) - info["n_params"]
+            red = f"{info['chi2'] / dof:.3g}" if dof > 0 else "n/a"
+            lines.append(f"  fitted on {info['n_used']} τ in [{lo:.3g}, {hi:.3g}] s, χ²/dof = {red}")
         for t in self.term_names:
             for k in PARAM_KEYS[t]:
                 v = self.params[k]
@@ -359,7 +371,9 @@ class NoiseModelSet:
         """Refit every axis on the same-named axis of ``result``."""
         missing = [a for a in self.axes if a not in result.axes]
         if missing:
-            raise AllanError(f"`result` lacks the axes {missing} of this model set (it has {list(result.axes)})")
+            raise AllanError(
+                f"`result` lacks the axes {missing} of this model set (it has {list(result.axes)})"
+            )
         return NoiseModelSet(tuple(m.fit(result.axis(m.axis), tau_range=tau_range) for m in self.models))
 
     def avar(self, tau: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -397,7 +411,9 @@ class NoiseModelSet:
         }
 
     def __repr__(self) -> str:
-        return "\n".join([f"NoiseModelSet({len(self.models)} axes, terms={self.terms})"] + [repr(m) for m in self])
+        return "\n".join(
+            [f"NoiseModelSet({len(self.models)} axes, terms={self.terms})"] + [repr(m) for m in self]
+        )
 
 
 def _fit_axis(
@@ -437,11 +453,14 @@ def _fit_axis(
     info = {k: out[k] for k in ("chi2", "n_used", "n_nonfinite", "n_outside", "n_params", "edf_known")}
     info.update(
         inflation=out["inflation"],
+        n_eff=out["n_eff"],
         scale=out["scale"],
         tau_range=(float(used.min()), float(used.max())),
         at_zero=tuple(at_zero),
     )
-    return NoiseModel(tuple(terms), params=params, sigmas=sigmas, axis=result.axes[j], unit=result.units[j], fit_info=info)
+    return NoiseModel(
+        tuple(terms), params=params, sigmas=sigmas, axis=result.axes[j], unit=result.units[j], fit_info=info
+    )
 
 
 def fit(
@@ -484,7 +503,7 @@ def fit(
     (``n_samples``, ``fs``); otherwise ν ∝ 1/τ and the uncertainty scale comes from the
     residuals. Terms the data do not support come out exactly 0 (with a one-sigma upper bound).
     The sinusoid frequency and Gauss-Markov time are found by a grid + golden-section search.
-        Points closer than an octave share one octave's weight (factor min(1, Δ ln τ / ln 2)):
+    Points closer than an octave share one octave's weight (factor min(1, Δ ln τ / ln 2)):
     overlapping-ADEV points that close are strongly correlated, so a dense grid must not count as
     more information, and the fit does not depend on how densely the curve was sampled
     (``fit_info["inflation"]`` = points per octave-equivalent). NaN points are skipped and counted
@@ -492,11 +511,21 @@ def fit(
 
     Examples
     --------
+    One hour of a gyro with N = 1e-3 rad/s/√Hz and K = 1e-5 rad/s²/√Hz, and no flicker:
+
     >>> import allanrs as ar
     >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=100.0, duration=3600.0, seed=1)
-    >>> model = ar.fit(ar.adev(x, 100.0), terms=["white", "rrw"])
-    >>> round(model.params["white"] / 1e-3, 2), round(model.params["rrw"] / 1e-5, 1)
-    (1.0, 1.0)
+    >>> model = ar.fit(ar.adev(x, 100.0, units=["rad/s"]), terms=["white", "flicker", "rrw"])
+    >>> round(model.params["white"] / 1e-3, 3), round(model.params["rrw"] / 1e-5, 2), model.params["flicker"]
+    (1.0, 0.93, 0.0)
+    >>> better = model.add("ramp").fit(ar.adev(x, 100.0, units=["rad/s"]))
+    >>> print(better)  # a one-hour record cannot tell a slow ramp from RRW well
+    NoiseModel(axis='x', unit='rad/s', terms=['white', 'flicker', 'rrw', 'ramp'])
+      fitted on 89 τ in [0.01, 900] s, χ²/dof = 0.976
+      white                  N = 9.9982e-04 ± 8.46e-07             rad/s/√Hz
+      flicker                B = 0.0000e+00 < 7.71e-05 (1σ bound)  rad/s
+      rrw                    K = 5.1528e-06 ± 6.02e-06             rad/s^2/√Hz
+      ramp                   R = 3.8856e-07 ± 2.07e-07             rad/s^2
     """
     names = _check_terms(terms)
     if result.n_axes == 1:
@@ -547,14 +576,21 @@ class Readoff:
 
 
 # (key, target slope, τ where the line is read, s)
-_LINES = (("quantization", -1.0, math.sqrt(3.0)), ("white", -0.5, 1.0), ("rrw", 0.5, 3.0), ("ramp", 1.0, math.sqrt(2.0)))
+_LINES = (
+    ("quantization", -1.0, math.sqrt(3.0)),
+    ("white", -0.5, 1.0),
+    ("rrw", 0.5, 3.0),
+    ("ramp", 1.0, math.sqrt(2.0)),
+)
 
 
 def _readoff_axis(tau: np.ndarray, adev: np.ndarray, axis: str, unit: str, b_rule: str) -> Readoff:
     ok = np.isfinite(adev) & (adev > 0) & np.isfinite(tau) & (tau > 0)
     t, a = tau[ok], adev[ok]
     if t.size < 2:
-        raise AllanError(f"`result` axis {axis!r} has {t.size} usable point(s); the read-off needs at least 2")
+        raise AllanError(
+            f"`result` axis {axis!r} has {t.size} usable point(s); the read-off needs at least 2"
+        )
     slope = np.diff(np.log10(a)) / np.diff(np.log10(t))
     params, tau_at, slope_at = {}, {}, {}
     for key, target, t_read in _LINES:
@@ -619,9 +655,14 @@ def readoff(
     >>> import allanrs as ar
     >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=100.0, duration=3600.0, seed=1)
     >>> r = ar.readoff(ar.adev(x, 100.0))
-    >>> round(r.params["white"] / 1e-3, 2)
-    1.0
+    >>> round(r.params["white"] / 1e-3, 3), round(r.params["rrw"] / 1e-5, 2)
+    (1.007, 1.18)
+    >>> round(r.params["flicker"] / 1e-3, 3)  # no flicker at all: the minimum of white + RRW
+    0.147
     """
     adev = result.adev_2d
-    out = {a: _readoff_axis(result.tau, adev[:, j], a, result.units[j], b_rule) for j, a in enumerate(result.axes)}
+    out = {
+        a: _readoff_axis(result.tau, adev[:, j], a, result.units[j], b_rule)
+        for j, a in enumerate(result.axes)
+    }
     return out[result.axes[0]] if result.n_axes == 1 else out

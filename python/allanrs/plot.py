@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -47,7 +45,9 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
     for j, u in enumerate(result.units):
         groups.setdefault(u, []).append(j)
     if ax is None:
-        fig, axs = plt.subplots(1, len(groups), figsize=(6.4 * len(groups), 4.8), layout="constrained", squeeze=False)
+        fig, axs = plt.subplots(
+            1, len(groups), figsize=(6.4 * len(groups), 4.8), layout="constrained", squeeze=False
+        )
         panels = list(axs[0])
     else:
         fig, panels = ax.figure, [ax] * len(groups)
@@ -57,7 +57,12 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
             (line,) = panel.loglog(result.tau, adev2[:, j], "o-", ms=2.5, lw=1, label=result.axes[j])
             if result.ci_low_2d is not None and result.ci_high_2d is not None:
                 panel.fill_between(
-                    result.tau, result.ci_low_2d[:, j], result.ci_high_2d[:, j], color=line.get_color(), alpha=0.2, lw=0
+                    result.tau,
+                    result.ci_low_2d[:, j],
+                    result.ci_high_2d[:, j],
+                    color=line.get_color(),
+                    alpha=0.2,
+                    lw=0,
                 )
         panel.set_xlabel(r"$\tau$ [s]")
         panel.set_ylabel(rf"$\sigma(\tau)$ [{unit}]" if unit else r"$\sigma(\tau)$")
@@ -67,5 +72,3 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
         fig.savefig(path, dpi=120)
         plt.close(fig)
     return fig
-
-

@@ -172,7 +172,9 @@ class AllanResult:
         if squeeze:
             a = a[:, None]
         if a.ndim != 2 or a.shape[0] != t.size or t.size == 0:
-            raise AllanError(f"`adev` must have shape (n,) or (n, k) with n = len(tau) = {t.size}, got {a.shape}")
+            raise AllanError(
+                f"`adev` must have shape (n,) or (n, k) with n = len(tau) = {t.size}, got {a.shape}"
+            )
         if not np.all(np.isfinite(t) & (t > 0)):
             bad = np.flatnonzero(~(np.isfinite(t) & (t > 0)))[0]
             raise AllanError(f"`tau` must be finite and > 0 s, got tau[{bad}] = {t[bad]}")

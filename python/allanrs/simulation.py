@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
@@ -12,7 +12,7 @@ from . import _core
 from .exceptions import AllanError
 from .model import _KEY_TO_TERM, PARAM_KEYS, NoiseModel, NoiseModelSet
 
-TermSpec = Union[Mapping[str, Any], NoiseModel]
+TermSpec = Mapping[str, Any] | NoiseModel
 
 
 def _axis_spec(spec: TermSpec) -> tuple[list[tuple[str, float, float]], float]:
@@ -20,7 +20,9 @@ def _axis_spec(spec: TermSpec) -> tuple[list[tuple[str, float, float]], float]:
     if isinstance(spec, NoiseModel):
         spec = spec.params
     if not isinstance(spec, Mapping):
-        raise AllanError(f"`terms` must be a mapping of parameters or a NoiseModel, got {type(spec).__name__}")
+        raise AllanError(
+            f"`terms` must be a mapping of parameters or a NoiseModel, got {type(spec).__name__}"
+        )
     flat: dict[str, float] = {}
     bias = 0.0
     for key, value in spec.items():
@@ -110,7 +112,7 @@ def simulate(
     d = float(duration)
     if not (math.isfinite(d) and d > 0):
         raise AllanError(f"`duration` must be a finite length > 0 s, got {duration!r}")
-    n = int(round(d * f))
+    n = round(d * f)
     if isinstance(terms, NoiseModelSet):
         specs: list[TermSpec] = list(terms.models)
     elif isinstance(terms, (Mapping, NoiseModel)):

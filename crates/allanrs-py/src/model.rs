@@ -17,7 +17,13 @@ type TermTuple = (String, f64, f64);
 fn parse_terms(terms: &[TermTuple]) -> Result<Vec<Term>, PyAllanErr> {
     terms
         .iter()
-        .map(|(name, value, theta)| Ok(Term { kind: TermKind::parse(name)?, value: *value, theta: *theta }))
+        .map(|(name, value, theta)| {
+            Ok(Term {
+                kind: TermKind::parse(name)?,
+                value: *value,
+                theta: *theta,
+            })
+        })
         .collect()
 }
 
@@ -29,7 +35,11 @@ pub fn model_avar<'py>(
     tau: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let terms = parse_terms(&terms)?;
-    let out: Vec<f64> = tau.as_slice()?.iter().map(|&t| total_avar(&terms, t)).collect();
+    let out: Vec<f64> = tau
+        .as_slice()?
+        .iter()
+        .map(|&t| total_avar(&terms, t))
+        .collect();
     Ok(out.into_pyarray(py))
 }
 
@@ -48,12 +58,23 @@ pub fn fit_curve<'py>(
     tau_max: f64,
     start: Vec<TermTuple>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let kinds = terms.iter().map(|n| TermKind::parse(n)).collect::<Result<Vec<_>, _>>().map_err(PyAllanErr)?;
+    let kinds = terms
+        .iter()
+        .map(|n| TermKind::parse(n))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(PyAllanErr)?;
     let start = parse_terms(&start)?;
     let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
-    let curve = Curve { tau, avar, n_rate_samples, fs };
+    let curve = Curve {
+        tau,
+        avar,
+        n_rate_samples,
+        fs,
+    };
     let opts = FitOptions { tau_min, tau_max };
-    let f = py.detach(|| fit(&curve, &kinds, &opts, &start)).map_err(PyAllanErr)?;
+    let f = py
+        .detach(|| fit(&curve, &kinds, &opts, &start))
+        .map_err(PyAllanErr)?;
     let d = PyDict::new(py);
     let list = PyList::empty(py);
     for t in &f.terms {
@@ -74,6 +95,7 @@ pub fn fit_curve<'py>(
     d.set_item("n_params", f.n_params)?;
     d.set_item("edf_known", f.edf_known)?;
     d.set_item("inflation", f.inflation)?;
+    d.set_item("n_eff", f.n_eff)?;
     d.set_item("scale", f.scale)?;
     d.set_item("iterations", f.iterations)?;
     Ok(d)
@@ -91,7 +113,12 @@ pub fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let specs = axes
         .iter()
-        .map(|(terms, bias)| Ok(AxisSpec { terms: parse_terms(terms)?, bias: *bias }))
+        .map(|(terms, bias)| {
+            Ok(AxisSpec {
+                terms: parse_terms(terms)?,
+                bias: *bias,
+            })
+        })
         .collect::<Result<Vec<_>, PyAllanErr>>()?;
     let cols = py
         .detach(|| {

@@ -79,17 +79,40 @@ fn rows<'py, T: numpy::Element>(
     Ok(a.into_pyarray(py))
 }
 
-fn to_dict(py: Python<'_>, r: Oadev, intervals: Option<Vec<Intervals>>) -> PyResult<Bound<'_, PyDict>> {
+fn to_dict(
+    py: Python<'_>,
+    r: Oadev,
+    intervals: Option<Vec<Intervals>>,
+) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     let n_tau = r.m.len();
     let avar = rows(py, r.avar, n_tau)?;
     if let Some(iv) = intervals {
-        d.set_item("edf", rows(py, iv.iter().map(|i| i.edf.clone()).collect(), n_tau)?)?;
-        d.set_item("ci_low", rows(py, iv.iter().map(|i| i.adev_lo.clone()).collect(), n_tau)?)?;
-        d.set_item("ci_high", rows(py, iv.iter().map(|i| i.adev_hi.clone()).collect(), n_tau)?)?;
-        let alpha: Vec<Vec<i64>> = r.alpha.iter().map(|a| a.iter().map(|&v| i64::from(v)).collect()).collect();
+        d.set_item(
+            "edf",
+            rows(py, iv.iter().map(|i| i.edf.clone()).collect(), n_tau)?,
+        )?;
+        d.set_item(
+            "ci_low",
+            rows(py, iv.iter().map(|i| i.adev_lo.clone()).collect(), n_tau)?,
+        )?;
+        d.set_item(
+            "ci_high",
+            rows(py, iv.iter().map(|i| i.adev_hi.clone()).collect(), n_tau)?,
+        )?;
+        let alpha: Vec<Vec<i64>> = r
+            .alpha
+            .iter()
+            .map(|a| a.iter().map(|&v| i64::from(v)).collect())
+            .collect();
         d.set_item("alpha", rows(py, alpha, n_tau)?)?;
-        d.set_item("alpha_carried", r.alpha_carried.iter().map(|&c| c as u64).collect::<Vec<_>>())?;
+        d.set_item(
+            "alpha_carried",
+            r.alpha_carried
+                .iter()
+                .map(|&c| c as u64)
+                .collect::<Vec<_>>(),
+        )?;
     }
     d.set_item(
         "m",

@@ -94,8 +94,10 @@ pub struct Fit {
     pub n_params: usize,
     /// Whether absolute EDFs were known (record length and rate given).
     pub edf_known: bool,
-        /// `n_used / Σ d_i`: how many points share one octave-equivalent weight.
+    /// `n_used / Σ d_i`: how many points share one octave-equivalent weight.
     pub inflation: f64,
+    /// `Σ d_i`: octave-equivalent number of points (χ² has `n_eff − n_params` degrees of freedom).
+    pub n_eff: f64,
     /// Residual scale factor applied to the covariance (1 when EDFs are known).
     pub scale: f64,
     /// IRLS iterations of the final solve.
@@ -157,10 +159,14 @@ pub fn fit(
     }
     let sol = irls(&pts, kinds, &theta);
     let edf_known = pts.edf_basis.is_some();
-        let n_eff: f64 = pts.density.iter().sum();
+    let n_eff: f64 = pts.density.iter().sum();
     let inflation = pts.tau.len() as f64 / n_eff;
     let dof_eff = n_eff - n_params as f64;
-    let scale = if edf_known || dof_eff <= 0.0 { 1.0 } else { (sol.chi2 / dof_eff).max(f64::MIN_POSITIVE) };
+    let scale = if edf_known || dof_eff <= 0.0 {
+        1.0
+    } else {
+        (sol.chi2 / dof_eff).max(f64::MIN_POSITIVE)
+    };
     let var_scale = scale;
     let (cov_active, cov_full) = covariances(&pts, kinds, &theta, &sol);
     let mut terms = Vec::with_capacity(kinds.len());
@@ -198,6 +204,7 @@ pub fn fit(
         n_params,
         edf_known,
         inflation,
+        n_eff,
         scale,
         iterations: sol.iterations,
     })
@@ -296,7 +303,16 @@ fn points(curve: &Curve<'_>, opts: &FitOptions) -> Result<(Points, usize, usize)
         _ => None,
     };
     let density = density_weights(&tau);
-    Ok((Points { tau, avar, density, edf_basis }, n_nonfinite, n_outside))
+    Ok((
+        Points {
+            tau,
+            avar,
+            density,
+            edf_basis,
+        },
+        n_nonfinite,
+        n_outside,
+    ))
 }
 
 /// `d_i = min(1, Δ_i / ln 2)` with `Δ_i` the log-τ spacing around point `i` (half the distance
@@ -472,7 +488,7 @@ fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
         iterations = it + 1;
         for i in 0..n {
             let edf = edf_at(pts, kinds, theta, &phi[i], coef.as_deref(), i);
-                        weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
+            weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
         }
         let c = weighted_nnls(&phi, &pts.avar, &weights);
         let model: Vec<f64> = phi
@@ -500,7 +516,7 @@ fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
     let coef = coef.unwrap_or_else(|| vec![0.0; kinds.len()]);
     for i in 0..n {
         let edf = edf_at(pts, kinds, theta, &phi[i], Some(&coef), i);
-                weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
+        weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
     }
     let chi2 = (0..n)
         .map(|i| {
