@@ -247,75 +247,57 @@ mod tests {
     }
 
     /// Mean AVAR of `runs` recordings vs the formula, within 5σ of the χ² scatter (THEORY.md §8.3).
-    fn check(
-        kind: TermKind,
-        value: f64,
-        theta: f64,
-        alpha: i32,
-        ms: &[usize],
-        want: impl Fn(usize) -> f64,
-    ) {
+    /// Mean AVAR over `runs` recordings at every `m` (one simulation per run, fs = 1 units).
+    fn mean_avar(spec: &AxisSpec, fs: f64, n: usize, runs: u64, ms: &[usize]) -> Vec<f64> {
+        let grid = TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect());
+        let opts = Options {
+            grid,
+            stop_ratio: 2.0,
+            ..Options::default()
+        };
+        let mut acc = vec![0.0; ms.len()];
+        for s in 0..runs {
+            let y = simulate_axis(spec, fs, n, s, 0).unwrap();
+            let r = oadev(&[Series::contiguous(&y)], 1.0, &opts).unwrap();
+            acc.iter_mut()
+                .zip(&r.avar[0])
+                .for_each(|(a, v)| *a += v / runs as f64);
+        }
+        acc
+    }
+
+    /// Mean AVAR of 8 recordings vs `want(m)`, within 5σ of the χ² scatter (THEORY.md §8.3).
+    fn check(t: Term, alpha: i32, ms: &[usize], want: impl Fn(usize) -> f64) {
         let (fs, n, runs) = (10.0, 1 << 14, 8);
-        for &m in ms {
-            let mean: f64 = (0..runs)
-                .map(|s| oavar_rate(&sim(kind, value, theta, fs, n, s), m))
-                .sum::<f64>()
-                / runs as f64;
-            let edf = edf_simple(alpha, n + 1, m) * runs as f64;
-            let tol = 5.0 * (2.0 / edf).sqrt();
+        let spec = AxisSpec {
+            terms: vec![t],
+            bias: 0.0,
+        };
+        for (&m, mean) in ms.iter().zip(mean_avar(&spec, fs, n, runs, ms)) {
+            let tol = 5.0 * (2.0 / (edf_simple(alpha, n + 1, m) * runs as f64)).sqrt();
             let w = want(m);
             assert!(
                 (mean / w - 1.0).abs() < tol,
-                "{kind:?} m={m}: {mean} vs {w} (tol {tol})"
+                "{:?} m={m}: {mean} vs {w} (tol {tol})",
+                t.kind
             );
         }
     }
 
     #[test]
     fn generators_match_the_exact_avar() {
-        let fs = 10.0;
-        let tau = |m: usize| m as f64 / fs;
-        let term = |kind, value, theta| move |m| Term { kind, value, theta }.avar(tau(m));
-        check(
-            TermKind::White,
-            0.3,
-            0.0,
-            0,
-            &[1, 2, 16, 256],
-            term(TermKind::White, 0.3, 0.0),
-        );
-        check(
-            TermKind::Quantization,
-            0.02,
-            0.0,
-            2,
-            &[1, 3, 40],
-            term(TermKind::Quantization, 0.02, 0.0),
-        );
-        check(
-            TermKind::Rrw,
-            0.05,
-            0.0,
-            -2,
-            &[1, 2, 16, 256],
-            term(TermKind::Rrw, 0.05, 0.0),
-        );
-        check(
-            TermKind::GaussMarkov,
-            0.4,
-            0.5,
-            -2,
-            &[1, 2, 8],
-            term(TermKind::GaussMarkov, 0.4, 0.5),
-        );
-        check(
-            TermKind::GaussMarkov,
-            0.4,
-            2.0,
-            0,
-            &[64, 256],
-            term(TermKind::GaussMarkov, 0.4, 2.0),
-        );
+        use TermKind::*;
+        let cases: [(TermKind, f64, f64, i32, &[usize]); 5] = [
+            (White, 0.3, 0.0, 0, &[1, 2, 16, 256]),
+            (Quantization, 0.02, 0.0, 2, &[1, 3, 40]),
+            (Rrw, 0.05, 0.0, -2, &[1, 2, 16, 256]),
+            (GaussMarkov, 0.4, 0.5, -2, &[1, 2, 8]),
+            (GaussMarkov, 0.4, 2.0, 0, &[64, 256]),
+        ];
+        for (kind, value, theta, alpha, ms) in cases {
+            let t = Term { kind, value, theta };
+            check(t, alpha, ms, |m| t.avar(m as f64 / 10.0));
+        }
     }
 
     /// Discrete 1/f AVAR factors of THEORY.md §8.1 (independent numbers): 1.4427, 1.1542, 1.0500,
@@ -324,19 +306,26 @@ mod tests {
     fn kasdin_flicker_matches_the_discrete_factors() {
         let b = 0.7;
         let floor = crate::model::terms::FLICKER_FLOOR * b * b;
-        let runs = 16;
-        for (m, factor) in [
-            (1usize, std::f64::consts::LOG2_E), // 1.4427 = 1/ln 2
+        let factors = [
+            (1usize, std::f64::consts::LOG2_E),
             (2, 1.1542),
             (4, 1.0500),
             (8, 1.0154),
             (64, 1.0004),
-        ] {
-            let mean: f64 = (0..runs)
-                .map(|s| oavar_rate(&sim(TermKind::Flicker, b, 0.0, 1.0, 1 << 14, s), m))
-                .sum::<f64>()
-                / runs as f64;
-            let tol = 5.0 * (2.0 / (edf_simple(-1, (1 << 14) + 1, m) * runs as f64)).sqrt();
+        ];
+        let ms: Vec<usize> = factors.iter().map(|f| f.0).collect();
+        let spec = AxisSpec {
+            terms: vec![Term {
+                kind: TermKind::Flicker,
+                value: b,
+                theta: 0.0,
+            }],
+            bias: 0.0,
+        };
+        let means = mean_avar(&spec, 1.0, 1 << 14, 16, &ms);
+        for ((m, factor), mean) in factors.into_iter().zip(means) {
+            // 1.4427 = 1/ln 2 at m = 1
+            let tol = 5.0 * (2.0 / (edf_simple(-1, (1 << 14) + 1, m) * 16.0)).sqrt();
             assert!(
                 (mean / (factor * floor) - 1.0).abs() < tol,
                 "m={m}: {} vs {factor}",

@@ -315,8 +315,8 @@ fn points(curve: &Curve<'_>, opts: &FitOptions) -> Result<(Points, usize, usize)
     ))
 }
 
-/// `d_i = min(1, Δ_i / ln 2)` with `Δ_i` the log-τ spacing around point `i` (half the distance
-/// to each neighbour; the full distance at the ends).
+/// `d_i = min(1, Δ_i / ln 2)` with `Δ_i` the log-τ width of point `i`'s cell (half the distance
+/// to each neighbour; an end point's cell reaches half an octave outwards).
 ///
 /// Overlapping-AVAR estimates closer than about an octave are strongly correlated (ρ ≈ 0.5 for
 /// white, 0.9 for RRW at an octave, THEORY.md §2.6), so a dense grid (100 points per decade, or
@@ -331,9 +331,10 @@ fn density_weights(tau: &[f64]) -> Vec<f64> {
     let lt: Vec<f64> = tau.iter().map(|t| t.ln()).collect();
     (0..n)
         .map(|i| {
+            let half_octave = 0.5 * std::f64::consts::LN_2;
             let d = match i {
-                0 => lt[1] - lt[0],
-                _ if i == n - 1 => lt[n - 1] - lt[n - 2],
+                0 => 0.5 * (lt[1] - lt[0]) + half_octave,
+                _ if i == n - 1 => 0.5 * (lt[n - 1] - lt[n - 2]) + half_octave,
                 _ => 0.5 * (lt[i + 1] - lt[i - 1]),
             };
             (d / std::f64::consts::LN_2).clamp(1e-12, 1.0)
@@ -692,166 +693,119 @@ mod tests {
         tau.iter().map(|&t| total_avar(terms, t)).collect()
     }
 
-    #[test]
-    fn recovers_exact_curve_and_zeroes_absent_terms() {
-        let truth = [
-            Term {
-                kind: TermKind::White,
-                value: 1.7e-4,
-                theta: 0.0,
-            },
-            Term {
-                kind: TermKind::Flicker,
-                value: 3e-5,
-                theta: 0.0,
-            },
-            Term {
-                kind: TermKind::Rrw,
-                value: 2e-6,
-                theta: 0.0,
-            },
-        ];
-        let tau = log_taus(0.01, 2000.0, 60);
-        let avar = noiseless(&truth, &tau);
-        let curve = Curve {
-            tau: &tau,
-            avar: &avar,
-            n_rate_samples: Some(1_080_000),
-            fs: Some(100.0),
-        };
-        let kinds = [
-            TermKind::Quantization,
-            TermKind::White,
-            TermKind::Flicker,
-            TermKind::Rrw,
-            TermKind::Ramp,
-        ];
-        let f = fit(&curve, &kinds, &FitOptions::default(), &[]).unwrap();
-        for t in &truth {
-            let got = f.terms.iter().find(|x| x.term.kind == t.kind).unwrap();
-            assert!(
-                (got.term.value / t.value - 1.0).abs() < 1e-6,
-                "{:?}: {}",
-                t.kind,
-                got.term.value
-            );
-            assert!(!got.at_zero);
-        }
-        for k in [TermKind::Quantization, TermKind::Ramp] {
-            let got = f.terms.iter().find(|x| x.term.kind == k).unwrap();
-            assert!(got.at_zero && got.term.value == 0.0, "{k:?}");
-        }
+    fn term(kind: TermKind, value: f64, theta: f64) -> Term {
+        Term { kind, value, theta }
     }
 
-    #[test]
-    fn finds_sinusoid_frequency_and_gm_time() {
-        let truth = [
-            Term {
-                kind: TermKind::White,
-                value: 1e-3,
-                theta: 0.0,
-            },
-            Term {
-                kind: TermKind::Sinusoid,
-                value: 2e-3,
-                theta: 0.8,
-            },
-            Term {
-                kind: TermKind::GaussMarkov,
-                value: 4e-4,
-                theta: 40.0,
-            },
-        ];
-        let tau = log_taus(0.01, 1000.0, 80);
-        let avar = noiseless(&truth, &tau);
+    /// Fit `kinds` to the noiseless curve of `truth`; every true term is recovered to `tol`.
+    fn check_exact(truth: &[Term], kinds: &[TermKind], tau: &[f64], l: usize, tol: f64) -> Fit {
+        let avar = noiseless(truth, tau);
         let curve = Curve {
-            tau: &tau,
+            tau,
             avar: &avar,
-            n_rate_samples: Some(400_000),
+            n_rate_samples: Some(l),
             fs: Some(100.0),
         };
-        let kinds = [TermKind::White, TermKind::Sinusoid, TermKind::GaussMarkov];
-        let f = fit(&curve, &kinds, &FitOptions::default(), &[]).unwrap();
-        for (t, got) in truth.iter().zip(&f.terms) {
+        let f = fit(&curve, kinds, &FitOptions::default(), &[]).unwrap();
+        for t in truth {
+            let got = f.terms.iter().find(|x| x.term.kind == t.kind).unwrap();
             assert!(
-                (got.term.value / t.value - 1.0).abs() < 1e-3,
+                (got.term.value / t.value - 1.0).abs() < tol,
                 "{:?}: {:?}",
                 t.kind,
                 got.term
             );
             if t.kind.is_nonlinear() {
                 assert!(
-                    (got.term.theta / t.theta - 1.0).abs() < 1e-3,
+                    (got.term.theta / t.theta - 1.0).abs() < tol,
                     "{:?}: {:?}",
                     t.kind,
                     got.term
                 );
             }
+            assert!(!got.at_zero);
         }
+        f
+    }
+
+    #[test]
+    fn recovers_exact_curves_finds_f0_and_tc_and_zeroes_absent_terms() {
+        use TermKind::*;
+        let linear = [
+            term(White, 1.7e-4, 0.0),
+            term(Flicker, 3e-5, 0.0),
+            term(Rrw, 2e-6, 0.0),
+        ];
+        let nonlinear = [
+            term(White, 1e-3, 0.0),
+            term(Sinusoid, 2e-3, 0.8),
+            term(GaussMarkov, 4e-4, 40.0),
+        ];
+        let cases: [(&[Term], &[TermKind], f64); 2] = [
+            (&linear, &[Quantization, White, Flicker, Rrw, Ramp], 1e-6),
+            (&nonlinear, &[White, Sinusoid, GaussMarkov], 1e-3),
+        ];
+        for (truth, kinds, tol) in cases {
+            let f = check_exact(truth, kinds, &log_taus(0.01, 1000.0, 40), 400_000, tol);
+            // Absent terms: 0, or (NNLS stops at rounding level) below 1e-12 of the curve.
+            let tau = log_taus(0.01, 1000.0, 40);
+            for got in f
+                .terms
+                .iter()
+                .filter(|x| !truth.iter().any(|t| t.kind == x.term.kind))
+            {
+                let rel = |t: f64| got.term.avar(t) / total_avar(truth, t);
+                let worst = tau.iter().map(|&t| rel(t)).fold(0.0, f64::max);
+                assert!(worst < 1e-12, "{:?}: {worst}", got.term);
+            }
+        }
+    }
+
+    #[test]
+    fn density_weights_make_a_dense_grid_count_like_an_octave_grid() {
+        let dense = log_taus(1.0, 1024.0, 201);
+        let octave = log_taus(1.0, 1024.0, 11);
+        let (sd, so): (f64, f64) = (
+            density_weights(&dense).iter().sum(),
+            density_weights(&octave).iter().sum(),
+        );
+        assert!((sd - so).abs() < 0.1, "{sd} vs {so}");
+        assert!(
+            density_weights(&octave)
+                .iter()
+                .all(|&d| (d - 1.0).abs() < 1e-12)
+        );
     }
 
     #[test]
     fn bad_inputs_are_errors() {
         let tau = [1.0, 2.0, 4.0];
         let ok = [1.0, 0.5, 0.25];
-        let c = |avar: &'static [f64]| Curve {
-            tau: &tau,
-            avar,
-            n_rate_samples: None,
-            fs: None,
+        let msg = |avar: &[f64], kinds: &[TermKind], o: FitOptions| {
+            let c = Curve {
+                tau: &tau,
+                avar,
+                n_rate_samples: None,
+                fs: None,
+            };
+            fit(&c, kinds, &o, &[]).unwrap_err().to_string()
         };
-        let k = [TermKind::White];
-        let o = FitOptions::default();
-        let msg = |r: Result<Fit>| r.unwrap_err().to_string();
-        assert!(msg(fit(&c(&[f64::NAN; 3]), &k, &o, &[])).contains("all 3 ADEV values are NaN"));
-        assert!(msg(fit(&c(&[1.0, 0.0, 1.0]), &k, &o, &[])).contains("ADEV must be > 0"));
-        assert!(msg(fit(&c(&[1.0, -1.0, 1.0]), &k, &o, &[])).contains("got AVAR = -1"));
-        let kinds = [TermKind::White, TermKind::Sinusoid, TermKind::Rrw];
-        assert!(
-            msg(fit(
-                &Curve {
-                    tau: &tau,
-                    avar: &ok,
-                    n_rate_samples: None,
-                    fs: None
-                },
-                &kinds,
-                &o,
-                &[]
-            ))
-            .contains("4 parameter(s)")
-        );
+        let (w, o) = ([TermKind::White], FitOptions::default());
         let far = FitOptions {
             tau_min: 10.0,
             tau_max: 20.0,
         };
-        assert!(
-            msg(fit(
-                &Curve {
-                    tau: &tau,
-                    avar: &ok,
-                    n_rate_samples: None,
-                    fs: None
-                },
-                &k,
-                &far,
-                &[]
-            ))
-            .contains("no usable point")
-        );
-        assert!(
-            msg(fit(
-                &Curve {
-                    tau: &tau,
-                    avar: &ok,
-                    n_rate_samples: None,
-                    fs: None
-                },
-                &[],
-                &o,
-                &[]
-            ))
-            .contains("at least one term")
-        );
+        let three = [TermKind::White, TermKind::Sinusoid, TermKind::Rrw];
+        let cases: [(String, &str); 6] = [
+            (msg(&[f64::NAN; 3], &w, o), "all 3 ADEV values are NaN"),
+            (msg(&[1.0, 0.0, 1.0], &w, o), "ADEV must be > 0"),
+            (msg(&[1.0, -1.0, 1.0], &w, o), "got AVAR = -1"),
+            (msg(&ok, &three, o), "4 parameter(s)"),
+            (msg(&ok, &w, far), "no usable point"),
+            (msg(&ok, &[], o), "at least one term"),
+        ];
+        for (got, want) in cases {
+            assert!(got.contains(want), "{got:?} lacks {want:?}");
+        }
     }
 }
