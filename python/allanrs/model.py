@@ -521,11 +521,11 @@ def fit(
     >>> better = model.add("ramp").fit(ar.adev(x, 100.0, units=["rad/s"]))
     >>> print(better)  # a one-hour record cannot tell a slow ramp from RRW well
     NoiseModel(axis='x', unit='rad/s', terms=['white', 'flicker', 'rrw', 'ramp'])
-      fitted on 89 τ in [0.01, 900] s, χ²/dof = 0.976
+      fitted on 89 τ in [0.01, 900] s, χ²/dof = 0.962
       white                  N = 9.9982e-04 ± 8.46e-07             rad/s/√Hz
-      flicker                B = 0.0000e+00 < 7.71e-05 (1σ bound)  rad/s
-      rrw                    K = 5.1528e-06 ± 6.02e-06             rad/s^2/√Hz
-      ramp                   R = 3.8856e-07 ± 2.07e-07             rad/s^2
+      flicker                B = 0.0000e+00 < 7.59e-05 (1σ bound)  rad/s
+      rrw                    K = 6.1762e-06 ± 4.60e-06             rad/s^2/√Hz
+      ramp                   R = 3.3925e-07 ± 1.96e-07             rad/s^2
     """
     names = _check_terms(terms)
     if result.n_axes == 1:
