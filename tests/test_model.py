@@ -152,6 +152,42 @@ def test_from_arrays_roundtrip_and_weights_without_n_pairs():
     assert ar.fit(with_pairs).fit_info["edf_known"] is True
 
 
+def test_bootstrap_replaces_sigmas():
+    x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, FS, 120.0, seed=1)
+    res = ar.adev(x, FS, taus="octave")
+    m = ar.fit(res, terms=["white", "rrw"], bootstrap=4)
+    assert m.fit_info["sigma_method"] == "parametric bootstrap, 4 replicates"
+    assert set(m.sigmas) == {"white", "rrw"} and all(v > 0 for v in m.sigmas.values())
+    assert m.params == ar.fit(res, terms=["white", "rrw"]).params
+
+
+@pytest.mark.slow
+def test_bootstrap_sigmas_are_calibrated():
+    """Over 8 one-hour recordings, (estimate - truth)/σ_bootstrap has an r.m.s. in (0.5, 1.6).
+
+    (On 20-min records K often hits the non-negativity bound and z is no longer Gaussian; the
+    bootstrap σ is then not calibrated; see docs/model.md.)"""
+    truth = {"white": 1e-3, "rrw": 1e-5}
+    z = []
+    for seed in range(8):
+        res = ar.adev(ar.simulate(truth, FS, 3600.0, seed=100 + seed), FS, taus="octave")
+        m = ar.fit(res, terms=list(truth), bootstrap=20)
+        z.append([(m.params[k] - v) / m.sigmas[k] for k, v in truth.items()])
+    rms = np.sqrt(np.mean(np.square(z), axis=0))
+    print("rms z", rms)
+    assert np.all((rms > 0.5) & (rms < 1.6)), rms
+
+
+def test_fit_scales_with_the_data():
+    tau = np.geomspace(0.01, 1000.0, 30)
+    base = ar.NoiseModel.from_params({"white": 1e-3, "flicker": 2e-4, "rrw": 1e-5})
+    noisy = base.adev(tau) * (1 + 0.05 * np.random.default_rng(3).standard_normal(tau.size))
+    a = ar.fit(ar.AllanResult.from_arrays(tau, noisy))
+    b = ar.fit(ar.AllanResult.from_arrays(tau, 1e3 * noisy))
+    for k in a.params:
+        assert b.params[k] == pytest.approx(1e3 * a.params[k], rel=1e-6)
+
+
 def test_nan_points_are_skipped_and_counted():
     tau = np.geomspace(0.1, 100.0, 20)
     adev = 1e-3 / np.sqrt(tau)
@@ -219,6 +255,12 @@ BAD = [
     ("simulate GM tau 0", lambda: ar.simulate({"gauss_markov": (1.0, 0.0)}, FS, 1.0), "correlation time"),
     ("simulate duration", lambda: ar.simulate({"white": 1.0}, FS, 0.0), "`duration` must be"),
     ("simulate too short", lambda: ar.simulate({"white": 1.0}, FS, 0.01), "at least 2 samples"),
+    (
+        "bootstrap 1",
+        lambda: ar.fit(ar.adev(np.random.default_rng(0).standard_normal(400), 1.0), bootstrap=1),
+        "`bootstrap` must be",
+    ),
+    ("bootstrap no L", lambda: ar.fit(_curve(_A), terms=["white"], bootstrap=5), "needs the record length"),
     ("readoff b_rule", lambda: ar.readoff(_curve(_A), b_rule="median"), "`b_rule` must be"),
     (
         "kalibr combine",

@@ -215,10 +215,12 @@ class NoiseModel:
             fit_info={"start": dict(self.params)},
         )
 
-    def fit(self, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> NoiseModel:
+    def fit(
+        self, result: AllanResult, *, tau_range: tuple[float, float] | None = None, bootstrap: int = 0
+    ) -> NoiseModel:
         """Fit this model's terms to a one-axis ``result``; returns a new :class:`NoiseModel`.
 
-        See :func:`allanrs.fit` for the method.
+        See :func:`allanrs.fit` for the method and ``bootstrap``.
         """
         if result.n_axes != 1:
             raise AllanError(
@@ -226,7 +228,8 @@ class NoiseModel:
                 "or use allanrs.fit(result, terms) for every axis"
             )
         start = {**self.fit_info.get("start", {}), **self.params}
-        return _fit_axis(result, 0, self.term_names, tau_range, start)
+        model = _fit_axis(result, 0, self.term_names, tau_range, start)
+        return _bootstrap(model, result, tau_range, int(bootstrap)) if bootstrap else model
 
     # -- evaluation ---------------------------------------------------------------------------
     def _require_fitted(self) -> None:
@@ -367,14 +370,18 @@ class NoiseModelSet:
         """Every axis's model with ``term`` added (unfitted)."""
         return NoiseModelSet(tuple(m.add(term) for m in self.models))
 
-    def fit(self, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> NoiseModelSet:
-        """Refit every axis on the same-named axis of ``result``."""
+    def fit(
+        self, result: AllanResult, *, tau_range: tuple[float, float] | None = None, bootstrap: int = 0
+    ) -> NoiseModelSet:
+        """Refit every axis on the same-named axis of ``result`` (arguments as :func:`allanrs.fit`)."""
         missing = [a for a in self.axes if a not in result.axes]
         if missing:
             raise AllanError(
                 f"`result` lacks the axes {missing} of this model set (it has {list(result.axes)})"
             )
-        return NoiseModelSet(tuple(m.fit(result.axis(m.axis), tau_range=tau_range) for m in self.models))
+        return NoiseModelSet(
+            tuple(m.fit(result.axis(m.axis), tau_range=tau_range, bootstrap=bootstrap) for m in self.models)
+        )
 
     def avar(self, tau: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """AVAR of every axis at ``tau`` (s): shape ``(len(tau), k)``."""
@@ -463,11 +470,37 @@ def _fit_axis(
     )
 
 
+def _bootstrap(
+    model: NoiseModel, result: AllanResult, tau_range: tuple[float, float] | None, n: int
+) -> NoiseModel:
+    """Replace ``model.sigmas`` by the scatter of ``n`` refits to simulations of ``model`` itself."""
+    if n < 2:
+        raise AllanError(f"`bootstrap` must be 0 (off) or a number of replicates >= 2, got {n}")
+    if not (result.n_samples > 0 and math.isfinite(result.fs)):
+        raise AllanError(
+            "`bootstrap` needs the record length and rate (a result from adev, or n_pairs and fs)"
+        )
+    from .estimate import adev
+    from .simulation import simulate
+
+    draws: dict[str, list[float]] = {k: [] for k in model.params}
+    for b in range(n):
+        x = simulate(model, result.fs, result.n_samples / result.fs, seed=1_000_003 + b)
+        sim = adev(x, result.fs, taus=result.tau, convention=result.convention, confidence=None)  # type: ignore[arg-type]
+        refit = _fit_axis(sim, 0, model.term_names, tau_range, model.params)
+        for k, v in refit.params.items():
+            draws[k].append(v)
+    sigmas = {k: float(np.std(v, ddof=1)) for k, v in draws.items()}
+    info = {**model.fit_info, "sigma_method": f"parametric bootstrap, {n} replicates"}
+    return NoiseModel(model.term_names, model.params, sigmas, model.axis, model.unit, info)
+
+
 def fit(
     result: AllanResult,
     terms: Sequence[str] = DEFAULT_TERMS,
     *,
     tau_range: tuple[float, float] | None = None,
+    bootstrap: int = 0,
 ) -> NoiseModel | NoiseModelSet:
     """Fit IEEE 952 noise terms to an Allan variance curve, per axis.
 
@@ -480,6 +513,12 @@ def fit(
         (default ``white, flicker, rrw``).
     tau_range : (float, float), optional
         Use only τ in [low, high] s (e.g. to leave out a sensor's filter region).
+    bootstrap : int
+        0 (default): uncertainties from the weighted least-squares covariance (fast, but about
+        1.5-2x too small: it ignores the correlation between octave neighbours). n >= 2:
+        parametric bootstrap, i.e. simulate the fitted model n times with the same record length
+        and τ grid, refit, and report the standard deviation of the refits (slow: n simulations;
+        needs a result with known ``n_samples`` and ``fs``).
 
     Returns
     -------
@@ -528,9 +567,11 @@ def fit(
       ramp                   R = 3.3925e-07 ± 1.96e-07             rad/s^2
     """
     names = _check_terms(terms)
-    if result.n_axes == 1:
-        return NoiseModel(names, axis=result.axes[0], unit=result.units[0]).fit(result, tau_range=tau_range)
-    return NoiseModelSet(tuple(_fit_axis(result, j, names, tau_range, {}) for j in range(result.n_axes)))
+    models = tuple(
+        NoiseModel(names, axis=a, unit=u).fit(result.axis(j), tau_range=tau_range, bootstrap=bootstrap)
+        for j, (a, u) in enumerate(zip(result.axes, result.units, strict=True))
+    )
+    return models[0] if result.n_axes == 1 else NoiseModelSet(models)
 
 
 # -- classic read-off -------------------------------------------------------------------------
