@@ -123,8 +123,9 @@ def adev(
     (L + 1)-value buffer.
 
     Noise identification (Riley & Greenhall 2004) reads the non-overlapping m-averages from the
-    same buffer; τ with fewer than 30 averages take the α of the largest identifiable τ below
-    them (their count is ``extra["alpha_carried"]``). The interval is
+    same buffer, at octave m (each τ takes the nearest octave's α); τ whose octave has fewer
+    than 100 averages take the α of the largest identifiable octave (their count is
+    ``extra["alpha_carried"]``). The interval is
     ``[ν σ̂²/χ²_{1-p/2}(ν), ν σ̂²/χ²_{p/2}(ν)]`` with p = 1 - confidence (SP 1065 eq. 45).
 
     Examples

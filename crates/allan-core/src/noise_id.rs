@@ -9,12 +9,17 @@
 //! instability), −2 rate random walk. Same algorithm as allantools' `autocorr_noise_id`.
 //!
 //! The averages are read straight from the phase buffer, `z_t ∝ θ_{(t+1)m} − θ_{tm}`, and every
-//! sum is streamed: no buffer of `L/m` values is allocated per τ.
+//! sum is streamed: no buffer of `L/m` values is allocated per τ. The test runs at octave `m`
+//! only ([`alphas`]), so its cost is about `2L` reads per pass whatever the τ grid.
 
-use crate::sum::Neumaier;
-
-/// Fewest non-overlapping averages for which the lag-1 method is used (allantools: 30).
-pub const MIN_AVERAGES: usize = 30;
+/// Fewest non-overlapping averages for which the lag-1 method is used.
+///
+/// allantools accepts 30, but the standard error of r1 is about 1/√n, and the nearest decision
+/// boundary from white noise is at r1 ≈ −0.2 (δ = −0.25). With 100 averages that boundary is 2σ away
+/// and white noise is misread in about 2 % of cases; with 30 averages it is misread in about 14 %. The
+/// CI coverage test showed the effect: at τ beyond the last identifiable octave, coverage fell to
+/// 57 %.
+pub const MIN_AVERAGES: usize = 100;
 
 /// Largest number of differences (2 for the Allan variance).
 const D_MAX: usize = 2;
@@ -41,16 +46,20 @@ pub fn lag1(theta: &[f64], m: usize) -> Option<NoiseId> {
     }
     let z = |t: usize| theta[(t + 1) * m] - theta[t * m];
     let (a, b) = linear_trend(n, z);
-    let detrended = |t: usize| z(t) - a - b * t as f64;
+    // Residuals e_t of the least-squares line have mean 0 exactly; the means of their first and
+    // second differences telescope, so every r1 below is one streaming pass.
+    let e = |t: usize| z(t) - a - b * t as f64;
     let mut d = 0usize;
     loop {
-        let len = n - d;
         let r1 = match d {
-            0 => lag1_acf(len, detrended),
-            1 => lag1_acf(len, |t| detrended(t + 1) - detrended(t)),
-            _ => lag1_acf(len, |t| {
-                detrended(t + 2) - 2.0 * detrended(t + 1) + detrended(t)
+            0 => lag1_acf(n, 0.0, e),
+            1 => lag1_acf(n - 1, (e(n - 1) - e(0)) / (n - 1) as f64, |t| {
+                e(t + 1) - e(t)
             }),
+            _ => {
+                let mean = ((e(n - 1) - e(n - 2)) - (e(1) - e(0))) / (n - 2) as f64;
+                lag1_acf(n - 2, mean, |t| e(t + 2) - 2.0 * e(t + 1) + e(t))
+            }
         };
         let delta = r1 / (1.0 + r1);
         if delta < 0.25 || d >= D_MAX {
@@ -69,60 +78,67 @@ pub fn lag1(theta: &[f64], m: usize) -> Option<NoiseId> {
 fn linear_trend(n: usize, z: impl Fn(usize) -> f64) -> (f64, f64) {
     let nf = n as f64;
     let t_mean = (nf - 1.0) / 2.0;
-    let (mut sz, mut stz) = (Neumaier::new(), Neumaier::new());
+    // Plain sums: z are increments of the centred phase, so no large offset can cancel here.
+    let (mut sz, mut stz) = (0.0f64, 0.0f64);
     for t in 0..n {
         let v = z(t);
-        sz.add(v);
-        stz.add((t as f64 - t_mean) * v);
+        sz += v;
+        stz += (t as f64 - t_mean) * v;
     }
-    let z_mean = sz.value() / nf;
+    let z_mean = sz / nf;
     let stt = nf * (nf * nf - 1.0) / 12.0;
-    let b = if stt > 0.0 { stz.value() / stt } else { 0.0 };
+    let b = if stt > 0.0 { stz / stt } else { 0.0 };
     (z_mean - b * t_mean, b)
 }
 
-/// Lag-1 autocorrelation of `x(0..n)` about its mean (0 for a constant series).
-fn lag1_acf(n: usize, x: impl Fn(usize) -> f64) -> f64 {
-    let mut s = Neumaier::new();
-    for t in 0..n {
-        s.add(x(t));
-    }
-    let mean = s.value() / n as f64;
-    let (mut num, mut den) = (Neumaier::new(), Neumaier::new());
+/// Lag-1 autocorrelation of `x(0..n)` about its known `mean` (0 for a constant series).
+fn lag1_acf(n: usize, mean: f64, x: impl Fn(usize) -> f64) -> f64 {
+    let (mut num, mut den) = (0.0f64, 0.0f64);
     let mut prev = x(0) - mean;
-    den.add(prev * prev);
+    den += prev * prev;
     for t in 1..n {
         let cur = x(t) - mean;
-        num.add(prev * cur);
-        den.add(cur * cur);
+        num += prev * cur;
+        den += cur * cur;
         prev = cur;
     }
-    if den.value() > 0.0 {
-        num.value() / den.value()
-    } else {
-        0.0
-    }
+    if den > 0.0 { num / den } else { 0.0 }
 }
 
-/// Identified `α` at every `m` of an ascending grid; τ with too few averages take the `α` of the
-/// largest identifiable τ below them (`carried` counts them). With no identifiable τ at all,
-/// every `α` is 0 (white) and all are counted as carried.
+/// Identified `α` at every `m` of an ascending grid.
+///
+/// The lag-1 test runs at the octave sizes `m = 1, 2, 4, …` only (their cost is about `2L` in
+/// total, whatever the grid) and each grid `m` takes the result of the nearest octave in log
+/// scale; the noise type changes slowly with τ. An octave with too few averages takes the `α`
+/// of the largest identifiable octave below it; `carried` counts the grid points affected. With no
+/// identifiable τ at all every `α` is 0 (white).
 pub fn alphas(theta: &[f64], ms: &[usize]) -> (Vec<i32>, usize) {
     use rayon::prelude::*;
-    let ids: Vec<Option<NoiseId>> = ms.par_iter().map(|&m| lag1(theta, m)).collect();
+    let m_max = ms.iter().copied().max().unwrap_or(1).max(1);
+    let octaves: Vec<usize> = (0..usize::BITS)
+        .map(|k| 1usize << k)
+        .take_while(|&m| m <= 2 * m_max)
+        .collect();
+    let ids: Vec<Option<NoiseId>> = octaves.par_iter().map(|&m| lag1(theta, m)).collect();
     let mut last = 0i32;
-    let mut carried = 0usize;
-    let out = ids
+    let per_octave: Vec<(i32, bool)> = ids
         .iter()
         .map(|id| match id {
             Some(id) => {
                 last = id.alpha;
-                id.alpha
+                (id.alpha, false)
             }
-            None => {
-                carried += 1;
-                last
-            }
+            None => (last, true),
+        })
+        .collect();
+    let mut carried = 0usize;
+    let out = ms
+        .iter()
+        .map(|&m| {
+            let k = ((m.max(1) as f64).log2().round() as usize).min(per_octave.len() - 1);
+            let (a, c) = per_octave[k];
+            carried += usize::from(c);
+            a
         })
         .collect();
     (out, carried)
@@ -177,13 +193,13 @@ mod tests {
 
     #[test]
     fn too_few_averages_is_none_and_carried() {
-        let th = phase(&white(100, 1));
+        let th = phase(&white(399, 1));
         assert!(lag1(&th, 4).is_none());
         assert!(lag1(&th, 3).is_some());
+        // Octaves 1 and 2 are identifiable (399 and 199 averages), 4 and 8 are not; m = 3 maps to 4.
         let (a, carried) = alphas(&th, &[1, 2, 3, 4, 8]);
-        assert_eq!(carried, 2);
-        assert_eq!(a[3], a[2]);
-        assert_eq!(a[4], a[2]);
+        assert_eq!(carried, 3);
+        assert!(a[2..].iter().all(|&v| v == a[1]));
     }
 
     #[test]
