@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import allanrs as ar
 from conftest import shared_dir
@@ -360,3 +362,21 @@ def test_allan_variance_ros_fixture_table():
 def test_allan_variance_ros_fixture_gyro_random_walk_within_10_percent():
     _, ours = _avros_fit()
     assert ours["gyro"][1] == pytest.approx(AVROS["truth"]["gyro"][1], rel=0.10)
+
+
+@given(
+    st.lists(st.floats(1e-6, 1e3), min_size=1, max_size=25),
+    st.lists(st.sampled_from(ar.model.TERM_NAMES), min_size=1, max_size=7, unique=True),
+    st.integers(0, 2**31),
+)
+def test_fit_never_panics_and_returns_finite_parameters(adevs, terms, seed):
+    """Any positive curve and term list: an AllanError or a model with finite, non-negative values."""
+    tau = np.sort(np.random.default_rng(seed).uniform(0.01, 1000.0, len(adevs)))
+    tau = np.unique(tau)
+    res = ar.AllanResult.from_arrays(tau, np.array(adevs[: tau.size]))
+    try:
+        m = ar.fit(res, terms=terms)
+    except ar.AllanError:
+        return
+    assert all(math.isfinite(v) and v >= 0 for v in m.params.values()), m.params
+    assert np.all(np.isfinite(m.adev(tau)))
