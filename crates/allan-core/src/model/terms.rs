@@ -263,6 +263,20 @@ mod tests {
         }
     }
 
+    /// Quantization: S(f) = (4Q²/τ0) sin²(πfτ0) gives 3Q²/τ² at τ = mτ0 (THEORY.md §2.3). The
+    /// integrand decays only as 1/u², so integrate far (u ≤ 20000) with no tail (error ~1e-4).
+    #[test]
+    fn quantization_matches_its_psd_integral() {
+        let (q, tau0) = (2e-3, 0.01);
+        for m in [1usize, 2, 5] {
+            let tau = m as f64 * tau0;
+            let s = |f: f64| 4.0 * q * q / tau0 * (PI * f * tau0).sin().powi(2);
+            let got = psd_avar(s, tau, 20_000.0, false);
+            let want = q * q * TermKind::Quantization.shape(tau, 0.0);
+            assert!(rel(got, want) < 1e-3, "m={m}: {got} vs {want}");
+        }
+    }
+
     #[test]
     fn read_off_points_and_peaks_from_theory_table() {
         // ADEV(√3) = Q, ADEV(1) = N, ADEV(3) = K, ADEV(√2) = R (THEORY.md §2.2).
