@@ -109,9 +109,7 @@ pub fn cluster_sizes(
         TauGrid::Explicit(taus) => explicit(taus, fs, valid_max)?,
     };
     if ms.is_empty() {
-        return Err(AllanError::EmptyGrid {
-            reason: format!("L = {l} samples, largest m = {m_max}"),
-        });
+        return Err(AllanError::EmptyGrid { reason: format!("L = {l} samples, largest m = {m_max}") });
     }
     Ok(ms)
 }
@@ -148,11 +146,7 @@ fn log_spaced(m_max: usize, n: usize) -> Result<Vec<usize>> {
     let top = (m_max as f64).ln();
     let mut out: Vec<usize> = (0..n)
         .map(|i| {
-            let f = if n == 1 {
-                0.0
-            } else {
-                i as f64 / (n - 1) as f64
-            };
+            let f = if n == 1 { 0.0 } else { i as f64 / (n - 1) as f64 };
             ((f * top).exp().round() as usize).clamp(1, m_max)
         })
         .collect();
@@ -189,10 +183,7 @@ mod tests {
     #[test]
     fn octave_and_decade() {
         let n = Convention::Nist;
-        assert_eq!(
-            cluster_sizes(&TauGrid::Octave, 100, 1.0, n, 4.0).unwrap(),
-            vec![1, 2, 4, 8, 16]
-        );
+        assert_eq!(cluster_sizes(&TauGrid::Octave, 100, 1.0, n, 4.0).unwrap(), vec![1, 2, 4, 8, 16]);
         assert_eq!(
             cluster_sizes(&TauGrid::Decade, 1000, 1.0, n, 2.0).unwrap(),
             vec![1, 2, 4, 10, 20, 40, 100, 200, 400]
@@ -201,14 +192,7 @@ mod tests {
 
     #[test]
     fn log_grid_is_unique_ascending_and_bounded() {
-        let ms = cluster_sizes(
-            &TauGrid::Log { n_taus: 100 },
-            10_000,
-            1.0,
-            Convention::Nist,
-            4.0,
-        )
-        .unwrap();
+        let ms = cluster_sizes(&TauGrid::Log { n_taus: 100 }, 10_000, 1.0, Convention::Nist, 4.0).unwrap();
         assert_eq!(ms[0], 1);
         assert_eq!(*ms.last().unwrap(), 2500);
         assert!(ms.windows(2).all(|w| w[0] < w[1]));
@@ -217,32 +201,11 @@ mod tests {
 
     #[test]
     fn explicit_rounds_sorts_dedups_and_rejects() {
-        let ms = cluster_sizes(
-            &TauGrid::Explicit(vec![0.3, 0.1, 0.104]),
-            100,
-            10.0,
-            Convention::Nist,
-            4.0,
-        );
+        let ms = cluster_sizes(&TauGrid::Explicit(vec![0.3, 0.1, 0.104]), 100, 10.0, Convention::Nist, 4.0);
         assert_eq!(ms.unwrap(), vec![1, 3]);
-        let bad = cluster_sizes(
-            &TauGrid::Explicit(vec![51.0]),
-            100,
-            1.0,
-            Convention::Nist,
-            4.0,
-        );
-        assert!(matches!(
-            bad,
-            Err(AllanError::TauOutOfRange { m_max: 50, .. })
-        ));
-        let zero = cluster_sizes(
-            &TauGrid::Explicit(vec![0.01]),
-            100,
-            1.0,
-            Convention::Nist,
-            4.0,
-        );
+        let bad = cluster_sizes(&TauGrid::Explicit(vec![51.0]), 100, 1.0, Convention::Nist, 4.0);
+        assert!(matches!(bad, Err(AllanError::TauOutOfRange { m_max: 50, .. })));
+        let zero = cluster_sizes(&TauGrid::Explicit(vec![0.01]), 100, 1.0, Convention::Nist, 4.0);
         assert!(zero.is_err());
     }
 
@@ -259,8 +222,6 @@ mod tests {
     fn bad_parameters() {
         assert!(cluster_sizes(&TauGrid::Octave, 1, 1.0, Convention::Nist, 4.0).is_err());
         assert!(cluster_sizes(&TauGrid::Octave, 100, 1.0, Convention::Nist, 1.5).is_err());
-        assert!(
-            cluster_sizes(&TauGrid::Log { n_taus: 0 }, 100, 1.0, Convention::Nist, 4.0).is_err()
-        );
+        assert!(cluster_sizes(&TauGrid::Log { n_taus: 0 }, 100, 1.0, Convention::Nist, 4.0).is_err());
     }
 }

@@ -51,13 +51,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Self {
-            kind: Kind::Rate,
-            convention: Convention::Nist,
-            grid: TauGrid::Log { n_taus: 100 },
-            stop_ratio: 4.0,
-            identify_noise: false,
-        }
+        Self { kind: Kind::Rate, convention: Convention::Nist, grid: TauGrid::Log { n_taus: 100 }, stop_ratio: 4.0, identify_noise: false }
     }
 }
 
@@ -93,10 +87,7 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
     }
     let n = axes.first().map_or(0, Series::len);
     if axes.iter().any(|a| a.len() != n) {
-        return Err(AllanError::InvalidParameter {
-            name: "data",
-            message: "axes differ in length".into(),
-        });
+        return Err(AllanError::InvalidParameter { name: "data", message: "axes differ in length".into() });
     }
     let l = match opts.kind {
         Kind::Rate => n,
@@ -125,15 +116,7 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
         }
     }
     let tau = m.iter().map(|&mi| mi as f64 * tau0).collect();
-    Ok(Oadev {
-        m,
-        tau,
-        n_terms,
-        avar,
-        n_rate_samples: l,
-        alpha,
-        alpha_carried,
-    })
+    Ok(Oadev { m, tau, n_terms, avar, n_rate_samples: l, alpha, alpha_carried })
 }
 
 /// `AVAR = scale · D_m / (2 m² M_m)`.
@@ -150,18 +133,14 @@ fn normalise(d: &[f64], m: &[usize], n_terms: &[usize], scale: f64) -> Vec<f64> 
 /// `ms` must be ascending with `2·m + first < θ.len()` (as produced by [`grid::cluster_sizes`]).
 pub fn second_difference_sums(theta: &[f64], ms: &[usize], first: usize) -> Vec<f64> {
     let np = theta.len();
-    let Some(&m_min) = ms.first() else {
-        return Vec::new();
-    };
+    let Some(&m_min) = ms.first() else { return Vec::new() };
     let j_end = np.saturating_sub(2 * m_min);
     let starts: Vec<usize> = (first..j_end).step_by(BLOCK).collect();
     let partials: Vec<Vec<f64>> = starts
         .par_iter()
         .map(|&b0| block_sums(theta, ms, b0, (b0 + BLOCK).min(j_end)))
         .collect();
-    (0..ms.len())
-        .map(|t| sum::sum(partials.iter().map(|p| p[t])))
-        .collect()
+    (0..ms.len()).map(|t| sum::sum(partials.iter().map(|p| p[t]))).collect()
 }
 
 /// Partial `D_m` over `j ∈ [b0, b1)` for every `m`.
@@ -173,11 +152,7 @@ fn block_sums(theta: &[f64], ms: &[usize], b0: usize, b1: usize) -> Vec<f64> {
             if hi <= b0 {
                 return 0.0;
             }
-            sumsq_second_difference(
-                &theta[b0..hi],
-                &theta[b0 + m..hi + m],
-                &theta[b0 + 2 * m..hi + 2 * m],
-            )
+            sumsq_second_difference(&theta[b0..hi], &theta[b0 + m..hi + m], &theta[b0 + 2 * m..hi + 2 * m])
         })
         .collect()
 }
@@ -186,8 +161,7 @@ fn block_sums(theta: &[f64], ms: &[usize], b0: usize, b1: usize) -> Vec<f64> {
 pub fn sumsq_second_difference(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU supports AVX2 and FMA (checked just above).
             return unsafe { sumsq_avx2_fma(a, b, c) };
         }
@@ -209,16 +183,8 @@ fn sumsq_lanes<const FMA: bool>(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
     let (a, b, c) = (&a[..n], &b[..n], &c[..n]);
     let mut acc = [0.0f64; W];
     let step = |acc: &mut f64, x: f64, y: f64, z: f64| {
-        let d = if FMA {
-            (-2.0f64).mul_add(y, x + z)
-        } else {
-            (x + z) - 2.0 * y
-        };
-        *acc = if FMA {
-            d.mul_add(d, *acc)
-        } else {
-            *acc + d * d
-        };
+        let d = if FMA { (-2.0f64).mul_add(y, x + z) } else { (x + z) - 2.0 * y };
+        *acc = if FMA { d.mul_add(d, *acc) } else { *acc + d * d };
     };
     let (ac, bc, cc) = (a.chunks_exact(W), b.chunks_exact(W), c.chunks_exact(W));
     let (ar, br, cr) = (ac.remainder(), bc.remainder(), cc.remainder());
@@ -244,19 +210,13 @@ mod tests {
     }
 
     fn run(y: &[f64], grid: TauGrid) -> Oadev {
-        let opts = Options {
-            grid,
-            stop_ratio: 2.0,
-            ..Options::default()
-        };
+        let opts = Options { grid, stop_ratio: 2.0, ..Options::default() };
         oadev(&[Series::contiguous(y)], 1.0, &opts).unwrap()
     }
 
     #[test]
     fn nbs14_nine_point() {
-        let y = [
-            892.0, 809.0, 823.0, 798.0, 671.0, 644.0, 883.0, 903.0, 677.0,
-        ];
+        let y = [892.0, 809.0, 823.0, 798.0, 671.0, 644.0, 883.0, 903.0, 677.0];
         let r = run(&y, TauGrid::Explicit(vec![1.0, 2.0]));
         assert!(rel(r.avar[0][0].sqrt(), 91.22945) < 1e-6);
         assert!(rel(r.avar[0][1].sqrt(), 85.95287) < 1e-6);
@@ -266,19 +226,11 @@ mod tests {
     #[test]
     fn blocks_span_several_chunks() {
         // Longer than several blocks, with an m larger than a block.
-        let y: Vec<f64> = (0..(3 * BLOCK + 77))
-            .map(|i| ((i * 7919) % 1000) as f64 * 1e-3)
-            .collect();
+        let y: Vec<f64> = (0..(3 * BLOCK + 77)).map(|i| ((i * 7919) % 1000) as f64 * 1e-3).collect();
         let ms = [1, 3, 100, BLOCK + 5];
-        let r = run(
-            &y,
-            TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect()),
-        );
+        let r = run(&y, TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect()));
         for (i, &m) in ms.iter().enumerate() {
-            assert!(
-                rel(r.avar[0][i], reference::oavar_rate(&y, m)) < 1e-10,
-                "m = {m}"
-            );
+            assert!(rel(r.avar[0][i], reference::oavar_rate(&y, m)) < 1e-10, "m = {m}");
             assert_eq!(r.n_terms[i], y.len() - 2 * m + 1);
         }
     }
@@ -292,20 +244,9 @@ mod tests {
             x.push(x.last().unwrap() + v / fs);
         }
         let grid = TauGrid::Octave;
-        let base = Options {
-            grid,
-            ..Options::default()
-        };
+        let base = Options { grid, ..Options::default() };
         let r = oadev(&[Series::contiguous(&y)], fs, &base).unwrap();
-        let p = oadev(
-            &[Series::contiguous(&x)],
-            fs,
-            &Options {
-                kind: Kind::Phase,
-                ..base.clone()
-            },
-        )
-        .unwrap();
+        let p = oadev(&[Series::contiguous(&x)], fs, &Options { kind: Kind::Phase, ..base.clone() }).unwrap();
         assert_eq!(r.m, p.m);
         for (a, b) in r.avar[0].iter().zip(&p.avar[0]) {
             assert!(rel(*a, *b) < 1e-9);
@@ -315,25 +256,13 @@ mod tests {
     #[test]
     fn matlab_convention_drops_first_term() {
         let y: Vec<f64> = (0..200).map(|i| ((i * 13) % 11) as f64).collect();
-        let opts = Options {
-            convention: Convention::Matlab,
-            grid: TauGrid::Explicit(vec![3.0]),
-            ..Options::default()
-        };
+        let opts = Options { convention: Convention::Matlab, grid: TauGrid::Explicit(vec![3.0]), ..Options::default() };
         let r = oadev(&[Series::contiguous(&y)], 1.0, &opts).unwrap();
         // direct MathWorks sum: theta without leading zero, k = 1..L-2m
-        let theta: Vec<f64> = y
-            .iter()
-            .scan(0.0, |s, v| {
-                *s += v;
-                Some(*s)
-            })
-            .collect();
+        let theta: Vec<f64> = y.iter().scan(0.0, |s, v| { *s += v; Some(*s) }).collect();
         let m = 3;
         let n = y.len() - 2 * m;
-        let d: f64 = (0..n)
-            .map(|k| (theta[k + 2 * m] - 2.0 * theta[k + m] + theta[k]).powi(2))
-            .sum();
+        let d: f64 = (0..n).map(|k| (theta[k + 2 * m] - 2.0 * theta[k + m] + theta[k]).powi(2)).sum();
         let want = d / (2.0 * (m * m) as f64 * n as f64);
         assert_eq!(r.n_terms, vec![n]);
         assert!(rel(r.avar[0][0], want) < 1e-12);
@@ -343,9 +272,7 @@ mod tests {
     fn strided_columns_equal_contiguous() {
         let n = 500;
         let data: Vec<f64> = (0..n * 3).map(|i| ((i * 101) % 37) as f64).collect();
-        let cols: Vec<Series<f64>> = (0..3)
-            .map(|j| Series::c_order_column(&data, n, 3, j).unwrap())
-            .collect();
+        let cols: Vec<Series<f64>> = (0..3).map(|j| Series::c_order_column(&data, n, 3, j).unwrap()).collect();
         let r = oadev(&cols, 1.0, &Options::default()).unwrap();
         for j in 0..3 {
             let col: Vec<f64> = (0..n).map(|i| data[i * 3 + j]).collect();

@@ -22,11 +22,7 @@ use crate::sum::{self, Neumaier};
 pub fn integrate_rate<T: Sample>(y: &Series<'_, T>, axis: usize) -> Result<Vec<f64>> {
     y.check_finite(axis)?;
     let l = y.len();
-    let mean = if l == 0 {
-        0.0
-    } else {
-        sum::sum(y.iter()) / l as f64
-    };
+    let mean = if l == 0 { 0.0 } else { sum::sum(y.iter()) / l as f64 };
     let mut theta = Vec::with_capacity(l + 1);
     theta.push(0.0);
     let mut acc = Neumaier::new();
@@ -49,10 +45,7 @@ pub fn centre_phase<T: Sample>(x: &Series<'_, T>, axis: usize) -> Result<Vec<f64
     }
     let x0 = x.get(0);
     let slope = (x.get(np - 1) - x0) / (np - 1) as f64;
-    Ok(x.iter()
-        .enumerate()
-        .map(|(j, v)| (v - x0) - j as f64 * slope)
-        .collect())
+    Ok(x.iter().enumerate().map(|(j, v)| (v - x0) - j as f64 * slope).collect())
 }
 
 #[cfg(test)]

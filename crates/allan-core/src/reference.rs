@@ -28,10 +28,7 @@ pub fn avar_rate_nonoverlapping(y: &[f64], m: usize) -> f64 {
     if m == 0 || y.len() / m < 2 {
         return f64::NAN;
     }
-    let means: Vec<f64> = y
-        .chunks_exact(m)
-        .map(|c| c.iter().sum::<f64>() / m as f64)
-        .collect();
+    let means: Vec<f64> = y.chunks_exact(m).map(|c| c.iter().sum::<f64>() / m as f64).collect();
     let total: f64 = means.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
     total / (2.0 * (means.len() - 1) as f64)
 }
@@ -43,9 +40,7 @@ mod tests {
     /// NIST SP 1065 NBS14 9-point set: OADEV(1) = 91.22945, OADEV(2) = 85.95287, ADEV(2) = 115.8082.
     #[test]
     fn nbs14_nine_point_published_values() {
-        let y = [
-            892.0, 809.0, 823.0, 798.0, 671.0, 644.0, 883.0, 903.0, 677.0,
-        ];
+        let y = [892.0, 809.0, 823.0, 798.0, 671.0, 644.0, 883.0, 903.0, 677.0];
         let rel = |a: f64, b: f64| (a - b).abs() / b;
         assert!(rel(oavar_rate(&y, 1).sqrt(), 91.22945) < 1e-6);
         assert!(rel(oavar_rate(&y, 2).sqrt(), 85.95287) < 1e-6);

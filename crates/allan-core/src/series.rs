@@ -22,12 +22,7 @@ pub struct Series<'a, T: Sample> {
 impl<'a, T: Sample> Series<'a, T> {
     /// A contiguous series.
     pub fn contiguous(data: &'a [T]) -> Self {
-        Self {
-            data,
-            offset: 0,
-            stride: 1,
-            len: data.len(),
-        }
+        Self { data, offset: 0, stride: 1, len: data.len() }
     }
 
     /// A strided series.
@@ -45,12 +40,7 @@ impl<'a, T: Sample> Series<'a, T> {
                 ),
             });
         }
-        Ok(Self {
-            data,
-            offset,
-            stride,
-            len,
-        })
+        Ok(Self { data, offset, stride, len })
     }
 
     /// Axis `axis` of an `(n, k)` array stored row-major (C order).
@@ -108,11 +98,7 @@ impl<'a, T: Sample> Series<'a, T> {
             }
         }
         if count > 0 {
-            return Err(AllanError::NonFinite {
-                count,
-                first_index: first,
-                axis,
-            });
+            return Err(AllanError::NonFinite { count, first_index: first, axis });
         }
         Ok(())
     }

@@ -15,10 +15,7 @@ pub fn kind(s: &str) -> Result<Kind, PyAllanErr> {
     match s {
         "rate" => Ok(Kind::Rate),
         "phase" => Ok(Kind::Phase),
-        other => Err(bad(
-            "kind",
-            format!("must be 'rate' or 'phase', got {other:?}"),
-        )),
+        other => Err(bad("kind", format!("must be 'rate' or 'phase', got {other:?}"))),
     }
 }
 
@@ -27,19 +24,12 @@ pub fn convention(s: &str) -> Result<Convention, PyAllanErr> {
     match s {
         "nist" => Ok(Convention::Nist),
         "matlab" => Ok(Convention::Matlab),
-        other => Err(bad(
-            "convention",
-            format!("must be 'nist' or 'matlab', got {other:?}"),
-        )),
+        other => Err(bad("convention", format!("must be 'nist' or 'matlab', got {other:?}"))),
     }
 }
 
 /// A grid name, or explicit τ in seconds when `taus` is given.
-pub fn grid(
-    name: Option<&str>,
-    n_taus: usize,
-    taus: Option<Vec<f64>>,
-) -> Result<TauGrid, PyAllanErr> {
+pub fn grid(name: Option<&str>, n_taus: usize, taus: Option<Vec<f64>>) -> Result<TauGrid, PyAllanErr> {
     if let Some(t) = taus {
         return Ok(TauGrid::Explicit(t));
     }
@@ -50,9 +40,7 @@ pub fn grid(
         "all" => Ok(TauGrid::All),
         other => Err(bad(
             "taus",
-            format!(
-                "must be 'octave', 'decade', 'log', 'all' or an array of seconds, got {other:?}"
-            ),
+            format!("must be 'octave', 'decade', 'log', 'all' or an array of seconds, got {other:?}"),
         )),
     }
 }
@@ -64,20 +52,11 @@ pub fn columns<'a, T: Sample + Element>(
     let shape = arr.shape();
     let (n, k) = (shape[0], shape[1]);
     let c_order = arr.is_c_contiguous();
-    let data = arr.as_slice().map_err(|_| {
-        bad(
-            "data",
-            "must be C- or Fortran-contiguous (internal: call np.ascontiguousarray)".into(),
-        )
-    })?;
+    let data = arr
+        .as_slice()
+        .map_err(|_| bad("data", "must be C- or Fortran-contiguous (internal: call np.ascontiguousarray)".into()))?;
     (0..k)
-        .map(|j| {
-            if c_order {
-                Series::c_order_column(data, n, k, j)
-            } else {
-                Series::f_order_column(data, n, j)
-            }
-        })
+        .map(|j| if c_order { Series::c_order_column(data, n, k, j) } else { Series::f_order_column(data, n, j) })
         .collect::<Result<Vec<_>, _>>()
         .map_err(PyAllanErr)
 }

@@ -5,6 +5,7 @@
 
 mod convert;
 mod error;
+mod intervals;
 mod model;
 mod oadev;
 

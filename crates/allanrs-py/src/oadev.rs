@@ -1,7 +1,6 @@
 //! Binding of `allan_core::oadev`.
 
-use allan_core::ci::{self, Intervals};
-use allan_core::{Oadev, Options, Sample, oadev as core_oadev};
+use allan_core::{Oadev, Options, Sample, ci, oadev as core_oadev};
 use numpy::{Element, IntoPyArray, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -41,18 +40,12 @@ pub fn oadev<'py>(
         let a = data.extract::<PyReadonlyArray2<'py, f32>>()?;
         run(py, &a, fs, &opts)?
     };
-    let intervals = match confidence {
-        Some(c) => Some(
-            out.avar
-                .iter()
-                .zip(&out.alpha)
-                .map(|(v, a)| ci::intervals(v, a, &out.m, out.n_rate_samples, c))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(PyAllanErr)?,
-        ),
-        None => None,
-    };
-    to_dict(py, out, intervals)
+    let intervals = confidence.map(|c| crate::intervals::intervals_dict(py, &out, c)).transpose()?;
+    let d = to_dict(py, out)?;
+    if let Some(extra) = intervals {
+        d.update(extra.as_mapping())?;
+    }
+    Ok(d)
 }
 
 fn run<T: Sample + Element>(
@@ -62,75 +55,20 @@ fn run<T: Sample + Element>(
     opts: &Options,
 ) -> Result<Oadev, PyAllanErr> {
     let cols = convert::columns(arr)?;
-    py.detach(|| core_oadev(&cols, fs, opts))
-        .map_err(PyAllanErr)
+    py.detach(|| core_oadev(&cols, fs, opts)).map_err(PyAllanErr)
 }
 
-/// `(k, n_tau)` array from one row per axis.
-fn rows<'py, T: numpy::Element>(
-    py: Python<'py>,
-    rows: Vec<Vec<T>>,
-    n_tau: usize,
-) -> PyResult<Bound<'py, numpy::PyArray2<T>>> {
-    let k = rows.len();
-    let flat: Vec<T> = rows.into_iter().flatten().collect();
-    let a = numpy::ndarray::Array2::from_shape_vec((k, n_tau), flat)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    Ok(a.into_pyarray(py))
-}
-
-fn to_dict(
-    py: Python<'_>,
-    r: Oadev,
-    intervals: Option<Vec<Intervals>>,
-) -> PyResult<Bound<'_, PyDict>> {
+fn to_dict(py: Python<'_>, r: Oadev) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
+    let k = r.avar.len();
     let n_tau = r.m.len();
-    let avar = rows(py, r.avar, n_tau)?;
-    if let Some(iv) = intervals {
-        d.set_item(
-            "edf",
-            rows(py, iv.iter().map(|i| i.edf.clone()).collect(), n_tau)?,
-        )?;
-        d.set_item(
-            "ci_low",
-            rows(py, iv.iter().map(|i| i.adev_lo.clone()).collect(), n_tau)?,
-        )?;
-        d.set_item(
-            "ci_high",
-            rows(py, iv.iter().map(|i| i.adev_hi.clone()).collect(), n_tau)?,
-        )?;
-        let alpha: Vec<Vec<i64>> = r
-            .alpha
-            .iter()
-            .map(|a| a.iter().map(|&v| i64::from(v)).collect())
-            .collect();
-        d.set_item("alpha", rows(py, alpha, n_tau)?)?;
-        d.set_item(
-            "alpha_carried",
-            r.alpha_carried
-                .iter()
-                .map(|&c| c as u64)
-                .collect::<Vec<_>>(),
-        )?;
-    }
-    d.set_item(
-        "m",
-        r.m.into_iter()
-            .map(|m| m as u64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
+    let flat: Vec<f64> = r.avar.into_iter().flatten().collect();
+    let avar = numpy::ndarray::Array2::from_shape_vec((k, n_tau), flat)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    d.set_item("m", r.m.into_iter().map(|m| m as u64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("tau", r.tau.into_pyarray(py))?;
-    d.set_item(
-        "n_pairs",
-        r.n_terms
-            .into_iter()
-            .map(|m| m as u64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item("avar", avar)?;
+    d.set_item("n_pairs", r.n_terms.into_iter().map(|m| m as u64).collect::<Vec<_>>().into_pyarray(py))?;
+    d.set_item("avar", avar.into_pyarray(py))?;
     d.set_item("n_rate_samples", r.n_rate_samples)?;
     Ok(d)
 }
