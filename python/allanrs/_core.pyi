@@ -4,6 +4,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+__all__ = ["AllanError", "__version__", "check_timing", "fit_curve", "mcap_catalog", "mcap_read", "mcap_stamps", "mcap_stream_oadev", "model_avar", "oadev", "resample", "simulate", "strapdown_windows"]
+
 __version__: str
 
 class AllanError(ValueError): ...
@@ -21,7 +23,9 @@ def oadev(
     stop_ratio: float,
     confidence: float | None = None,
 ) -> dict[str, Any]: ...
-def model_avar(terms: list[tuple[str, float, float]], tau: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+def model_avar(
+    terms: list[tuple[str, float, float]], tau: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]: ...
 def fit_curve(
     tau: npt.NDArray[np.float64],
     avar: npt.NDArray[np.float64],

@@ -129,8 +129,11 @@ class NoiseModel:
     axis, unit : str
         Axis name and rate unit of the data the model describes.
     fit_info : mapping, optional
-        How the fit went: ``chi2``, ``n_used``, ``n_nonfinite``, ``n_outside``, ``n_params``,
-        ``edf_known``, ``inflation``, ``scale``, ``tau_range``, ``at_zero``.
+        How the fit went: ``chi2``, ``n_used``, ``n_nonfinite`` (NaN/inf points skipped),
+        ``n_outside`` (outside ``tau_range``), ``n_params``, ``edf_known``, ``n_eff``
+        (octave-equivalent points; χ² has ``n_eff - n_params`` dof), ``inflation``
+        (points per octave-equivalent), ``scale`` (residual variance scale, 1 with known EDFs),
+        ``tau_range``, ``at_zero`` (terms the data do not support).
 
     Examples
     --------
@@ -153,7 +156,9 @@ class NoiseModel:
         object.__setattr__(self, "term_names", _check_terms(self.term_names))
         unknown = [k for k in self.params if _KEY_TO_TERM.get(k) not in self.term_names]
         if unknown:
-            raise AllanError(f"`params` has key(s) {unknown} that belong to no term of {list(self.term_names)}")
+            raise AllanError(
+                f"`params` has key(s) {unknown} that belong to no term of {list(self.term_names)}"
+            )
         object.__setattr__(self, "params", {k: float(v) for k, v in self.params.items()})
 
     # -- construction -------------------------------------------------------------------------
@@ -164,7 +169,8 @@ class NoiseModel:
         Examples
         --------
         >>> import allanrs as ar
-        >>> ar.NoiseModel.from_params({"white": 2e-4, "sinusoid_amplitude": 1e-3, "sinusoid_frequency": 5.0}).terms
+        >>> params = {"white": 2e-4, "sinusoid_amplitude": 1e-3, "sinusoid_frequency": 5.0}
+        >>> ar.NoiseModel.from_params(params).terms
         ['white', 'sinusoid']
         """
         terms: list[str] = []
@@ -202,13 +208,19 @@ class NoiseModel:
         if name in self.term_names:
             raise AllanError(f"`term` {name!r} is already in the model {self.terms}")
         return NoiseModel(
-            (*self.term_names, name), params={}, axis=self.axis, unit=self.unit, fit_info={"start": dict(self.params)}
+            (*self.term_names, name),
+            params={},
+            axis=self.axis,
+            unit=self.unit,
+            fit_info={"start": dict(self.params)},
         )
 
-    def fit(self, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> NoiseModel:
+    def fit(
+        self, result: AllanResult, *, tau_range: tuple[float, float] | None = None, bootstrap: int = 0
+    ) -> NoiseModel:
         """Fit this model's terms to a one-axis ``result``; returns a new :class:`NoiseModel`.
 
-        See :func:`allanrs.fit` for the method.
+        See :func:`allanrs.fit` for the method and ``bootstrap``.
         """
         if result.n_axes != 1:
             raise AllanError(
@@ -216,7 +228,8 @@ class NoiseModel:
                 "or use allanrs.fit(result, terms) for every axis"
             )
         start = {**self.fit_info.get("start", {}), **self.params}
-        return _fit_axis(result, 0, self.term_names, tau_range, start)
+        model = _fit_axis(result, 0, self.term_names, tau_range, start)
+        return _bootstrap(model, result, tau_range, int(bootstrap)) if bootstrap else model
 
     # -- evaluation ---------------------------------------------------------------------------
     def _require_fitted(self) -> None:
@@ -268,7 +281,9 @@ class NoiseModel:
         """Units of :meth:`kalibr`'s values."""
         prefix = {"rad/s": "gyroscope_", "m/s^2": "accelerometer_"}.get(self.unit, "")
         return {
-            f"{prefix}noise_density": param_unit("white", self.unit).replace("√", "sqrt(").replace("Hz", "Hz)"),
+            f"{prefix}noise_density": param_unit("white", self.unit)
+            .replace("√", "sqrt(")
+            .replace("Hz", "Hz)"),
             f"{prefix}random_walk": param_unit("rrw", self.unit).replace("√", "sqrt(").replace("Hz", "Hz)"),
         }
 
@@ -295,12 +310,12 @@ class NoiseModel:
         if not self.is_fitted:
             return f"NoiseModel(axis={self.axis!r}{unit}, terms={self.terms}, not fitted)"
         info = self.fit_info
-        head = f"NoiseModel(axis={self.axis!r}{unit}, terms={self.terms}"
+        lines = [f"NoiseModel(axis={self.axis!r}{unit}, terms={self.terms})"]
         if "n_used" in info:
             lo, hi = info.get("tau_range", (math.nan, math.nan))
-            red = info["chi2"] / max(1, info["n_used"] - info["n_params"])
-            head += f", fitted on {info['n_used']} τ in [{lo:.3g}, {hi:.3g}] s, χ²/dof = {red:.3g}"
-        lines = [head + ")"]
+            dof = info.get("n_eff", info["n_used"]) - info["n_params"]
+            red = f"{info['chi2'] / dof:.3g}" if dof > 0 else "n/a"
+            lines.append(f"  fitted on {info['n_used']} τ in [{lo:.3g}, {hi:.3g}] s, χ²/dof = {red}")
         for t in self.term_names:
             for k in PARAM_KEYS[t]:
                 v = self.params[k]
@@ -355,12 +370,18 @@ class NoiseModelSet:
         """Every axis's model with ``term`` added (unfitted)."""
         return NoiseModelSet(tuple(m.add(term) for m in self.models))
 
-    def fit(self, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> NoiseModelSet:
-        """Refit every axis on the same-named axis of ``result``."""
+    def fit(
+        self, result: AllanResult, *, tau_range: tuple[float, float] | None = None, bootstrap: int = 0
+    ) -> NoiseModelSet:
+        """Refit every axis on the same-named axis of ``result`` (arguments as :func:`allanrs.fit`)."""
         missing = [a for a in self.axes if a not in result.axes]
         if missing:
-            raise AllanError(f"`result` lacks the axes {missing} of this model set (it has {list(result.axes)})")
-        return NoiseModelSet(tuple(m.fit(result.axis(m.axis), tau_range=tau_range) for m in self.models))
+            raise AllanError(
+                f"`result` lacks the axes {missing} of this model set (it has {list(result.axes)})"
+            )
+        return NoiseModelSet(
+            tuple(m.fit(result.axis(m.axis), tau_range=tau_range, bootstrap=bootstrap) for m in self.models)
+        )
 
     def avar(self, tau: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """AVAR of every axis at ``tau`` (s): shape ``(len(tau), k)``."""
@@ -397,7 +418,9 @@ class NoiseModelSet:
         }
 
     def __repr__(self) -> str:
-        return "\n".join([f"NoiseModelSet({len(self.models)} axes, terms={self.terms})"] + [repr(m) for m in self])
+        return "\n".join(
+            [f"NoiseModelSet({len(self.models)} axes, terms={self.terms})"] + [repr(m) for m in self]
+        )
 
 
 def _fit_axis(
@@ -437,11 +460,39 @@ def _fit_axis(
     info = {k: out[k] for k in ("chi2", "n_used", "n_nonfinite", "n_outside", "n_params", "edf_known")}
     info.update(
         inflation=out["inflation"],
+        n_eff=out["n_eff"],
         scale=out["scale"],
         tau_range=(float(used.min()), float(used.max())),
         at_zero=tuple(at_zero),
     )
-    return NoiseModel(tuple(terms), params=params, sigmas=sigmas, axis=result.axes[j], unit=result.units[j], fit_info=info)
+    return NoiseModel(
+        tuple(terms), params=params, sigmas=sigmas, axis=result.axes[j], unit=result.units[j], fit_info=info
+    )
+
+
+def _bootstrap(
+    model: NoiseModel, result: AllanResult, tau_range: tuple[float, float] | None, n: int
+) -> NoiseModel:
+    """Replace ``model.sigmas`` by the scatter of ``n`` refits to simulations of ``model`` itself."""
+    if n < 2:
+        raise AllanError(f"`bootstrap` must be 0 (off) or a number of replicates >= 2, got {n}")
+    if not (result.n_samples > 0 and math.isfinite(result.fs)):
+        raise AllanError(
+            "`bootstrap` needs the record length and rate (a result from adev, or n_pairs and fs)"
+        )
+    from .estimate import adev
+    from .simulation import simulate
+
+    draws: dict[str, list[float]] = {k: [] for k in model.params}
+    for b in range(n):
+        x = simulate(model, result.fs, result.n_samples / result.fs, seed=1_000_003 + b)
+        sim = adev(x, result.fs, taus=result.tau, convention=result.convention, confidence=None)  # type: ignore[arg-type]
+        refit = _fit_axis(sim, 0, model.term_names, tau_range, model.params)
+        for k, v in refit.params.items():
+            draws[k].append(v)
+    sigmas = {k: float(np.std(v, ddof=1)) for k, v in draws.items()}
+    info = {**model.fit_info, "sigma_method": f"parametric bootstrap, {n} replicates"}
+    return NoiseModel(model.term_names, model.params, sigmas, model.axis, model.unit, info)
 
 
 def fit(
@@ -449,6 +500,7 @@ def fit(
     terms: Sequence[str] = DEFAULT_TERMS,
     *,
     tau_range: tuple[float, float] | None = None,
+    bootstrap: int = 0,
 ) -> NoiseModel | NoiseModelSet:
     """Fit IEEE 952 noise terms to an Allan variance curve, per axis.
 
@@ -461,6 +513,12 @@ def fit(
         (default ``white, flicker, rrw``).
     tau_range : (float, float), optional
         Use only τ in [low, high] s (e.g. to leave out a sensor's filter region).
+    bootstrap : int
+        0 (default): uncertainties from the weighted least-squares covariance (fast, but about
+        1.5-2x too small: it ignores the correlation between octave neighbours). n >= 2:
+        parametric bootstrap, i.e. simulate the fitted model n times with the same record length
+        and τ grid, refit, and report the standard deviation of the refits (slow: n simulations;
+        needs a result with known ``n_samples`` and ``fs``).
 
     Returns
     -------
@@ -484,7 +542,7 @@ def fit(
     (``n_samples``, ``fs``); otherwise ν ∝ 1/τ and the uncertainty scale comes from the
     residuals. Terms the data do not support come out exactly 0 (with a one-sigma upper bound).
     The sinusoid frequency and Gauss-Markov time are found by a grid + golden-section search.
-        Points closer than an octave share one octave's weight (factor min(1, Δ ln τ / ln 2)):
+    Points closer than an octave share one octave's weight (factor min(1, Δ ln τ / ln 2)):
     overlapping-ADEV points that close are strongly correlated, so a dense grid must not count as
     more information, and the fit does not depend on how densely the curve was sampled
     (``fit_info["inflation"]`` = points per octave-equivalent). NaN points are skipped and counted
@@ -492,16 +550,28 @@ def fit(
 
     Examples
     --------
+    One hour of a gyro with N = 1e-3 rad/s/√Hz and K = 1e-5 rad/s²/√Hz, and no flicker:
+
     >>> import allanrs as ar
     >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=100.0, duration=3600.0, seed=1)
-    >>> model = ar.fit(ar.adev(x, 100.0), terms=["white", "rrw"])
-    >>> round(model.params["white"] / 1e-3, 2), round(model.params["rrw"] / 1e-5, 1)
-    (1.0, 1.0)
+    >>> model = ar.fit(ar.adev(x, 100.0, units=["rad/s"]), terms=["white", "flicker", "rrw"])
+    >>> round(model.params["white"] / 1e-3, 3), round(model.params["rrw"] / 1e-5, 2), model.params["flicker"]
+    (1.0, 0.93, 0.0)
+    >>> better = model.add("ramp").fit(ar.adev(x, 100.0, units=["rad/s"]))
+    >>> print(better)  # a one-hour record cannot tell a slow ramp from RRW well
+    NoiseModel(axis='x', unit='rad/s', terms=['white', 'flicker', 'rrw', 'ramp'])
+      fitted on 89 τ in [0.01, 900] s, χ²/dof = 0.962
+      white                  N = 9.9982e-04 ± 8.46e-07             rad/s/√Hz
+      flicker                B = 0.0000e+00 < 7.59e-05 (1σ bound)  rad/s
+      rrw                    K = 6.1762e-06 ± 4.60e-06             rad/s^2/√Hz
+      ramp                   R = 3.3925e-07 ± 1.96e-07             rad/s^2
     """
     names = _check_terms(terms)
-    if result.n_axes == 1:
-        return NoiseModel(names, axis=result.axes[0], unit=result.units[0]).fit(result, tau_range=tau_range)
-    return NoiseModelSet(tuple(_fit_axis(result, j, names, tau_range, {}) for j in range(result.n_axes)))
+    models = tuple(
+        NoiseModel(names, axis=a, unit=u).fit(result.axis(j), tau_range=tau_range, bootstrap=bootstrap)
+        for j, (a, u) in enumerate(zip(result.axes, result.units, strict=True))
+    )
+    return models[0] if result.n_axes == 1 else NoiseModelSet(models)
 
 
 # -- classic read-off -------------------------------------------------------------------------
@@ -547,14 +617,21 @@ class Readoff:
 
 
 # (key, target slope, τ where the line is read, s)
-_LINES = (("quantization", -1.0, math.sqrt(3.0)), ("white", -0.5, 1.0), ("rrw", 0.5, 3.0), ("ramp", 1.0, math.sqrt(2.0)))
+_LINES = (
+    ("quantization", -1.0, math.sqrt(3.0)),
+    ("white", -0.5, 1.0),
+    ("rrw", 0.5, 3.0),
+    ("ramp", 1.0, math.sqrt(2.0)),
+)
 
 
 def _readoff_axis(tau: np.ndarray, adev: np.ndarray, axis: str, unit: str, b_rule: str) -> Readoff:
     ok = np.isfinite(adev) & (adev > 0) & np.isfinite(tau) & (tau > 0)
     t, a = tau[ok], adev[ok]
     if t.size < 2:
-        raise AllanError(f"`result` axis {axis!r} has {t.size} usable point(s); the read-off needs at least 2")
+        raise AllanError(
+            f"`result` axis {axis!r} has {t.size} usable point(s); the read-off needs at least 2"
+        )
     slope = np.diff(np.log10(a)) / np.diff(np.log10(t))
     params, tau_at, slope_at = {}, {}, {}
     for key, target, t_read in _LINES:
@@ -619,9 +696,14 @@ def readoff(
     >>> import allanrs as ar
     >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=100.0, duration=3600.0, seed=1)
     >>> r = ar.readoff(ar.adev(x, 100.0))
-    >>> round(r.params["white"] / 1e-3, 2)
-    1.0
+    >>> round(r.params["white"] / 1e-3, 3), round(r.params["rrw"] / 1e-5, 2)
+    (1.007, 1.18)
+    >>> round(r.params["flicker"] / 1e-3, 3)  # no flicker at all: the minimum of white + RRW
+    0.147
     """
     adev = result.adev_2d
-    out = {a: _readoff_axis(result.tau, adev[:, j], a, result.units[j], b_rule) for j, a in enumerate(result.axes)}
+    out = {
+        a: _readoff_axis(result.tau, adev[:, j], a, result.units[j], b_rule)
+        for j, a in enumerate(result.axes)
+    }
     return out[result.axes[0]] if result.n_axes == 1 else out

@@ -78,7 +78,12 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
             (line,) = panel.loglog(result.tau, adev2[:, j], "o-", ms=2.5, lw=1, label=result.axes[j])
             if result.ci_low_2d is not None and result.ci_high_2d is not None:
                 panel.fill_between(
-                    result.tau, result.ci_low_2d[:, j], result.ci_high_2d[:, j], color=line.get_color(), alpha=0.2, lw=0
+                    result.tau,
+                    result.ci_low_2d[:, j],
+                    result.ci_high_2d[:, j],
+                    color=line.get_color(),
+                    alpha=0.2,
+                    lw=0,
                 )
         panel.set_xlabel(r"$\tau$ [s]")
         panel.set_ylabel(rf"$\sigma(\tau)$ [{unit}]" if unit else r"$\sigma(\tau)$")

@@ -95,6 +95,7 @@ pub fn fit_curve<'py>(
     d.set_item("n_params", f.n_params)?;
     d.set_item("edf_known", f.edf_known)?;
     d.set_item("inflation", f.inflation)?;
+    d.set_item("n_eff", f.n_eff)?;
     d.set_item("scale", f.scale)?;
     d.set_item("iterations", f.iterations)?;
     Ok(d)
