@@ -170,7 +170,7 @@ def adev(
     >>> round(float(res.adev[0] * np.sqrt(res.tau[0])), 4)
     0.001
     >>> int(res.alpha[0]), round(float(res.edf[0]))  # white noise, ~2/3 of the 99 999 terms
-    (0, 66667)
+    (0, 66666)
     >>> ar.adev(np.ones(10), 1.0, taus=[100.0])
     Traceback (most recent call last):
     ...
