@@ -1,0 +1,668 @@
+//! Diagnosis: where a noise model fails against a measured Allan variance, and what is missing.
+//!
+//! $$r_i = \frac{\ln(\hat\sigma^2_i/\sigma^2_{model}(\tau_i)) - \big(\psi(\nu_i/2) - \ln(\nu_i/2)\big)}
+//!              {\sqrt{\psi'(\nu_i/2)}},\qquad
+//!   \chi^2_{eff} = \frac{n_{oct}}{n}\sum_i r_i^2,\qquad
+//!   \mathrm{IC} = \chi^2_{eff} + k\,\ln n_{oct}$$
+//!
+//! (THEORY.md §2.7 standardized log residuals; §4.1 χ² law of an AVAR estimate.) An estimate is
+//! `σ̂² = σ²·χ²_ν/ν`, so `ln(σ̂²/σ²)` has the exact mean `ψ(ν/2) − ln(ν/2)` and variance `ψ'(ν/2)`
+//! (digamma, trigamma): `r` is the residual in units of its own uncertainty, without the small-ν bias
+//! of the `√(2/ν)` approximation. `ν_i` is the SP 1065 EDF implied by the **model** at `τ_i`
+//! (harmonic mixture of the terms' EDFs weighted by their share of the model AVAR), so the
+//! comparison does not depend on how noisy the measured curve happens to be there. Points with
+//! `ν < 3` are not diagnostic (§2.7) and are skipped and counted.
+//!
+//! Overlapping-ADEV points are correlated (octave neighbours ρ ≈ 0.5–0.9, §2.6), so the sum of
+//! squares over a dense grid overstates the evidence. It is deflated to the number of
+//! near-independent points, the octaves spanned `n_oct = log2(τ_max/τ_min) + 1` (powers of two give
+//! the least dependent estimates, §1.4): `χ²_eff` with `n_oct − k` degrees of freedom gives the
+//! p-value. A *misfit range* is a maximal run of same-sign `|r| > 2`; it is significant when its
+//! largest `|r|` exceeds the two-sided 1 % family-wise (Bonferroni over `n_oct`) normal quantile.
+//! The model is *consistent* when `p ≥ 0.01` and no range is significant.
+//!
+//! Candidates (the base terms plus one missing term, or a refinement such as band-limited white)
+//! are ranked by the information criterion above (BIC on the effective points), so a parameter
+//! must buy a χ² drop of `ln n_oct` to be worth adding.
+
+use statrs::distribution::{ContinuousCDF, Normal};
+use statrs::function::gamma::{digamma, gamma_ur};
+
+use crate::ci::edf_simple;
+use crate::error::{AllanError, Result};
+use crate::model::fit::{Curve, Fit, FitOptions, fit};
+use crate::model::terms::{Term, TermKind};
+
+/// |r| above which a point counts as outside its uncertainty (≈ 95 % two-sided).
+pub const RESIDUAL_LIMIT: f64 = 2.0;
+/// p-value below which the model is rejected.
+pub const P_REJECT: f64 = 0.01;
+/// Smallest EDF of a diagnostic point (THEORY.md §2.7).
+pub const MIN_EDF: f64 = 3.0;
+/// IC improvement a candidate needs to count as significant (BIC difference of 2: "positive").
+pub const MIN_DELTA_IC: f64 = 2.0;
+
+/// A contiguous τ range where the model fails.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MisfitRange {
+    /// Index (into the curve) of the first point of the run.
+    pub first: usize,
+    /// Index of the last point of the run.
+    pub last: usize,
+    /// τ of the first point, s.
+    pub tau_lo: f64,
+    /// τ of the last point, s.
+    pub tau_hi: f64,
+    /// +1: measurement above the model (model too low); −1: model too high.
+    pub sign: i8,
+    /// Largest |r| in the run.
+    pub max_abs: f64,
+    /// Whether `max_abs` exceeds the family-wise threshold.
+    pub significant: bool,
+}
+
+/// Comparison of a model with a measured curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// Standardized residual per curve point (NaN where not diagnostic).
+    pub residual: Vec<f64>,
+    /// Model EDF per curve point (NaN where not computed).
+    pub edf: Vec<f64>,
+    /// Model AVAR per curve point.
+    pub model_avar: Vec<f64>,
+    /// Misfit ranges, in τ order.
+    pub ranges: Vec<MisfitRange>,
+    /// Points used.
+    pub n_used: usize,
+    /// Points skipped: NaN/inf AVAR or τ.
+    pub n_nonfinite: usize,
+    /// Points skipped: outside the τ range.
+    pub n_outside: usize,
+    /// Points skipped: EDF below [`MIN_EDF`].
+    pub n_low_edf: usize,
+    /// Points skipped: model AVAR ≤ 0 there.
+    pub n_model_zero: usize,
+    /// `Σ r²` over the used points.
+    pub chi2: f64,
+    /// Near-independent points, `log2(τ_max/τ_min) + 1`.
+    pub n_octaves: f64,
+    /// `χ² · n_oct / n_used`.
+    pub chi2_eff: f64,
+    /// Fitted parameters of the model (k).
+    pub n_params: usize,
+    /// `n_oct − k` (at least 1).
+    pub dof_eff: f64,
+    /// `P(χ²_dof ≥ χ²_eff)`.
+    pub p_value: f64,
+    /// `χ²_eff + k ln n_oct`.
+    pub ic: f64,
+    /// |r| threshold of a significant range.
+    pub range_threshold: f64,
+    /// `p ≥ 0.01` and no significant range.
+    pub consistent: bool,
+}
+
+fn bad(name: &'static str, message: String) -> AllanError {
+    AllanError::InvalidParameter { name, message }
+}
+
+/// Trigamma ψ'(x), x > 0: recurrence to x ≥ 10, then the asymptotic series.
+pub fn trigamma(x: f64) -> f64 {
+    let (mut x, mut acc) = (x, 0.0);
+    while x < 10.0 {
+        acc += 1.0 / (x * x);
+        x += 1.0;
+    }
+    let z = 1.0 / (x * x);
+    acc + 1.0 / x
+        + z / 2.0
+        + z / x * (1.0 / 6.0 - z * (1.0 / 30.0 - z * (1.0 / 42.0 - z / 30.0)))
+}
+
+/// Mean and variance of `ln(χ²_ν/ν)`: `(ψ(ν/2) − ln(ν/2), ψ'(ν/2))`.
+pub fn log_chi2_moments(edf: f64) -> (f64, f64) {
+    let h = edf / 2.0;
+    (digamma(h) - h.ln(), trigamma(h))
+}
+
+/// EDF of an AVAR point under `model`: `1/ν = Σ_j (share_j / ν_j)`, ν_j the SP 1065 EDF of term j.
+fn model_edf(model: &[Term], tau: f64, np: usize, m: usize) -> f64 {
+    let parts: Vec<(f64, i32)> = model
+        .iter()
+        .map(|t| (t.avar(tau), t.kind.local_alpha(tau, t.theta)))
+        .filter(|(v, _)| *v > 0.0)
+        .collect();
+    let total: f64 = parts.iter().map(|p| p.0).sum();
+    if !(total > 0.0) {
+        return f64::NAN;
+    }
+    let inv: f64 = parts
+        .iter()
+        .map(|&(v, a)| v / total / edf_simple(a, np, m))
+        .sum();
+    1.0 / inv
+}
+
+/// Compare `model` (with `n_params` fitted parameters) to `curve`.
+///
+/// # Errors
+/// `InvalidParameter` when the record length or rate is unknown (no EDF), the lengths differ,
+/// the model is empty or has a negative value, or fewer than 3 points are usable.
+pub fn compare(
+    curve: &Curve<'_>,
+    model: &[Term],
+    n_params: usize,
+    opts: &FitOptions,
+) -> Result<Comparison> {
+    let n = curve.tau.len();
+    if curve.avar.len() != n {
+        return Err(bad(
+            "result",
+            format!("tau and adev differ in length: {} vs {}", n, curve.avar.len()),
+        ));
+    }
+    let (l, fs) = match (curve.n_rate_samples, curve.fs) {
+        (Some(l), Some(fs)) if l >= 2 && fs.is_finite() && fs > 0.0 => (l, fs),
+        _ => {
+            return Err(bad(
+                "result",
+                "must carry the record length and sample rate (n_pairs and fs) so that each point's \
+                 uncertainty is known; got a curve without them"
+                    .into(),
+            ));
+        }
+    };
+    if model.is_empty() {
+        return Err(bad("model", "must have at least one term, got none".into()));
+    }
+    if let Some(t) = model.iter().find(|t| !(t.value >= 0.0 && t.value.is_finite())) {
+        return Err(bad(
+            "model",
+            format!(
+                "parameters must be finite and >= 0, got {} = {}",
+                t.kind.name(),
+                t.value
+            ),
+        ));
+    }
+    let mut out = Comparison {
+        residual: vec![f64::NAN; n],
+        edf: vec![f64::NAN; n],
+        model_avar: vec![f64::NAN; n],
+        ranges: Vec::new(),
+        n_used: 0,
+        n_nonfinite: 0,
+        n_outside: 0,
+        n_low_edf: 0,
+        n_model_zero: 0,
+        chi2: 0.0,
+        n_octaves: 0.0,
+        chi2_eff: 0.0,
+        n_params,
+        dof_eff: 1.0,
+        p_value: f64::NAN,
+        ic: f64::NAN,
+        range_threshold: f64::NAN,
+        consistent: false,
+    };
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for i in 0..n {
+        let (t, v) = (curve.tau[i], curve.avar[i]);
+        if !(t.is_finite() && v.is_finite() && t > 0.0 && v > 0.0) {
+            out.n_nonfinite += 1;
+            continue;
+        }
+        if t < opts.tau_min || t > opts.tau_max {
+            out.n_outside += 1;
+            continue;
+        }
+        let mv: f64 = model.iter().map(|x| x.avar(t)).sum();
+        out.model_avar[i] = mv;
+        if !(mv > 0.0) {
+            out.n_model_zero += 1;
+            continue;
+        }
+        let m = ((t * fs).round() as usize).max(1);
+        let edf = model_edf(model, t, l + 1, m);
+        out.edf[i] = edf;
+        if !(edf >= MIN_EDF) {
+            out.n_low_edf += 1;
+            continue;
+        }
+        let (mean, var) = log_chi2_moments(edf);
+        let r = ((v / mv).ln() - mean) / var.sqrt();
+        out.residual[i] = r;
+        out.n_used += 1;
+        out.chi2 += r * r;
+        lo = lo.min(t);
+        hi = hi.max(t);
+    }
+    if out.n_used < 3 {
+        return Err(bad(
+            "result",
+            format!(
+                "has too few usable points to compare: {} used of {} ({} NaN/inf, {} outside the τ range, \
+                 {} with edf < {}, {} where the model is 0); need at least 3",
+                out.n_used, n, out.n_nonfinite, out.n_outside, out.n_low_edf, MIN_EDF, out.n_model_zero
+            ),
+        ));
+    }
+    out.n_octaves = (hi / lo).log2() + 1.0;
+    out.chi2_eff = out.chi2 * (out.n_octaves / out.n_used as f64).min(1.0);
+    out.dof_eff = (out.n_octaves - n_params as f64).max(1.0);
+    out.p_value = gamma_ur(out.dof_eff / 2.0, out.chi2_eff.max(0.0) / 2.0);
+    out.ic = out.chi2_eff + n_params as f64 * out.n_octaves.ln();
+    out.range_threshold = family_threshold(out.n_octaves);
+    out.ranges = misfit_ranges(curve.tau, &out.residual, out.range_threshold);
+    out.consistent = out.p_value >= P_REJECT && !out.ranges.iter().any(|r| r.significant);
+    Ok(out)
+}
+
+/// Two-sided normal quantile at family-wise level [`P_REJECT`] over `n_oct` independent points.
+fn family_threshold(n_oct: f64) -> f64 {
+    let p = P_REJECT / (2.0 * n_oct.max(1.0));
+    Normal::standard().inverse_cdf(1.0 - p)
+}
+
+/// Maximal runs of same-sign |r| > [`RESIDUAL_LIMIT`] over consecutive used points (in τ order).
+fn misfit_ranges(tau: &[f64], r: &[f64], threshold: f64) -> Vec<MisfitRange> {
+    let mut idx: Vec<usize> = (0..r.len()).filter(|&i| r[i].is_finite()).collect();
+    idx.sort_by(|&a, &b| tau[a].total_cmp(&tau[b]));
+    let mut out: Vec<MisfitRange> = Vec::new();
+    let mut open: Option<MisfitRange> = None;
+    for &i in &idx {
+        let sign: i8 = if r[i] > RESIDUAL_LIMIT {
+            1
+        } else if r[i] < -RESIDUAL_LIMIT {
+            -1
+        } else {
+            0
+        };
+        match open.as_mut() {
+            Some(run) if run.sign == sign => {
+                run.last = i;
+                run.tau_hi = tau[i];
+                run.max_abs = run.max_abs.max(r[i].abs());
+            }
+            _ => {
+                out.extend(open.take());
+                if sign != 0 {
+                    open = Some(MisfitRange {
+                        first: i,
+                        last: i,
+                        tau_lo: tau[i],
+                        tau_hi: tau[i],
+                        sign,
+                        max_abs: r[i].abs(),
+                        significant: false,
+                    });
+                }
+            }
+        }
+    }
+    out.extend(open);
+    for run in &mut out {
+        run.significant = run.max_abs > threshold;
+    }
+    out
+}
+
+/// What a candidate changes in the base model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Change {
+    /// Add a term the model lacks.
+    Add(TermKind),
+    /// Replace white noise by a first-order low-pass of it (a Gauss–Markov term with a short
+    /// correlation time): band-limited white, corner `f_c = 1/(2π T_c)`.
+    BandLimitedWhite,
+}
+
+impl Change {
+    /// Name shown to users: the term name, or `band_limited_white`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Change::Add(k) => k.name(),
+            Change::BandLimitedWhite => "band_limited_white",
+        }
+    }
+
+    /// The candidate's term list from the base's.
+    pub fn apply(self, base: &[TermKind]) -> Vec<TermKind> {
+        match self {
+            Change::Add(k) => base.iter().copied().chain([k]).collect(),
+            Change::BandLimitedWhite => base
+                .iter()
+                .map(|&k| {
+                    if k == TermKind::White {
+                        TermKind::GaussMarkov
+                    } else {
+                        k
+                    }
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Every change that makes sense for `base`: each absent term, and band-limited white when the
+/// model has white noise and no Gauss–Markov term.
+pub fn changes(base: &[TermKind]) -> Vec<Change> {
+    let mut out: Vec<Change> = crate::model::terms::ALL_TERMS
+        .into_iter()
+        .filter(|k| !base.contains(k))
+        .map(Change::Add)
+        .collect();
+    if base.contains(&TermKind::White) && !base.contains(&TermKind::GaussMarkov) {
+        out.push(Change::BandLimitedWhite);
+    }
+    out
+}
+
+/// How one candidate compares with the base.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ranked {
+    /// Index of the candidate in the input list.
+    pub index: usize,
+    /// `IC_base − IC_candidate` (> 0: better).
+    pub delta_ic: f64,
+    /// The τ span where the candidate lowers `r²` by more than 4 (two σ²), if any.
+    pub explains: Option<(f64, f64)>,
+    /// `delta_ic ≥` [`MIN_DELTA_IC`].
+    pub significant: bool,
+}
+
+/// The verdict of a diagnosis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The base model is consistent with the measurement.
+    NothingMissing,
+    /// The best candidate (first in the ranking) makes the model consistent.
+    Missing,
+    /// The best candidate helps but a misfit remains that no single known term explains.
+    PartlyExplained,
+    /// No candidate helps significantly: the misfit is outside every known term.
+    Unexplained,
+}
+
+impl Verdict {
+    /// Short name: `nothing_missing`, `missing`, `partly_explained`, `unexplained`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::NothingMissing => "nothing_missing",
+            Verdict::Missing => "missing",
+            Verdict::PartlyExplained => "partly_explained",
+            Verdict::Unexplained => "unexplained",
+        }
+    }
+}
+
+/// Candidates ranked best first, and the verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ranking {
+    /// Best first (largest `delta_ic`).
+    pub ranked: Vec<Ranked>,
+    /// What the diagnosis concludes.
+    pub verdict: Verdict,
+}
+
+/// Rank candidate comparisons against the base's (all on the same curve).
+pub fn rank(tau: &[f64], base: &Comparison, candidates: &[Comparison]) -> Ranking {
+    let mut ranked: Vec<Ranked> = candidates
+        .iter()
+        .enumerate()
+        .map(|(index, c)| {
+            let delta_ic = base.ic - c.ic;
+            Ranked {
+                index,
+                delta_ic,
+                explains: explained_span(tau, &base.residual, &c.residual),
+                significant: delta_ic >= MIN_DELTA_IC,
+            }
+        })
+        .collect();
+    ranked.sort_by(|a, b| b.delta_ic.total_cmp(&a.delta_ic));
+    let verdict = if base.consistent {
+        Verdict::NothingMissing
+    } else {
+        match ranked.first() {
+            Some(best) if best.significant && candidates[best.index].consistent => Verdict::Missing,
+            Some(best) if best.significant => Verdict::PartlyExplained,
+            _ => Verdict::Unexplained,
+        }
+    };
+    Ranking { ranked, verdict }
+}
+
+fn explained_span(tau: &[f64], base: &[f64], cand: &[f64]) -> Option<(f64, f64)> {
+    let better: Vec<f64> = (0..base.len())
+        .filter(|&i| base[i].is_finite() && cand[i].is_finite())
+        .filter(|&i| base[i] * base[i] - cand[i] * cand[i] > 4.0)
+        .map(|i| tau[i])
+        .collect();
+    let lo = better.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = better.iter().copied().fold(0.0, f64::max);
+    (!better.is_empty()).then_some((lo, hi))
+}
+
+/// A refitted candidate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// What was changed.
+    pub change: Change,
+    /// Its fit on the curve.
+    pub fit: Fit,
+    /// Its comparison with the curve.
+    pub comparison: Comparison,
+}
+
+/// The full loop in one call: refit the base, refit each candidate, compare, rank.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Suggestion {
+    /// The base terms refitted on the curve.
+    pub base_fit: Fit,
+    /// Its comparison.
+    pub base: Comparison,
+    /// Candidates in the order of [`changes`] (those whose fit failed are counted in `n_failed`).
+    pub candidates: Vec<Candidate>,
+    /// Ranking of `candidates`.
+    pub ranking: Ranking,
+    /// Candidates whose refit failed (too few points for their parameters).
+    pub n_failed: usize,
+}
+
+fn terms_of(f: &Fit) -> Vec<Term> {
+    f.terms.iter().map(|t| t.term).collect()
+}
+
+/// Refit `base` and every candidate of [`changes`] on `curve`, compare each, rank them.
+///
+/// # Errors
+/// `InvalidParameter` when there are too few near-independent points (octaves) to judge a
+/// candidate with two more parameters, plus the errors of [`fit`] and [`compare`].
+pub fn suggest(curve: &Curve<'_>, base: &[TermKind], opts: &FitOptions) -> Result<Suggestion> {
+    let base_fit = fit(curve, base, opts, &[])?;
+    let base_cmp = compare(curve, &terms_of(&base_fit), base_fit.n_params, opts)?;
+    let need = base_fit.n_params as f64 + 3.0;
+    if base_cmp.n_octaves < need {
+        return Err(bad(
+            "result",
+            format!(
+                "spans {:.1} octave(s) of usable τ ({} points); judging a candidate against the {} parameter(s) \
+                 of {:?} needs at least {need:.0}",
+                base_cmp.n_octaves,
+                base_cmp.n_used,
+                base_fit.n_params,
+                base.iter().map(|k| k.name()).collect::<Vec<_>>()
+            ),
+        ));
+    }
+    let start = terms_of(&base_fit);
+    let mut candidates = Vec::new();
+    let mut n_failed = 0;
+    for change in changes(base) {
+        let kinds = change.apply(base);
+        let got = fit(curve, &kinds, opts, &start)
+            .and_then(|f| compare(curve, &terms_of(&f), f.n_params, opts).map(|c| (f, c)));
+        match got {
+            Ok((fit, comparison)) => candidates.push(Candidate {
+                change,
+                fit,
+                comparison,
+            }),
+            Err(_) => n_failed += 1,
+        }
+    }
+    let cmps: Vec<Comparison> = candidates.iter().map(|c| c.comparison.clone()).collect();
+    let ranking = rank(curve.tau, &base_cmp, &cmps);
+    Ok(Suggestion {
+        base_fit,
+        base: base_cmp,
+        candidates,
+        ranking,
+        n_failed,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::terms::total_avar;
+
+    fn t(kind: TermKind, value: f64, theta: f64) -> Term {
+        Term { kind, value, theta }
+    }
+
+    fn octaves(fs: f64, l: usize) -> Vec<f64> {
+        (0..)
+            .map(|j| (1usize << j) as f64 / fs)
+            .take_while(|&x| x * fs <= (l / 4) as f64)
+            .collect()
+    }
+
+    #[test]
+    fn trigamma_and_log_chi2_moments_match_known_values() {
+        // ψ'(1) = π²/6, ψ'(1/2) = π²/2 (Abramowitz & Stegun 6.4.2, 6.4.4).
+        let pi2 = std::f64::consts::PI.powi(2);
+        assert!((trigamma(1.0) - pi2 / 6.0).abs() < 1e-10);
+        assert!((trigamma(0.5) - pi2 / 2.0).abs() < 1e-10);
+        // Large ν: mean ≈ −1/ν, variance ≈ 2/ν.
+        let (m, v) = log_chi2_moments(1000.0);
+        assert!((m + 1e-3).abs() < 1e-5 && (v / 2e-3 - 1.0).abs() < 2e-3);
+        // ν = 2: ln(χ²₂/2) is a log-exponential: mean −γ, variance π²/6.
+        let (m, v) = log_chi2_moments(2.0);
+        assert!((m + 0.577_215_664_9).abs() < 1e-9 && (v - pi2 / 6.0).abs() < 1e-10);
+    }
+
+    #[test]
+    fn exact_model_curve_has_small_residuals_and_is_consistent() {
+        let (fs, l) = (100.0, 360_000);
+        let truth = [
+            t(TermKind::White, 1e-3, 0.0),
+            t(TermKind::Rrw, 1e-5, 0.0),
+        ];
+        let tau = octaves(fs, l);
+        let avar: Vec<f64> = tau.iter().map(|&x| total_avar(&truth, x)).collect();
+        let curve = Curve {
+            tau: &tau,
+            avar: &avar,
+            n_rate_samples: Some(l),
+            fs: Some(fs),
+        };
+        let c = compare(&curve, &truth, 2, &FitOptions::default()).unwrap();
+        assert!(c.consistent && c.ranges.is_empty());
+        // The noiseless curve sits at the median, slightly above the log-mean: r = −E/√V > 0, small.
+        assert!(c.residual.iter().filter(|r| r.is_finite()).all(|&r| r > 0.0 && r < 0.5));
+    }
+
+    #[test]
+    fn a_missing_ramp_is_a_positive_range_at_long_tau_and_is_suggested() {
+        let (fs, l) = (100.0, 720_000);
+        let truth = [
+            t(TermKind::White, 1e-3, 0.0),
+            t(TermKind::Rrw, 1e-6, 0.0),
+            t(TermKind::Ramp, 2e-6, 0.0),
+        ];
+        let tau = octaves(fs, l);
+        let avar: Vec<f64> = tau.iter().map(|&x| total_avar(&truth, x)).collect();
+        let curve = Curve {
+            tau: &tau,
+            avar: &avar,
+            n_rate_samples: Some(l),
+            fs: Some(fs),
+        };
+        let s = suggest(
+            &curve,
+            &[TermKind::White, TermKind::Rrw],
+            &FitOptions::default(),
+        )
+        .unwrap();
+        assert!(!s.base.consistent);
+        let best = &s.candidates[s.ranking.ranked[0].index];
+        assert_eq!(best.change, Change::Add(TermKind::Ramp));
+        assert_eq!(s.ranking.verdict, Verdict::Missing);
+        let (lo, _) = s.ranking.ranked[0].explains.unwrap();
+        assert!(lo > 10.0, "ramp explains long τ, got {lo}");
+    }
+
+    #[test]
+    fn low_passed_white_is_a_negative_range_at_short_tau_refined_to_band_limited_white() {
+        let (fs, l) = (100.0, 720_000);
+        let tc: f64 = 0.02; // corner 8 Hz
+        let sigma = 1e-3 / (2.0 * tc).sqrt(); // N_eq = σ √(2 Tc) = 1e-3
+        let truth = [
+            t(TermKind::GaussMarkov, sigma, tc),
+            t(TermKind::Rrw, 1e-5, 0.0),
+        ];
+        let tau = octaves(fs, l);
+        let avar: Vec<f64> = tau.iter().map(|&x| total_avar(&truth, x)).collect();
+        let curve = Curve {
+            tau: &tau,
+            avar: &avar,
+            n_rate_samples: Some(l),
+            fs: Some(fs),
+        };
+        let base = [TermKind::White, TermKind::Rrw];
+        let c0 = compare(
+            &curve,
+            &[t(TermKind::White, 1e-3, 0.0), t(TermKind::Rrw, 1e-5, 0.0)],
+            2,
+            &FitOptions::default(),
+        )
+        .unwrap();
+        assert!(c0.ranges.iter().any(|r| r.sign == -1 && r.tau_lo == tau[0]));
+        let s = suggest(&curve, &base, &FitOptions::default()).unwrap();
+        let best = &s.candidates[s.ranking.ranked[0].index];
+        assert_eq!(best.change, Change::BandLimitedWhite);
+        let gm = best.fit.terms[0];
+        assert!((gm.term.theta / tc - 1.0).abs() < 1e-3, "{gm:?}");
+    }
+
+    #[test]
+    fn bad_inputs_name_the_problem() {
+        let tau = [0.01, 0.02, 0.04];
+        let avar = [1.0, 0.5, 0.25];
+        let m = [t(TermKind::White, 0.1, 0.0)];
+        let o = FitOptions::default();
+        let no_len = Curve {
+            tau: &tau,
+            avar: &avar,
+            n_rate_samples: None,
+            fs: None,
+        };
+        let e = compare(&no_len, &m, 1, &o).unwrap_err().to_string();
+        assert!(e.contains("record length"), "{e}");
+        let ok = Curve {
+            n_rate_samples: Some(1000),
+            fs: Some(100.0),
+            ..no_len
+        };
+        let e = compare(&ok, &[], 1, &o).unwrap_err().to_string();
+        assert!(e.contains("at least one term"), "{e}");
+        let e = compare(&ok, &[t(TermKind::White, -1.0, 0.0)], 1, &o)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("white = -1"), "{e}");
+        let e = suggest(&ok, &[TermKind::White], &o).unwrap_err().to_string();
+        assert!(e.contains("octave(s)"), "{e}");
+    }
+}
