@@ -6,9 +6,10 @@
 array([0.01, 0.02, 0.04])
 """
 
-from . import examples, plot
+from . import diagnose, examples, plot
 from ._core import __version__
 from .estimate import adev
+from .diagnose import Candidate, Comparison, Suggestion
 from .exceptions import AllanError
 from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff
 from .result import AllanResult
@@ -17,11 +18,15 @@ from .simulation import simulate
 __all__ = [
     "AllanError",
     "AllanResult",
+    "Candidate",
+    "Comparison",
     "NoiseModel",
     "NoiseModelSet",
     "Readoff",
+    "Suggestion",
     "__version__",
     "adev",
+    "diagnose",
     "examples",
     "fit",
     "plot",

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -36,6 +36,9 @@ import numpy.typing as npt
 from . import _core
 from .exceptions import AllanError
 from .result import AllanResult
+
+if TYPE_CHECKING:
+    from .diagnose import Comparison
 
 TERM_NAMES: tuple[str, ...] = ("quantization", "white", "flicker", "rrw", "ramp", "sinusoid", "gauss_markov")
 PARAM_KEYS: dict[str, tuple[str, ...]] = {
@@ -217,6 +220,12 @@ class NoiseModel:
             )
         start = {**self.fit_info.get("start", {}), **self.params}
         return _fit_axis(result, 0, self.term_names, tau_range, start)
+
+    def compare(self, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> Comparison:
+        """Compare this fitted model with ``result``: see :func:`allanrs.diagnose.compare`."""
+        from .diagnose import compare
+
+        return compare(self, result, tau_range=tau_range)
 
     # -- evaluation ---------------------------------------------------------------------------
     def _require_fitted(self) -> None:

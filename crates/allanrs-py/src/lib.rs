@@ -4,6 +4,7 @@
 //! documentation users read lives in `python/allanrs`.
 
 mod convert;
+mod diagnose;
 mod error;
 mod model;
 mod oadev;
@@ -12,6 +13,8 @@ use pyo3::prelude::*;
 
 #[pymodule]
 mod _core {
+    #[pymodule_export]
+    use super::diagnose::{candidate_changes, compare_curve, diagnose_constants, rank_curve};
     #[pymodule_export]
     use super::error::AllanError;
     #[pymodule_export]

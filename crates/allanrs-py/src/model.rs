@@ -12,9 +12,9 @@ use pyo3::types::{PyDict, PyList};
 use crate::error::PyAllanErr;
 
 /// `(name, value, theta)` as sent from Python.
-type TermTuple = (String, f64, f64);
+pub(crate) type TermTuple = (String, f64, f64);
 
-fn parse_terms(terms: &[TermTuple]) -> Result<Vec<Term>, PyAllanErr> {
+pub(crate) fn parse_terms(terms: &[TermTuple]) -> Result<Vec<Term>, PyAllanErr> {
     terms
         .iter()
         .map(|(name, value, theta)| Ok(Term { kind: TermKind::parse(name)?, value: *value, theta: *theta }))
