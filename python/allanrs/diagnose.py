@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 FloatArray = npt.NDArray[np.float64]
-RESIDUAL_LIMIT, P_REJECT, MIN_EDF, MIN_DELTA_IC = _core.diagnose_constants()
+RESIDUAL_LIMIT, P_REJECT, MIN_EDF, MIN_DELTA_IC, STRONG_DELTA_IC = _core.diagnose_constants()
 
 
 @dataclass(frozen=True)
@@ -394,7 +394,7 @@ class Candidate:
     explains : (float, float) or None
         τ span (s) where the candidate lowers the squared residual by more than 4.
     significant : bool
-        ``delta_ic >= 2``.
+        ``delta_ic >= 2`` when the base model fails, ``>= 6`` (strong evidence) when it passes.
     meaning : str
         Physical meaning in plain words, with the fitted values.
     """
@@ -433,8 +433,8 @@ class Candidate:
 class Suggestion:
     """Ranked candidates (best first) and the verdict of a diagnosis.
 
-    ``verdict`` is ``"nothing_missing"`` (the model is consistent), ``"missing"`` (the best
-    candidate makes it consistent), ``"partly_explained"`` (it helps but a misfit remains) or
+    ``verdict`` is ``"nothing_missing"`` (the model is consistent and no candidate is strongly
+    better), ``"missing"`` (the best candidate is significant and consistent), ``"partly_explained"`` (it helps but a misfit remains) or
     ``"unexplained"`` (no known term helps: the misfit is outside every known term).
     ``message`` says it in plain words; ``hints`` adds advice (e.g. check timestamps).
     """
@@ -572,7 +572,8 @@ def suggest(comparison: Comparison) -> Suggestion:
 def _message(verdict: str, base: Comparison, cands: list[Candidate]) -> str:
     if verdict == "nothing_missing":
         return "nothing significant is missing: the model agrees with the measurement within its uncertainty"
-    where = "; ".join(_span(r) for r in base.significant_ranges) or "spread over all τ"
+    shown = base.significant_ranges or base.ranges
+    where = "; ".join(_span(r) for r in shown) or ("no single τ range" if base.consistent else "spread over all τ")
     if verdict == "unexplained":
         return (
             f"the model fails at {where}, and no known term (nor band-limited white) explains it: the misfit is "
@@ -581,6 +582,11 @@ def _message(verdict: str, base: Comparison, cands: list[Candidate]) -> str:
     best = cands[0]
     head = f"missing: {best.name} — {best.meaning}"
     if verdict == "missing":
-        return head + f"; with it the fit is consistent (p = {best.comparison.p_value:.2g})"
-    left = "; ".join(_span(r) for r in best.comparison.significant_ranges) or "spread over all τ"
+        why = (
+            f" (the base passes the overall test, p = {base.p_value:.2g}, but ΔIC = {best.delta_ic:.1f} is strong evidence)"
+            if base.consistent
+            else ""
+        )
+        return head + f"; with it the fit is consistent (p = {best.comparison.p_value:.2g}){why}"
+    left = "; ".join(_span(r) for r in (best.comparison.significant_ranges or best.comparison.ranges)) or "all τ"
     return head + f"; a misfit remains at {left}, outside every known term"

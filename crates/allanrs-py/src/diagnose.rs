@@ -152,13 +152,14 @@ pub fn candidate_changes(base: Vec<String>) -> PyResult<Vec<(String, Vec<String>
         .collect())
 }
 
-/// Thresholds of the diagnosis, for display: `{residual_limit, p_reject, min_edf, min_delta_ic}`.
+/// Thresholds of the diagnosis: `(residual_limit, p_reject, min_edf, min_delta_ic, strong_delta_ic)`.
 #[pyfunction]
-pub fn diagnose_constants() -> (f64, f64, f64, f64) {
+pub fn diagnose_constants() -> (f64, f64, f64, f64, f64) {
     (
         diagnose::RESIDUAL_LIMIT,
         diagnose::P_REJECT,
         diagnose::MIN_EDF,
         diagnose::MIN_DELTA_IC,
+        diagnose::STRONG_DELTA_IC,
     )
 }

@@ -23,7 +23,9 @@
 //!
 //! Candidates (the base terms plus one missing term, or a refinement such as band-limited white)
 //! are ranked by the information criterion above (BIC on the effective points), so a parameter
-//! must buy a χ² drop of `ln n_oct` to be worth adding.
+//! must buy a χ² drop of `ln n_oct` to be worth adding. A candidate is significant when it lowers
+//! the IC by [`MIN_DELTA_IC`] = 2 and the base is inconsistent, or by [`STRONG_DELTA_IC`] = 6
+//! otherwise (the BIC "positive" and "strong" evidence levels).
 
 use statrs::distribution::{ContinuousCDF, Normal};
 use statrs::function::gamma::{digamma, gamma_ur};
@@ -39,8 +41,13 @@ pub const RESIDUAL_LIMIT: f64 = 2.0;
 pub const P_REJECT: f64 = 0.01;
 /// Smallest EDF of a diagnostic point (THEORY.md §2.7).
 pub const MIN_EDF: f64 = 3.0;
-/// IC improvement a candidate needs to count as significant (BIC difference of 2: "positive").
+/// IC improvement a candidate needs to count as significant when the base model fails
+/// (BIC difference of 2: "positive" evidence, Kass & Raftery 1995).
 pub const MIN_DELTA_IC: f64 = 2.0;
+/// IC improvement that counts even when the base model passes the goodness-of-fit test
+/// (BIC difference of 6: "strong" evidence, Kass & Raftery 1995): a targeted alternative can
+/// detect what the omnibus p-value misses.
+pub const STRONG_DELTA_IC: f64 = 6.0;
 
 /// A contiguous τ range where the model fails.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -367,14 +374,14 @@ pub struct Ranked {
     pub delta_ic: f64,
     /// The τ span where the candidate lowers `r²` by more than 4 (two σ²), if any.
     pub explains: Option<(f64, f64)>,
-    /// `delta_ic ≥` [`MIN_DELTA_IC`].
+    /// `delta_ic ≥` [`MIN_DELTA_IC`] (base inconsistent) or [`STRONG_DELTA_IC`] (base consistent).
     pub significant: bool,
 }
 
 /// The verdict of a diagnosis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
-    /// The base model is consistent with the measurement.
+    /// The base model is consistent with the measurement and no candidate is strongly better.
     NothingMissing,
     /// The best candidate (first in the ranking) makes the model consistent.
     Missing,
@@ -407,6 +414,11 @@ pub struct Ranking {
 
 /// Rank candidate comparisons against the base's (all on the same curve).
 pub fn rank(tau: &[f64], base: &Comparison, candidates: &[Comparison]) -> Ranking {
+    let need = if base.consistent {
+        STRONG_DELTA_IC
+    } else {
+        MIN_DELTA_IC
+    };
     let mut ranked: Vec<Ranked> = candidates
         .iter()
         .enumerate()
@@ -416,19 +428,16 @@ pub fn rank(tau: &[f64], base: &Comparison, candidates: &[Comparison]) -> Rankin
                 index,
                 delta_ic,
                 explains: explained_span(tau, &base.residual, &c.residual),
-                significant: delta_ic >= MIN_DELTA_IC,
+                significant: delta_ic >= need,
             }
         })
         .collect();
     ranked.sort_by(|a, b| b.delta_ic.total_cmp(&a.delta_ic));
-    let verdict = if base.consistent {
-        Verdict::NothingMissing
-    } else {
-        match ranked.first() {
-            Some(best) if best.significant && candidates[best.index].consistent => Verdict::Missing,
-            Some(best) if best.significant => Verdict::PartlyExplained,
-            _ => Verdict::Unexplained,
-        }
+    let verdict = match ranked.first() {
+        Some(best) if best.significant && candidates[best.index].consistent => Verdict::Missing,
+        Some(best) if best.significant => Verdict::PartlyExplained,
+        _ if base.consistent => Verdict::NothingMissing,
+        _ => Verdict::Unexplained,
     };
     Ranking { ranked, verdict }
 }
