@@ -8,8 +8,8 @@ array([0.01, 0.02, 0.04])
 
 from . import diagnose, examples, plot
 from ._core import __version__
-from .estimate import adev
 from .diagnose import Candidate, Comparison, Suggestion
+from .estimate import adev
 from .exceptions import AllanError
 from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff
 from .result import AllanResult

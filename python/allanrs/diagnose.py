@@ -12,8 +12,8 @@ is missing, add it, watch the error fall.
 The statistics (THEORY.md §2.7, §4.1) are computed in Rust (``allan_core::model::diagnose``):
 residuals ``r = (ln(σ̂²/σ²_model) − E) / √V`` with the exact mean ``E = ψ(ν/2) − ln(ν/2)`` and
 variance ``V = ψ'(ν/2)`` of ``ln(χ²_ν/ν)``, ν the SP 1065 EDF the model implies at each τ; a
-goodness of fit deflated to the octaves spanned (near-independent points, because neighbouring
-overlapping-ADEV points are correlated); candidates ranked by ``IC = χ²_eff + k ln n_oct``.
+goodness of fit with each point weighted by its octave density (near-independent points, because neighbouring
+overlapping-ADEV points are correlated); candidates ranked by ``IC = χ²_eff + k ln n_eff``.
 """
 
 from __future__ import annotations
@@ -77,11 +77,13 @@ def _ranges(d: dict[str, Any], result_tau: np.ndarray, residual: np.ndarray) -> 
     for r in d["ranges"]:
         lo, hi = r["tau_lo"], r["tau_hi"]
         n = int(np.count_nonzero(used & (result_tau >= lo) & (result_tau <= hi)))
-        out.append(MisfitRange(float(lo), float(hi), int(r["sign"]), float(r["max_abs"]), n, bool(r["significant"])))
+        out.append(
+            MisfitRange(float(lo), float(hi), int(r["sign"]), float(r["max_abs"]), n, bool(r["significant"]))
+        )
     return tuple(out)
 
 
-_STATS = ("n_used", "n_nonfinite", "n_outside", "n_low_edf", "n_model_zero", "chi2", "n_octaves", "chi2_eff")
+_STATS = ("n_used", "n_nonfinite", "n_outside", "n_low_edf", "n_model_zero", "chi2", "n_eff", "chi2_eff")
 _STATS2 = ("n_params", "dof_eff", "p_value", "ic", "range_threshold", "consistent")
 
 
@@ -105,7 +107,7 @@ class Comparison:
     ranges : tuple of MisfitRange
         Where the model fails, in τ order.
     stats : dict
-        ``chi2`` (Σ r²), ``n_octaves``, ``chi2_eff`` (deflated to the octaves), ``dof_eff``,
+        ``chi2`` (Σ r²), ``n_eff``, ``chi2_eff`` (Σ d_i r_i², d_i the octave density of point i), ``dof_eff``,
         ``p_value``, ``ic``, ``consistent`` and the counts of skipped points.
     tau_range : (float, float) or None
         The τ range (s) compared.
@@ -179,7 +181,10 @@ class Comparison:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python (JSON-serialisable) copy with units."""
-        s = {k: (bool(v) if k == "consistent" else float(v) if isinstance(v, float) else v) for k, v in self.stats.items()}
+        s = {
+            k: (bool(v) if k == "consistent" else float(v) if isinstance(v, float) else v)
+            for k, v in self.stats.items()
+        }
         return {
             "axis": self.model.axis,
             "unit": self.model.unit,
@@ -198,14 +203,21 @@ class Comparison:
         state = "consistent" if self.consistent else "INCONSISTENT"
         return (
             f"{state}: χ²_eff = {s['chi2_eff']:.3g} on {s['dof_eff']:.3g} dof "
-            f"({s['n_octaves']:.3g} octaves, {s['n_used']} τ), p = {s['p_value']:.2g}, "
+            f"({s['n_eff']:.3g} octaves, {s['n_used']} τ), p = {s['p_value']:.2g}, "
             f"rms residual {self.rms_residual:.2f}σ"
         )
 
     def __repr__(self) -> str:
         unit = f" [{self.model.unit}]" if self.model.unit else ""
-        lines = [f"Comparison(axis={self.model.axis!r}{unit}, terms={self.model.terms})", "  " + self._summary()]
-        skipped = {k: self.stats[k] for k in ("n_nonfinite", "n_outside", "n_low_edf", "n_model_zero") if self.stats[k]}
+        lines = [
+            f"Comparison(axis={self.model.axis!r}{unit}, terms={self.model.terms})",
+            "  " + self._summary(),
+        ]
+        skipped = {
+            k: self.stats[k]
+            for k in ("n_nonfinite", "n_outside", "n_low_edf", "n_model_zero")
+            if self.stats[k]
+        }
         if skipped:
             lines.append("  skipped points: " + ", ".join(f"{k[2:]} {v}" for k, v in skipped.items()))
         if not self.ranges:
@@ -214,7 +226,8 @@ class Comparison:
             lines.append(f"  {'τ from [s]':>11} {'to [s]':>10} {'points':>6} {'max |r|':>8}  where")
             for r in self.ranges:
                 flag = "" if r.significant else "  (within chance)"
-                lines.append(f"  {r.tau_lo:>11.4g} {r.tau_hi:>10.4g} {r.n_points:>6d} {r.max_abs:>8.2f}  {r.side}{flag}")
+                cols = f"{r.tau_lo:>11.4g} {r.tau_hi:>10.4g} {r.n_points:>6d} {r.max_abs:>8.2f}"
+                lines.append(f"  {cols}  {r.side}{flag}")
         return "\n".join(lines)
 
 
@@ -268,7 +281,9 @@ def _comparison(
     )
 
 
-def compare(model: NoiseModel, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> Comparison:
+def compare(
+    model: NoiseModel, result: AllanResult, *, tau_range: tuple[float, float] | None = None
+) -> Comparison:
     """Compare a fitted ``model`` with the same axis of ``result``.
 
     Parameters
@@ -315,7 +330,7 @@ def _fmt(v: float) -> str:
     return f"{v:.3g}"
 
 
-def _meaning(name: str, model: NoiseModel) -> str:
+def _meaning(name: str, model: NoiseModel, fs: float) -> str:
     p, s = model.params, model.sigmas
     if name == "quantization":
         return (
@@ -326,14 +341,19 @@ def _meaning(name: str, model: NoiseModel) -> str:
         return f"white rate noise, slope -1/2 (N = {_fmt(p['white'])}): broadband sensor noise (ARW/VRW)"
     if name == "flicker":
         return (
-            f"bias instability, a flat floor (B = {_fmt(p['flicker'])}): 1/f noise of the sensor and its electronics"
+            f"bias instability, a flat floor (B = {_fmt(p['flicker'])}): "
+            "1/f noise of the sensor and its electronics"
         )
     if name == "rrw":
-        return f"rate random walk, slope +1/2 (K = {_fmt(p['rrw'])}): the bias wanders (often temperature-driven)"
+        return (
+            f"rate random walk, slope +1/2 (K = {_fmt(p['rrw'])}): "
+            "the bias wanders (often temperature-driven)"
+        )
     if name == "ramp":
         return (
-            f"slow deterministic drift, slope +1 at the largest τ (R = {_fmt(p['ramp'])}): typically a temperature "
-            "change during the recording; biases settle only once the sensor (and any heater) is thermally stable"
+            f"slow deterministic drift, slope +1 at the largest τ (R = {_fmt(p['ramp'])}): typically a "
+            "temperature change during the recording; biases settle only once the sensor (and any heater) "
+            "is thermally stable"
         )
     if name == "sinusoid":
         f0 = p["sinusoid_frequency"]
@@ -342,11 +362,19 @@ def _meaning(name: str, model: NoiseModel) -> str:
             f"(period {_fmt(1 / f0)} s, amplitude {_fmt(p['sinusoid_amplitude'])}): vibration, fan, pump, "
             "heater PWM or thermal cycling"
         )
+    if name == "gauss_markov" and _is_band_limited(model, fs):
+        fc, fc_sigma = corner_frequency(model)
+        return (
+            "white noise low-pass filtered inside the sensor (anti-alias / decimation filter): a "
+            f"Gauss-Markov term with a short Tc = {_fmt(p['gauss_markov_tau'])} s, corner "
+            f"fc = {_fmt(fc)} ± {_fmt(fc_sigma)} Hz, carries the white noise below the corner; a small "
+            f"unfiltered white floor N = {_fmt(p['white'])} remains (band_limited_white has no floor)"
+        )
     if name == "gauss_markov":
         return (
             f"exponentially correlated noise with Tc = {_fmt(p['gauss_markov_tau'])} ± "
-            f"{_fmt(s.get('gauss_markov_tau', math.nan))} s (σ = {_fmt(p['gauss_markov_sigma'])}): a thermal time "
-            "constant or internal filtering"
+            f"{_fmt(s.get('gauss_markov_tau', math.nan))} s (σ = {_fmt(p['gauss_markov_sigma'])}): "
+            "a thermal time constant or internal filtering"
         )
     # band-limited white
     fc, fc_sigma = corner_frequency(model)
@@ -356,6 +384,16 @@ def _meaning(name: str, model: NoiseModel) -> str:
         f"fc = {_fmt(fc)} ± {_fmt(fc_sigma)} Hz, density N = {_fmt(n_eq)} below it; neighbouring samples are "
         "correlated, so the ADEV falls below the -1/2 line at the smallest τ"
     )
+
+
+def _is_band_limited(model: NoiseModel, fs: float) -> bool:
+    """A Gauss-Markov term with Tc under 10 samples that carries more white density than the white term."""
+    p = model.params
+    if "gauss_markov_tau" not in p or "white" not in p:
+        return False
+    n_eq = p["gauss_markov_sigma"] * math.sqrt(2 * p["gauss_markov_tau"])
+    short = p["gauss_markov_tau"] <= 10.0 / fs if math.isfinite(fs) else False
+    return bool(short and n_eq > p["white"])
 
 
 def corner_frequency(model: NoiseModel) -> tuple[float, float]:
@@ -434,7 +472,8 @@ class Suggestion:
     """Ranked candidates (best first) and the verdict of a diagnosis.
 
     ``verdict`` is ``"nothing_missing"`` (the model is consistent and no candidate is strongly
-    better), ``"missing"`` (the best candidate is significant and consistent), ``"partly_explained"`` (it helps but a misfit remains) or
+    better), ``"missing"`` (the best candidate is significant and consistent),
+    ``"partly_explained"`` (it helps but a misfit remains) or
     ``"unexplained"`` (no known term helps: the misfit is outside every known term).
     ``message`` says it in plain words; ``hints`` adds advice (e.g. check timestamps).
     """
@@ -474,7 +513,9 @@ class Suggestion:
     def __repr__(self) -> str:
         lines = [f"Suggestion for {self.base.model.terms} on axis {self.base.model.axis!r}: {self.verdict}"]
         lines.append("  base: " + self.base._summary())
-        lines.append(f"  {'rank':>4} {'candidate':<19} {'ΔIC':>8} {'explains τ [s]':>19} {'p after':>8}  consistent")
+        lines.append(
+            f"  {'rank':>4} {'candidate':<19} {'ΔIC':>8} {'explains τ [s]':>19} {'p after':>8}  consistent"
+        )
         for i, c in enumerate(self.candidates, 1):
             span = "-" if c.explains is None else f"{c.explains[0]:.3g}–{c.explains[1]:.3g}"
             ok = "yes" if c.comparison.consistent else "no"
@@ -520,9 +561,9 @@ def suggest(comparison: Comparison) -> Suggestion:
     )
     base_cmp = compare(base_refit, one, tau_range=tau_range)
     need = base_cmp.stats["n_params"] + 3
-    if base_cmp.stats["n_octaves"] < need:
+    if base_cmp.stats["n_eff"] < need:
         raise AllanError(
-            f"`result` spans {base_cmp.stats['n_octaves']:.1f} octave(s) of usable τ "
+            f"`result` spans {base_cmp.stats['n_eff']:.1f} octave(s) of usable τ "
             f"({base_cmp.stats['n_used']} points); judging a candidate against the "
             f"{base_cmp.stats['n_params']} parameter(s) of {base_model.terms} needs at least {need}"
         )
@@ -532,9 +573,9 @@ def suggest(comparison: Comparison) -> Suggestion:
     for name, terms in _core.candidate_changes(list(base_model.term_names)):
         start = {} if name == "band_limited_white" else dict(base_refit.params)
         try:
-            m = NoiseModel(tuple(terms), axis=base_model.axis, unit=base_model.unit, fit_info={"start": start}).fit(
-                one, tau_range=tau_range
-            )
+            m = NoiseModel(
+                tuple(terms), axis=base_model.axis, unit=base_model.unit, fit_info={"start": start}
+            ).fit(one, tau_range=tau_range)
         except AllanError:
             n_failed += 1
             continue
@@ -559,9 +600,11 @@ def suggest(comparison: Comparison) -> Suggestion:
                 model=models[i],
                 comparison=cmp_i,
                 delta_ic=float(r["delta_ic"]),
-                explains=None if r["explains"] is None else (float(r["explains"][0]), float(r["explains"][1])),
+                explains=None
+                if r["explains"] is None
+                else (float(r["explains"][0]), float(r["explains"][1])),
                 significant=bool(r["significant"]),
-                meaning=_meaning(name, models[i]),
+                meaning=_meaning(name, models[i], one.fs),
             )
         )
     verdict = str(d["verdict"])
@@ -573,20 +616,26 @@ def _message(verdict: str, base: Comparison, cands: list[Candidate]) -> str:
     if verdict == "nothing_missing":
         return "nothing significant is missing: the model agrees with the measurement within its uncertainty"
     shown = base.significant_ranges or base.ranges
-    where = "; ".join(_span(r) for r in shown) or ("no single τ range" if base.consistent else "spread over all τ")
+    where = "; ".join(_span(r) for r in shown) or (
+        "no single τ range" if base.consistent else "spread over all τ"
+    )
     if verdict == "unexplained":
         return (
-            f"the model fails at {where}, and no known term (nor band-limited white) explains it: the misfit is "
-            "outside every known term (look for a sensor filter, a timing defect or a non-stationary recording)"
+            f"the model fails at {where}, and no known term (nor band-limited white) explains it: the "
+            "misfit is outside every known term (look for a sensor filter, a timing defect or a "
+            "non-stationary recording)"
         )
     best = cands[0]
     head = f"missing: {best.name} — {best.meaning}"
     if verdict == "missing":
         why = (
-            f" (the base passes the overall test, p = {base.p_value:.2g}, but ΔIC = {best.delta_ic:.1f} is strong evidence)"
+            f" (the base passes the overall test, p = {base.p_value:.2g}, but ΔIC = {best.delta_ic:.1f} "
+            "is strong evidence)"
             if base.consistent
             else ""
         )
         return head + f"; with it the fit is consistent (p = {best.comparison.p_value:.2g}){why}"
-    left = "; ".join(_span(r) for r in (best.comparison.significant_ranges or best.comparison.ranges)) or "all τ"
+    left = (
+        "; ".join(_span(r) for r in (best.comparison.significant_ranges or best.comparison.ranges)) or "all τ"
+    )
     return head + f"; a misfit remains at {left}, outside every known term"

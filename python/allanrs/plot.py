@@ -79,8 +79,6 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
     return fig
 
 
-
-
 def compare(
     result: AllanResult,
     models: NoiseModel | Sequence[NoiseModel],
@@ -123,7 +121,15 @@ def compare(
     tau = one.tau
     top.loglog(tau, one.adev, "o", ms=3, color="k", label=f"measured {one.axes[0]}")
     if one.ci_low is not None and one.ci_high is not None:
-        top.fill_between(tau, one.ci_low, one.ci_high, color="k", alpha=0.15, lw=0, label=f"{100 * (one.confidence or 0):.0f} % CI")
+        top.fill_between(
+            tau,
+            one.ci_low,
+            one.ci_high,
+            color="k",
+            alpha=0.15,
+            lw=0,
+            label=f"{100 * (one.confidence or 0):.0f} % CI",
+        )
     dense = np.geomspace(tau[0], tau[-1], 300)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (m, c) in enumerate(zip(ms, comparisons, strict=True)):
@@ -140,7 +146,9 @@ def compare(
         bottom.semilogx(tau, r, "o-", ms=3, lw=0.8, color=col)
         for rng in c.ranges:
             for panel in (top, bottom):
-                panel.axvspan(rng.tau_lo, rng.tau_hi, color=col, alpha=0.25 if rng.significant else 0.08, lw=0)
+                panel.axvspan(
+                    rng.tau_lo, rng.tau_hi, color=col, alpha=0.25 if rng.significant else 0.08, lw=0
+                )
     lo = np.nanmin(one.adev) / 3
     top.set_ylim(bottom=lo)
     bottom.axhspan(-RESIDUAL_LIMIT, RESIDUAL_LIMIT, color="0.85", zorder=0)

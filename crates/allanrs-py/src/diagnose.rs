@@ -38,7 +38,7 @@ fn comparison_dict<'py>(py: Python<'py>, c: &Comparison) -> PyResult<Bound<'py, 
     d.set_item("n_low_edf", c.n_low_edf)?;
     d.set_item("n_model_zero", c.n_model_zero)?;
     d.set_item("chi2", c.chi2)?;
-    d.set_item("n_octaves", c.n_octaves)?;
+    d.set_item("n_eff", c.n_eff)?;
     d.set_item("chi2_eff", c.chi2_eff)?;
     d.set_item("n_params", c.n_params)?;
     d.set_item("dof_eff", c.dof_eff)?;
@@ -83,7 +83,12 @@ pub fn compare_curve<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let models = parse_models(&[model])?;
     let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
-    let curve = Curve { tau, avar, n_rate_samples, fs };
+    let curve = Curve {
+        tau,
+        avar,
+        n_rate_samples,
+        fs,
+    };
     let opts = FitOptions { tau_min, tau_max };
     let mut c = py.detach(|| compare_all(&curve, &models, &opts))?;
     comparison_dict(py, &c.remove(0))
@@ -106,7 +111,12 @@ pub fn rank_curve<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let models = parse_models(&[&[base][..], &candidates[..]].concat())?;
     let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
-    let curve = Curve { tau, avar, n_rate_samples, fs };
+    let curve = Curve {
+        tau,
+        avar,
+        n_rate_samples,
+        fs,
+    };
     let opts = FitOptions { tau_min, tau_max };
     let (cmps, ranking) = py.detach(|| {
         compare_all(&curve, &models, &opts).map(|c| {
@@ -146,7 +156,11 @@ pub fn candidate_changes(base: Vec<String>) -> PyResult<Vec<(String, Vec<String>
     Ok(changes(&kinds)
         .into_iter()
         .map(|c| {
-            let names = c.apply(&kinds).iter().map(|k| k.name().to_string()).collect();
+            let names = c
+                .apply(&kinds)
+                .iter()
+                .map(|k| k.name().to_string())
+                .collect();
             (c.name().to_string(), names)
         })
         .collect())

@@ -2,7 +2,7 @@
 //!
 //! $$r_i = \frac{\ln(\hat\sigma^2_i/\sigma^2_{model}(\tau_i)) - \big(\psi(\nu_i/2) - \ln(\nu_i/2)\big)}
 //!              {\sqrt{\psi'(\nu_i/2)}},\qquad
-//!   \chi^2_{eff} = \frac{n_{oct}}{n}\sum_i r_i^2,\qquad
+//!   \chi^2_{eff} = \sum_i d_i\,r_i^2,\qquad
 //!   \mathrm{IC} = \chi^2_{eff} + k\,\ln n_{oct}$$
 //!
 //! (THEORY.md §2.7 standardized log residuals; §4.1 χ² law of an AVAR estimate.) An estimate is
@@ -14,16 +14,17 @@
 //! `ν < 3` are not diagnostic (§2.7) and are skipped and counted.
 //!
 //! Overlapping-ADEV points are correlated (octave neighbours ρ ≈ 0.5–0.9, §2.6), so the sum of
-//! squares over a dense grid overstates the evidence. It is deflated to the number of
-//! near-independent points, the octaves spanned `n_oct = log2(τ_max/τ_min) + 1` (powers of two give
-//! the least dependent estimates, §1.4): `χ²_eff` with `n_oct − k` degrees of freedom gives the
+//! squares over a dense grid overstates the evidence. Each point is weighted by the octave density
+//! `d_i = min(1, Δ_i/ln 2)` of the fit ([`crate::model::fit`]; Δ_i the log-τ spacing around it):
+//! `χ²_eff = Σ d_i r_i²` over `n_eff = Σ d_i` octave-equivalent, near-independent points (powers of
+//! two give the least dependent estimates, §1.4), with `n_eff − k` degrees of freedom for the
 //! p-value. A *misfit range* is a maximal run of same-sign `|r| > 2`; it is significant when its
-//! largest `|r|` exceeds the two-sided 1 % family-wise (Bonferroni over `n_oct`) normal quantile.
+//! largest `|r|` exceeds the two-sided 1 % family-wise (Bonferroni over `n_eff`) normal quantile.
 //! The model is *consistent* when `p ≥ 0.01` and no range is significant.
 //!
 //! Candidates (the base terms plus one missing term, or a refinement such as band-limited white)
 //! are ranked by the information criterion above (BIC on the effective points), so a parameter
-//! must buy a χ² drop of `ln n_oct` to be worth adding. A candidate is significant when it lowers
+//! must buy a χ² drop of `ln n_eff` to be worth adding. A candidate is significant when it lowers
 //! the IC by [`MIN_DELTA_IC`] = 2 and the base is inconsistent, or by [`STRONG_DELTA_IC`] = 6
 //! otherwise (the BIC "positive" and "strong" evidence levels).
 
@@ -32,7 +33,7 @@ use statrs::function::gamma::{digamma, gamma_ur};
 
 use crate::ci::edf_simple;
 use crate::error::{AllanError, Result};
-use crate::model::fit::{Curve, Fit, FitOptions, fit};
+use crate::model::fit::{Curve, Fit, FitOptions, density_weights, fit};
 use crate::model::terms::{Term, TermKind};
 
 /// |r| above which a point counts as outside its uncertainty (≈ 95 % two-sided).
@@ -91,17 +92,17 @@ pub struct Comparison {
     pub n_model_zero: usize,
     /// `Σ r²` over the used points.
     pub chi2: f64,
-    /// Near-independent points, `log2(τ_max/τ_min) + 1`.
-    pub n_octaves: f64,
-    /// `χ² · n_oct / n_used`.
+    /// Octave-equivalent (near-independent) points `Σ d_i`.
+    pub n_eff: f64,
+    /// `Σ d_i r_i²`.
     pub chi2_eff: f64,
     /// Fitted parameters of the model (k).
     pub n_params: usize,
-    /// `n_oct − k` (at least 1).
+    /// `n_eff − k` (at least 1).
     pub dof_eff: f64,
     /// `P(χ²_dof ≥ χ²_eff)`.
     pub p_value: f64,
-    /// `χ²_eff + k ln n_oct`.
+    /// `χ²_eff + k ln n_eff`.
     pub ic: f64,
     /// |r| threshold of a significant range.
     pub range_threshold: f64,
@@ -121,9 +122,7 @@ pub fn trigamma(x: f64) -> f64 {
         x += 1.0;
     }
     let z = 1.0 / (x * x);
-    acc + 1.0 / x
-        + z / 2.0
-        + z / x * (1.0 / 6.0 - z * (1.0 / 30.0 - z * (1.0 / 42.0 - z / 30.0)))
+    acc + 1.0 / x + z / 2.0 + z / x * (1.0 / 6.0 - z * (1.0 / 30.0 - z * (1.0 / 42.0 - z / 30.0)))
 }
 
 /// Mean and variance of `ln(χ²_ν/ν)`: `(ψ(ν/2) − ln(ν/2), ψ'(ν/2))`.
@@ -140,7 +139,7 @@ fn model_edf(model: &[Term], tau: f64, np: usize, m: usize) -> f64 {
         .filter(|(v, _)| *v > 0.0)
         .collect();
     let total: f64 = parts.iter().map(|p| p.0).sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return f64::NAN;
     }
     let inv: f64 = parts
@@ -165,7 +164,11 @@ pub fn compare(
     if curve.avar.len() != n {
         return Err(bad(
             "result",
-            format!("tau and adev differ in length: {} vs {}", n, curve.avar.len()),
+            format!(
+                "tau and adev differ in length: {} vs {}",
+                n,
+                curve.avar.len()
+            ),
         ));
     }
     let (l, fs) = match (curve.n_rate_samples, curve.fs) {
@@ -182,7 +185,10 @@ pub fn compare(
     if model.is_empty() {
         return Err(bad("model", "must have at least one term, got none".into()));
     }
-    if let Some(t) = model.iter().find(|t| !(t.value >= 0.0 && t.value.is_finite())) {
+    if let Some(t) = model
+        .iter()
+        .find(|t| !(t.value >= 0.0 && t.value.is_finite()))
+    {
         return Err(bad(
             "model",
             format!(
@@ -203,7 +209,7 @@ pub fn compare(
         n_low_edf: 0,
         n_model_zero: 0,
         chi2: 0.0,
-        n_octaves: 0.0,
+        n_eff: 0.0,
         chi2_eff: 0.0,
         n_params,
         dof_eff: 1.0,
@@ -212,7 +218,6 @@ pub fn compare(
         range_threshold: f64::NAN,
         consistent: false,
     };
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for i in 0..n {
         let (t, v) = (curve.tau[i], curve.avar[i]);
         if !(t.is_finite() && v.is_finite() && t > 0.0 && v > 0.0) {
@@ -225,14 +230,14 @@ pub fn compare(
         }
         let mv: f64 = model.iter().map(|x| x.avar(t)).sum();
         out.model_avar[i] = mv;
-        if !(mv > 0.0) {
+        if mv.is_nan() || mv <= 0.0 {
             out.n_model_zero += 1;
             continue;
         }
         let m = ((t * fs).round() as usize).max(1);
         let edf = model_edf(model, t, l + 1, m);
         out.edf[i] = edf;
-        if !(edf >= MIN_EDF) {
+        if edf.is_nan() || edf < MIN_EDF {
             out.n_low_edf += 1;
             continue;
         }
@@ -241,8 +246,6 @@ pub fn compare(
         out.residual[i] = r;
         out.n_used += 1;
         out.chi2 += r * r;
-        lo = lo.min(t);
-        hi = hi.max(t);
     }
     if out.n_used < 3 {
         return Err(bad(
@@ -250,24 +253,38 @@ pub fn compare(
             format!(
                 "has too few usable points to compare: {} used of {} ({} NaN/inf, {} outside the τ range, \
                  {} with edf < {}, {} where the model is 0); need at least 3",
-                out.n_used, n, out.n_nonfinite, out.n_outside, out.n_low_edf, MIN_EDF, out.n_model_zero
+                out.n_used,
+                n,
+                out.n_nonfinite,
+                out.n_outside,
+                out.n_low_edf,
+                MIN_EDF,
+                out.n_model_zero
             ),
         ));
     }
-    out.n_octaves = (hi / lo).log2() + 1.0;
-    out.chi2_eff = out.chi2 * (out.n_octaves / out.n_used as f64).min(1.0);
-    out.dof_eff = (out.n_octaves - n_params as f64).max(1.0);
+    let mut used: Vec<usize> = (0..n).filter(|&i| out.residual[i].is_finite()).collect();
+    used.sort_by(|&a, &b| curve.tau[a].total_cmp(&curve.tau[b]));
+    let tau_used: Vec<f64> = used.iter().map(|&i| curve.tau[i]).collect();
+    let density = density_weights(&tau_used);
+    out.n_eff = density.iter().sum();
+    out.chi2_eff = used
+        .iter()
+        .zip(&density)
+        .map(|(&i, d)| d * out.residual[i] * out.residual[i])
+        .sum();
+    out.dof_eff = (out.n_eff - n_params as f64).max(1.0);
     out.p_value = gamma_ur(out.dof_eff / 2.0, out.chi2_eff.max(0.0) / 2.0);
-    out.ic = out.chi2_eff + n_params as f64 * out.n_octaves.ln();
-    out.range_threshold = family_threshold(out.n_octaves);
+    out.ic = out.chi2_eff + n_params as f64 * out.n_eff.ln();
+    out.range_threshold = family_threshold(out.n_eff);
     out.ranges = misfit_ranges(curve.tau, &out.residual, out.range_threshold);
     out.consistent = out.p_value >= P_REJECT && !out.ranges.iter().any(|r| r.significant);
     Ok(out)
 }
 
-/// Two-sided normal quantile at family-wise level [`P_REJECT`] over `n_oct` independent points.
-fn family_threshold(n_oct: f64) -> f64 {
-    let p = P_REJECT / (2.0 * n_oct.max(1.0));
+/// Two-sided normal quantile at family-wise level [`P_REJECT`] over `n_eff` independent points.
+fn family_threshold(n_eff: f64) -> f64 {
+    let p = P_REJECT / (2.0 * n_eff.max(1.0));
     Normal::standard().inverse_cdf(1.0 - p)
 }
 
@@ -492,13 +509,13 @@ pub fn suggest(curve: &Curve<'_>, base: &[TermKind], opts: &FitOptions) -> Resul
     let base_fit = fit(curve, base, opts, &[])?;
     let base_cmp = compare(curve, &terms_of(&base_fit), base_fit.n_params, opts)?;
     let need = base_fit.n_params as f64 + 3.0;
-    if base_cmp.n_octaves < need {
+    if base_cmp.n_eff < need {
         return Err(bad(
             "result",
             format!(
                 "spans {:.1} octave(s) of usable τ ({} points); judging a candidate against the {} parameter(s) \
                  of {:?} needs at least {need:.0}",
-                base_cmp.n_octaves,
+                base_cmp.n_eff,
                 base_cmp.n_used,
                 base_fit.n_params,
                 base.iter().map(|k| k.name()).collect::<Vec<_>>()
@@ -565,10 +582,7 @@ mod tests {
     #[test]
     fn exact_model_curve_has_small_residuals_and_is_consistent() {
         let (fs, l) = (100.0, 360_000);
-        let truth = [
-            t(TermKind::White, 1e-3, 0.0),
-            t(TermKind::Rrw, 1e-5, 0.0),
-        ];
+        let truth = [t(TermKind::White, 1e-3, 0.0), t(TermKind::Rrw, 1e-5, 0.0)];
         let tau = octaves(fs, l);
         let avar: Vec<f64> = tau.iter().map(|&x| total_avar(&truth, x)).collect();
         let curve = Curve {
@@ -580,7 +594,12 @@ mod tests {
         let c = compare(&curve, &truth, 2, &FitOptions::default()).unwrap();
         assert!(c.consistent && c.ranges.is_empty());
         // The noiseless curve sits at the median, slightly above the log-mean: r = −E/√V > 0, small.
-        assert!(c.residual.iter().filter(|r| r.is_finite()).all(|&r| r > 0.0 && r < 0.5));
+        assert!(
+            c.residual
+                .iter()
+                .filter(|r| r.is_finite())
+                .all(|&r| r > 0.0 && r < 0.5)
+        );
     }
 
     #[test]
@@ -671,7 +690,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("white = -1"), "{e}");
-        let e = suggest(&ok, &[TermKind::White], &o).unwrap_err().to_string();
+        let e = suggest(&ok, &[TermKind::White], &o)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("octave(s)"), "{e}");
     }
 }

@@ -323,7 +323,7 @@ fn points(curve: &Curve<'_>, opts: &FitOptions) -> Result<(Points, usize, usize)
 /// the linear 0.1 s grid some tools write) must not count as more information than an octave
 /// grid. With these weights the fit and its covariance do not depend on how densely the curve was
 /// sampled: `Σ d_i` is the number of octave-equivalent points.
-fn density_weights(tau: &[f64]) -> Vec<f64> {
+pub(crate) fn density_weights(tau: &[f64]) -> Vec<f64> {
     let n = tau.len();
     if n == 1 {
         return vec![1.0];

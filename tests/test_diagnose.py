@@ -1,0 +1,196 @@
+"""Diagnosis: compare, suggest, add — hidden-effect suite, null case, band-limited white, bad input.
+
+Every truth comes from the simulation parameters (exact generators, THEORY.md §8.1) or from an
+independent numpy generator (band-limited white), never from the code under test.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import allanrs as ar
+from allanrs import AllanError
+
+FS, DURATION = 100.0, 3600.0
+BASE_TRUTH = {"white": 1e-3, "flicker": 5e-5, "rrw": 1e-5}
+# Hidden effects, each clearly visible over about an octave or more of τ for 1 h at 100 Hz.
+HIDDEN = {
+    "quantization": {"quantization": 1e-4},
+    "white": {"white": 1e-3},
+    "flicker": {"flicker": 2e-4},
+    "rrw": {"rrw": 3e-5},
+    "ramp": {"ramp": 5e-6},
+    "sinusoid": {"sinusoid_amplitude": 2e-3, "sinusoid_frequency": 0.5},
+    "gauss_markov": {"gauss_markov_sigma": 5e-4, "gauss_markov_tau": 20.0},
+}
+SEEDS = range(5)
+# ~140 parameter checks over the suite (7 effects x 5 seeds x ~4 parameters): a 1 % family-wise
+# bound for Gaussian errors is 3.97 sigma per check (3 sigma alone would fail ~1 check in 3 runs
+# even with perfect uncertainties).
+COVER_SIGMAS = 4.0
+
+
+def _case(hidden: str | None, seed: int):
+    truth = dict(BASE_TRUTH)
+    base_terms = ["white", "flicker", "rrw"]
+    if hidden is not None:
+        truth.update(HIDDEN[hidden])
+        if hidden in base_terms:
+            base_terms.remove(hidden)
+    x = ar.simulate(truth, fs=FS, duration=DURATION, seed=seed)
+    res = ar.adev(x, FS, taus="log", n_taus=40)
+    return truth, res, ar.fit(res, terms=base_terms)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("hidden", list(HIDDEN))
+def test_hidden_effect_is_named_first_and_the_refit_covers_truth(hidden: str, seed: int) -> None:
+    truth, res, base = _case(hidden, seed)
+    sug = base.compare(res).suggest()
+    assert sug.candidates[0].name == hidden, sug
+    assert sug.verdict == "missing", sug
+    better = base.add(hidden).fit(res)
+    after = better.compare(res)
+    assert after.consistent, after
+    assert after.stats["chi2_eff"] < sug.base.stats["chi2_eff"]
+    for key, value in better.params.items():
+        z = abs(value - truth[key]) / better.sigmas[key]
+        assert z < COVER_SIGMAS, (
+            f"{key}: fitted {value:.4g} ± {better.sigmas[key]:.2g}, truth {truth[key]:.4g}"
+        )
+
+
+def test_null_case_invents_an_effect_in_at_most_10_percent_of_seeds() -> None:
+    seeds = range(100, 120)
+    invented = []
+    for s in seeds:
+        _truth, res, base = _case(None, s)
+        if base.compare(res).suggest().verdict != "nothing_missing":
+            invented.append(s)
+    assert len(invented) <= 0.10 * len(seeds), invented
+
+
+def test_ramp_example_repr_and_dict() -> None:
+    x = ar.simulate({"white": 1e-3, "rrw": 1e-6, "ramp": 3e-6}, fs=FS, duration=DURATION, seed=2)
+    res = ar.adev(x, FS, taus="log", n_taus=40)
+    model = ar.fit(res, terms=["white", "rrw"])
+    cmp = model.compare(res)
+    assert not cmp.consistent
+    # The model lacks a +1 slope: it lies above the data near the white/rrw minimum and below at long τ.
+    assert any(r.sign > 0 and r.tau_hi > 300 for r in cmp.ranges)
+    sug = cmp.suggest()
+    assert sug.best is not None and sug.best.name == "ramp"
+    assert "temperature" in sug.best.meaning and "missing: ramp" in sug.message
+    lo, hi = sug.best.explains
+    assert lo > 10 and hi > 300
+    text = repr(sug)
+    assert "rank candidate" in text and "band_limited_white" in text
+    assert "τ from [s]" in repr(cmp)
+    d = json.loads(json.dumps(sug.to_dict()))
+    assert d["verdict"] == "missing" and d["candidates"][0]["name"] == "ramp"
+    assert json.loads(json.dumps(cmp.to_dict()))["consistent"] is False
+
+
+def test_nothing_missing_is_said_plainly() -> None:
+    _truth, res, base = _case(None, 7)
+    sug = base.compare(res).suggest()
+    assert sug.verdict == "nothing_missing" and sug.best is None
+    assert sug.message.startswith("nothing significant is missing")
+
+
+def _band_limited_white(n_out: int, fc_hz: float, n_density: float, k_rrw: float, seed: int) -> np.ndarray:
+    """White noise low-passed by a first-order IIR at 20x the output rate, then averaged 20:1 to 100 Hz
+    (as a MEMS IMU's internal filter and decimator do), plus an independent rate random walk."""
+    rng = np.random.default_rng(seed)
+    over = 20
+    f_in = FS * over
+    x = rng.standard_normal(n_out * over) * n_density * math.sqrt(f_in)
+    a = math.exp(-2 * math.pi * fc_hz / f_in)
+    from scipy.signal import lfilter
+
+    y = lfilter([1 - a], [1, -a], x)
+    y = y.reshape(n_out, over).mean(axis=1)
+    walk = np.cumsum(rng.standard_normal(n_out)) * k_rrw * math.sqrt(1 / FS)
+    return y + walk
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_band_limited_white_refinement_reports_the_corner(seed: int) -> None:
+    fc = 5.0
+    x = _band_limited_white(int(FS * DURATION), fc, 1e-3, 1e-5, seed=seed)
+    res = ar.adev(x, FS, taus="log", n_taus=40)
+    model = ar.fit(res, terms=["white", "rrw"])
+    cmp = model.compare(res)
+    assert any(r.sign < 0 and r.tau_lo == res.tau[0] for r in cmp.significant_ranges), cmp
+    sug = cmp.suggest()
+    assert sug.verdict in ("missing", "partly_explained"), sug
+    refine = next(c for c in sug if c.name == "band_limited_white")
+    assert refine.change == "refine" and refine.significant
+    # The best candidate is the refinement, or white + a short-Tc Gauss-Markov (the same filter with a
+    # small unfiltered white floor); either way it is described as the sensor's low-pass filter.
+    best = sug.candidates[0]
+    assert best.name in ("band_limited_white", "gauss_markov") and "low-pass" in best.meaning, sug
+    for cand in (refine, best):
+        got, sigma = ar.diagnose.corner_frequency(cand.model)
+        assert abs(got - fc) < 3 * sigma, (cand.name, got, sigma)
+        assert "corner" in cand.meaning
+
+
+def test_excess_only_at_the_smallest_tau_hints_at_timestamps() -> None:
+    x = ar.simulate({**BASE_TRUTH, "quantization": 1e-5}, fs=FS, duration=DURATION, seed=4)
+    res = ar.adev(x, FS, taus="log", n_taus=40)
+    sug = ar.fit(res, terms=["white", "flicker", "rrw"]).compare(res).suggest()
+    assert any("timestamps" in h for h in sug.hints), sug
+
+
+def test_plot_compare_renders_png(tmp_path) -> None:
+    x = ar.simulate({"white": 1e-3, "rrw": 1e-6, "ramp": 3e-6}, fs=FS, duration=600.0, seed=2)
+    res = ar.adev(x, FS, taus="log", n_taus=30)
+    m = ar.fit(res, terms=["white", "rrw"])
+    path = tmp_path / "cmp.png"
+    fig = ar.plot.compare(res, [m, m.add("ramp").fit(res)], path=str(path))
+    assert len(fig.axes) == 2
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+
+
+def _six_axis():
+    x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=FS, duration=600.0, seed=1, axes=6)
+    return ar.adev(x, FS, taus="log", n_taus=30)
+
+
+@pytest.mark.parametrize(
+    ("action", "fragment"),
+    [
+        (lambda m, r: m.add("white"), "already in the model"),
+        (lambda m, r: m.add("pink"), "must name terms among"),
+        (lambda m, r: m.compare(_six_axis()), "has axes"),
+        (
+            lambda m, r: ar.NoiseModel.from_params({"white": 1e-3}, axis="x", unit="m/s^2").compare(
+                ar.AllanResult.from_arrays(r.tau, r.adev, r.n_pairs, FS, units=["rad/s"])
+            ),
+            "in 'rad/s' but the model is in 'm/s^2'",
+        ),
+        (lambda m, r: m.compare(ar.AllanResult.from_arrays(r.tau, r.adev)), "record length"),
+        (lambda m, r: ar.NoiseModel(["white"]).compare(r), "no parameters yet"),
+        (lambda m, r: m.compare(r, tau_range=(0.01, 0.015)), "too few usable points"),
+        (lambda m, r: m.compare(r, tau_range=(0.01, 0.1)).suggest(), "octave(s) of usable τ"),
+        (lambda m, r: m.compare(r, tau_range=(1.0, 0.1)), "tau_range"),
+        (lambda m, r: ar.plot.compare(r, []), "at least one NoiseModel"),
+    ],
+)
+def test_bad_input_gives_clear_errors(action, fragment: str) -> None:
+    x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=FS, duration=600.0, seed=1)
+    res = ar.adev(x, FS, taus="log", n_taus=30)
+    model = ar.fit(res, terms=["white", "rrw"])
+    with pytest.raises(AllanError, match=_escape(fragment)):
+        action(model, res)
+
+
+def _escape(s: str) -> str:
+    import re
+
+    return re.escape(s)
