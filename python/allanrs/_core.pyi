@@ -38,26 +38,13 @@ def fit_curve(
 def simulate(
     axes: list[tuple[list[tuple[str, float, float]], float]], fs: float, n: int, seed: int
 ) -> npt.NDArray[np.float64]: ...
-def compare_curve(
-    tau: npt.NDArray[np.float64],
-    avar: npt.NDArray[np.float64],
-    *,
-    model: tuple[list[tuple[str, float, float]], int],
-    n_rate_samples: int | None,
-    fs: float | None,
-    tau_min: float,
-    tau_max: float,
-) -> dict[str, Any]: ...
 def rank_curve(
     tau: npt.NDArray[np.float64],
     avar: npt.NDArray[np.float64],
     *,
     base: tuple[list[tuple[str, float, float]], int],
     candidates: list[tuple[list[tuple[str, float, float]], int]],
-    n_rate_samples: int | None,
-    fs: float | None,
-    tau_min: float,
-    tau_max: float,
+    info: tuple[int | None, float | None, float, float],
 ) -> dict[str, Any]: ...
 def candidate_changes(base: list[str]) -> list[tuple[str, list[str]]]: ...
 def diagnose_constants() -> tuple[float, float, float, float, float]: ...

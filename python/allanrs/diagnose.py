@@ -256,12 +256,8 @@ def _curve_args(result: AllanResult, tau_range: tuple[float, float] | None) -> d
     if not (0 <= lo < hi):
         raise AllanError(f"`tau_range` must be (low, high) seconds with 0 <= low < high, got {tau_range!r}")
     known = result.n_samples > 0 and math.isfinite(result.fs)
-    return {
-        "n_rate_samples": int(result.n_samples) if known else None,
-        "fs": float(result.fs) if known else None,
-        "tau_min": lo,
-        "tau_max": hi,
-    }
+    info = (int(result.n_samples) if known else None, float(result.fs) if known else None, lo, hi)
+    return {"info": info}
 
 
 def _comparison(
@@ -316,13 +312,14 @@ def compare(
     """
     model._require_fitted()
     one = _one_axis(model, result)
-    d = _core.compare_curve(
+    d = _core.rank_curve(
         np.ascontiguousarray(one.tau, dtype=np.float64),
         np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        model=_model_spec(model),
+        base=_model_spec(model),
+        candidates=[],
         **_curve_args(one, tau_range),
     )
-    return _comparison(model, one, d, tau_range)
+    return _comparison(model, one, d["base"], tau_range)
 
 
 # -- suggestions ------------------------------------------------------------------------------

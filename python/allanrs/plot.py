@@ -30,6 +30,14 @@ def _pyplot() -> Any:
     return plt
 
 
+def _finish(fig: Figure, path: str | None) -> Figure:
+    """Save ``fig`` to ``path`` (format by extension) and close it, when a path is given."""
+    if path is not None:
+        fig.savefig(path, dpi=120)
+        _pyplot().close(fig)
+    return fig
+
+
 def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure:
     """Log-log Allan deviation of every axis of ``result``, one panel per unit.
 
@@ -73,10 +81,7 @@ def adev(result: AllanResult, ax: Any = None, path: str | None = None) -> Figure
         panel.set_ylabel(rf"$\sigma(\tau)$ [{unit}]" if unit else r"$\sigma(\tau)$")
         panel.grid(True, which="both", ls=":", lw=0.5)
         panel.legend(fontsize="small")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return fig
+    return _finish(fig, path)
 
 
 def compare(
@@ -160,7 +165,4 @@ def compare(
     for panel in (top, bottom):
         panel.grid(True, which="both", ls=":", lw=0.5)
     top.legend(fontsize="small")
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return fig
+    return _finish(fig, path)

@@ -14,6 +14,13 @@ use crate::model::{TermTuple, parse_terms};
 /// A model as sent from Python: its terms and its number of fitted parameters.
 type ModelSpec = (Vec<TermTuple>, usize);
 
+/// `d[name] = value.name` for each field name.
+macro_rules! put {
+    ($d:expr, $v:expr, $($f:ident),+) => {
+        $( $d.set_item(stringify!($f), $v.$f)?; )+
+    };
+}
+
 fn comparison_dict<'py>(py: Python<'py>, c: &Comparison) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("residual", c.residual.clone().into_pyarray(py))?;
@@ -22,30 +29,38 @@ fn comparison_dict<'py>(py: Python<'py>, c: &Comparison) -> PyResult<Bound<'py, 
     let ranges = PyList::empty(py);
     for r in &c.ranges {
         let e = PyDict::new(py);
-        e.set_item("first", r.first)?;
-        e.set_item("last", r.last)?;
-        e.set_item("tau_lo", r.tau_lo)?;
-        e.set_item("tau_hi", r.tau_hi)?;
-        e.set_item("sign", r.sign)?;
-        e.set_item("max_abs", r.max_abs)?;
-        e.set_item("significant", r.significant)?;
+        put!(
+            e,
+            r,
+            first,
+            last,
+            tau_lo,
+            tau_hi,
+            sign,
+            max_abs,
+            significant
+        );
         ranges.append(e)?;
     }
     d.set_item("ranges", ranges)?;
-    d.set_item("n_used", c.n_used)?;
-    d.set_item("n_nonfinite", c.n_nonfinite)?;
-    d.set_item("n_outside", c.n_outside)?;
-    d.set_item("n_low_edf", c.n_low_edf)?;
-    d.set_item("n_model_zero", c.n_model_zero)?;
-    d.set_item("chi2", c.chi2)?;
-    d.set_item("n_eff", c.n_eff)?;
-    d.set_item("chi2_eff", c.chi2_eff)?;
-    d.set_item("n_params", c.n_params)?;
-    d.set_item("dof_eff", c.dof_eff)?;
-    d.set_item("p_value", c.p_value)?;
-    d.set_item("ic", c.ic)?;
-    d.set_item("range_threshold", c.range_threshold)?;
-    d.set_item("consistent", c.consistent)?;
+    put!(
+        d,
+        c,
+        n_used,
+        n_nonfinite,
+        n_outside,
+        n_low_edf,
+        n_model_zero,
+        chi2,
+        n_eff,
+        chi2_eff,
+        n_params,
+        dof_eff,
+        p_value,
+        ic,
+        range_threshold,
+        consistent
+    );
     Ok(d)
 }
 
@@ -67,56 +82,25 @@ fn parse_models(models: &[ModelSpec]) -> Result<Vec<(Vec<Term>, usize)>, PyAllan
         .collect()
 }
 
-/// Compare one model with one AVAR curve (see `allanrs.NoiseModel.compare`).
-#[pyfunction]
-#[pyo3(signature = (tau, avar, *, model, n_rate_samples, fs, tau_min, tau_max))]
-#[allow(clippy::too_many_arguments)]
-pub fn compare_curve<'py>(
-    py: Python<'py>,
-    tau: PyReadonlyArray1<'py, f64>,
-    avar: PyReadonlyArray1<'py, f64>,
-    model: ModelSpec,
-    n_rate_samples: Option<usize>,
-    fs: Option<f64>,
-    tau_min: f64,
-    tau_max: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let models = parse_models(&[model])?;
-    let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
-    let curve = Curve {
-        tau,
-        avar,
-        n_rate_samples,
-        fs,
-    };
-    let opts = FitOptions { tau_min, tau_max };
-    let mut c = py.detach(|| compare_all(&curve, &models, &opts))?;
-    comparison_dict(py, &c.remove(0))
-}
+/// Record length, rate and τ range of a curve: `(n_rate_samples, fs, tau_min, tau_max)`.
+type CurveInfo = (Option<usize>, Option<f64>, f64, f64);
 
-/// Compare a base model and its candidates with one curve and rank the candidates.
+/// Compare a base model and its candidates (possibly none) with one curve and rank the candidates
+/// (see `allanrs.NoiseModel.compare` and `allanrs.Comparison.suggest`).
 #[pyfunction]
-#[pyo3(signature = (tau, avar, *, base, candidates, n_rate_samples, fs, tau_min, tau_max))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (tau, avar, *, base, candidates, info))]
 pub fn rank_curve<'py>(
     py: Python<'py>,
     tau: PyReadonlyArray1<'py, f64>,
     avar: PyReadonlyArray1<'py, f64>,
     base: ModelSpec,
     candidates: Vec<ModelSpec>,
-    n_rate_samples: Option<usize>,
-    fs: Option<f64>,
-    tau_min: f64,
-    tau_max: f64,
+    info: CurveInfo,
 ) -> PyResult<Bound<'py, PyDict>> {
     let models = parse_models(&[&[base][..], &candidates[..]].concat())?;
+    let (n_rate_samples, fs, tau_min, tau_max) = info;
     let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
-    let curve = Curve {
-        tau,
-        avar,
-        n_rate_samples,
-        fs,
-    };
+    let curve = Curve::new(tau, avar, n_rate_samples, fs);
     let opts = FitOptions { tau_min, tau_max };
     let (cmps, ranking) = py.detach(|| {
         compare_all(&curve, &models, &opts).map(|c| {
@@ -134,10 +118,7 @@ pub fn rank_curve<'py>(
     let ranked = PyList::empty(py);
     for r in &ranking.ranked {
         let e = PyDict::new(py);
-        e.set_item("index", r.index)?;
-        e.set_item("delta_ic", r.delta_ic)?;
-        e.set_item("explains", r.explains)?;
-        e.set_item("significant", r.significant)?;
+        put!(e, r, index, delta_ic, explains, significant);
         ranked.append(e)?;
     }
     d.set_item("ranked", ranked)?;

@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
-    use super::diagnose::{candidate_changes, compare_curve, diagnose_constants, rank_curve};
+    use super::diagnose::{candidate_changes, diagnose_constants, rank_curve};
     #[pymodule_export]
     use super::error::AllanError;
     #[pymodule_export]

@@ -160,17 +160,7 @@ pub fn compare(
     n_params: usize,
     opts: &FitOptions,
 ) -> Result<Comparison> {
-    let n = curve.tau.len();
-    if curve.avar.len() != n {
-        return Err(bad(
-            "result",
-            format!(
-                "tau and adev differ in length: {} vs {}",
-                n,
-                curve.avar.len()
-            ),
-        ));
-    }
+    let n = curve.n_points()?;
     let (l, fs) = match (curve.n_rate_samples, curve.fs) {
         (Some(l), Some(fs)) if l >= 2 && fs.is_finite() && fs > 0.0 => (l, fs),
         _ => {
@@ -565,6 +555,17 @@ mod tests {
             .collect()
     }
 
+    /// Octave τ grid and the exact AVAR of `truth` on it.
+    fn exact(truth: &[Term], fs: f64, l: usize) -> (Vec<f64>, Vec<f64>) {
+        let tau = octaves(fs, l);
+        let avar = tau.iter().map(|&x| total_avar(truth, x)).collect();
+        (tau, avar)
+    }
+
+    fn curve_of<'a>(tau: &'a [f64], avar: &'a [f64], fs: f64, l: usize) -> Curve<'a> {
+        Curve::new(tau, avar, Some(l), Some(fs))
+    }
+
     #[test]
     fn trigamma_and_log_chi2_moments_match_known_values() {
         // ψ'(1) = π²/6, ψ'(1/2) = π²/2 (Abramowitz & Stegun 6.4.2, 6.4.4).
@@ -583,14 +584,8 @@ mod tests {
     fn exact_model_curve_has_small_residuals_and_is_consistent() {
         let (fs, l) = (100.0, 360_000);
         let truth = [t(TermKind::White, 1e-3, 0.0), t(TermKind::Rrw, 1e-5, 0.0)];
-        let tau = octaves(fs, l);
-        let avar: Vec<f64> = tau.iter().map(|&x| total_avar(&truth, x)).collect();
-        let curve = Curve {
-            tau: &tau,
-            avar: &avar,
-            n_rate_samples: Some(l),
-            fs: Some(fs),
-        };
+        let (tau, avar) = exact(&truth, fs, l);
+        let curve = curve_of(&tau, &avar, fs, l);
         let c = compare(&curve, &truth, 2, &FitOptions::default()).unwrap();
         assert!(c.consistent && c.ranges.is_empty());
         // The noiseless curve sits at the median, slightly above the log-mean: r = −E/√V > 0, small.
@@ -610,14 +605,8 @@ mod tests {
             t(TermKind::Rrw, 1e-6, 0.0),
             t(TermKind::Ramp, 2e-6, 0.0),
         ];
-        let tau = octaves(fs, l);
-        let avar: Vec<f64> = tau.iter().map(|&x| total_avar(&truth, x)).collect();
-        let curve = Curve {
-            tau: &tau,
-            avar: &avar,
-            n_rate_samples: Some(l),
-            fs: Some(fs),
-        };
+        let (tau, avar) = exact(&truth, fs, l);
+        let curve = curve_of(&tau, &avar, fs, l);
         let s = suggest(
             &curve,
             &[TermKind::White, TermKind::Rrw],
@@ -641,14 +630,8 @@ mod tests {
             t(TermKind::GaussMarkov, sigma, tc),
             t(TermKind::Rrw, 1e-5, 0.0),
         ];
-        let tau = octaves(fs, l);
-        let avar: Vec<f64> = tau.iter().map(|&x| total_avar(&truth, x)).collect();
-        let curve = Curve {
-            tau: &tau,
-            avar: &avar,
-            n_rate_samples: Some(l),
-            fs: Some(fs),
-        };
+        let (tau, avar) = exact(&truth, fs, l);
+        let curve = curve_of(&tau, &avar, fs, l);
         let base = [TermKind::White, TermKind::Rrw];
         let c0 = compare(
             &curve,

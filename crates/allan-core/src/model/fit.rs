@@ -46,6 +46,42 @@ pub struct Curve<'a> {
     pub fs: Option<f64>,
 }
 
+impl<'a> Curve<'a> {
+    /// A curve from its parts (see the field docs).
+    pub fn new(
+        tau: &'a [f64],
+        avar: &'a [f64],
+        n_rate_samples: Option<usize>,
+        fs: Option<f64>,
+    ) -> Self {
+        Self {
+            tau,
+            avar,
+            n_rate_samples,
+            fs,
+        }
+    }
+
+    /// Number of points.
+    ///
+    /// # Errors
+    /// `InvalidParameter` when `tau` and `avar` differ in length.
+    pub fn n_points(&self) -> Result<usize> {
+        let n = self.tau.len();
+        if self.avar.len() != n {
+            return Err(bad(
+                "result",
+                format!(
+                    "tau and adev differ in length: {} vs {}",
+                    n,
+                    self.avar.len()
+                ),
+            ));
+        }
+        Ok(n)
+    }
+}
+
 /// Options of [`fit`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FitOptions {
@@ -234,17 +270,7 @@ fn check_kinds(kinds: &[TermKind]) -> Result<()> {
 
 /// Validate the curve and keep the finite points inside the τ range, sorted by τ.
 fn points(curve: &Curve<'_>, opts: &FitOptions) -> Result<(Points, usize, usize)> {
-    let n = curve.tau.len();
-    if curve.avar.len() != n {
-        return Err(bad(
-            "result",
-            format!(
-                "tau and adev differ in length: {} vs {}",
-                n,
-                curve.avar.len()
-            ),
-        ));
-    }
+    let n = curve.n_points()?;
     if n == 0 {
         return Err(bad("result", "has no τ point at all (empty curve)".into()));
     }
