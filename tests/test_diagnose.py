@@ -74,6 +74,22 @@ def test_null_case_invents_an_effect_in_at_most_10_percent_of_seeds() -> None:
     assert len(invented) <= 0.10 * len(seeds), invented
 
 
+def test_residuals_under_the_true_model_are_standard() -> None:
+    # With the simulation's own parameters (not fitted) each residual is (ln σ̂² − E)/√V of a χ² law:
+    # mean 0 and standard deviation 1 at every τ. 40 seeds: the standard error of a per-τ mean is
+    # 0.16 (0.6 is ~4 of them); the pooled sd over ~1500 correlated values is within a few %.
+    rows = []
+    for seed in range(200, 240):
+        x = ar.simulate(BASE_TRUTH, fs=FS, duration=DURATION, seed=seed)
+        res = ar.adev(x, FS, taus="log", n_taus=40)
+        rows.append(ar.NoiseModel.from_params(BASE_TRUTH).compare(res).residual)
+    r = np.array(rows)
+    used = np.isfinite(r).all(axis=0)
+    assert used.sum() >= 35
+    assert np.abs(r[:, used].mean(axis=0)).max() < 0.6
+    assert 0.9 < r[:, used].std() < 1.1
+
+
 def test_ramp_example_repr_and_dict() -> None:
     x = ar.simulate({"white": 1e-3, "rrw": 1e-6, "ramp": 3e-6}, fs=FS, duration=DURATION, seed=2)
     res = ar.adev(x, FS, taus="log", n_taus=40)
