@@ -623,7 +623,7 @@ def _message(verdict: str, base: Comparison, cands: list[Candidate]) -> str:
             "non-stationary recording)"
         )
     best = cands[0]
-    head = f"missing: {best.name} — {best.meaning}"
+    head = f"{'missing' if verdict == 'missing' else 'partly explained by'}: {best.name} — {best.meaning}"
     if verdict == "missing":
         why = (
             f" (the base passes the overall test, p = {base.p_value:.2g}, but ΔIC = {best.delta_ic:.1f} "
