@@ -3,7 +3,17 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["AllanError", "__version__", "fit_curve", "model_avar", "oadev", "simulate"]
+__all__ = [
+    "AllanError",
+    "__version__",
+    "candidate_changes",
+    "diagnose_constants",
+    "fit_curve",
+    "model_avar",
+    "oadev",
+    "rank_curve",
+    "simulate",
+]
 
 __version__: str
 
