@@ -496,6 +496,28 @@ class Suggestion:
     def __getitem__(self, i: int) -> Candidate:
         return self.candidates[i]
 
+    def summary(self) -> str:
+        """Three plain lines for a CLI summary: the fit before, the suggestion, the fit after.
+
+        Examples
+        --------
+        >>> import allanrs as ar
+        >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-6, "ramp": 3e-6}, fs=100.0, duration=3600.0, seed=2)
+        >>> res = ar.adev(x, 100.0, taus="log", n_taus=40)
+        >>> print(ar.fit(res, terms=["white", "rrw"]).compare(res).suggest().summary())
+        x: white+rrw INCONSISTENT: χ²_eff = 41.7 on 15 dof (17 octaves, 37 τ), p = 0.00026, rms residual 1.60σ
+          suggested: ramp (ΔIC 27.1)
+          after: consistent: χ²_eff = 11.8 on 14 dof (17 octaves, 37 τ), p = 0.63, rms residual 0.86σ
+        """
+        head = f"{self.base.model.axis}: {'+'.join(self.base.model.terms)} {self.base._summary()}"
+        best = self.best
+        if best is None:
+            return head + f"\n  {self.message}"
+        return (
+            f"{head}\n  suggested: {best.name} (ΔIC {best.delta_ic:.1f})"
+            f"\n  after: {best.comparison._summary()}"
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python (JSON-serialisable) copy."""
         return {
