@@ -111,6 +111,17 @@ def test_ramp_example_repr_and_dict() -> None:
     assert json.loads(json.dumps(cmp.to_dict()))["consistent"] is False
 
 
+def test_indistinguishable_candidates_are_named_as_alternatives() -> None:
+    # Seed 6 is the one seed of 0-9 where a hidden flicker is outranked: its excess spans about one
+    # octave, which a sinusoid and a Gauss-Markov term fit as well. The suggestion must say so.
+    _truth, res, base = _case("flicker", 6)
+    sug = base.compare(res).suggest()
+    assert sug.candidates[0].name != "flicker"
+    assert "flicker" in sug.alternatives
+    assert any("cannot tell them apart" in h for h in sug.hints)
+    assert "flicker" in sug.to_dict()["alternatives"]
+
+
 def test_nothing_missing_is_said_plainly() -> None:
     _truth, res, base = _case(None, 7)
     sug = base.compare(res).suggest()
@@ -210,3 +221,12 @@ def _escape(s: str) -> str:
     import re
 
     return re.escape(s)
+
+
+def test_each_axis_model_of_a_set_compares_with_its_axis_of_a_multi_axis_result() -> None:
+    res = _six_axis()
+    models = ar.fit(res, terms=["white", "rrw"])
+    comparisons = [m.compare(res) for m in models]
+    assert [c.result.axes[0] for c in comparisons] == list(res.axes)
+    assert [c.result.units[0] for c in comparisons] == list(res.units)
+    assert all(c.consistent for c in comparisons)

@@ -483,6 +483,15 @@ class Suggestion:
     n_failed: int = 0
 
     @property
+    def alternatives(self) -> tuple[str, ...]:
+        """Other significant candidates within ΔIC 2 of the best: the data cannot tell them apart
+        (e.g. a one-octave hump fits a sinusoid, a Gauss-Markov term and flicker alike)."""
+        if self.best is None:
+            return ()
+        top = self.candidates[0].delta_ic
+        return tuple(c.name for c in self.candidates[1:] if c.significant and top - c.delta_ic < MIN_DELTA_IC)
+
+    @property
     def best(self) -> Candidate | None:
         """The best candidate when the verdict names one (``missing`` or ``partly_explained``)."""
         return self.candidates[0] if self.verdict in ("missing", "partly_explained") else None
@@ -524,6 +533,7 @@ class Suggestion:
             "verdict": self.verdict,
             "message": self.message,
             "hints": list(self.hints),
+            "alternatives": list(self.alternatives),
             "base": self.base.to_dict(),
             "candidates": [c.to_dict() for c in self.candidates],
             "n_failed": self.n_failed,
@@ -628,7 +638,14 @@ def suggest(comparison: Comparison) -> Suggestion:
         )
     verdict = str(d["verdict"])
     message = _message(verdict, base_cmp, cands)
-    return Suggestion(base_cmp, tuple(cands), verdict, message, tuple(_hints(base_cmp)), n_failed)
+    hints = _hints(base_cmp)
+    out = Suggestion(base_cmp, tuple(cands), verdict, message, (), n_failed)
+    if out.alternatives:
+        hints.append(
+            f"{', '.join(out.alternatives)} explain(s) the data almost as well (ΔIC within {MIN_DELTA_IC:g} "
+            f"of {cands[0].name}): the curve alone cannot tell them apart; check their physical meaning"
+        )
+    return Suggestion(base_cmp, tuple(cands), verdict, message, tuple(hints), n_failed)
 
 
 def _message(verdict: str, base: Comparison, cands: list[Candidate]) -> str:
