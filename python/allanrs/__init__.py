@@ -6,8 +6,9 @@
 array([0.01, 0.02, 0.04])
 """
 
-from . import drift, examples, io, plot, timing
+from . import diagnose, drift, examples, io, plot, timing
 from ._core import __version__
+from .diagnose import Candidate, Comparison, Suggestion
 from .estimate import adev
 from .exceptions import AllanError
 from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff
@@ -18,13 +19,17 @@ from .timing import Resampled, TimingReport, resample
 __all__ = [
     "AllanError",
     "AllanResult",
+    "Candidate",
+    "Comparison",
     "NoiseModel",
     "NoiseModelSet",
     "Readoff",
     "Resampled",
+    "Suggestion",
     "TimingReport",
     "__version__",
     "adev",
+    "diagnose",
     "drift",
     "examples",
     "fit",

@@ -4,7 +4,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["AllanError", "__version__", "check_timing", "fit_curve", "mcap_catalog", "mcap_read", "mcap_stamps", "mcap_stream_oadev", "model_avar", "oadev", "resample", "simulate", "strapdown_windows"]
+__all__ = ["AllanError", "__version__", "candidate_changes", "check_timing", "diagnose_constants", "fit_curve", "mcap_catalog", "mcap_read", "mcap_stamps", "mcap_stream_oadev", "model_avar", "oadev", "rank_curve", "resample", "simulate", "strapdown_windows"]
 
 __version__: str
 
@@ -92,3 +92,13 @@ def strapdown_windows(
     mode: str,
     outputs: list[int],
 ) -> dict[str, Any]: ...
+def rank_curve(
+    tau: npt.NDArray[np.float64],
+    avar: npt.NDArray[np.float64],
+    *,
+    base: tuple[list[tuple[str, float, float]], int],
+    candidates: list[tuple[list[tuple[str, float, float]], int]],
+    info: tuple[int | None, float | None, float, float],
+) -> dict[str, Any]: ...
+def candidate_changes(base: list[str]) -> list[tuple[str, list[str]]]: ...
+def diagnose_constants() -> tuple[float, float, float, float, float]: ...

@@ -4,6 +4,7 @@
 //! documentation users read lives in `python/allanrs`.
 
 mod convert;
+mod diagnose;
 mod drift;
 mod error;
 mod io;
@@ -16,6 +17,8 @@ use pyo3::prelude::*;
 
 #[pymodule]
 mod _core {
+    #[pymodule_export]
+    use super::diagnose::{candidate_changes, diagnose_constants, rank_curve};
     #[pymodule_export]
     use super::drift::strapdown_windows;
     #[pymodule_export]

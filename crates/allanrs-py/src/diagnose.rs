@@ -1,0 +1,160 @@
+//! Binding of `allan_core::model::diagnose` (compare a model with a curve, rank candidates).
+//!
+//! Models cross the boundary as `(terms, n_params)` with terms as `(name, value, theta)` tuples.
+
+use allan_core::model::diagnose::{self, Comparison, changes, compare, rank};
+use allan_core::model::{Curve, FitOptions, Term, TermKind};
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::error::PyAllanErr;
+use crate::model::{TermTuple, parse_terms};
+
+/// A model as sent from Python: its terms and its number of fitted parameters.
+type ModelSpec = (Vec<TermTuple>, usize);
+
+/// `d[name] = value.name` for each field name.
+macro_rules! put {
+    ($d:expr, $v:expr, $($f:ident),+) => {
+        $( $d.set_item(stringify!($f), $v.$f)?; )+
+    };
+}
+
+fn comparison_dict<'py>(py: Python<'py>, c: &Comparison) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("residual", c.residual.clone().into_pyarray(py))?;
+    d.set_item("edf", c.edf.clone().into_pyarray(py))?;
+    d.set_item("model_avar", c.model_avar.clone().into_pyarray(py))?;
+    let ranges = PyList::empty(py);
+    for r in &c.ranges {
+        let e = PyDict::new(py);
+        put!(
+            e,
+            r,
+            first,
+            last,
+            tau_lo,
+            tau_hi,
+            sign,
+            max_abs,
+            significant
+        );
+        ranges.append(e)?;
+    }
+    d.set_item("ranges", ranges)?;
+    put!(
+        d,
+        c,
+        n_used,
+        n_nonfinite,
+        n_outside,
+        n_low_edf,
+        n_model_zero,
+        chi2,
+        n_eff,
+        chi2_eff,
+        n_params,
+        dof_eff,
+        p_value,
+        ic,
+        range_threshold,
+        consistent
+    );
+    Ok(d)
+}
+
+fn compare_all(
+    curve: &Curve<'_>,
+    models: &[(Vec<Term>, usize)],
+    opts: &FitOptions,
+) -> Result<Vec<Comparison>, PyAllanErr> {
+    models
+        .iter()
+        .map(|(terms, k)| compare(curve, terms, *k, opts).map_err(PyAllanErr))
+        .collect()
+}
+
+fn parse_models(models: &[ModelSpec]) -> Result<Vec<(Vec<Term>, usize)>, PyAllanErr> {
+    models
+        .iter()
+        .map(|(t, k)| Ok((parse_terms(t)?, *k)))
+        .collect()
+}
+
+/// Record length, rate and τ range of a curve: `(n_rate_samples, fs, tau_min, tau_max)`.
+type CurveInfo = (Option<usize>, Option<f64>, f64, f64);
+
+/// Compare a base model and its candidates (possibly none) with one curve and rank the candidates
+/// (see `allanrs.NoiseModel.compare` and `allanrs.Comparison.suggest`).
+#[pyfunction]
+#[pyo3(signature = (tau, avar, *, base, candidates, info))]
+pub fn rank_curve<'py>(
+    py: Python<'py>,
+    tau: PyReadonlyArray1<'py, f64>,
+    avar: PyReadonlyArray1<'py, f64>,
+    base: ModelSpec,
+    candidates: Vec<ModelSpec>,
+    info: CurveInfo,
+) -> PyResult<Bound<'py, PyDict>> {
+    let models = parse_models(&[&[base][..], &candidates[..]].concat())?;
+    let (n_rate_samples, fs, tau_min, tau_max) = info;
+    let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
+    let curve = Curve::new(tau, avar, n_rate_samples, fs);
+    let opts = FitOptions { tau_min, tau_max };
+    let (cmps, ranking) = py.detach(|| {
+        compare_all(&curve, &models, &opts).map(|c| {
+            let r = rank(tau, &c[0], &c[1..]);
+            (c, r)
+        })
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("base", comparison_dict(py, &cmps[0])?)?;
+    let list = PyList::empty(py);
+    for c in &cmps[1..] {
+        list.append(comparison_dict(py, c)?)?;
+    }
+    d.set_item("candidates", list)?;
+    let ranked = PyList::empty(py);
+    for r in &ranking.ranked {
+        let e = PyDict::new(py);
+        put!(e, r, index, delta_ic, explains, significant);
+        ranked.append(e)?;
+    }
+    d.set_item("ranked", ranked)?;
+    d.set_item("verdict", ranking.verdict.name())?;
+    Ok(d)
+}
+
+/// The candidate changes of a base model: `[(name, terms)]` (each absent term, band-limited white).
+#[pyfunction]
+pub fn candidate_changes(base: Vec<String>) -> PyResult<Vec<(String, Vec<String>)>> {
+    let kinds = base
+        .iter()
+        .map(|n| TermKind::parse(n))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(PyAllanErr)?;
+    Ok(changes(&kinds)
+        .into_iter()
+        .map(|c| {
+            let names = c
+                .apply(&kinds)
+                .iter()
+                .map(|k| k.name().to_string())
+                .collect();
+            (c.name().to_string(), names)
+        })
+        .collect())
+}
+
+/// Thresholds of the diagnosis: `(residual_limit, p_reject, min_edf, min_delta_ic, strong_delta_ic)`.
+#[pyfunction]
+pub fn diagnose_constants() -> (f64, f64, f64, f64, f64) {
+    (
+        diagnose::RESIDUAL_LIMIT,
+        diagnose::P_REJECT,
+        diagnose::MIN_EDF,
+        diagnose::MIN_DELTA_IC,
+        diagnose::STRONG_DELTA_IC,
+    )
+}
