@@ -183,6 +183,12 @@ def stage_kalibr(a: Analysis) -> None:
             f"timestamps: {st['n_gaps']} gap(s) longer than 1.5 × the median interval "
             f"(max {st['max_dt_ns'] / 1e6:.3g} ms)"
         )
+    med = st.get("median_dt_ns") or 0
+    if med > 0 and st.get("min_dt_ns") is not None and 0 < st["min_dt_ns"] < 0.8 * med:
+        a.warnings.append(
+            f"jittery clock: intervals from {st['min_dt_ns'] / 1e6:.4g} to {st['max_dt_ns'] / 1e6:.4g} ms "
+            f"(median {med / 1e6:.4g} ms); consider --time header or resampling"
+        )
     if a.source.get("truncated"):
         a.warnings.append(f"file truncated: {a.source['truncated']}")
 
@@ -335,6 +341,11 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     truth = a.source.get("truth")
     if truth:
         print("  (example truth: gyro N 2.0e-4, K 2.0e-5; accel N 1.5e-3, K 1.0e-4)")
+    suggest = getattr(a.comparison, "suggest", None)
+    if callable(suggest):
+        ranked = suggest()
+        if ranked:
+            print(f"suggested missing effect: {ranked[0]}")
     for w in a.warnings:
         print(f"warning: {w}")
     print("wrote " + ", ".join(str(p) for p in paths))

@@ -274,6 +274,11 @@ fn from_summary(src: &Src, s: &mcap::Summary) -> std::result::Result<Catalog, St
     if s.chunk_indexes.is_empty() {
         return Err("the summary has no chunk index".into());
     }
+    if stats.channel_message_counts.keys().any(|id| !s.channels.contains_key(id))
+        || (s.channels.is_empty() && stats.message_count > 0)
+    {
+        return Err("the summary does not repeat every channel record".into());
+    }
     let mut blocks = Vec::with_capacity(s.chunk_indexes.len());
     let mut compressions = BTreeMap::new();
     let mut idx: Vec<&records::ChunkIndex> = s.chunk_indexes.iter().collect();
