@@ -13,11 +13,11 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import shared_dir
 from mcap.writer import IndexType, Writer
 
 import allanrs as ar
 from allanrs import cli
+from conftest import shared_dir
 
 CONF = shared_dir() / "data" / "foxglove_mcap_conformance"
 JSONS = sorted(CONF.glob("*/*.json")) if CONF.is_dir() else []

@@ -20,11 +20,13 @@ def oadev(
     stop_ratio: float,
 ) -> dict[str, Any]: ...
 def mcap_catalog(path: str) -> dict[str, Any]: ...
-def mcap_stamps(
-    path: str, *, topic: str | None, time: str, progress: Callable[[int, int], None] | None = None
-) -> dict[str, Any]: ...
 def mcap_read(
-    path: str, *, topic: str | None, time: str, progress: Callable[[int, int], None] | None = None
+    path: str,
+    *,
+    topic: str | None,
+    time: str,
+    output: str = "samples",
+    progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]: ...
 def mcap_stream_oadev(
     path: str,

@@ -421,7 +421,7 @@ def _info(args: argparse.Namespace) -> int:
         return 0
     for t in imu_topics:
         with aio.progress_bar(not args.quiet, t) as cb:
-            st = aio._core.mcap_stamps(str(path), topic=t, time=args.time, progress=cb)
+            st = aio._core.mcap_read(str(path), topic=t, time=args.time, output="stamps", progress=cb)
         print(f"  {t} timing ({args.time}): {_fmt_stamps(st)}")
     return 0
 

@@ -171,15 +171,20 @@ def _read_mcap(
         t_ns=out["t_ns"],
         gyro=np.ascontiguousarray(data[:, :3]),
         accel=np.ascontiguousarray(data[:, 3:]),
-        source={
-            "path": str(path),
-            "format": "mcap",
-            "topic": out["topic"],
-            "time_source": "header.stamp" if time == "header" else "mcap log_time",
-            "indexed": cat["indexed"],
-            "truncated": cat["truncated"],
-        },
+        source=_mcap_source(path, out, time),
     )
+
+
+def _mcap_source(path: str | Path, out: dict[str, Any], time: str) -> dict[str, Any]:
+    cat = out["catalog"]
+    return {
+        "path": str(path),
+        "format": "mcap",
+        "topic": out["topic"],
+        "time_source": "header.stamp" if time == "header" else "mcap log_time",
+        "indexed": cat["indexed"],
+        "truncated": cat["truncated"],
+    }
 
 
 def _warn_truncated(cat: dict[str, Any]) -> None:
@@ -270,14 +275,7 @@ def stream_adev(
         units=IMU_UNITS,
         n_samples=int(out["n_rate_samples"]),
         extra={
-            "source": {
-                "path": str(path),
-                "format": "mcap",
-                "topic": out["topic"],
-                "time_source": "header.stamp" if time == "header" else "mcap log_time",
-                "indexed": cat["indexed"],
-                "truncated": cat["truncated"],
-            },
+            "source": _mcap_source(path, out, time),
             "stamps": out["stamps"],
             "state_bytes": int(out["state_bytes"]),
         },
@@ -360,28 +358,36 @@ _TIME_NAMES = (
     "header.stamp",
     "field.header.stamp",
 )
-_TRIPLES = {
-    "gyro": (
-        ("gx", "gy", "gz"),
-        ("gyro_x", "gyro_y", "gyro_z"),
-        ("gyr_x", "gyr_y", "gyr_z"),
-        ("wx", "wy", "wz"),
-        ("omega_x", "omega_y", "omega_z"),
-        ("w_rs_s_x", "w_rs_s_y", "w_rs_s_z"),
-        ("angular_velocity_x", "angular_velocity_y", "angular_velocity_z"),
-        ("angular_velocity.x", "angular_velocity.y", "angular_velocity.z"),
-        ("gyro_rad0", "gyro_rad1", "gyro_rad2"),
-    ),
-    "accel": (
-        ("ax", "ay", "az"),
-        ("accel_x", "accel_y", "accel_z"),
-        ("acc_x", "acc_y", "acc_z"),
-        ("a_rs_s_x", "a_rs_s_y", "a_rs_s_z"),
-        ("linear_acceleration_x", "linear_acceleration_y", "linear_acceleration_z"),
-        ("linear_acceleration.x", "linear_acceleration.y", "linear_acceleration.z"),
-        ("accelerometer_m_s20", "accelerometer_m_s21", "accelerometer_m_s22"),
-    ),
+_XYZ, _012 = ("x", "y", "z"), ("0", "1", "2")
+_PATTERNS = {
+    "gyro": [
+        (f, _XYZ)
+        for f in (
+            "g{}",
+            "gyro_{}",
+            "gyr_{}",
+            "w{}",
+            "omega_{}",
+            "w_rs_s_{}",
+            "angular_velocity_{}",
+            "angular_velocity.{}",
+        )
+    ]
+    + [("gyro_rad{}", _012)],
+    "accel": [
+        (f, _XYZ)
+        for f in (
+            "a{}",
+            "accel_{}",
+            "acc_{}",
+            "a_rs_s_{}",
+            "linear_acceleration_{}",
+            "linear_acceleration.{}",
+        )
+    ]
+    + [("accelerometer_m_s2{}", _012)],
 }
+_TRIPLES = {kind: tuple(tuple(f.format(c) for c in cs) for f, cs in pats) for kind, pats in _PATTERNS.items()}
 
 
 def _norm(name: str) -> tuple[str, str]:

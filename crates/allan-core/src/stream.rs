@@ -27,6 +27,9 @@ use crate::error::{AllanError, Result};
 use crate::oadev::{Oadev, sumsq_second_difference};
 use crate::sum::Neumaier;
 
+/// Largest ring buffer per axis (2³² samples = 32 GiB), a guard against absurd `τ_max`.
+pub const MAX_RING: usize = 1 << 32;
+
 /// New samples integrated per step.
 pub const BLOCK: usize = 16 * 1024;
 
@@ -74,16 +77,33 @@ impl StreamOadev {
             )));
         }
         let m_max = *ms.last().unwrap_or(&1);
-        let cap = 2 * m_max + BLOCK + 1;
-        let axis = Axis {
-            ring: vec![0.0; cap],
-            theta: Neumaier::new(),
-            sums: vec![Neumaier::new(); ms.len()],
+        let cap = m_max
+            .checked_mul(2)
+            .and_then(|c| c.checked_add(BLOCK + 1))
+            .filter(|&c| c <= MAX_RING);
+        let Some(cap) = cap else {
+            return Err(bad(format!(
+                "largest cluster size {m_max} needs a ring buffer of more than {MAX_RING} samples \
+                 per axis; use a shorter τ_max"
+            )));
         };
+        let mut axes = Vec::with_capacity(k);
+        for _ in 0..k {
+            let mut ring = Vec::new();
+            ring.try_reserve_exact(cap)
+                .map_err(|_| bad(format!("cannot allocate {cap} samples for m_max = {m_max}")))?;
+            ring.resize(cap, 0.0);
+            let sums = vec![Neumaier::new(); ms.len()];
+            axes.push(Axis {
+                ring,
+                theta: Neumaier::new(),
+                sums,
+            });
+        }
         Ok(Self {
             ms,
             cap,
-            axes: vec![axis; k],
+            axes,
             mean: None,
             n: 0,
             pending: Vec::with_capacity(k * BLOCK),

@@ -4,6 +4,7 @@
 //! `progress(done_bytes, total_bytes)` and `check_signals()` (Ctrl-C sets the cancel flag,
 //! the worker stops at the next chunk group and the `KeyboardInterrupt` propagates).
 
+use std::collections::BTreeSet;
 use std::sync::atomic::Ordering::Relaxed;
 use std::time::Duration;
 
@@ -122,52 +123,74 @@ pub fn mcap_catalog<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyD
     catalog_dict(py, &c)
 }
 
-/// Stamp statistics of an IMU topic (one pass, constant memory).
-#[pyfunction]
-#[pyo3(signature = (path, *, topic, time, progress=None))]
-pub fn mcap_stamps<'py>(
-    py: Python<'py>,
+/// Select the IMU topic of `path` and run `job` on it off the GIL, with progress and Ctrl-C.
+fn on_topic<T: Send>(
+    py: Python<'_>,
     path: &str,
     topic: Option<&str>,
     time: &str,
     progress: Option<Py<PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+    job: impl FnOnce(&Catalog, &BTreeSet<u16>, &str, TimeSource, &Control) -> CoreResult<T> + Send,
+) -> PyResult<(Catalog, String, T)> {
     let time = time_source(time)?;
     let c = catalog(py, path)?;
     let ctl = Control::default();
-    let (topic, stats) = run(py, &ctl, progress.as_ref(), |ctl| {
+    let (topic, out) = run(py, &ctl, progress.as_ref(), |ctl| {
         let (topic, ids) = mcap::select_imu(&c, topic)?;
-        let mut s = StampStats::default();
-        mcap::stream_imu(&c, &ids, &topic, time, ctl, &mut |b| {
-            s.extend(&b.t_ns);
-            Ok(())
-        })?;
-        s.close();
-        Ok((topic, s))
+        let out = job(&c, &ids, &topic, time, ctl)?;
+        Ok((topic, out))
     })?;
-    let d = stamps_dict(py, &stats)?;
-    d.set_item("topic", topic)?;
-    Ok(d)
+    Ok((c, topic, out))
 }
 
-/// All samples of an IMU topic: `t_ns` (N,) int64 and `data` (N, 6) float64, sorted by time.
+/// Read an IMU topic: `output="samples"` gives `t_ns` (N,) int64 and `data` (N, 6) float64
+/// sorted by time; `output="stamps"` only the stamp statistics (one pass, constant memory).
 #[pyfunction]
-#[pyo3(signature = (path, *, topic, time, progress=None))]
+#[pyo3(signature = (path, *, topic, time, output="samples", progress=None))]
 pub fn mcap_read<'py>(
     py: Python<'py>,
     path: &str,
     topic: Option<&str>,
     time: &str,
+    output: &str,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let time = time_source(time)?;
-    let c = catalog(py, path)?;
-    let ctl = Control::default();
-    let (topic, batch) = run(py, &ctl, progress.as_ref(), |ctl| {
-        let (topic, ids) = mcap::select_imu(&c, topic)?;
-        let b = mcap::read_imu(&c, &ids, &topic, time, ctl)?;
-        Ok((topic, b))
-    })?;
+    if output == "stamps" {
+        let (_, topic, stats) = on_topic(
+            py,
+            path,
+            topic,
+            time,
+            progress,
+            |c, ids, topic, time, ctl| {
+                let mut s = StampStats::default();
+                mcap::stream_imu(c, ids, topic, time, ctl, &mut |b| {
+                    s.extend(&b.t_ns);
+                    Ok(())
+                })?;
+                s.close();
+                Ok(s)
+            },
+        )?;
+        let d = stamps_dict(py, &stats)?;
+        d.set_item("topic", topic)?;
+        return Ok(d);
+    }
+    if output != "samples" {
+        return Err(PyAllanErr(CoreError::InvalidParameter {
+            name: "output",
+            message: format!("must be 'samples' or 'stamps', got {output:?}"),
+        })
+        .into());
+    }
+    let (c, topic, batch) = on_topic(
+        py,
+        path,
+        topic,
+        time,
+        progress,
+        |c, ids, topic, time, ctl| mcap::read_imu(c, ids, topic, time, ctl),
+    )?;
     let n = batch.len();
     let flat: Vec<f64> = batch.rows.into_iter().flatten().collect();
     let data = numpy::ndarray::Array2::from_shape_vec((n, 6), flat)

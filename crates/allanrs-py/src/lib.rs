@@ -15,7 +15,7 @@ mod _core {
     #[pymodule_export]
     use super::error::AllanError;
     #[pymodule_export]
-    use super::io::{mcap_catalog, mcap_read, mcap_stamps, mcap_stream_oadev};
+    use super::io::{mcap_catalog, mcap_read, mcap_stream_oadev};
     #[pymodule_export]
     use super::oadev::oadev;
 

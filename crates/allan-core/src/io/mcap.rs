@@ -274,7 +274,10 @@ fn from_summary(src: &Src, s: &mcap::Summary) -> std::result::Result<Catalog, St
     if s.chunk_indexes.is_empty() {
         return Err("the summary has no chunk index".into());
     }
-    if stats.channel_message_counts.keys().any(|id| !s.channels.contains_key(id))
+    if stats
+        .channel_message_counts
+        .keys()
+        .any(|id| !s.channels.contains_key(id))
         || (s.channels.is_empty() && stats.message_count > 0)
     {
         return Err("the summary does not repeat every channel record".into());
@@ -921,7 +924,9 @@ pub fn read_imu(
     time: TimeSource,
     ctl: &Control,
 ) -> Result<ImuBatch> {
-    let n = usize::try_from(message_count(cat, ids)).unwrap_or(0);
+    // The count comes from the file (statistics record): pre-size only within what the file can
+    // hold (an Imu message record takes at least 16 bytes even when compressed), never trust it.
+    let n = usize::try_from(message_count(cat, ids).min(cat.file_bytes / 16)).unwrap_or(0);
     let mut all = ImuBatch {
         t_ns: Vec::with_capacity(n),
         rows: Vec::with_capacity(n),

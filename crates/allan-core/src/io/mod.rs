@@ -98,7 +98,10 @@ pub fn stream_mcap_oadev(
     stage: &mut dyn ChunkStage,
 ) -> Result<StreamAnalysis> {
     let (topic, ids) = mcap::select_imu(cat, opts.topic.as_deref())?;
-    let expected = usize::try_from(mcap::message_count(cat, &ids)).unwrap_or(usize::MAX);
+    // The count sizes the τ grid. It comes from the file's statistics (or the linear scan), so it
+    // is bounded by what the file can hold (>= 16 bytes per compressed Imu message record).
+    let claimed = mcap::message_count(cat, &ids).min(cat.file_bytes / 16);
+    let expected = usize::try_from(claimed).unwrap_or(usize::MAX);
     if matches!(opts.grid, TauGrid::Explicit(_)) {
         return Err(crate::AllanError::InvalidParameter {
             name: "taus",
