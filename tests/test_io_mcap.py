@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from mcap.writer import CompressionType, IndexType
 
 import allanrs as ar
@@ -220,3 +222,20 @@ def test_real_rosbag2_file_without_imu() -> None:
     assert cat["n_chunks"] == 4
     with pytest.raises(ar.AllanError, match=r"no sensor_msgs/msg/Imu.*topics: /cub1/"):
         ar.io.read(CUBS)
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    n=st.integers(min_value=8, max_value=3000),
+    chunk=st.sampled_from([300, 4096, 64 * 1024]),
+    seed=st.integers(min_value=0, max_value=2**31),
+    grid=st.sampled_from(["octave", "log", "all"]),
+)
+def test_stream_equals_batch_property(tmp_path_factory, n: int, chunk: int, seed: int, grid: str) -> None:
+    t, rows = mf.imu_values(n, seed=seed, fs=100.0)
+    rows[:, 2] += 1e3 * rows[:, 1]  # large offsets and cross-axis structure
+    p = mf.write_raw(tmp_path_factory.mktemp("h") / "p.mcap", {"/imu": (t, rows)}, chunk_size=chunk)
+    s = ar.io.stream_adev(p, taus=grid, n_taus=30)
+    b = ar.adev(rows, 100.0, taus=grid, n_taus=30)
+    np.testing.assert_array_equal(s.m, b.m)
+    np.testing.assert_allclose(s.avar_2d, b.avar_2d, rtol=1e-9, atol=0)

@@ -160,18 +160,25 @@ def readoff_kalibr(res: AllanResult) -> dict[str, Any]:
     return out
 
 
+def _human_duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
 def stage_kalibr(a: Analysis) -> None:
     """Kalibr values: from the fitted model when available, else the labelled read-off."""
     kal = getattr(a.model, "kalibr", None)
     a.kalibr = kal() if callable(kal) else readoff_kalibr(a.result)
-    for ax, v in a.kalibr.get("axes", {}).items():
-        if not v.get("K_identified", True):
-            need = 40 * v.get("tau_min_s", a.result.tau[-1])  # τ up to 10·τ_min under the L/4 stop rule
-            a.warnings.append(
-                f"{ax}: no +1/2 (rate random walk) region: K is an upper bound read at "
-                f"τ = {v['K_tau_range_s'][1]:.3g} s; "
-                f"record longer (≈ {need / 3600:.1f} h or more) to identify it"
-            )
+    short = {ax: v for ax, v in a.kalibr.get("axes", {}).items() if not v.get("K_identified", True)}
+    if short:
+        need = 40 * max(v.get("tau_min_s", a.result.tau[-1]) for v in short.values())  # τ to 10·τ_min at L/4
+        a.warnings.append(
+            f"no +1/2 (rate random walk) region on {', '.join(short)}: K there is an upper bound read at the "
+            f"longest τ ({a.result.tau[-1]:.3g} s); record at least {_human_duration(need)} to identify it"
+        )
     st = a.stamps or {}
     if st.get("n_backwards") or st.get("n_duplicates"):
         a.warnings.append(

@@ -240,7 +240,109 @@ pub fn catalog(path: &str) -> Result<Catalog> {
     Ok(c)
 }
 
+/// Check that every length-prefixed field of a record fits inside its body, for the record kinds
+/// the `mcap` crate parses from the summary or that we parse in a linear scan. The crate sizes
+/// its buffers from these prefixes before checking them (a 4 GB allocation from a 40-byte file
+/// was found by fuzzing), so untrusted records are validated here first.
+fn lengths_ok(opcode: u8, body: &[u8]) -> bool {
+    let mut pos = 0usize;
+    let fixed = |n: usize, pos: &mut usize| -> bool {
+        *pos = pos.saturating_add(n);
+        *pos <= body.len()
+    };
+    let prefixed = |pos: &mut usize| -> bool {
+        let Some(n) = le_u32(body, *pos) else {
+            return false;
+        };
+        *pos = pos.saturating_add(4).saturating_add(n as usize);
+        *pos <= body.len()
+    };
+    // a map<string, string>: byte length, then entries that must each fit inside it
+    let string_map = |pos: &mut usize| -> bool {
+        let Some(n) = le_u32(body, *pos) else {
+            return false;
+        };
+        let end = pos.saturating_add(4).saturating_add(n as usize);
+        if end > body.len() {
+            return false;
+        }
+        let mut p = *pos + 4;
+        while p < end {
+            for _ in 0..2 {
+                let Some(l) = le_u32(body, p) else {
+                    return false;
+                };
+                p = p.saturating_add(4).saturating_add(l as usize);
+                if p > end {
+                    return false;
+                }
+            }
+        }
+        *pos = end;
+        true
+    };
+    match opcode {
+        op::SCHEMA => {
+            fixed(2, &mut pos) && prefixed(&mut pos) && prefixed(&mut pos) && prefixed(&mut pos)
+        }
+        op::CHANNEL => {
+            fixed(4, &mut pos) && prefixed(&mut pos) && prefixed(&mut pos) && string_map(&mut pos)
+        }
+        op::CHUNK_INDEX => {
+            fixed(32, &mut pos) && prefixed(&mut pos) && fixed(8, &mut pos) && prefixed(&mut pos)
+        }
+        op::STATISTICS => fixed(8 + 2 + 16 + 16, &mut pos) && prefixed(&mut pos),
+        op::ATTACHMENT_INDEX => fixed(40, &mut pos) && prefixed(&mut pos) && prefixed(&mut pos),
+        op::METADATA_INDEX => fixed(16, &mut pos) && prefixed(&mut pos),
+        op::METADATA => prefixed(&mut pos) && string_map(&mut pos),
+        _ => true,
+    }
+}
+
+/// Walk the summary section (footer → summary start → footer) and validate its records.
+fn summary_is_sane(src: &Src) -> std::result::Result<(), String> {
+    if src.len < 8 + 9 + 20 + 8 {
+        return Err("the file is too short for a footer".into());
+    }
+    let foot = src
+        .read_at(src.len - 8 - 20, 20)
+        .map_err(|e| e.to_string())?;
+    let start = le_u64(&foot, 0).ok_or("bad footer")?;
+    if start == 0 {
+        return Ok(()); // no summary: the crate returns None without parsing anything
+    }
+    let end = src.len - 8 - 29;
+    let mut pos = start;
+    while pos < end {
+        let h = src.read_at(pos, 9).map_err(|e| e.to_string())?;
+        let len = le_u64(&h, 1).ok_or("bad record header")?;
+        if len > end - pos {
+            return Err(format!("summary record at byte {pos} runs past the footer"));
+        }
+        if matches!(
+            h[0],
+            op::SCHEMA
+                | op::CHANNEL
+                | op::CHUNK_INDEX
+                | op::STATISTICS
+                | op::ATTACHMENT_INDEX
+                | op::METADATA_INDEX
+        ) {
+            let body = src.read_at(pos + 9, len).map_err(|e| e.to_string())?;
+            if !lengths_ok(h[0], &body) {
+                return Err(format!(
+                    "summary record (opcode 0x{:02x}) at byte {pos} is malformed",
+                    h[0]
+                ));
+            }
+        }
+        pos += 9 + len;
+    }
+    Ok(())
+}
+
 fn read_summary(src: &Src) -> std::result::Result<Option<mcap::Summary>, String> {
+    summary_is_sane(src)?;
     let mut f = src.file.try_clone().map_err(|e| e.to_string())?;
     let run = || -> std::result::Result<Option<mcap::Summary>, String> {
         let mut r = SummaryReader::new_with_options(
@@ -523,6 +625,11 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
 }
 
 fn parse<'a>(src: &Src, opcode: u8, body: &'a [u8], pos: u64) -> Result<Record<'a>> {
+    if !lengths_ok(opcode, body) {
+        return Err(src.fmt(format!(
+            "malformed record (opcode 0x{opcode:02x}) at byte {pos}: a length field runs past it"
+        )));
+    }
     match catch_unwind(AssertUnwindSafe(|| mcap::parse_record(opcode, body))) {
         Ok(Ok(r)) => Ok(r),
         Ok(Err(e)) => Err(src.fmt(format!(
