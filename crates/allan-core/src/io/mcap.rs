@@ -1157,6 +1157,27 @@ mod tests {
         ));
     }
 
+    /// Replays the committed fuzz corpus (seeds and the crashes cargo-fuzz found) in `cargo test`.
+    #[test]
+    fn fuzz_corpus_replays_cleanly() {
+        let dir =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus/mcap_read");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            let _ = fuzz_read(&entry.path().to_string_lossy());
+            n += 1;
+        }
+        assert!(
+            n == 0 || n >= 8,
+            "corpus at {} has {n} files",
+            dir.display()
+        );
+        let seed = dir.join("seed-zstd.mcap");
+        if seed.exists() {
+            assert_eq!(fuzz_read(&seed.to_string_lossy()), Ok(12));
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(300))]
         /// Mutation fuzz of the whole MCAP path: flip, overwrite, cut and splice bytes of valid
