@@ -6,6 +6,7 @@
 
 use std::collections::BTreeSet;
 use std::sync::atomic::Ordering::Relaxed;
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
 use allan_core::io::mcap::{self, Catalog, Control, TimeSource};
@@ -38,7 +39,10 @@ fn run<T: Send>(
 ) -> PyResult<T> {
     py.detach(|| {
         std::thread::scope(|s| {
-            let h = s.spawn(|| job(ctl));
+            let (tx, rx) = std::sync::mpsc::channel();
+            let worker = s.spawn(move || {
+                let _ = tx.send(job(ctl));
+            });
             let tick = || {
                 Python::attach(|py| -> PyResult<()> {
                     py.check_signals()?;
@@ -51,20 +55,27 @@ fn run<T: Send>(
                     Ok(())
                 })
             };
-            while !h.is_finished() {
-                std::thread::sleep(Duration::from_millis(100));
-                if let Err(e) = tick() {
-                    ctl.cancel.store(true, Relaxed);
-                    let _ = h.join();
-                    return Err(e);
+            loop {
+                match rx.recv_timeout(Duration::from_millis(100)) {
+                    Ok(out) => {
+                        let out = out.map_err(PyAllanErr)?;
+                        tick()?;
+                        return Ok(out);
+                    }
+                    Err(RecvTimeoutError::Timeout) => {
+                        if let Err(e) = tick() {
+                            ctl.cancel.store(true, Relaxed);
+                            return Err(e); // the scope joins the worker, which stops at the next group
+                        }
+                    }
+                    Err(RecvTimeoutError::Disconnected) => {
+                        let _ = worker.join(); // absorb the panic here, not in the scope
+                        return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                            "allanrs worker panicked",
+                        ));
+                    }
                 }
             }
-            let out = h.join().map_err(|_| {
-                pyo3::exceptions::PyRuntimeError::new_err("allanrs worker panicked")
-            })?;
-            let out = out.map_err(PyAllanErr)?;
-            tick()?;
-            Ok(out)
         })
     })
 }
@@ -183,14 +194,7 @@ pub fn mcap_read<'py>(
         })
         .into());
     }
-    let (c, topic, batch) = on_topic(
-        py,
-        path,
-        topic,
-        time,
-        progress,
-        |c, ids, topic, time, ctl| mcap::read_imu(c, ids, topic, time, ctl),
-    )?;
+    let (c, topic, batch) = on_topic(py, path, topic, time, progress, mcap::read_imu)?;
     let n = batch.len();
     let flat: Vec<f64> = batch.rows.into_iter().flatten().collect();
     let data = numpy::ndarray::Array2::from_shape_vec((n, 6), flat)
