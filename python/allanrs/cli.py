@@ -160,18 +160,25 @@ def readoff_kalibr(res: AllanResult) -> dict[str, Any]:
     return out
 
 
+def _human_duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
 def stage_kalibr(a: Analysis) -> None:
     """Kalibr values: from the fitted model when available, else the labelled read-off."""
     kal = getattr(a.model, "kalibr", None)
     a.kalibr = kal() if callable(kal) else readoff_kalibr(a.result)
-    for ax, v in a.kalibr.get("axes", {}).items():
-        if not v.get("K_identified", True):
-            need = 40 * v.get("tau_min_s", a.result.tau[-1])  # τ up to 10·τ_min under the L/4 stop rule
-            a.warnings.append(
-                f"{ax}: no +1/2 (rate random walk) region: K is an upper bound read at "
-                f"τ = {v['K_tau_range_s'][1]:.3g} s; "
-                f"record longer (≈ {need / 3600:.1f} h or more) to identify it"
-            )
+    short = {ax: v for ax, v in a.kalibr.get("axes", {}).items() if not v.get("K_identified", True)}
+    if short:
+        need = 40 * max(v.get("tau_min_s", a.result.tau[-1]) for v in short.values())  # τ to 10·τ_min at L/4
+        a.warnings.append(
+            f"no +1/2 (rate random walk) region on {', '.join(short)}: K there is an upper bound read at the "
+            f"longest τ ({a.result.tau[-1]:.3g} s); record at least {_human_duration(need)} to identify it"
+        )
     st = a.stamps or {}
     if st.get("n_backwards") or st.get("n_duplicates"):
         a.warnings.append(
@@ -182,6 +189,12 @@ def stage_kalibr(a: Analysis) -> None:
         a.warnings.append(
             f"timestamps: {st['n_gaps']} gap(s) longer than 1.5 × the median interval "
             f"(max {st['max_dt_ns'] / 1e6:.3g} ms)"
+        )
+    med = st.get("median_dt_ns") or 0
+    if med > 0 and st.get("min_dt_ns") is not None and 0 < st["min_dt_ns"] < 0.8 * med:
+        a.warnings.append(
+            f"jittery clock: intervals from {st['min_dt_ns'] / 1e6:.4g} to {st['max_dt_ns'] / 1e6:.4g} ms "
+            f"(median {med / 1e6:.4g} ms); consider --time header or resampling"
         )
     if a.source.get("truncated"):
         a.warnings.append(f"file truncated: {a.source['truncated']}")
@@ -335,6 +348,11 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     truth = a.source.get("truth")
     if truth:
         print("  (example truth: gyro N 2.0e-4, K 2.0e-5; accel N 1.5e-3, K 1.0e-4)")
+    suggest = getattr(a.comparison, "suggest", None)
+    if callable(suggest):
+        ranked = suggest()
+        if ranked:
+            print(f"suggested missing effect: {ranked[0]}")
     for w in a.warnings:
         print(f"warning: {w}")
     print("wrote " + ", ".join(str(p) for p in paths))
@@ -410,7 +428,7 @@ def _info(args: argparse.Namespace) -> int:
         return 0
     for t in imu_topics:
         with aio.progress_bar(not args.quiet, t) as cb:
-            st = aio._core.mcap_stamps(str(path), topic=t, time=args.time, progress=cb)
+            st = aio._core.mcap_read(str(path), topic=t, time=args.time, output="stamps", progress=cb)
         print(f"  {t} timing ({args.time}): {_fmt_stamps(st)}")
     return 0
 

@@ -240,7 +240,109 @@ pub fn catalog(path: &str) -> Result<Catalog> {
     Ok(c)
 }
 
+/// Check that every length-prefixed field of a record fits inside its body, for the record kinds
+/// the `mcap` crate parses from the summary or that we parse in a linear scan. The crate sizes
+/// its buffers from these prefixes before checking them (a 4 GB allocation from a 40-byte file
+/// was found by fuzzing), so untrusted records are validated here first.
+fn lengths_ok(opcode: u8, body: &[u8]) -> bool {
+    let mut pos = 0usize;
+    let fixed = |n: usize, pos: &mut usize| -> bool {
+        *pos = pos.saturating_add(n);
+        *pos <= body.len()
+    };
+    let prefixed = |pos: &mut usize| -> bool {
+        let Some(n) = le_u32(body, *pos) else {
+            return false;
+        };
+        *pos = pos.saturating_add(4).saturating_add(n as usize);
+        *pos <= body.len()
+    };
+    // a map<string, string>: byte length, then entries that must each fit inside it
+    let string_map = |pos: &mut usize| -> bool {
+        let Some(n) = le_u32(body, *pos) else {
+            return false;
+        };
+        let end = pos.saturating_add(4).saturating_add(n as usize);
+        if end > body.len() {
+            return false;
+        }
+        let mut p = *pos + 4;
+        while p < end {
+            for _ in 0..2 {
+                let Some(l) = le_u32(body, p) else {
+                    return false;
+                };
+                p = p.saturating_add(4).saturating_add(l as usize);
+                if p > end {
+                    return false;
+                }
+            }
+        }
+        *pos = end;
+        true
+    };
+    match opcode {
+        op::SCHEMA => {
+            fixed(2, &mut pos) && prefixed(&mut pos) && prefixed(&mut pos) && prefixed(&mut pos)
+        }
+        op::CHANNEL => {
+            fixed(4, &mut pos) && prefixed(&mut pos) && prefixed(&mut pos) && string_map(&mut pos)
+        }
+        op::CHUNK_INDEX => {
+            fixed(32, &mut pos) && prefixed(&mut pos) && fixed(8, &mut pos) && prefixed(&mut pos)
+        }
+        op::STATISTICS => fixed(8 + 2 + 16 + 16, &mut pos) && prefixed(&mut pos),
+        op::ATTACHMENT_INDEX => fixed(40, &mut pos) && prefixed(&mut pos) && prefixed(&mut pos),
+        op::METADATA_INDEX => fixed(16, &mut pos) && prefixed(&mut pos),
+        op::METADATA => prefixed(&mut pos) && string_map(&mut pos),
+        _ => true,
+    }
+}
+
+/// Walk the summary section (footer → summary start → footer) and validate its records.
+fn summary_is_sane(src: &Src) -> std::result::Result<(), String> {
+    if src.len < 8 + 9 + 20 + 8 {
+        return Err("the file is too short for a footer".into());
+    }
+    let foot = src
+        .read_at(src.len - 8 - 20, 20)
+        .map_err(|e| e.to_string())?;
+    let start = le_u64(&foot, 0).ok_or("bad footer")?;
+    if start == 0 {
+        return Ok(()); // no summary: the crate returns None without parsing anything
+    }
+    let end = src.len - 8 - 29;
+    let mut pos = start;
+    while pos < end {
+        let h = src.read_at(pos, 9).map_err(|e| e.to_string())?;
+        let len = le_u64(&h, 1).ok_or("bad record header")?;
+        if len > end - pos {
+            return Err(format!("summary record at byte {pos} runs past the footer"));
+        }
+        if matches!(
+            h[0],
+            op::SCHEMA
+                | op::CHANNEL
+                | op::CHUNK_INDEX
+                | op::STATISTICS
+                | op::ATTACHMENT_INDEX
+                | op::METADATA_INDEX
+        ) {
+            let body = src.read_at(pos + 9, len).map_err(|e| e.to_string())?;
+            if !lengths_ok(h[0], &body) {
+                return Err(format!(
+                    "summary record (opcode 0x{:02x}) at byte {pos} is malformed",
+                    h[0]
+                ));
+            }
+        }
+        pos += 9 + len;
+    }
+    Ok(())
+}
+
 fn read_summary(src: &Src) -> std::result::Result<Option<mcap::Summary>, String> {
+    summary_is_sane(src)?;
     let mut f = src.file.try_clone().map_err(|e| e.to_string())?;
     let run = || -> std::result::Result<Option<mcap::Summary>, String> {
         let mut r = SummaryReader::new_with_options(
@@ -273,6 +375,14 @@ fn from_summary(src: &Src, s: &mcap::Summary) -> std::result::Result<Catalog, St
         .ok_or("the summary has no statistics record")?;
     if s.chunk_indexes.is_empty() {
         return Err("the summary has no chunk index".into());
+    }
+    if stats
+        .channel_message_counts
+        .keys()
+        .any(|id| !s.channels.contains_key(id))
+        || (s.channels.is_empty() && stats.message_count > 0)
+    {
+        return Err("the summary does not repeat every channel record".into());
     }
     let mut blocks = Vec::with_capacity(s.chunk_indexes.len());
     let mut compressions = BTreeMap::new();
@@ -515,6 +625,11 @@ fn linear_catalog(src: &Src) -> Result<Catalog> {
 }
 
 fn parse<'a>(src: &Src, opcode: u8, body: &'a [u8], pos: u64) -> Result<Record<'a>> {
+    if !lengths_ok(opcode, body) {
+        return Err(src.fmt(format!(
+            "malformed record (opcode 0x{opcode:02x}) at byte {pos}: a length field runs past it"
+        )));
+    }
     match catch_unwind(AssertUnwindSafe(|| mcap::parse_record(opcode, body))) {
         Ok(Ok(r)) => Ok(r),
         Ok(Err(e)) => Err(src.fmt(format!(
@@ -916,7 +1031,9 @@ pub fn read_imu(
     time: TimeSource,
     ctl: &Control,
 ) -> Result<ImuBatch> {
-    let n = usize::try_from(message_count(cat, ids)).unwrap_or(0);
+    // The count comes from the file (statistics record): pre-size only within what the file can
+    // hold (an Imu message record takes at least 16 bytes even when compressed), never trust it.
+    let n = usize::try_from(message_count(cat, ids).min(cat.file_bytes / 16)).unwrap_or(0);
     let mut all = ImuBatch {
         t_ns: Vec::with_capacity(n),
         rows: Vec::with_capacity(n),
@@ -1038,6 +1155,27 @@ mod tests {
             read_imu(&cat, &ids, &topic, TimeSource::Header, &ctl),
             Err(AllanError::Cancelled)
         ));
+    }
+
+    /// Replays the committed fuzz corpus (seeds and the crashes cargo-fuzz found) in `cargo test`.
+    #[test]
+    fn fuzz_corpus_replays_cleanly() {
+        let dir =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus/mcap_read");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            let _ = fuzz_read(&entry.path().to_string_lossy());
+            n += 1;
+        }
+        assert!(
+            n == 0 || n >= 8,
+            "corpus at {} has {n} files",
+            dir.display()
+        );
+        let seed = dir.join("seed-zstd.mcap");
+        if seed.exists() {
+            assert_eq!(fuzz_read(&seed.to_string_lossy()), Ok(12));
+        }
     }
 
     proptest! {
