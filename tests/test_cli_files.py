@@ -57,12 +57,12 @@ def test_analyze_mcap_writes_all_outputs(capsys, bag: Path, tmp_path: Path) -> N
     assert doc["kalibr"]["units"]["gyroscope_random_walk"] == "rad/s^2/sqrt(Hz)"
     assert doc["timing"]["stamps"]["n"] == 20_000
     yml = (tmp_path / "imu.yaml").read_text()
-    assert "READ-OFF" in yml and "rostopic: /imu/data" in yml and "update_rate: 200" in yml
+    assert "METHOD: weighted fit" in yml and "rostopic: /imu/data" in yml and "update_rate: 200" in yml
     n_true = 0.01 / np.sqrt(200.0)
     val = float(re.search(r"^gyroscope_noise_density: (\S+)", yml, re.M).group(1))
     assert val == pytest.approx(n_true, rel=0.03)
     csv = np.loadtxt(tmp_path / "allan.csv", delimiter=",", skiprows=1)
-    assert csv.shape[1] == 3 + 6
+    assert csv.shape[1] == 3 + 6 + 2 * 6  # τ, m, n_pairs, ADEV and the CI bounds of six axes
 
 
 def test_analyze_in_memory_matches_streaming(capsys, bag: Path, tmp_path: Path) -> None:
@@ -70,7 +70,10 @@ def test_analyze_in_memory_matches_streaming(capsys, bag: Path, tmp_path: Path) 
     run(capsys, "analyze", str(bag), "--out", str(tmp_path / "m"), "-q", "--in-memory")
     a = np.loadtxt(tmp_path / "s" / "allan.csv", delimiter=",", skiprows=1)
     b = np.loadtxt(tmp_path / "m" / "allan.csv", delimiter=",", skiprows=1)
-    np.testing.assert_allclose(a, b, rtol=1e-8)
+    # τ, m, n_pairs and the six ADEV columns are the same estimator; the CI columns differ by
+    # design: the stream keeps no phase buffer and identifies the noise type from the curve's slope.
+    np.testing.assert_allclose(a[:, :9], b[:, :9], rtol=1e-8)
+    assert a.shape == b.shape
 
 
 def test_analyze_npz_and_csv(capsys, tmp_path: Path) -> None:

@@ -4,7 +4,23 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["AllanError", "__version__", "candidate_changes", "check_timing", "diagnose_constants", "fit_curve", "mcap_catalog", "mcap_read", "mcap_stamps", "mcap_stream_oadev", "model_avar", "oadev", "rank_curve", "resample", "simulate", "strapdown_windows"]
+__all__ = [
+    "AllanError",
+    "__version__",
+    "candidate_changes",
+    "check_timing",
+    "diagnose_constants",
+    "fit_curve",
+    "mcap_catalog",
+    "mcap_read",
+    "mcap_stream_oadev",
+    "model_avar",
+    "oadev",
+    "rank_curve",
+    "resample",
+    "simulate",
+    "strapdown_windows",
+]
 
 __version__: str
 
@@ -80,6 +96,7 @@ def mcap_stream_oadev(
     taus_name: str,
     n_taus: int,
     stop_ratio: float,
+    confidence: float | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]: ...
 def strapdown_windows(

@@ -21,10 +21,12 @@ from typing import Any
 
 import numpy as np
 
+from . import analysis
 from . import io as aio
 from ._core import __version__
+from .drift import budget, predict
 from .estimate import adev
-from .examples import white_plus_random_walk
+from .examples import static_imu_with_drift
 from .exceptions import AllanError
 from .result import AllanResult
 
@@ -66,6 +68,7 @@ class Analysis:
     timing: Any = None
     model: Any = None
     comparison: Any = None
+    axes: list[analysis.AxisAnalysis] = field(default_factory=list)
     kalibr: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
 
@@ -78,9 +81,14 @@ def stage_read_and_adev(args: argparse.Namespace) -> Analysis:
     """Read the input and compute the ADEV (streaming for MCAP, in memory otherwise)."""
     name, n_taus = args.taus
     if args.example:
-        rec = white_plus_random_walk()
-        res = adev(rec.samples, rec.fs, taus=name, n_taus=n_taus, axes=rec.axes, units=rec.units)
-        src = {"format": "example", "truth": rec.truth, "duration_s": rec.samples.shape[0] / rec.fs}
+        ex = static_imu_with_drift()
+        res = adev(ex.samples, ex.fs, taus=name, n_taus=n_taus, axes=ex.axes, units=ex.units)
+        src = {
+            "format": "example",
+            "description": ex.description,
+            "truth": ex.truth,
+            "duration_s": ex.samples.shape[0] / ex.fs,
+        }
         return Analysis(result=res, source=src)
     path = Path(args.file)
     if path.suffix.lower() == ".mcap" and not args.in_memory:
@@ -107,14 +115,14 @@ def stage_timing(rec: aio.ImuRecording) -> Analysis:
 
 
 def stage_fit(a: Analysis, terms: str) -> None:
-    """Fit the noise model (``allanrs.fit``) and compare/suggest, when installed."""
-    fit = _optional("fit")
-    if fit is None:
-        return
-    kw = {} if terms == "auto" else {"terms": [t.strip() for t in terms.split(",") if t.strip()]}
-    a.model = fit(a.result, **kw)
-    if hasattr(a.model, "compare"):
-        a.comparison = a.model.compare(a.result)
+    """Per axis: fit, compare with the measurement, and (``--terms auto``) add what is missing."""
+    if terms == "auto":
+        a.axes = analysis.analyze_axes(a.result)
+    else:
+        chosen = [t.strip() for t in terms.split(",") if t.strip()]
+        a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
+    a.model = [x.final for x in a.axes]
+    a.comparison = a.axes
 
 
 def readoff_kalibr(res: AllanResult) -> dict[str, Any]:
@@ -170,8 +178,11 @@ def _human_duration(seconds: float) -> str:
 
 def stage_kalibr(a: Analysis) -> None:
     """Kalibr values: from the fitted model when available, else the labelled read-off."""
-    kal = getattr(a.model, "kalibr", None)
-    a.kalibr = kal() if callable(kal) else readoff_kalibr(a.result)
+    if a.axes:
+        a.kalibr = analysis.kalibr(a.axes, a.result)
+        a.warnings.extend(a.kalibr.pop("warnings", []))
+    else:
+        a.kalibr = readoff_kalibr(a.result)
     short = {ax: v for ax, v in a.kalibr.get("axes", {}).items() if not v.get("K_identified", True)}
     if short:
         need = 40 * max(v.get("tau_min_s", a.result.tau[-1]) for v in short.values())  # τ to 10·τ_min at L/4
@@ -280,10 +291,20 @@ def write_yaml(a: Analysis, path: Path) -> None:
         ]
     else:
         lines.append(f"# METHOD: {k.get('method', 'fitted noise model')}")
+    combine = "rms" if a.axes else "mean"
     lines.append(
-        "# Value used per field: the mean of the three axes (the largest is in result.json). Per axis:"
+        f"# Value used per field: the {combine} of the sensor's three axes "
+        "(the largest is in result.json). Per axis:"
     )
     for ax, v in k.get("axes", {}).items():
+        if "terms" in v:  # fitted model
+            note = " (no +1/2 region: 1σ upper bound)" if v["K_upper_bound"] else f" ± {v['K_sigma']:.2g}"
+            lines.append(
+                f"#   {ax:8s} N = {v['N']:.4e} ± {v['N_sigma']:.2g} ({v['N_from']})  K = {v['K']:.4e}{note}"
+                f"  B = {v['B']:.3e} (not in Kalibr)  model {'+'.join(v['terms'])}, "
+                f"{'consistent' if v['consistent'] else 'INCONSISTENT'} (p = {v['p_value']:.2g})"
+            )
+            continue
         note = "" if v.get("K_identified", True) else " (no +1/2 region: upper bound)"
         lines.append(
             f"#   {ax:8s} N = {v['N']:.4e} {v['unit']}/sqrt(Hz) "
@@ -312,12 +333,8 @@ def write_outputs(a: Analysis, out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "allan.csv", out / "allan.png", out / "result.json", out / "imu.yaml"]
     write_csv(a.result, paths[0])
-    plot_compare = None
-    plot_mod = _optional("plot")
-    if a.model is not None and plot_mod is not None:
-        plot_compare = getattr(plot_mod, "compare", None)
-    if plot_compare is not None:
-        plot_compare(a.result, [a.model], path=str(paths[1]))
+    if a.axes:
+        analysis.figure(a.result, a.axes, path=str(paths[1]))
     else:
         a.result.plot(path=str(paths[1]))
     write_json(a, paths[2])
@@ -345,17 +362,29 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     ):
         if key in k:
             print(f"  {key}: {k[key]:.4e}")
-    truth = a.source.get("truth")
-    if truth:
-        print("  (example truth: gyro N 2.0e-4, K 2.0e-5; accel N 1.5e-3, K 1.0e-4)")
-    suggest = getattr(a.comparison, "suggest", None)
-    if callable(suggest):
-        ranked = suggest()
-        if ranked:
-            print(f"suggested missing effect: {ranked[0]}")
+    if a.source.get("description"):
+        print(f"  (example: {a.source['description']})")
+    if a.axes:
+        print("noise model per axis (fit → compare → what is missing → refit):")
+        for x in a.axes:
+            print("  " + x.summary().replace("\n", "\n  "))
+        line = drift_budget(a.axes)
+        if line:
+            print(line)
     for w in a.warnings:
         print(f"warning: {w}")
     print("wrote " + ", ".join(str(p) for p in paths))
+
+
+def drift_budget(axes: list[analysis.AxisAnalysis]) -> str | None:
+    """The dead-reckoning budget line from the fitted accel x and gyro y models (THEORY.md §6)."""
+    by = {x.axis: x.final for x in axes}
+    acc, gyr = by.get("accel_x"), by.get("gyro_y")
+    if acc is None:
+        return None
+    return (
+        budget(predict(acc, gyr)) + " (from the fitted accel_x" + (" and gyro_y" if gyr else "") + " models)"
+    )
 
 
 def _analyze(args: argparse.Namespace) -> int:

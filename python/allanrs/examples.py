@@ -22,6 +22,42 @@ class ExampleRecording:
     truth: dict[str, dict[str, float]]
     axes: tuple[str, ...] = IMU_AXES
     units: tuple[str, ...] = IMU_UNITS
+    description: str = ""
+
+
+GYRO_TRUTH = {"white": 1.7e-4, "flicker": 1.0e-5, "rrw": 2.0e-6, "ramp": 3.0e-7}
+ACCEL_TRUTH = {"white": 2.0e-3, "flicker": 1.0e-4, "rrw": 3.0e-5}
+
+
+def static_imu_with_drift(duration_s: float = 7200.0, fs: float = 100.0, seed: int = 11) -> ExampleRecording:
+    """Two hours of a still six-axis MEMS IMU whose gyro bias drifts with temperature.
+
+    Gyro (rad/s): N = 1.7e-4 rad/√s, B = 1e-5 rad/s, K = 2e-6 rad/s/√s, plus a hidden rate ramp
+    R = 3e-7 rad/s² (a slow thermal drift, as the seed paper saw before its heater settled).
+    Accel (m/s²): N = 2e-3 m/s/√s, B = 1e-4 m/s², K = 3e-5 m/s²/√s, gravity on z, nothing hidden.
+    Generated exactly by :func:`allanrs.simulate` (seeded), so the true values are known.
+
+    Examples
+    --------
+    >>> from allanrs.examples import static_imu_with_drift
+    >>> rec = static_imu_with_drift(duration_s=60.0)
+    >>> rec.samples.shape, rec.truth["gyro_x"]["ramp"]
+    ((6000, 6), 3e-07)
+    """
+    from .simulation import simulate
+
+    specs = [dict(GYRO_TRUTH)] * 3 + [dict(ACCEL_TRUTH)] * 2 + [{**ACCEL_TRUTH, "bias": 9.80665}]
+    samples = simulate(specs, fs, duration_s, seed=seed)
+    truth = {a: dict(GYRO_TRUTH if a.startswith("gyro") else ACCEL_TRUTH) for a in IMU_AXES}
+    return ExampleRecording(
+        samples=samples,
+        fs=fs,
+        truth=truth,
+        description=(
+            f"{duration_s / 3600:g} h at {fs:g} Hz; gyro white+flicker+rrw plus a hidden thermal ramp "
+            f"R = {GYRO_TRUTH['ramp']:g} rad/s^2; accel white+flicker+rrw, nothing hidden"
+        ),
+    )
 
 
 def white_plus_random_walk(duration_s: float = 300.0, fs: float = 1000.0, seed: int = 7) -> ExampleRecording:

@@ -49,6 +49,8 @@ def drift(prediction: Any = None, measurement: Any = None, path: str | None = No
     from ._plot_drift import drift_figure
 
     return drift_figure(prediction, measurement, path)
+
+
 def _finish(fig: Figure, path: str | None) -> Figure:
     """Save ``fig`` to ``path`` (format by extension) and close it, when a path is given."""
     if path is not None:

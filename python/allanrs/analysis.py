@@ -1,0 +1,275 @@
+"""The whole-recording analysis: per axis fit → compare → suggest → refit, Kalibr values, figure.
+
+This is what ``allanrs-cli analyze`` runs; it composes :func:`allanrs.fit`,
+:meth:`NoiseModel.compare` and :meth:`Comparison.suggest` and adds nothing numerical of its own.
+
+>>> import allanrs as ar
+>>> x = ar.simulate({"white": 1.7e-4, "rrw": 2e-6, "ramp": 3e-7}, fs=100.0, duration=7200.0, seed=11)
+>>> res = ar.adev(x, 100.0, n_taus=50, axes=["gyro_z"], units=["rad/s"])
+>>> (a,) = ar.analysis.analyze_axes(res, terms=["white", "rrw"])
+>>> a.added, a.final_comparison.consistent
+(['ramp'], True)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, cast
+
+import numpy as np
+
+from .exceptions import AllanError
+from .model import NoiseModel, fit
+from .result import AllanResult
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from .diagnose import Comparison, Suggestion
+
+BASE_TERMS = ("white", "flicker", "rrw")
+KALIBR_UNITS = {
+    "gyroscope_noise_density": "rad/s/sqrt(Hz)",
+    "gyroscope_random_walk": "rad/s^2/sqrt(Hz)",
+    "accelerometer_noise_density": "m/s^2/sqrt(Hz)",
+    "accelerometer_random_walk": "m/s^3/sqrt(Hz)",
+}
+SENSOR_PREFIX = {"rad/s": "gyroscope", "m/s^2": "accelerometer"}
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class AxisAnalysis:
+    """The diagnosis of one axis: the first model, what was missing, the final model.
+
+    ``steps`` holds one :class:`Suggestion` per round (at most ``max_additions`` terms are added,
+    each only when the diagnosis calls it significant); ``added`` lists the terms that were added.
+    """
+
+    axis: str
+    unit: str
+    first: NoiseModel
+    first_comparison: Comparison
+    final: NoiseModel
+    final_comparison: Comparison
+    steps: tuple[Suggestion, ...] = ()
+    added: list[str] = field(default_factory=list)
+
+    @property
+    def last_suggestion(self) -> Suggestion | None:
+        """The last diagnosis made (None when the first model was consistent)."""
+        return self.steps[-1] if self.steps else None
+
+    def summary(self) -> str:
+        """Plain lines: the fit before, what was added and why, the fit after (or what remains)."""
+        head = f"{self.axis}: {'+'.join(self.first.terms)} {self.first_comparison._summary()}"
+        lines = [head]
+        for s in self.steps:
+            if s.best is not None and s.best.term in self.added:
+                lines.append(f"  missing: {s.best.name} (ΔIC {s.best.delta_ic:.1f}) — {s.best.meaning}")
+            else:
+                lines.append(f"  {s.message}")
+            lines.extend(f"  hint: {h}" for h in s.hints)
+        if self.added:
+            lines.append(f"  after: {'+'.join(self.final.terms)} {self.final_comparison._summary()}")
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-Python copy (for result.json)."""
+        return {
+            "axis": self.axis,
+            "unit": self.unit,
+            "first_model": self.first.to_dict(),
+            "first_comparison": self.first_comparison.to_dict(),
+            "suggestions": [s.to_dict() for s in self.steps],
+            "added": list(self.added),
+            "final_model": self.final.to_dict(),
+            "final_comparison": self.final_comparison.to_dict(),
+        }
+
+    def __repr__(self) -> str:
+        return self.summary()
+
+
+def analyze_axes(
+    result: AllanResult,
+    terms: Sequence[str] | None = None,
+    *,
+    max_additions: int = 2,
+) -> list[AxisAnalysis]:
+    """Fit ``terms`` to every axis, then let the diagnosis add what is missing.
+
+    Parameters
+    ----------
+    result : AllanResult
+        With confidence intervals (the default of :func:`allanrs.adev`).
+    terms : sequence of str, optional
+        First model; default white + flicker + rrw (N, B, K).
+    max_additions : int
+        Largest number of terms added per axis. A term (or the band-limited-white refinement)
+        is added only when :meth:`Comparison.suggest` finds it significant.
+
+    Returns
+    -------
+    list of AxisAnalysis
+        One per axis, in the result's order.
+    """
+    base = tuple(terms) if terms is not None else BASE_TERMS
+    if int(max_additions) < 0:
+        raise AllanError(f"`max_additions` must be >= 0, got {max_additions!r}")
+    out = []
+    for name in result.axes:
+        res = result.axis(name)
+        first = cast(NoiseModel, fit(res, terms=list(base)))  # one axis -> one NoiseModel
+        cmp = first.compare(res)
+        model, final_cmp, steps, added = first, cmp, [], []
+        for _ in range(int(max_additions)):
+            if final_cmp.consistent:
+                break
+            sug = final_cmp.suggest()
+            steps.append(sug)
+            best = sug.best
+            if best is None or not best.significant:
+                break
+            model, final_cmp = best.model, best.comparison
+            added.append(best.name)
+        out.append(AxisAnalysis(name, res.units[0], first, cmp, model, final_cmp, tuple(steps), added))
+    return out
+
+
+def _white_density(m: NoiseModel) -> tuple[float, float, str]:
+    """N (and its sigma) of a model; for band-limited white, the low-frequency level σ√(2Tc)."""
+    p, s = m.params, m.sigmas
+    if "white" in p:
+        return p["white"], s.get("white", math.nan), "white"
+    if "gauss_markov_sigma" in p:
+        sig, tc = p["gauss_markov_sigma"], p["gauss_markov_tau"]
+        return (
+            sig * math.sqrt(2 * tc),
+            math.nan,
+            f"band-limited white (corner {1 / (2 * math.pi * tc):.3g} Hz)",
+        )
+    return 0.0, math.nan, "none"
+
+
+def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, Any]:
+    """Kalibr fields from the final models: per sensor the rms over its axes, per axis the detail.
+
+    A rate random walk the data do not support (fitted at zero) is replaced by its one-sigma
+    upper bound and flagged, and the warning says how long a recording would resolve it.
+    """
+    per_axis: dict[str, dict[str, Any]] = {}
+    warnings: list[str] = []
+    for a in analyses:
+        m = a.final
+        n, n_sig, n_from = _white_density(m)
+        k = float(m.params.get("rrw", 0.0))
+        k_sig = float(m.sigmas.get("rrw", math.nan))
+        k_bound = "rrw" in m.fit_info.get("at_zero", ()) or k == 0.0
+        if k_bound:
+            k = k_sig if math.isfinite(k_sig) and k_sig > 0 else float(result.axis(a.axis).adev[-1])
+        per_axis[a.axis] = {
+            "unit": a.unit,
+            "N": n,
+            "N_sigma": n_sig,
+            "N_from": n_from,
+            "K": k,
+            "K_sigma": k_sig,
+            "K_upper_bound": k_bound,
+            "B": float(m.params.get("flicker", 0.0)),
+            "terms": m.terms,
+            "consistent": a.final_comparison.consistent,
+            "p_value": a.final_comparison.p_value,
+        }
+    out: dict[str, Any] = {
+        "method": "weighted fit of the diagnosed noise model (allanrs.fit + compare/suggest)",
+        "axes": per_axis,
+    }
+    for unit, sensor in SENSOR_PREFIX.items():
+        axes = [ax for ax, v in per_axis.items() if v["unit"] == unit]
+        if not axes:
+            continue
+        out[f"{sensor}_noise_density"] = float(np.sqrt(np.mean([per_axis[x]["N"] ** 2 for x in axes])))
+        out[f"{sensor}_random_walk"] = float(np.sqrt(np.mean([per_axis[x]["K"] ** 2 for x in axes])))
+        out[f"{sensor}_noise_density_max"] = max(per_axis[x]["N"] for x in axes)
+        out[f"{sensor}_random_walk_max"] = max(per_axis[x]["K"] for x in axes)
+        bounded = [x for x in axes if per_axis[x]["K_upper_bound"]]
+        if bounded:
+            warnings.append(_short_for_k(bounded, per_axis, result))
+    out["warnings"] = warnings
+    return out
+
+
+def _short_for_k(axes: list[str], per_axis: dict[str, dict[str, Any]], result: AllanResult) -> str:
+    """Teach what to do when K is not resolved: its +1/2 slope only shows at τ beyond the longest
+    usable τ (about L/4), and that grows only with the recording length."""
+    have = result.n_samples / result.fs
+    return (
+        f"K (rate random walk) not resolved on {', '.join(axes)}: no +1/2 region up to the longest "
+        f"τ = {result.tau[-1]:.4g} s of this {_human(have)} recording, so the value used is K's 1σ upper "
+        f"bound; record at least {_human(4 * have)} (the longest usable τ grows with the length) to "
+        "measure it"
+    )
+
+
+def _human(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+def figure(result: AllanResult, analyses: Sequence[AxisAnalysis], path: str | None = None) -> Figure:
+    """Per sensor (unit): ADEV with CI band, final model and its terms, residual panel (±2 band,
+    significant misfit ranges of the final model shaded). Saved to ``path`` when given."""
+    from .plot import _finish, _pyplot
+
+    plt = _pyplot()
+    groups: dict[str, list[AxisAnalysis]] = {}
+    for a in analyses:
+        groups.setdefault(a.unit, []).append(a)
+    fig, axs = plt.subplots(
+        2,
+        len(groups),
+        figsize=(6.4 * len(groups), 7.0),
+        squeeze=False,
+        sharex="col",
+        gridspec_kw={"height_ratios": [2.2, 1]},
+        layout="constrained",
+    )
+    tau = result.tau
+    for col, (unit, items) in enumerate(groups.items()):
+        top, bottom = axs[0, col], axs[1, col]
+        for i, a in enumerate(items):
+            c = f"C{i}"
+            one = result.axis(a.axis)
+            top.loglog(tau, one.adev, "o", ms=2.5, color=c, label=f"{a.axis} measured")
+            if one.ci_low is not None and one.ci_high is not None:
+                top.fill_between(tau, one.ci_low, one.ci_high, color=c, alpha=0.15, lw=0)
+            top.loglog(
+                tau, a.final.adev(tau), "-", color=c, lw=1.2, label=f"{a.axis} {'+'.join(a.final.terms)}"
+            )
+            if i == 0:
+                for term, avar in a.final.components(tau).items():
+                    if np.any(avar > 0):
+                        top.loglog(tau, np.sqrt(np.where(avar > 0, avar, np.nan)), ":", color=c, lw=0.8)
+                        k = int(np.nanargmax(avar))
+                        top.annotate(term, (tau[k], math.sqrt(avar[k])), fontsize=7, color=c)
+            cmp = a.final_comparison
+            bottom.semilogx(cmp.result.tau, cmp.residual, ".-", ms=3, lw=0.6, color=c)
+            for r in cmp.ranges:
+                if r.significant:
+                    bottom.axvspan(r.tau_lo, r.tau_hi, color=c, alpha=0.15, lw=0)
+                    top.axvspan(r.tau_lo, r.tau_hi, color=c, alpha=0.08, lw=0)
+        bottom.axhspan(-2, 2, color="0.85", zorder=0)
+        bottom.axhline(0, color="0.4", lw=0.6)
+        top.set_ylabel(rf"$\sigma(\tau)$ [{unit}]" if unit else r"$\sigma(\tau)$")
+        top.set_title({"rad/s": "gyroscope", "m/s^2": "accelerometer"}.get(unit, unit or "axes"))
+        top.grid(True, which="both", ls=":", lw=0.5)
+        top.legend(fontsize="x-small", ncol=2)
+        bottom.set_xlabel(r"$\tau$ [s]")
+        bottom.set_ylabel("residual [σ]")
+        bottom.grid(True, which="both", ls=":", lw=0.5)
+    return _finish(fig, path)
