@@ -207,13 +207,14 @@ def _short_for_k(axes: list[str], per_axis: dict[str, dict[str, Any]], result: A
     have = result.n_samples / result.fs
     return (
         f"K (rate random walk) not resolved on {', '.join(axes)}: no +1/2 region up to the longest "
-        f"τ = {result.tau[-1]:.4g} s of this {_human(have)} recording, so the value used is K's 1σ upper "
-        f"bound; record at least {_human(4 * have)} (the longest usable τ grows with the length) to "
-        "measure it"
+        f"τ = {result.tau[-1]:.4g} s of this {human_duration(have)} recording, so the value used is "
+        f"K's 1σ upper bound; record at least {human_duration(4 * have)} (the longest usable τ grows "
+        "with the length) to measure it"
     )
 
 
-def _human(seconds: float) -> str:
+def human_duration(seconds: float) -> str:
+    """``"45 s"``, ``"25 min"``, ``"8.0 h"``."""
     if seconds < 120:
         return f"{seconds:.0f} s"
     if seconds < 7200:

@@ -168,14 +168,6 @@ def readoff_kalibr(res: AllanResult) -> dict[str, Any]:
     return out
 
 
-def _human_duration(seconds: float) -> str:
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 7200:
-        return f"{seconds / 60:.0f} min"
-    return f"{seconds / 3600:.1f} h"
-
-
 def stage_kalibr(a: Analysis) -> None:
     """Kalibr values: from the fitted model when available, else the labelled read-off."""
     if a.axes:
@@ -188,7 +180,8 @@ def stage_kalibr(a: Analysis) -> None:
         need = 40 * max(v.get("tau_min_s", a.result.tau[-1]) for v in short.values())  # τ to 10·τ_min at L/4
         a.warnings.append(
             f"no +1/2 (rate random walk) region on {', '.join(short)}: K there is an upper bound read at the "
-            f"longest τ ({a.result.tau[-1]:.3g} s); record at least {_human_duration(need)} to identify it"
+            f"longest τ ({a.result.tau[-1]:.3g} s); record at least {analysis.human_duration(need)} "
+            "to identify it"
         )
     st = a.stamps or {}
     if st.get("n_backwards") or st.get("n_duplicates"):

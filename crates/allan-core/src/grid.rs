@@ -217,33 +217,15 @@ mod tests {
 
     #[test]
     fn explicit_rounds_sorts_dedups_and_rejects() {
-        let ms = cluster_sizes(
-            &TauGrid::Explicit(vec![0.3, 0.1, 0.104]),
-            100,
-            10.0,
-            Convention::Nist,
-            4.0,
-        );
-        assert_eq!(ms.unwrap(), vec![1, 3]);
-        let bad = cluster_sizes(
-            &TauGrid::Explicit(vec![51.0]),
-            100,
-            1.0,
-            Convention::Nist,
-            4.0,
-        );
+        let explicit = |taus: Vec<f64>, fs: f64| {
+            cluster_sizes(&TauGrid::Explicit(taus), 100, fs, Convention::Nist, 4.0)
+        };
+        assert_eq!(explicit(vec![0.3, 0.1, 0.104], 10.0).unwrap(), vec![1, 3]);
         assert!(matches!(
-            bad,
+            explicit(vec![51.0], 1.0),
             Err(AllanError::TauOutOfRange { m_max: 50, .. })
         ));
-        let zero = cluster_sizes(
-            &TauGrid::Explicit(vec![0.01]),
-            100,
-            1.0,
-            Convention::Nist,
-            4.0,
-        );
-        assert!(zero.is_err());
+        assert!(explicit(vec![0.01], 1.0).is_err());
     }
 
     #[test]

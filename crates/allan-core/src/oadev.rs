@@ -154,16 +154,39 @@ pub fn oadev<T: Sample>(axes: &[Series<'_, T>], fs: f64, opts: &Options) -> Resu
         }
     }
     let tau = m.iter().map(|&mi| mi as f64 * tau0).collect();
-    Ok(Oadev {
+    Ok(Oadev::unbroken(
         m,
         tau,
         n_terms,
         avar,
-        n_rate_samples: l,
+        l,
         alpha,
         alpha_carried,
-        segment_lengths: vec![l],
-    })
+    ))
+}
+
+impl Oadev {
+    /// The result of one unbroken record of `l` rate samples.
+    pub fn unbroken(
+        m: Vec<usize>,
+        tau: Vec<f64>,
+        n_terms: Vec<usize>,
+        avar: Vec<Vec<f64>>,
+        l: usize,
+        alpha: Vec<Vec<i32>>,
+        alpha_carried: Vec<usize>,
+    ) -> Self {
+        Self {
+            m,
+            tau,
+            n_terms,
+            avar,
+            n_rate_samples: l,
+            alpha,
+            alpha_carried,
+            segment_lengths: vec![l],
+        }
+    }
 }
 
 /// Terms summed at cluster size `m`: overlapping `L − 2m + 1` (or `L − 2m`), non-overlapping `⌊L/m⌋ − 1`.

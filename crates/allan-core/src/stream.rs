@@ -210,16 +210,7 @@ impl StreamOadev {
             .map(|a| crate::noise_id::alphas_from_slope(&tau, a))
             .collect();
         let k = self.axes.len();
-        Ok(Oadev {
-            m,
-            tau,
-            n_terms,
-            avar,
-            n_rate_samples: l,
-            alpha,
-            alpha_carried: vec![0; k],
-            segment_lengths: vec![l],
-        })
+        Ok(Oadev::unbroken(m, tau, n_terms, avar, l, alpha, vec![0; k]))
     }
 }
 

@@ -5,7 +5,7 @@
 //! $\tilde\Delta = \operatorname{median}\{\Delta_i > 0\}$:
 //!
 //! * gap: $\Delta_i > g\,\tilde\Delta$ (default $g = 1.5$, §5.3 step 3); missing samples
-//!   $\operatorname{round}(\Delta_i/\tilde\Delta) - 1$, missing time $\Delta_i - \tilde\Delta$;
+//!   $\operatorname{round}(\Delta_i/\tilde\Delta) - 1$ (ties to even, as numpy), missing time $\Delta_i - \tilde\Delta$;
 //! * burst interval: $0 < \Delta_i < b\,\tilde\Delta$ (default $b = 0.5$); a burst is a run of them;
 //! * duplicate: $\Delta_i = 0$; out-of-order: $\Delta_i < 0$;
 //! * jitter: standard deviation of the regular intervals $0 < \Delta_i \le g\tilde\Delta$, and
@@ -444,7 +444,7 @@ impl Pass {
         self.dt_min = self.dt_min.min(dt);
         // round(dt/median) is 1 for every non-gap interval (dt <= 1.5·median), at least 1 always
         let steps = if dt > self.gap_thr {
-            (dt / self.median).round().max(1.0)
+            (dt / self.median).round_ties_even().max(1.0)
         } else {
             1.0
         };
