@@ -328,6 +328,32 @@ pub struct Resampler<S: Stamp> {
     w: f64,
     bridge_sum: f64,
     report: ResampleReport,
+    /// Which fast paths to take (tests compare them with each other and the general path).
+    fast_paths: FastPaths,
+    /// A non-finite sample value was read (chunks whose values were not validated upfront).
+    nonfinite_seen: bool,
+}
+
+/// Which fast paths a [`Resampler`] takes; always `Run` outside tests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FastPaths {
+    /// [`Resampler::fast_run`] over runs, then [`Resampler::fast_regular`] per sample.
+    Run,
+    /// [`Resampler::fast_regular`] per sample only (the path before `fast_run` existed).
+    #[cfg(test)]
+    PerSample,
+    /// The general path only.
+    #[cfg(test)]
+    None,
+}
+
+/// What [`Resampler::validate_chunk`] checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Validate {
+    /// Shapes, finite stamps and finite values.
+    All,
+    /// Shapes only: the stamps were validated and the values are checked as they are read.
+    Shapes,
 }
 
 /// Weight of the newest rate in the local mean used to fill short gaps (about 16 samples).
@@ -374,6 +400,8 @@ impl<S: Stamp> Resampler<S> {
             w: 0.0,
             bridge_sum: 0.0,
             report: ResampleReport::default(),
+            fast_paths: FastPaths::Run,
+            nonfinite_seen: false,
         })
     }
 
@@ -405,6 +433,12 @@ impl<S: Stamp> Resampler<S> {
         samples: &[Series<'_, T>],
         out: &mut ResampleOutput,
     ) -> Result<()> {
+        self.validate_dt(t, dt)?;
+        self.push_inner(t, Some(dt), samples, out)
+    }
+
+    /// One finite interval > 0 per stamp.
+    fn validate_dt(&self, t: &[S], dt: &[f64]) -> Result<()> {
         if dt.len() != t.len() {
             return Err(AllanError::InvalidParameter {
                 name: "dt",
@@ -425,7 +459,7 @@ impl<S: Stamp> Resampler<S> {
                 ),
             });
         }
-        self.push_inner(t, Some(dt), samples, out)
+        Ok(())
     }
 
     fn push_inner<T: Sample>(
@@ -435,27 +469,196 @@ impl<S: Stamp> Resampler<S> {
         samples: &[Series<'_, T>],
         out: &mut ResampleOutput,
     ) -> Result<()> {
-        self.validate_chunk(t, samples, out)?;
+        self.validate_chunk(t, samples, out, Validate::All)?;
+        self.push_checked(t, dt, samples, out)
+    }
+
+    /// The per-sample loop over a validated chunk. Runs of regular samples go through
+    /// [`Resampler::fast_run`] (state in registers), the rest sample by sample.
+    fn push_checked<T: Sample>(
+        &mut self,
+        t: &[S],
+        dt: Option<&[f64]>,
+        samples: &[Series<'_, T>],
+        out: &mut ResampleOutput,
+    ) -> Result<()> {
         let scale = self.opts.unit.scale();
         let Some(&first) = t.first() else {
             return Ok(());
         };
         let origin = *self.origin.get_or_insert(first);
         let mut vals = vec![0.0; self.k];
-        let fast = dt.is_none()
+        #[cfg(test)]
+        let allowed = self.fast_paths != FastPaths::None;
+        #[cfg(not(test))]
+        let allowed = true;
+        let fast = allowed
+            && dt.is_none()
             && self.opts.time_base == ResampleTimeBase::Timestamps
             && self.opts.sampling != Sampling::Point;
-        for (i, &ti) in t.iter().enumerate() {
-            let ts = ti.seconds_since(origin, scale);
+        let mut i = 0;
+        while i < t.len() {
+            if fast && self.fast_paths == FastPaths::Run {
+                let n = match self.k {
+                    1 => self.fast_run::<1, T>(t, i, origin, samples, out),
+                    2 => self.fast_run::<2, T>(t, i, origin, samples, out),
+                    3 => self.fast_run::<3, T>(t, i, origin, samples, out),
+                    6 => self.fast_run::<6, T>(t, i, origin, samples, out),
+                    _ => 0,
+                };
+                i += n;
+                self.index += n;
+                if i == t.len() {
+                    break;
+                }
+            }
+            let ts = t[i].seconds_since(origin, scale);
             if !(fast && self.fast_regular(ts, samples, i, out)) {
                 for (v, s) in vals.iter_mut().zip(samples) {
                     *v = s.get(i);
+                    self.nonfinite_seen |= !v.is_finite();
                 }
                 self.sample(ts, dt.map(|d| d[i]), &vals, out)?;
             }
             self.index += 1;
+            i += 1;
         }
         Ok(())
+    }
+
+    /// [`Resampler::fast_regular`] over a run of samples `t[i0..]` for `K` axes, with the
+    /// state in locals (registers) instead of `self`: the same operations in the same order,
+    /// so the rows and the report are bit-for-bit those of the per-sample path. Stops before
+    /// the first sample that path would not take; returns the number of samples consumed.
+    #[inline(never)]
+    fn fast_run<const K: usize, T: Sample>(
+        &mut self,
+        t: &[S],
+        i0: usize,
+        origin: S,
+        samples: &[Series<'_, T>],
+        out: &mut ResampleOutput,
+    ) -> usize {
+        let (p, last) = (&self.pending, &self.last);
+        if !(p.active && last.active && p.count == 1 && p.own_dt.is_none()) {
+            return 0;
+        }
+        let Some(seg) = self.seg.as_mut() else {
+            return 0;
+        };
+        // the per-sample path starts at max(a, covered); it must be a
+        if seg.covered > last.t_eff || samples.len() != K || seg.acc.len() != K {
+            return 0;
+        }
+        let scale = self.opts.unit.scale();
+        let (step, fs, gap) = (self.step, self.opts.fs, self.opts.gap_threshold_s);
+        let delta = self.opts.sampling == Sampling::Delta;
+        let cols: [Series<'_, T>; K] = std::array::from_fn(|j| samples[j]);
+        let load = |v: &[f64]| -> [f64; K] { std::array::from_fn(|j| v[j]) };
+        let (mut pv, mut lval, mut lrate) = (load(&p.sum), load(&last.value), load(&last.rate));
+        let (mut ema, mut d2, mut acc) = (load(&self.ema), load(&self.d2), load(&seg.acc));
+        let mut pt = p.t;
+        let mut a = last.t_eff;
+        let mut prev = last.regular_dt;
+        let mut linv = last.inv_dt;
+        let mut ema_ready = self.ema_ready;
+        let (mut cell, mut emitted) = (seg.cell, seg.emitted);
+        let (mut w, mut bridge) = (self.w, self.bridge_sum);
+        let (mut n_out, mut same_count) = (0usize, 0usize);
+        let mut finite = true;
+        let mut i = i0;
+        while i < t.len() {
+            let ts = t[i].seconds_since(origin, scale);
+            let b = pt;
+            let dte = b - a;
+            if !(ts > pt) || dte > gap {
+                break;
+            }
+            let cell_end = seg.origin + (cell + 1.0) * step;
+            let emit = b >= cell_end;
+            if emit && b >= seg.origin + (cell + 2.0) * step {
+                break;
+            }
+            let inv = 1.0 / dte;
+            let (w1, w2) = if emit {
+                (cell_end - a, b - cell_end)
+            } else {
+                (b - a, 0.0)
+            };
+            if emit {
+                if cell_end < b {
+                    bridge += (cell_end - a) * (b - cell_end) * inv;
+                }
+                if emitted == 0 {
+                    out.segment_starts.push(out.values.len() / out.k);
+                }
+            }
+            let mut same = true;
+            for j in 0..K {
+                let v = pv[j];
+                same &= lval[j] == v;
+                let r = if delta { v * inv } else { v };
+                if prev.is_some() {
+                    let d = r - lrate[j];
+                    d2[j] += d * d;
+                }
+                ema[j] = if ema_ready {
+                    ema[j] + EMA_WEIGHT * (r - ema[j])
+                } else {
+                    r
+                };
+                acc[j] += r * w1;
+                if emit {
+                    out.values.push(acc[j] * fs);
+                    acc[j] = r * w2;
+                }
+                lval[j] = v;
+                lrate[j] = r;
+                pv[j] = cols[j].get(i);
+                finite &= pv[j].is_finite();
+            }
+            if prev.is_some() {
+                w += linv + inv;
+            }
+            if emit {
+                emitted += 1;
+                cell += 1.0;
+                n_out += 1;
+            }
+            ema_ready = true;
+            same_count += usize::from(same);
+            a = b;
+            prev = Some(dte);
+            linv = inv;
+            pt = ts;
+            i += 1;
+        }
+        let n = i - i0;
+        self.nonfinite_seen |= !finite;
+        if n > 0 {
+            seg.cell = cell;
+            seg.emitted = emitted;
+            seg.covered = a;
+            seg.acc.copy_from_slice(&acc);
+            self.pending.sum.copy_from_slice(&pv);
+            self.pending.first.copy_from_slice(&pv);
+            self.pending.t = pt;
+            self.last.value.copy_from_slice(&lval);
+            self.last.rate.copy_from_slice(&lrate);
+            self.last.t_raw = a;
+            self.last.t_eff = a;
+            self.last.regular_dt = prev;
+            self.last.inv_dt = linv;
+            self.ema.copy_from_slice(&ema);
+            self.d2.copy_from_slice(&d2);
+            self.ema_ready = ema_ready;
+            self.w = w;
+            self.bridge_sum = bridge;
+            self.report.n_out += n_out;
+            self.report.repeated_payloads += same_count;
+            self.report.n_in += n;
+        }
+        n
     }
 
     /// The common case in one fused pass: the pending sample (single, no `dt`) ends a regular
@@ -537,6 +740,7 @@ impl<S: Stamp> Resampler<S> {
             self.last.rate[j] = r;
             // the new sample becomes pending
             let y = samples[j].get(i);
+            self.nonfinite_seen |= !y.is_finite();
             self.pending.first[j] = y;
             self.pending.sum[j] = y;
         }
@@ -593,6 +797,7 @@ impl<S: Stamp> Resampler<S> {
         t: &[S],
         samples: &[Series<'_, T>],
         out: &ResampleOutput,
+        what: Validate,
     ) -> Result<()> {
         if samples.len() != self.k || out.k != self.k {
             return Err(AllanError::InvalidParameter {
@@ -613,6 +818,9 @@ impl<S: Stamp> Resampler<S> {
                     s.len()
                 ),
             });
+        }
+        if what == Validate::Shapes {
+            return Ok(());
         }
         if let Some(i) = t.iter().position(|v| !v.is_finite_stamp()) {
             let count = t.iter().filter(|v| !v.is_finite_stamp()).count();
@@ -974,16 +1182,35 @@ pub fn resample<S: Stamp, T: Sample>(
 ) -> Result<(ResampleOutput, ResampleReport)> {
     crate::timing::validate_stamps(t)?;
     let mut rs = Resampler::new(*opts, samples.len())?;
+    resample_with(&mut rs, t, dt, samples, opts)
+}
+
+/// [`resample`] on a given resampler (tests switch its fast paths off). The stamps are
+/// validated by the caller; the values are checked for finiteness as they are read (one pass
+/// over them, not two), and on failure the exact error of the upfront check is reported.
+fn resample_with<S: Stamp, T: Sample>(
+    rs: &mut Resampler<S>,
+    t: &[S],
+    dt: Option<&[f64]>,
+    samples: &[Series<'_, T>],
+    opts: &ResampleOptions,
+) -> Result<(ResampleOutput, ResampleReport)> {
     let mut out = ResampleOutput::new(samples.len());
     // one allocation for the expected rows (growth by doubling would copy and re-fault pages)
     let span = t[t.len() - 1].seconds_since(t[0], opts.unit.scale()).abs();
     let rows = (span * opts.fs).min(4.0 * t.len() as f64 + 16.0) as usize + 4;
     out.values.reserve(rows * samples.len());
-    match dt {
-        Some(d) => rs.push_with_dt(t, d, samples, &mut out)?,
-        None => rs.push(t, samples, &mut out)?,
+    if let Some(d) = dt {
+        rs.validate_dt(t, d)?;
     }
-    let report = rs.finish(&mut out);
+    rs.validate_chunk(t, samples, &out, Validate::Shapes)?;
+    rs.push_checked(t, dt, samples, &mut out)?;
+    if rs.nonfinite_seen {
+        for (axis, s) in samples.iter().enumerate() {
+            s.check_finite(axis)?;
+        }
+    }
+    let report = rs.clone().finish(&mut out);
     Ok((out, report))
 }
 
@@ -1257,6 +1484,151 @@ mod tests {
         (0..rows)
             .map(|j| (theta(g0 + (j + 1) as f64 / fs) - theta(g0 + j as f64 / fs)) * fs)
             .collect()
+    }
+
+    /// Whole-array resampling with the fast paths on and off.
+    fn both_paths(
+        t: &[f64],
+        cols: &[Series<'_, f64>],
+        opts: &ResampleOptions,
+    ) -> [Result<(ResampleOutput, ResampleReport)>; 3] {
+        [FastPaths::Run, FastPaths::PerSample, FastPaths::None].map(|fast| {
+            let mut rs = Resampler::new(*opts, cols.len())?;
+            rs.fast_paths = fast;
+            resample_with(&mut rs, t, None, cols, opts)
+        })
+    }
+
+    /// Same shape, segments and counts; every float within a few ulps (relative 1e-13).
+    fn same_to_rounding(
+        a: &(ResampleOutput, ResampleReport),
+        b: &(ResampleOutput, ResampleReport),
+    ) -> bool {
+        let close = |x: f64, y: f64| {
+            (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-13 * (1.0 + x.abs().max(y.abs()))
+        };
+        let (ra, rb) = (&a.1, &b.1);
+        let counts = |r: &ResampleReport| {
+            [
+                r.n_in,
+                r.n_out,
+                r.n_segments,
+                r.duplicates_dropped,
+                r.duplicates_merged,
+                r.out_of_order_dropped,
+                r.out_of_order_splits,
+                r.gaps_filled,
+                r.gaps_split,
+                r.increments_replaced,
+                r.repeated_payloads,
+            ]
+        };
+        let floats = |r: &ResampleReport| {
+            let mut v = vec![
+                r.filled_time_s,
+                r.split_time_s,
+                r.discarded_time_s,
+                r.bridge_var_s,
+            ];
+            v.extend(&r.white_psd);
+            v
+        };
+        a.0.k == b.0.k
+            && a.0.segment_starts == b.0.segment_starts
+            && a.0.values.len() == b.0.values.len()
+            && a.0
+                .values
+                .iter()
+                .zip(&b.0.values)
+                .all(|(&x, &y)| close(x, y))
+            && counts(ra) == counts(rb)
+            && floats(ra).len() == floats(rb).len()
+            && floats(ra).iter().zip(floats(rb)).all(|(&x, y)| close(x, y))
+    }
+
+    #[test]
+    fn non_finite_value_found_while_reading_gives_the_upfront_error() {
+        let t: Vec<f64> = (0..50).map(|i| i as f64).collect();
+        let mut y = vec![1.0; 100];
+        y[71] = f64::INFINITY; // axis 1, row 35
+        y[91] = f64::NAN; // axis 1, row 45
+        let cols = [0, 1].map(|j| Series::strided(&y, j, 2, 50).unwrap());
+        for r in both_paths(&t, &cols, &ResampleOptions::at_rate(1.0)) {
+            let e = r.unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    AllanError::NonFinite {
+                        count: 2,
+                        first_index: 35,
+                        axis: 1
+                    }
+                ),
+                "{e:?}"
+            );
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// The run fast path gives bit-for-bit the rows and report of the general per-sample
+        /// path, on jittered stamps with gaps, long gaps, repeats and backward steps.
+        #[test]
+        fn fast_path_equals_general_path(
+            kinds in proptest::collection::vec(0u8..40, 3..600),
+            jit in proptest::collection::vec(-0.3..0.3f64, 600),
+            vals in proptest::collection::vec(-5.0..5.0f64, 600 * 6),
+            k_sel in 0usize..5,
+            fs_out in 0.3..3.0f64,
+            delta in proptest::bool::ANY,
+            order in 0u8..2,
+        ) {
+            let k = [1, 2, 3, 4, 6][k_sel];
+            let n = kinds.len();
+            let mut t = Vec::with_capacity(n);
+            let mut acc = 100.0;
+            for (i, &c) in kinds.iter().enumerate() {
+                acc += match c {
+                    0 => 0.0,               // repeated stamp
+                    1 => -0.7,              // backward step
+                    2 => 2.0 + jit[i],      // short gap (filled)
+                    3 => 9.0,               // long gap (split)
+                    _ => 1.0 + jit[i],      // regular, ±30 % jitter
+                };
+                t.push(acc);
+            }
+            let y = &vals[..n * k];
+            let cols: Vec<Series<'_, f64>> =
+                (0..k).map(|j| Series::strided(y, j, k, n).unwrap()).collect();
+            let mut opts = ResampleOptions::at_rate(fs_out);
+            opts.input_dt_s = 1.0;
+            opts.gap_threshold_s = 1.5;
+            opts.split_gap_s = 5.0;
+            opts.sampling = if delta { Sampling::Delta } else { Sampling::Average };
+            opts.out_of_order = if order == 0 { OrderPolicy::Split } else { OrderPolicy::Drop };
+            let [run, per_sample, general] = both_paths(&t, &cols, &opts);
+            let (run, per_sample, general) = (run.unwrap(), per_sample.unwrap(), general.unwrap());
+            // the run path repeats the per-sample fast path's arithmetic: bit for bit
+            // (NaN-aware report comparison: white_psd / bridge_var_s are NaN without data)
+            proptest::prop_assert_eq!(&run.0, &per_sample.0);
+            proptest::prop_assert_eq!(format!("{:?}", run.1), format!("{:?}", per_sample.1));
+            // against the general path: same rows, segments and counts; values to rounding
+            // (the fast paths multiply by 1/Δ where the general path divides by Δ)
+            proptest::prop_assert!(same_to_rounding(&run, &general), "{:?}\n{:?}", run, general);
+            // streaming through push() in chunks takes the same paths
+            let mut rs = Resampler::<f64>::new(opts, k).unwrap();
+            let mut out = ResampleOutput::new(k);
+            for lo in (0..n).step_by(37) {
+                let hi = (lo + 37).min(n);
+                let c: Vec<Series<'_, f64>> = (0..k)
+                    .map(|j| Series::strided(&y[lo * k..hi * k], j, k, hi - lo).unwrap())
+                    .collect();
+                rs.push(&t[lo..hi], &c, &mut out).unwrap();
+            }
+            let rep = rs.finish(&mut out);
+            proptest::prop_assert_eq!(&out, &run.0);
+            proptest::prop_assert_eq!(format!("{rep:?}"), format!("{:?}", run.1));
+        }
     }
 
     proptest::proptest! {
