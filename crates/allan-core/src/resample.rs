@@ -571,7 +571,8 @@ impl<S: Stamp> Resampler<S> {
             let ts = t[i].seconds_since(origin, scale);
             let b = pt;
             let dte = b - a;
-            if !(ts > pt) || dte > gap {
+            // stamps are finite (validated), so `<=` is "not later"
+            if ts <= pt || dte > gap {
                 break;
             }
             let cell_end = seg.origin + (cell + 1.0) * step;
