@@ -39,6 +39,13 @@
 //! [`Resampler`] consumes successive chunks (a streaming reader can feed it message by message)
 //! and appends uniform rows and segment starts to a [`ResampleOutput`]; [`resample`] runs it on
 //! whole arrays.
+//!
+//! **Cost.** Runs of regular samples (later stamp, no gap, at most one cell boundary in the
+//! interval, no `dt`, timestamps time base, averages or increments) take a loop with the state
+//! in registers (`fast_run`, 1, 2, 3 or 6 axes) or a per-sample shortcut (`fast_regular`, other
+//! axis counts); both multiply by `1/Δ` where the general path divides, so they agree with it
+//! to rounding and with each other bit for bit (tested). [`resample`] checks the stamps once
+//! and the values for NaN/inf as it reads them.
 
 use crate::error::{AllanError, Result};
 use crate::series::{Sample, Series};
@@ -416,7 +423,7 @@ impl<S: Stamp> Resampler<S> {
         samples: &[Series<'_, T>],
         out: &mut ResampleOutput,
     ) -> Result<()> {
-        self.push_inner(t, None, samples, out)
+        self.push_inner(t, None, samples, out, Validate::All)
     }
 
     /// As [`Resampler::push`], with the integration interval `dt[i]` (s) of each sample
@@ -434,7 +441,7 @@ impl<S: Stamp> Resampler<S> {
         out: &mut ResampleOutput,
     ) -> Result<()> {
         self.validate_dt(t, dt)?;
-        self.push_inner(t, Some(dt), samples, out)
+        self.push_inner(t, Some(dt), samples, out, Validate::All)
     }
 
     /// One finite interval > 0 per stamp.
@@ -462,26 +469,17 @@ impl<S: Stamp> Resampler<S> {
         Ok(())
     }
 
+    /// Validate a chunk (`what`), then the per-sample loop. Runs of regular samples go
+    /// through [`Resampler::fast_run`] (state in registers), the rest sample by sample.
     fn push_inner<T: Sample>(
         &mut self,
         t: &[S],
         dt: Option<&[f64]>,
         samples: &[Series<'_, T>],
         out: &mut ResampleOutput,
+        what: Validate,
     ) -> Result<()> {
-        self.validate_chunk(t, samples, out, Validate::All)?;
-        self.push_checked(t, dt, samples, out)
-    }
-
-    /// The per-sample loop over a validated chunk. Runs of regular samples go through
-    /// [`Resampler::fast_run`] (state in registers), the rest sample by sample.
-    fn push_checked<T: Sample>(
-        &mut self,
-        t: &[S],
-        dt: Option<&[f64]>,
-        samples: &[Series<'_, T>],
-        out: &mut ResampleOutput,
-    ) -> Result<()> {
+        self.validate_chunk(t, samples, out, what)?;
         let scale = self.opts.unit.scale();
         let Some(&first) = t.first() else {
             return Ok(());
@@ -575,20 +573,13 @@ impl<S: Stamp> Resampler<S> {
             if ts <= pt || dte > gap {
                 break;
             }
-            let cell_end = seg.origin + (cell + 1.0) * step;
-            let emit = b >= cell_end;
-            if emit && b >= seg.origin + (cell + 2.0) * step {
+            let Some(c) = crossing(seg.origin, cell, step, a, b) else {
                 break;
-            }
-            let inv = 1.0 / dte;
-            let (w1, w2) = if emit {
-                (cell_end - a, b - cell_end)
-            } else {
-                (b - a, 0.0)
             };
+            let (emit, inv, w1, w2) = (c.emit, c.inv, c.w1, c.w2);
             if emit {
-                if cell_end < b {
-                    bridge += (cell_end - a) * (b - cell_end) * inv;
+                if let Some(term) = c.bridge {
+                    bridge += term;
                 }
                 if emitted == 0 {
                     out.segment_starts.push(out.values.len() / out.k);
@@ -691,24 +682,16 @@ impl<S: Stamp> Resampler<S> {
         if x0 > a {
             return false; // not contiguous with what came before: the general path decides
         }
-        let cell_end = seg.origin + (seg.cell + 1.0) * step;
-        let emit = b >= cell_end;
-        if emit && b >= seg.origin + (seg.cell + 2.0) * step {
+        // x0 == a: the same weights as the general loop's from max(a, covered)
+        let Some(cross) = crossing(seg.origin, seg.cell, step, a, b) else {
             return false; // more than one boundary: the general loop
-        }
-        let inv = 1.0 / dte;
-        let (w1, w2) = if emit {
-            (cell_end - x0, b - cell_end)
-        } else {
-            (b - x0, 0.0)
         };
-        if emit {
-            if cell_end < b {
-                self.bridge_sum += (cell_end - a) * (b - cell_end) * inv;
-            }
-            if seg.emitted == 0 {
-                out.segment_starts.push(out.values.len() / out.k);
-            }
+        let Crossing {
+            emit, inv, w1, w2, ..
+        } = cross;
+        self.bridge_sum += cross.bridge.unwrap_or(0.0);
+        if emit && seg.emitted == 0 {
+            out.segment_starts.push(out.values.len() / out.k);
         }
         let delta = self.opts.sampling == Sampling::Delta;
         let prev = last.regular_dt;
@@ -1161,6 +1144,45 @@ impl<S: Stamp> Resampler<S> {
     }
 }
 
+/// How a regular interval `[a, b]` meets the open cell `cell` of a grid from `origin` with
+/// spacing `step`.
+struct Crossing {
+    /// `b` reaches the cell's end: the cell is complete.
+    emit: bool,
+    /// `1 / (b − a)`.
+    inv: f64,
+    /// Length of `[a, b]` inside the open cell.
+    w1: f64,
+    /// Length of `[a, b]` inside the next cell (0 without `emit`).
+    w2: f64,
+    /// Brownian-bridge variance at the crossed grid point, when strictly inside `(a, b)`.
+    bridge: Option<f64>,
+}
+
+/// `None` when `[a, b]` crosses more than one cell boundary (the general loop handles it).
+#[inline(always)]
+fn crossing(origin: f64, cell: f64, step: f64, a: f64, b: f64) -> Option<Crossing> {
+    let cell_end = origin + (cell + 1.0) * step;
+    let emit = b >= cell_end;
+    if emit && b >= origin + (cell + 2.0) * step {
+        return None;
+    }
+    let inv = 1.0 / (b - a);
+    let (w1, w2) = if emit {
+        (cell_end - a, b - cell_end)
+    } else {
+        (b - a, 0.0)
+    };
+    let bridge = (emit && cell_end < b).then_some((cell_end - a) * (b - cell_end) * inv);
+    Some(Crossing {
+        emit,
+        inv,
+        w1,
+        w2,
+        bridge,
+    })
+}
+
 /// `dst[i] = src[i]`, inlined (`copy_from_slice` calls `memcpy`, slow for a few axes).
 #[inline(always)]
 fn copy_into(dst: &mut [f64], src: &[f64]) {
@@ -1204,8 +1226,7 @@ fn resample_with<S: Stamp, T: Sample>(
     if let Some(d) = dt {
         rs.validate_dt(t, d)?;
     }
-    rs.validate_chunk(t, samples, &out, Validate::Shapes)?;
-    rs.push_checked(t, dt, samples, &mut out)?;
+    rs.push_inner(t, dt, samples, &mut out, Validate::Shapes)?;
     if rs.nonfinite_seen {
         for (axis, s) in samples.iter().enumerate() {
             s.check_finite(axis)?;
