@@ -101,17 +101,16 @@ def kalibr_values(path: Path) -> dict[str, float]:
     return vals
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--duration", type=float, default=3600.0)
-    ap.add_argument("--fs", type=float, default=1000.0)
-    ap.add_argument("--repeat", type=int, default=2)
-    args = ap.parse_args()
+def measure(duration: float = 3600.0, fs: float = 1000.0, repeat: int = 2) -> dict:
+    """Generate (or reuse) the MCAP, time both tools (best of ``repeat``), read their Kalibr values.
+
+    Returns ``{"file", "n", "mb", "wall": {tool: s}, "rss_mb": {tool: MB}, "kalibr": {tool: {...}}}``.
+    """
     OUT.mkdir(parents=True, exist_ok=True)
-    bag = OUT / f"imu_{int(args.duration)}s_{int(args.fs)}hz.mcap"
+    bag = OUT / f"imu_{int(duration)}s_{int(fs)}hz.mcap"
     if not bag.exists():
         t0 = time.perf_counter()
-        generate(bag, args.duration, args.fs)
+        generate(bag, duration, fs)
         print(f"generated {bag.name} ({bag.stat().st_size / 1e6:.0f} MB) in {time.perf_counter() - t0:.0f} s")
     bindir = Path(sys.executable).parent
     allanrs_cli = str(bindir / "allanrs-cli")
@@ -140,12 +139,30 @@ def main() -> int:
     res: dict[str, tuple[float, float]] = {}
     for name, (cmd, _) in runs.items():
         best = (float("inf"), 0.0)
-        for _ in range(args.repeat):
+        for _ in range(repeat):
             wall, rss, _log = timed(cmd, OUT)
             best = min(best, (wall, rss))
         res[name] = best
-    n = int(args.duration * args.fs)
-    print(f"file: {bag.name}, {n} Imu messages, {bag.stat().st_size / 1e6:.0f} MB (zstd chunks)")
+    return {
+        "file": bag.name,
+        "n": round(duration * fs),
+        "mb": bag.stat().st_size / 1e6,
+        "wall": {k: v[0] for k, v in res.items()},
+        "rss_mb": {k: v[1] for k, v in res.items()},
+        "kalibr": {k: kalibr_values(p) for k, (_, p) in runs.items()},
+    }
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--duration", type=float, default=3600.0)
+    ap.add_argument("--fs", type=float, default=1000.0)
+    ap.add_argument("--repeat", type=int, default=2)
+    args = ap.parse_args()
+    r = measure(args.duration, args.fs, args.repeat)
+    res = {k: (r["wall"][k], r["rss_mb"][k]) for k in r["wall"]}
+    n = r["n"]
+    print(f"file: {r['file']}, {n} Imu messages, {r['mb']:.0f} MB (zstd chunks)")
     for name, (wall, rss) in res.items():
         print(f"  {name:8s} wall {wall:6.2f} s   peak RSS {rss:7.1f} MB")
     ratio = res["dedrunk"][0] / res["allanrs"][0]
@@ -156,11 +173,11 @@ def main() -> int:
         f"  RSS budget 16 B x fs x tau_max x 6 axes + 64 MB = {budget:.0f} MB (tau_max = {tau_max:.0f} s): "
         f"{'OK' if res['allanrs'][1] <= budget else 'EXCEEDED'}"
     )
-    print(f"  {'field':30s} {'truth':>10s} " + " ".join(f"{k:>18s}" for k in runs))
-    vals = {k: kalibr_values(p) for k, (_, p) in runs.items()}
+    vals = r["kalibr"]
+    print(f"  {'field':30s} {'truth':>10s} " + " ".join(f"{k:>18s}" for k in vals))
     for f, truth in TRUTH.items():
         cells = []
-        for k in runs:
+        for k in vals:
             v = vals[k].get(f)
             cells.append(f"{v:10.4e} ({100 * (v / truth - 1):+5.1f}%)" if v else f"{'-':>18s}")
         print(f"  {f:30s} {truth:10.3e} " + " ".join(cells))

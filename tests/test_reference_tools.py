@@ -33,6 +33,21 @@ def read_csv(path):
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
+def matlab_curve_differences(shared, dataset, imu):
+    """Max relative difference per axis of ``convention="matlab"`` vs the example's curve.
+
+    Returns ``(rel, x, ref, res)``; shared with ``benches/report.py``.
+    """
+    ref = read_csv(shared / "reference" / "matlab_example" / f"{dataset}_matlab_example_adev.csv")
+    x = read_imu(shared / "reference" / imu)
+    m = ref["m"].astype(int)
+    res = ar.adev(x, FS, taus=m / FS, convention="matlab", axes=AXES)
+    assert_array_equal(res.m, m)
+    assert_array_equal(res.n_pairs, ref["n_terms_L_minus_2m"].astype(int))
+    rel = np.array([np.max(np.abs(res.adev[:, j] / ref[f"adev_{a}"] - 1)) for j, a in enumerate(AXES)])
+    return rel, x, ref, res
+
+
 @pytest.mark.parametrize(
     ("dataset", "imu"),
     [
@@ -42,13 +57,8 @@ def read_csv(path):
     ],
 )
 def test_matlab_convention_reproduces_the_mathworks_example(shared, dataset, imu):
-    ref = read_csv(shared / "reference" / "matlab_example" / f"{dataset}_matlab_example_adev.csv")
-    x = read_imu(shared / "reference" / imu)
+    rel, x, ref, res = matlab_curve_differences(shared, dataset, imu)
     m = ref["m"].astype(int)
-    res = ar.adev(x, FS, taus=m / FS, convention="matlab", axes=AXES)
-    assert_array_equal(res.m, m)
-    assert_array_equal(res.n_pairs, ref["n_terms_L_minus_2m"].astype(int))
-    rel = np.array([np.max(np.abs(res.adev[:, j] / ref[f"adev_{a}"] - 1)) for j, a in enumerate(AXES)])
     print(f"{dataset}: max rel. difference per axis {AXES}: {np.array2string(rel, precision=1)}")
     # Axes without a large offset: reproduced to about 1e-12.
     offset_free = [AXES.index(a) for a in AXES if a != "az"]
@@ -82,8 +92,11 @@ def test_matlab_convention_reproduces_the_mathworks_example(shared, dataset, imu
     assert rel[j] < 1e-9
 
 
-@pytest.mark.parametrize("dataset", ["D1_white_rw", "D2_white_rw_flicker"])
-def test_kalibr_allan_overlapping_and_non_overlapping_curves(shared, dataset):
+def kalibr_curve_differences(shared, dataset):
+    """Max relative difference of allanrs vs kalibr's osig and sig2, and whether term counts match.
+
+    Shared with ``benches/report.py``.
+    """
     d = shared / "reference" / "kalibr_allan"
     ref = read_csv(d / f"{dataset}_kalibr_allan_sigmas.csv")
     x = read_imu(d / f"{dataset}_imu.csv.gz")
@@ -94,8 +107,9 @@ def test_kalibr_allan_overlapping_and_non_overlapping_curves(shared, dataset):
     valid_non = um[x.shape[0] // um >= 2]
     non = ar.adev(x, FS, taus=valid_non / FS, estimator="non-overlapping", axes=AXES)
     idx_o = np.searchsorted(um, m)
-    assert_array_equal(over.n_pairs[idx_o], ref["n_terms_osig_derived"][ok].astype(int))
+    counts_match = bool(np.array_equal(over.n_pairs[idx_o], ref["n_terms_osig_derived"][ok].astype(int)))
     worst_o = worst_n = 0.0
+    n_rows_n = 0
     for j, a in enumerate(AXES):
         rel_o = np.abs(over.adev[idx_o, j] / ref[f"{a}_osig"][ok] - 1)
         worst_o = max(worst_o, float(np.nanmax(rel_o)))
@@ -104,7 +118,21 @@ def test_kalibr_allan_overlapping_and_non_overlapping_curves(shared, dataset):
         idx_n = np.searchsorted(valid_non, m[has])
         rel_n = np.abs(non.adev[idx_n, j] / sig2[has] - 1)
         worst_n = max(worst_n, float(rel_n.max()))
-    print(f"{dataset}: max rel. difference vs kalibr osig {worst_o:.2e}, vs sig2 {worst_n:.2e}")
+        n_rows_n = int(has.sum())
+    return {
+        "osig": worst_o,
+        "sig2": worst_n,
+        "counts_match": counts_match,
+        "rows_osig": int(ok.sum()),
+        "rows_sig2": n_rows_n,
+    }
+
+
+@pytest.mark.parametrize("dataset", ["D1_white_rw", "D2_white_rw_flicker"])
+def test_kalibr_allan_overlapping_and_non_overlapping_curves(shared, dataset):
+    r = kalibr_curve_differences(shared, dataset)
+    assert r["counts_match"]
+    print(f"{dataset}: max rel. difference vs kalibr osig {r['osig']:.2e}, vs sig2 {r['sig2']:.2e}")
     # allan.m updates a running mean one sample at a time; its README measures 4.5e-11 vs allantools.
-    assert worst_o < 1e-9
-    assert worst_n < 1e-9
+    assert r["osig"] < 1e-9
+    assert r["sig2"] < 1e-9
