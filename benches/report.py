@@ -3,7 +3,7 @@
 Run (development install with the ``test`` and ``bench`` extras)::
 
     .venv/bin/python benches/report.py            # full: about 10-15 min on 2 cores
-    .venv/bin/python benches/report.py --quick    # shorter inputs (0.5 h array, 10 min MCAP, up to 1e7)
+    .venv/bin/python benches/report.py --quick    # shorter inputs (0.5 h array, MCAP timed once, up to 1e7)
     .venv/bin/python benches/report.py --skip speed,cli,scaling   # agreement only (about 1 min)
 
 Sections: ``agreement`` (kalibr_allan, allan_variance_ros, imu_utils, MathWorks example, allantools; real
@@ -51,7 +51,7 @@ def pct(v: float, truth: float) -> str:
 def table(head: list[str], rows: list[list[str]]) -> list[str]:
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     out += ["| " + " | ".join(r) + " |" for r in rows]
-    return out + [""]
+    return [*out, ""]
 
 
 def rms(v) -> float:
@@ -93,7 +93,9 @@ def section_kalibr(shared: Path) -> list[str]:
                 "yes" if r["counts_match"] else "NO",
             ]
         )
-    out += table(["dataset", "rows (m ≥ 1)", "max rel. diff vs osig", "max rel. diff vs sig2", "N+1−2m"], rows)
+    out += table(
+        ["dataset", "rows (m ≥ 1)", "max rel. diff vs osig", "max rel. diff vs sig2", "N+1−2m"], rows
+    )
     out += [
         "Kalibr parameters. kalibr_allan: its fit on the non-overlapping curve averaged over the three "
         "axes (results JSON). allanrs fit: weighted fit of the overlapping log-grid curve (D1: white + rrw; "
@@ -107,7 +109,10 @@ def section_kalibr(shared: Path) -> list[str]:
         ("gyroscope_noise_density", "gyro", "white"),
         ("gyroscope_random_walk", "gyro", "rrw"),
     ]
-    for ds, terms in (("D1_white_rw", ["white", "rrw"]), ("D2_white_rw_flicker", ["white", "flicker", "rrw"])):
+    for ds, terms in (
+        ("D1_white_rw", ["white", "rrw"]),
+        ("D2_white_rw_flicker", ["white", "flicker", "rrw"]),
+    ):
         kal = json.loads((d / f"{ds}_kalibr_results.json").read_text())["kalibr_parameters_full_precision"]
         x = read_imu(d / f"{ds}_imu.csv.gz")
         res = ar.adev(x, FS, axes=AXES, units=UNITS)
@@ -161,7 +166,13 @@ def section_avros() -> list[str]:
         "`tests/test_model.py`), combined over axes by rms and by max (allan_variance_ros's rule).",
         "",
         *table(
-            ["parameter", "truth (simulator)", "allan_variance_ros", "allanrs fit (rms)", "allanrs fit (max)"],
+            [
+                "parameter",
+                "truth (simulator)",
+                "allan_variance_ros",
+                "allanrs fit (rms)",
+                "allanrs fit (max)",
+            ],
             rows,
         ),
         "allanrs fits the curve allan_variance_ros computed, so the curve's own scatter is shared; the "
@@ -190,8 +201,11 @@ def section_imu_utils(shared: Path) -> list[str]:
         for sensor, short, unit, scale in (("gyr", "gyr", "rad/s", deg_h), ("acc", "acc", "m/s^2", 1.0)):
             tau = np.loadtxt(d / f"data_{s}_{sensor}_t.txt")
             adev = np.column_stack([np.loadtxt(d / f"data_{s}_{sensor}_{a}.txt") for a in "xyz"]) * scale
+            sim = np.column_stack([np.loadtxt(d / f"data_{s}_sim_{sensor}_{a}.txt") for a in "xyz"]) * scale
             res = ar.AllanResult.from_arrays(tau, adev, axes=["x", "y", "z"], units=[unit] * 3)
-            models = ar.fit(res, terms=["quantization", "white", "flicker", "rrw"])
+            models = ar.fit(res, terms=["white", "flicker", "rrw"])
+            misfit_ours = float(np.max(np.abs(models.adev(tau) / adev - 1)))
+            misfit_iu = float(np.max(np.abs(sim / adev - 1)))
             n_ax = [m.params["white"] for m in models]
             b_ax = [m.params["flicker"] for m in models]
             k_ax = [m.params["rrw"] for m in models]
@@ -203,12 +217,14 @@ def section_imu_utils(shared: Path) -> list[str]:
                 [
                     f"{s} {sensor}",
                     f"{iu_n:.4g}",
-                    f"{at1:.4g} ({100 * (at1 / iu_n - 1):+.1f} %)",
+                    f"{at1:.4g} ({100 * (at1 / iu_n - 1):+.0f} %)",
                     f"{rms(n_ax):.4g}",
                     f"{iu_w:.4g}",
-                    f"{floor:.4g} ({100 * (floor / iu_w - 1):+.1f} %)",
+                    f"{floor:.4g} ({100 * (floor / iu_w - 1):+.0f} %)",
                     f"{rms(b_ax):.4g}",
                     f"{rms(k_ax):.3g}",
+                    f"{misfit_iu:.2f}",
+                    f"{misfit_ours:.2f}",
                 ]
             )
     return [
@@ -216,8 +232,8 @@ def section_imu_utils(shared: Path) -> list[str]:
         "",
         "Input: `../shared/data/imu_utils_adev_curves/` (imu_utils's measured ADEV of six IMUs and its "
         "`*_imu_param.yaml`; no truth, the raw bags are not public). allanrs fits imu_utils's curves "
-        "(`AllanResult.from_arrays`, quantization + white + flicker + rrw, no n_pairs so uniform relative "
-        "weights); mean or rms over x, y, z. Units: gyro rad/s…, accel m/s²….",
+        "(`AllanResult.from_arrays`, white + flicker + rrw over the whole curve, no n_pairs so "
+        "uniform relative weights); mean or rms over x, y, z. Units: gyro rad/s…, accel m/s²….",
         "",
         "**Labels.** imu_utils's `gyr_n`/`acc_n` is its fitted ADEV *at τ = 1 s* (≈ N only where white "
         "noise dominates at 1 s), and `gyr_w`/`acc_w` is the *minimum of its fitted curve* — the "
@@ -235,9 +251,18 @@ def section_imu_utils(shared: Path) -> list[str]:
                 "allanrs model min (mean)",
                 "allanrs B (IEEE, rms)",
                 "allanrs K (rms)",
+                "imu_utils max misfit",
+                "allanrs max misfit",
             ],
             rows,
         ),
+        "Misfit = max over τ and axes of |model ADEV / measured ADEV − 1| (imu_utils: its `sim` curve; "
+        "allanrs: the fitted model). **Where the allanrs misfit is large, the allanrs fit failed on that "
+        "curve** (these are real sensors with filter roll-off at short τ and no term counts, so the fit "
+        "runs with uniform relative weights over the whole range); its parameters there are not usable, "
+        "and the table shows it rather than hiding it. imu_utils fits a five-term model with ceres and "
+        "stays within its own misfit column.",
+        "",
     ]
 
 
@@ -251,11 +276,11 @@ def section_matlab(shared: Path) -> list[str]:
     n_true = {"a": tp["accelerometer_noise_density"], "w": tp["gyroscope_noise_density"]}
     k_true = {"a": tp["accelerometer_random_walk"], "w": tp["gyroscope_random_walk"]}
     out = [
-        "### MathWorks example (\"Inertial Sensor Noise Analysis Using Allan Variance\") under GNU Octave",
+        '### MathWorks example ("Inertial Sensor Noise Analysis Using Allan Variance") under GNU Octave',
         "",
         "MATLAB is not available here. What stands in for it: the example's own computing lines (NaveGo's "
         "copy, checked token for token against two other copies) run under GNU Octave 7.3, "
-        "`../shared/reference/matlab_example/` (its README). Curves: `convention=\"matlab\"` on the "
+        '`../shared/reference/matlab_example/` (its README). Curves: `convention="matlab"` on the '
         "example's m grid (L − 2m terms, no mean removal), max relative difference per axis.",
         "",
     ]
@@ -301,7 +326,8 @@ def section_matlab(shared: Path) -> list[str]:
     out += [
         "az carries 9.81 m/s² that the example integrates without removing the mean: there the residual "
         "is the example's own rounding (a numpy transcription of its arithmetic reproduces the file to "
-        "< 1e-12, an independent mean-removed estimator agrees with allanrs; `tests/test_reference_tools.py`).",
+        "< 1e-12, an independent mean-removed estimator agrees with allanrs; "
+        "`tests/test_reference_tools.py`).",
         "",
         "N, K, B: the example's read-off (its results JSON) against the truth (D1/D2: "
         "`kalibr_allan/true_parameters.json`, D3: `D3_true_parameters.json`, same values; B truth = "
@@ -322,7 +348,10 @@ def section_allantools(shared: Path) -> list[str]:
 
     cases = [
         ("D1_white_rw", shared / "reference" / "kalibr_allan" / "D1_white_rw_imu.csv.gz"),
-        ("D3_white_rw_flicker_3h", shared / "reference" / "matlab_example" / "D3_white_rw_flicker_3h_imu.csv.gz"),
+        (
+            "D3_white_rw_flicker_3h",
+            shared / "reference" / "matlab_example" / "D3_white_rw_flicker_3h_imu.csv.gz",
+        ),
     ]
     rows = []
     for ds, path in cases:
@@ -349,7 +378,7 @@ def section_allantools(shared: Path) -> list[str]:
     return [
         "### allantools (Stable32-validated) on the same arrays",
         "",
-        "`allantools.oadev(y, rate=100, data_type=\"freq\", taus=grid)` per axis vs `allanrs.adev(x, 100, "
+        '`allantools.oadev(y, rate=100, data_type="freq", taus=grid)` per axis vs `allanrs.adev(x, 100, '
         "taus=grid)`, compared at the m both produce (the two libraries stop their named grids at different "
         "largest m); all six axes. `all` only on the 12,000-sample D1 (allantools's `all` on 1.08 M samples "
         "would take hours).",
@@ -383,7 +412,8 @@ TOOLS = {
         setup="import allanrs as ar",
         call="ar.adev(x, 1000.0, taus=taus)",
         after=(
-            "t2 = time.perf_counter(); ar.adev(x, 1000.0, taus=taus); info['t_second'] = time.perf_counter() - t2\n"
+            "t2 = time.perf_counter(); ar.adev(x, 1000.0, taus=taus)\n"
+            "info['t_second'] = time.perf_counter() - t2\n"
             "t3 = time.perf_counter(); np.sum(x); info['t_numpy_sum'] = time.perf_counter() - t3\n"
             "info['n_tau'] = int(out.tau.size)"
         ),
@@ -403,7 +433,8 @@ TOOLS = {
     ),
     "allan-variance": dict(
         setup="import allan_variance",
-        call="allan_variance.compute_avar(x, dt=1e-3, tau_min=taus[0], tau_max=taus[-1], n_clusters=len(taus))",
+        call="allan_variance.compute_avar(x, dt=1e-3, tau_min=taus[0], tau_max=taus[-1], "
+        "n_clusters=len(taus))",
         after=(
             "import allanrs as ar\n"
             "tau_o, avar_o = out\n"
@@ -411,20 +442,46 @@ TOOLS = {
             "info['max_rel_vs_allanrs'] = float(np.max(np.abs(np.sqrt(avar_o) / r.adev - 1)))\n"
             "info['n_tau'] = int(len(tau_o))"
         ),
-        what="overlapping AVAR from a cumulative sum (L−2m terms, tau_min..tau_max log grid), 6 axes in one call",
+        what="overlapping AVAR from a cumulative sum (L−2m terms, tau_min..tau_max log grid), "
+        "6 axes in one call",
     ),
     "allan-variance-analyzer": dict(
-        setup="from allan_variance_analyzer import compute_allan_variances  # noqa",
-        call="compute_allan_variances(x, 1000.0, taus)",
-        after="info['n_tau'] = len(taus)",
-        what="see note",
+        setup="from allan_variance_analyzer.statistics import compute_allan_variances",
+        call="compute_allan_variances(x, (np.rint(taus * 1000) + 0.5) / 1000, measure_rate=1000.0)",
+        after=(
+            "import allanrs as ar\n"
+            "r = ar.adev(x, 1000.0, taus=taus)\n"
+            "a = np.sqrt(out)\n"
+            "info['max_rel_vs_allanrs'] = float(np.max(np.abs(a / r.adev - 1)))\n"
+            "sel = (taus >= 0.01) & (taus <= 10)\n"
+            "info['slope_white_ax'] = float(np.polyfit(np.log(taus[sel]), np.log(a[sel, 0]), 1)[0])\n"
+            "info['n_tau'] = len(taus)"
+        ),
+        what="default `overlap=0.5`: see note (not an Allan variance)",
+    ),
+    "allan-variance-analyzer overlap=0": dict(
+        setup="from allan_variance_analyzer.statistics import compute_allan_variances",
+        call="compute_allan_variances(x, (np.rint(taus * 1000) + 0.5) / 1000, measure_rate=1000.0, "
+        "overlap=0)",
+        after=(
+            "import allanrs as ar\n"
+            "r = ar.adev(x, 1000.0, taus=taus, estimator='non-overlapping')\n"
+            "a = np.sqrt(out)\n"
+            "ok = np.isfinite(r.adev[:, 0])\n"
+            "info['max_rel_vs_allanrs'] = float(np.max(np.abs(a[ok] / r.adev[ok] - 1)))\n"
+            "info['n_tau'] = len(taus)"
+        ),
+        what="`overlap=0` (what its `AllanVarianceAnalyzer` class passes): non-overlapping AVAR; "
+        'diff column vs allanrs `estimator="non-overlapping"`',
     ),
 }
 
 
 def speed_child(tool: str, n: int, taus: list[float]) -> dict:
     spec = TOOLS[tool]
-    code = CHILD.format(bench=str(HERE), n=n, taus=taus, setup=spec["setup"], call=spec["call"], after=spec["after"])
+    code = CHILD.format(
+        bench=str(HERE), n=n, taus=taus, setup=spec["setup"], call=spec["call"], after=spec["after"]
+    )
     t0 = time.perf_counter()
     try:
         out = json.loads(run_child(code))
@@ -437,6 +494,7 @@ def speed_child(tool: str, n: int, taus: list[float]) -> dict:
 
 def section_speed(hours: float, tools: list[str]) -> list[str]:
     import allanrs as ar
+
     n = int(hours * 3600 * 1000)
     # the τ grid allanrs picks for n samples (100 log-spaced τ, stop at N/4): computed on a cheap array
     # of the same length so every tool gets exactly the same τ
@@ -449,7 +507,7 @@ def section_speed(hours: float, tools: list[str]) -> list[str]:
     rows = []
     for tool, r in res.items():
         if "error" in r:
-            rows.append([tool, "failed", "—", "—", "—", r["error"][:120]])
+            rows.append([tool, "failed", "—", "—", "—", r["error"][:160].replace("|", "/")])
             continue
         ratio = f"{r['t'] / base['t']:.1f}×" if "t" in base else "—"
         diff = f"{r['max_rel_vs_allanrs']:.1e}" if "max_rel_vs_allanrs" in r else "—"
@@ -458,22 +516,42 @@ def section_speed(hours: float, tools: list[str]) -> list[str]:
                 tool,
                 f"{r['t']:.2f} s",
                 ratio,
-                f"{r['peak'] / 1e6:.0f} MB ({r['peak'] / r['input']:.2f}× input)",
+                f"{r['peak'] / 1e6:.0f} MB = {r['peak'] / r['input']:.2f}× input "
+                f"(+{max(0, r['peak'] - r['before']) / 1e6:.0f} MB in the call)",
                 diff,
                 TOOLS[tool]["what"],
             ]
         )
     out = [
-        "### Array API: six axes × {:g} h × 1 kHz ({} × 6 float64, {:.0f} MB), {} log-spaced τ".format(
-            hours, n, n * 48 / 1e6, len(taus)
-        ),
+        f"### Array API: six axes × {hours:g} h × 1 kHz ({n} × 6 float64, {n * 48 / 1e6:.0f} MB), "
+        f"{len(taus)} log-spaced τ",
         "",
         "Each tool runs in its own fresh interpreter (same generated array, `bench_adev.make`, same τ list): "
         "wall time of one call (the first, cold), peak RSS = `VmHWM` of that child. Ratios are to allanrs "
-        "in this run.",
+        "in this run. allan-variance-analyzer gets periods (m + 0.5)/fs because it truncates period·rate "
+        "to an int (0.029·1000 → 28). allan-variance (nmayorov) picks its own log grid from tau_min, "
+        "tau_max and n_clusters; allanrs is evaluated on that grid for the difference column. It uses "
+        "L − 2m terms (no leading zero phase sample) where allanrs/allantools use N + 1 − 2m, which alone "
+        "gives relative differences of order 1/N.",
         "",
-        *table(["tool", "time", "vs allanrs", "peak RSS", "max rel. diff vs allanrs", "what it computes"], rows),
+        *table(
+            ["tool", "time", "vs allanrs", "peak RSS", "max rel. diff vs allanrs", "what it computes"], rows
+        ),
     ]
+    if "allan-variance-analyzer" in res and "slope_white_ax" in res["allan-variance-analyzer"]:
+        sl = res["allan-variance-analyzer"]["slope_white_ax"]
+        out += [
+            "**allan-variance-analyzer's `compute_allan_variances` with its default `overlap=0.5` is not an "
+            "Allan variance.** It passes the *integer* `floor(0.5·m)` to `compute_bin_averages`, which "
+            "treats it as a fraction: stride = max(1, round(m·(1 − floor(m/2)))) = 1 for every m ≥ 2. "
+            "It then differences *adjacent stride-1 bins*, ȳ(k+1) − ȳ(k) = (y[k+m] − y[k])/m, so it "
+            "computes ½⟨(y[k+m] − y[k])²⟩/m², a lag-m first-difference variance divided by m², which "
+            "falls as 1/τ² on white noise instead of 1/τ. Measured here on the white-noise axis ax "
+            f"(0.01 s ≤ τ ≤ 10 s): ADEV log-log slope {sl:+.2f} (an Allan deviation of white noise has "
+            "−0.50). With `overlap=0`, which its `AllanVarianceAnalyzer` class uses by default, it is the "
+            "plain non-overlapping AVAR (row above).",
+            "",
+        ]
     if "t" in base:
         out += [
             f"allanrs second (warm) call {base['t_second']:.2f} s; one `np.sum` pass over the same array "
@@ -488,14 +566,25 @@ def section_cli(duration: float, repeat: int) -> list[str]:
     from bench_cli import TRUTH, measure
 
     log(f"  cli {duration:g} s MCAP")
-    r = measure(duration, 1000.0, repeat)
+    try:
+        r = measure(duration, 1000.0, repeat)
+    except SystemExit as e:  # a tool failed on this file: say so instead of dropping the section
+        msg = " ".join(str(e).split())[-400:].replace("|", "/")
+        return [f"### End to end: {duration:g} s MCAP at 1 kHz — `bench_cli.py`", "", f"Failed: {msg}", ""]
     rows = [
-        [k, f"{r['wall'][k]:.2f} s", f"{r['rss_mb'][k]:.0f} MB", f"{r['wall'][k] / r['wall']['allanrs']:.2f}×"]
+        [
+            k,
+            f"{r['wall'][k]:.2f} s",
+            f"{r['rss_mb'][k]:.0f} MB",
+            f"{r['wall'][k] / r['wall']['allanrs']:.2f}×",
+        ]
         for k in r["wall"]
     ]
     krows = []
     for f, t in TRUTH.items():
-        krows.append([f, f"{t:.3g}", *[pct(r["kalibr"][k][f], t) if f in r["kalibr"][k] else "—" for k in r["wall"]]])
+        krows.append(
+            [f, f"{t:.3g}", *[pct(r["kalibr"][k][f], t) if f in r["kalibr"][k] else "—" for k in r["wall"]]]
+        )
     return [
         f"### End to end: one generated ROS 2 MCAP ({duration:g} s at 1 kHz, {r['n']} Imu messages, "
         f"{r['mb']:.0f} MB zstd) — `bench_cli.py`",
@@ -537,10 +626,10 @@ def section_scaling(sizes: tuple[int, ...]) -> list[str]:
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--quick", action="store_true", help="0.5 h array, 600 s MCAP, scaling to 1e7")
+    p.add_argument("--quick", action="store_true", help="0.5 h array, MCAP timed once, scaling to 1e7")
     p.add_argument("--skip", default="", help=f"comma-separated sections to skip: {','.join(SECTIONS)}")
     p.add_argument("--hours", type=float, help="array-API input length (default 3, quick 0.5)")
-    p.add_argument("--cli-duration", type=float, help="MCAP length in s (default 3600, quick 600)")
+    p.add_argument("--cli-duration", type=float, help="MCAP length in s (default 3600)")
     p.add_argument("--tools", default=",".join(TOOLS), help="array-API tools to run")
     p.add_argument("--out", type=Path, default=HERE / "REPORT.md")
     args = p.parse_args()
@@ -548,11 +637,10 @@ def main() -> int:
     if skip - set(SECTIONS):
         p.error(f"unknown section(s) {sorted(skip - set(SECTIONS))}; choose from {SECTIONS}")
     hours = args.hours or (0.5 if args.quick else 3.0)
-    cli_s = args.cli_duration or (600.0 if args.quick else 3600.0)
+    cli_s = args.cli_duration or 3600.0  # dedrunk refuses recordings without a +1/2 region (600 s)
     sizes = (10**6, 10**7) if args.quick else (10**6, 10**7, 10**8)
-    from conftest import shared_dir
-
     import allanrs as ar
+    from conftest import shared_dir
 
     shared = shared_dir()
     t_start = time.perf_counter()
@@ -605,8 +693,9 @@ def main() -> int:
         "- **AlaVar** (Windows GUI): not runnable. Stand-in: kalibr_allan's `allan.m`, which descends from "
         "AlaVar's core, under GNU Octave (`../shared/reference/kalibr_allan`).",
         "- **kalibr_allan, allan_variance_ros, imu_utils**: not run here (ROS / Octave / C++ builds); their "
-        "real outputs on known inputs stand in (agreement section). Their speed is therefore not measured here; "
-        "the Octave run time of `allan.m` is in its README (≈ 165 s per 12,000-sample axis on kalibr's grid).",
+        "real outputs on known inputs stand in (agreement section). Their speed is therefore not "
+        "measured here; the Octave run time of `allan.m` is in its README (≈ 165 s per 12,000-sample "
+        "axis on kalibr's grid).",
         "",
         f"Report generated in {time.perf_counter() - t_start:.0f} s.",
         "",
