@@ -204,8 +204,9 @@ def section_imu_utils(shared: Path) -> list[str]:
             sim = np.column_stack([np.loadtxt(d / f"data_{s}_sim_{sensor}_{a}.txt") for a in "xyz"]) * scale
             res = ar.AllanResult.from_arrays(tau, adev, axes=["x", "y", "z"], units=[unit] * 3)
             models = ar.fit(res, terms=["white", "flicker", "rrw"])
-            misfit_ours = float(np.max(np.abs(models.adev(tau) / adev - 1)))
-            misfit_iu = float(np.max(np.abs(sim / adev - 1)))
+            mis_o, mis_i = np.abs(models.adev(tau) / adev - 1), np.abs(sim / adev - 1)
+            misfit_ours = f"{np.median(mis_o):.2f} / {np.max(mis_o):.2f}"
+            misfit_iu = f"{np.median(mis_i):.2f} / {np.max(mis_i):.2f}"
             n_ax = [m.params["white"] for m in models]
             b_ax = [m.params["flicker"] for m in models]
             k_ax = [m.params["rrw"] for m in models]
@@ -213,9 +214,12 @@ def section_imu_utils(shared: Path) -> list[str]:
             grid = np.geomspace(tau[0], tau[-1], 2000)
             floor = float(np.mean(np.min(models.adev(grid), axis=0)))
             iu_n, iu_w = _imu_utils_yaml(y, f"{short}_n"), _imu_utils_yaml(y, f"{short}_w")
+            i1 = int(np.argmin(np.abs(np.log(tau))))
+            meas1 = float(np.mean(adev[i1]))
             rows.append(
                 [
                     f"{s} {sensor}",
+                    f"{meas1:.4g} (τ = {tau[i1]:.3g} s)",
                     f"{iu_n:.4g}",
                     f"{at1:.4g} ({100 * (at1 / iu_n - 1):+.0f} %)",
                     f"{rms(n_ax):.4g}",
@@ -223,8 +227,8 @@ def section_imu_utils(shared: Path) -> list[str]:
                     f"{floor:.4g} ({100 * (floor / iu_w - 1):+.0f} %)",
                     f"{rms(b_ax):.4g}",
                     f"{rms(k_ax):.3g}",
-                    f"{misfit_iu:.2f}",
-                    f"{misfit_ours:.2f}",
+                    misfit_iu,
+                    misfit_ours,
                 ]
             )
     return [
@@ -244,6 +248,7 @@ def section_imu_utils(shared: Path) -> list[str]:
         *table(
             [
                 "IMU",
+                "measured ADEV near 1 s (mean)",
                 "imu_utils `_n` (ADEV at 1 s)",
                 "allanrs model ADEV at 1 s (mean)",
                 "allanrs N (rms)",
@@ -251,17 +256,20 @@ def section_imu_utils(shared: Path) -> list[str]:
                 "allanrs model min (mean)",
                 "allanrs B (IEEE, rms)",
                 "allanrs K (rms)",
-                "imu_utils max misfit",
-                "allanrs max misfit",
+                "imu_utils misfit (median / max)",
+                "allanrs misfit (median / max)",
             ],
             rows,
         ),
-        "Misfit = max over τ and axes of |model ADEV / measured ADEV − 1| (imu_utils: its `sim` curve; "
+        "Misfit = median / max over τ and axes of |model ADEV / measured ADEV − 1| (imu_utils: its `sim` "
+        "curve; "
         "allanrs: the fitted model). **Where the allanrs misfit is large, the allanrs fit failed on that "
         "curve** (these are real sensors with filter roll-off at short τ and no term counts, so the fit "
         "runs with uniform relative weights over the whole range); its parameters there are not usable, "
         "and the table shows it rather than hiding it. imu_utils fits a five-term model with ceres and "
-        "stays within its own misfit column.",
+        "stays within its own misfit column. The first column is imu_utils's own measured curve at the τ "
+        "nearest 1 s: where imu_utils's `_n` is far from it (BMI160), the yaml does not follow the "
+        "ADEV-at-1-s rule its README verifies for the ADIS16448; the files do not say why.",
         "",
     ]
 
