@@ -66,7 +66,7 @@ class AxisAnalysis:
         head = f"{self.axis}: {'+'.join(self.first.terms)} {self.first_comparison._summary()}"
         lines = [head]
         for s in self.steps:
-            if s.best is not None and s.best.term in self.added:
+            if s.best is not None and s.best.name in self.added:
                 lines.append(f"  missing: {s.best.name} (ΔIC {s.best.delta_ic:.1f}) — {s.best.meaning}")
             else:
                 lines.append(f"  {s.message}")
