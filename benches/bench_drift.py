@@ -10,9 +10,7 @@ Run: ``python benches/bench_drift.py``.
 
 from __future__ import annotations
 
-import math
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -20,18 +18,11 @@ import numpy as np
 import allanrs as ar
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import best_of
 from drift_fixtures import reference_accel_only
 
 G = 9.80665
-
-
-def best_of(n: int, f) -> float:
-    best = math.inf
-    for _ in range(n):
-        t0 = time.perf_counter()
-        f()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def main() -> None:

@@ -19,6 +19,12 @@ INF_GYR[3, 2] = np.inf
 PRED = ar.drift.predict({"white": 1e-3}, t=[1.0])
 
 
+def _core_windows(gyro=None, accel=ACC, **kw):
+    """The raw binding with valid defaults, overridden per case."""
+    args = {"n_window": 5, "n_calibration": 2, "stride": 1, "gravity": G, "mode": "accel", "outputs": [1]}
+    return _core.strapdown_windows(gyro, accel, 100.0, **{**args, **kw})
+
+
 def _measure(**kw):
     args = {"accel": ACC, "gyro": GYR, "fs": 100.0, "window": 5.0, "calibration": 2.0}
     args.update(kw)
@@ -98,53 +104,27 @@ CASES = [
     ("plot nothing", lambda: ar.plot.drift(None, None), "needs a prediction, a measurement or both"),
     (
         "core: output index",
-        lambda: _core.strapdown_windows(
-            GYR, ACC, 100.0, n_window=5, n_calibration=2, stride=1, gravity=G, mode="strapdown", outputs=[6]
-        ),
+        lambda: _core_windows(GYR, mode="strapdown", outputs=[6]),
         r"`outputs` sample counts must lie in \[1, 5\], got 6",
     ),
     (
         "core: too long",
-        lambda: _core.strapdown_windows(
-            None, ACC, 100.0, n_window=999, n_calibration=2, stride=1, gravity=G, mode="accel", outputs=[1]
-        ),
+        lambda: _core_windows(n_window=999),
         "`window` \\+ calibration = 1001 samples must not exceed the recording \\(1000 samples\\)",
     ),
     (
         "core: Fortran order",
-        lambda: _core.strapdown_windows(
-            None,
-            np.asfortranarray(ACC),
-            100.0,
-            n_window=5,
-            n_calibration=2,
-            stride=1,
-            gravity=G,
-            mode="accel",
-            outputs=[1],
-        ),
+        lambda: _core_windows(accel=np.asfortranarray(ACC)),
         "`accel` must be a C-contiguous",
     ),
     (
         "core: mode",
-        lambda: _core.strapdown_windows(
-            None, ACC, 100.0, n_window=5, n_calibration=2, stride=1, gravity=G, mode="x", outputs=[1]
-        ),
+        lambda: _core_windows(mode="x"),
         "`mode` must be 'strapdown' or 'accel'",
     ),
     (
         "core: non-finite",
-        lambda: _core.strapdown_windows(
-            None,
-            np.ascontiguousarray(NAN_ACC),
-            100.0,
-            n_window=5,
-            n_calibration=2,
-            stride=1,
-            gravity=G,
-            mode="accel",
-            outputs=[1],
-        ),
+        lambda: _core_windows(accel=np.ascontiguousarray(NAN_ACC)),
         "1 non-finite value.*sample index 17 of axis 4",
     ),
 ]
