@@ -4,8 +4,7 @@
 Exit codes: 0 success, 1 data or format error (one-line message), 2 usage error, 130 interrupted.
 
 ``analyze`` is a pipeline of small stages, each a function below:
-read → timing → adev (+ CIs) → fit → compare/suggest → outputs. Stages whose implementation is
-not installed are skipped (``_optional``), so later issues plug in without touching the others.
+read → timing → adev (+ CIs) → per-axis fit/compare/suggest/refit (:mod:`allanrs.analysis`) → outputs.
 """
 
 from __future__ import annotations
@@ -14,14 +13,14 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from . import analysis
+from . import analysis, timing
 from . import io as aio
 from ._core import __version__
 from .drift import budget, predict
@@ -47,13 +46,6 @@ def _parse_taus(spec: str) -> tuple[str, int]:
     return name, k
 
 
-def _optional(name: str) -> Callable[..., Any] | None:
-    """``allanrs.<name>`` when that stage is installed (fit, compare, timing, ...), else None."""
-    import allanrs
-
-    return getattr(allanrs, name, None)
-
-
 # ---------------------------------------------------------------------------------------------
 # pipeline state
 
@@ -66,8 +58,6 @@ class Analysis:
     source: dict[str, Any]
     stamps: dict[str, Any] | None = None
     timing: Any = None
-    model: Any = None
-    comparison: Any = None
     axes: list[analysis.AxisAnalysis] = field(default_factory=list)
     kalibr: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
@@ -108,9 +98,7 @@ def stage_read_and_adev(args: argparse.Namespace) -> Analysis:
 def stage_timing(rec: aio.ImuRecording) -> Analysis:
     """Timestamp statistics (and the full timing check when ``allanrs.timing`` is installed)."""
     a = Analysis(result=None, source=rec.source, stamps=aio.stamp_summary(rec.t_ns))  # type: ignore[arg-type]
-    timing = _optional("timing")
-    if timing is not None and hasattr(timing, "check"):
-        a.timing = timing.check(rec.t_ns * 1e-9)
+    a.timing = timing.check(rec.t_ns * 1e-9)
     return a
 
 
@@ -121,68 +109,12 @@ def stage_fit(a: Analysis, terms: str) -> None:
     else:
         chosen = [t.strip() for t in terms.split(",") if t.strip()]
         a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
-    a.model = [x.final for x in a.axes]
-    a.comparison = a.axes
-
-
-def readoff_kalibr(res: AllanResult) -> dict[str, Any]:
-    """Graphical read-off of N and K per axis (IEEE 952 slopes), and the Kalibr values.
-
-    N is the −½-slope line through the white-noise region (τ ≤ τ_min/10, τ_min = τ of the
-    ADEV minimum; the first point when that region is empty) evaluated at τ = 1 s: the geometric
-    mean of σ(τ)·√τ there. K is the +½ line through the region past the minimum (τ ≥ 3·τ_min)
-    evaluated at τ = 3 s: the geometric mean of σ(τ)·√(3/τ). Without points past 3·τ_min, K is
-    read at the last τ and flagged as an upper bound (``K_identified = False``). THEORY.md §2.5
-    lists the pitfalls; the fitted model replaces these values when available. The Kalibr value
-    of each field is the largest axis (conservative).
-    """
-    per_axis: dict[str, dict[str, Any]] = {}
-    tau = res.tau
-    for j, ax in enumerate(res.axes):
-        s = res.adev_2d[:, j]
-        t_min = float(tau[int(np.argmin(s))])
-        white = np.flatnonzero(tau <= t_min / 10)
-        if white.size == 0:
-            white = np.array([0])
-        rrw = np.flatnonzero(tau >= 3 * t_min)
-        identified = rrw.size >= 2
-        if not identified:
-            rrw = np.array([tau.size - 1])
-        per_axis[ax] = {
-            "N": float(np.exp(np.mean(np.log(s[white] * np.sqrt(tau[white]))))),
-            "N_tau_range_s": [float(tau[white[0]]), float(tau[white[-1]])],
-            "K": float(np.exp(np.mean(np.log(s[rrw] * np.sqrt(3.0 / tau[rrw]))))),
-            "K_tau_range_s": [float(tau[rrw[0]]), float(tau[rrw[-1]])],
-            "K_identified": bool(identified),
-            "tau_min_s": t_min,
-            "unit": res.units[j],
-        }
-    out: dict[str, Any] = {"method": "read-off (slope lines), not a fit", "axes": per_axis}
-    for sensor, prefix in (("gyroscope", "gyro_"), ("accelerometer", "accel_")):
-        axes = [a for a in per_axis if a.startswith(prefix)]
-        if axes:
-            out[f"{sensor}_noise_density"] = float(np.mean([per_axis[a]["N"] for a in axes]))
-            out[f"{sensor}_random_walk"] = float(np.mean([per_axis[a]["K"] for a in axes]))
-            out[f"{sensor}_noise_density_max"] = max(per_axis[a]["N"] for a in axes)
-            out[f"{sensor}_random_walk_max"] = max(per_axis[a]["K"] for a in axes)
-    return out
 
 
 def stage_kalibr(a: Analysis) -> None:
-    """Kalibr values: from the fitted model when available, else the labelled read-off."""
-    if a.axes:
-        a.kalibr = analysis.kalibr(a.axes, a.result)
-        a.warnings.extend(a.kalibr.pop("warnings", []))
-    else:
-        a.kalibr = readoff_kalibr(a.result)
-    short = {ax: v for ax, v in a.kalibr.get("axes", {}).items() if not v.get("K_identified", True)}
-    if short:
-        need = 40 * max(v.get("tau_min_s", a.result.tau[-1]) for v in short.values())  # τ to 10·τ_min at L/4
-        a.warnings.append(
-            f"no +1/2 (rate random walk) region on {', '.join(short)}: K there is an upper bound read at the "
-            f"longest τ ({a.result.tau[-1]:.3g} s); record at least {analysis.human_duration(need)} "
-            "to identify it"
-        )
+    """Kalibr values from the diagnosed per-axis models, and warnings that teach."""
+    a.kalibr = analysis.kalibr(a.axes, a.result)
+    a.warnings.extend(a.kalibr.pop("warnings", []))
     st = a.stamps or {}
     if st.get("n_backwards") or st.get("n_duplicates"):
         a.warnings.append(
@@ -259,8 +191,7 @@ def write_json(a: Analysis, path: Path) -> None:
                 "accelerometer_random_walk": "m/s^3/sqrt(Hz)",
             },
         },
-        "model": a.model,
-        "comparison": a.comparison,
+        "comparison": a.axes,
         "warnings": a.warnings,
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
@@ -276,33 +207,17 @@ def write_yaml(a: Analysis, path: Path) -> None:
         "# Continuous-time units (Kalibr convention): *_noise_density = white-noise density N,",
         "# *_random_walk = rate-random-walk density K (THEORY.md §3).",
     ]
-    if "read-off" in str(k.get("method", "")):
-        lines += [
-            "# METHOD: graphical READ-OFF, not a fit:",
-            "# N = the -1/2 line through τ <= τ_min/10 read at τ = 1 s,",
-            "# K = the +1/2 line through τ >= 3 τ_min read at τ = 3 s (τ_min: τ of the ADEV minimum).",
-        ]
-    else:
-        lines.append(f"# METHOD: {k.get('method', 'fitted noise model')}")
-    combine = "rms" if a.axes else "mean"
+    lines.append(f"# METHOD: {k['method']}")
     lines.append(
-        f"# Value used per field: the {combine} of the sensor's three axes "
+        "# Value used per field: the rms of the sensor's three axes "
         "(the largest is in result.json). Per axis:"
     )
     for ax, v in k.get("axes", {}).items():
-        if "terms" in v:  # fitted model
-            note = " (no +1/2 region: 1σ upper bound)" if v["K_upper_bound"] else f" ± {v['K_sigma']:.2g}"
-            lines.append(
-                f"#   {ax:8s} N = {v['N']:.4e} ± {v['N_sigma']:.2g} ({v['N_from']})  K = {v['K']:.4e}{note}"
-                f"  B = {v['B']:.3e} (not in Kalibr)  model {'+'.join(v['terms'])}, "
-                f"{'consistent' if v['consistent'] else 'INCONSISTENT'} (p = {v['p_value']:.2g})"
-            )
-            continue
-        note = "" if v.get("K_identified", True) else " (no +1/2 region: upper bound)"
+        note = " (no +1/2 region: 1σ upper bound)" if v["K_upper_bound"] else f" ± {v['K_sigma']:.2g}"
         lines.append(
-            f"#   {ax:8s} N = {v['N']:.4e} {v['unit']}/sqrt(Hz) "
-            f"(τ {v['N_tau_range_s'][0]:.3g}..{v['N_tau_range_s'][1]:.3g} s)"
-            f"  K = {v['K']:.4e} (τ {v['K_tau_range_s'][0]:.3g}..{v['K_tau_range_s'][1]:.3g} s){note}"
+            f"#   {ax:8s} N = {v['N']:.4e} ± {v['N_sigma']:.2g} ({v['N_from']})  K = {v['K']:.4e}{note}"
+            f"  B = {v['B']:.3e} (not in Kalibr)  model {'+'.join(v['terms'])}, "
+            f"{'consistent' if v['consistent'] else 'INCONSISTENT'} (p = {v['p_value']:.2g})"
         )
     for w in a.warnings:
         lines.append(f"# WARNING: {w}")
@@ -326,10 +241,7 @@ def write_outputs(a: Analysis, out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "allan.csv", out / "allan.png", out / "result.json", out / "imu.yaml"]
     write_csv(a.result, paths[0])
-    if a.axes:
-        analysis.figure(a.result, a.axes, path=str(paths[1]))
-    else:
-        a.result.plot(path=str(paths[1]))
+    analysis.figure(a.result, a.axes, path=str(paths[1]))
     write_json(a, paths[2])
     write_yaml(a, paths[3])
     return paths
@@ -357,13 +269,12 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
             print(f"  {key}: {k[key]:.4e}")
     if a.source.get("description"):
         print(f"  (example: {a.source['description']})")
-    if a.axes:
-        print("noise model per axis (fit → compare → what is missing → refit):")
-        for x in a.axes:
-            print("  " + x.summary().replace("\n", "\n  "))
-        line = drift_budget(a.axes)
-        if line:
-            print(line)
+    print("noise model per axis (fit → compare → what is missing → refit):")
+    for x in a.axes:
+        print("  " + x.summary().replace("\n", "\n  "))
+    line = drift_budget(a.axes)
+    if line:
+        print(line)
     for w in a.warnings:
         print(f"warning: {w}")
     print("wrote " + ", ".join(str(p) for p in paths))
