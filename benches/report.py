@@ -137,8 +137,10 @@ def section_kalibr(shared: Path) -> list[str]:
 
 def section_avros() -> list[str]:
     from test_model import AVROS, _avros_fit
+    from test_model_avros import monte_carlo
 
     models, ours = _avros_fit()
+    mc = monte_carlo()
     mx = models.kalibr("max")
     mx_pair = {
         "accel": (mx["accelerometer_noise_density"], mx["accelerometer_random_walk"]),
@@ -179,7 +181,36 @@ def section_avros() -> list[str]:
         "difference is the estimator of N and K (allan_variance_ros: fixed-slope lines read at 1 s and 3 s, "
         "the +1/2 line fitted over all τ).",
         "",
+        "**How far can anyone get on gyro K with this recording?** One recording is one draw. "
+        f"`tests/test_model_avros.py` simulates the same set-up {mc['ours'].size // 3} times (400 Hz, "
+        "11 000 s, the simulator's truth, ADEV by allan_variance_ros's own estimator: non-overlapping bins "
+        "of `int(0.1·k·400)` samples on its 0.1 s grid) and applies both estimators; allan_variance_ros's "
+        "rule is transcribed from its `scripts/analysis.py` (the transcription reproduces its `imu.yaml` "
+        "random walks to 1e-9). The Cramér-Rao bound (Whittle likelihood of white + RRW, closed form) on "
+        f"one axis's K is ±{100 * mc['bound']:.1f} %: no unbiased estimator is reliably within 10 % on a "
+        "single axis of this recording.",
+        "",
+        *table(
+            ["gyro K, relative error", "mean", "std", "within ±10 %"],
+            [
+                ["allanrs, per axis", *_err_stats(mc["ours"])],
+                ["allanrs, imu.yaml value (rms of axes)", *_err_stats(mc["sensor"])],
+                ["allan_variance_ros rule (worst axis)", *_err_stats(mc["theirs"])],
+            ],
+        ),
+        "On the real fixture allanrs's per-axis errors are "
+        + ", ".join(f"{100 * e:+.1f} %" for e in mc["fixture"])
+        + " = "
+        + ", ".join(f"{e / mc['ours'].std(ddof=1):+.1f} σ" for e in mc["fixture"])
+        + " of the simulated scatter: the fixture's gyro curve is a high draw (gyro_z lies 1.19–1.52× "
+        "above the true ADEV at 100–1000 s), and an unbiased fit reports it. allan_variance_ros's +61 % "
+        "is mostly its rule's bias (the worst of three axes, a +1/2 line fitted over the white region too).",
+        "",
     ]
+
+
+def _err_stats(e: np.ndarray) -> list[str]:
+    return [f"{100 * e.mean():+.1f} %", f"{100 * e.std(ddof=1):.1f} %", f"{np.mean(np.abs(e) < 0.1):.0%}"]
 
 
 def _imu_utils_yaml(path: Path, key: str) -> float:
@@ -190,86 +221,150 @@ def _imu_utils_yaml(path: Path, key: str) -> float:
     return float(m.group(1))
 
 
-def section_imu_utils(shared: Path) -> list[str]:
-    import allanrs as ar
+def _imu_utils_curve(d: Path, s: str, sensor: str, scale: float):
+    """imu_utils's τ, measured ADEV (k = 3) and fitted `sim` curve, in SI units."""
+    tau = np.loadtxt(d / f"data_{s}_{sensor}_t.txt")
+    adev = np.column_stack([np.loadtxt(d / f"data_{s}_{sensor}_{a}.txt") for a in "xyz"]) * scale
+    sim = np.column_stack([np.loadtxt(d / f"data_{s}_sim_{sensor}_{a}.txt") for a in "xyz"]) * scale
+    return tau, adev, sim
 
+
+def _imu_utils_length(tau: np.ndarray) -> tuple[float, int]:
+    """Rate and record length behind an imu_utils curve.
+
+    imu_utils (`src/acc_lib/allan_acc.cpp`) uses τ = factor × mean period with factors from 1 up
+    to the largest power of two ≤ L/2, so fs = 1/τ[0] and 2 m_max ≤ L < 4 m_max. Its README says
+    the bags are 2 h long: L = 2 h × fs where that fits the grid, else the middle of the range.
+    """
+    fs = 1.0 / tau[0]
+    m_max = round(tau[-1] * fs)
+    n = int(7200 * fs)
+    return fs, n if 2 * m_max < n < 4 * m_max else 3 * m_max
+
+
+def _filter_cut(tau: np.ndarray, adev: np.ndarray) -> float:
+    """First τ used: τ[0], or 4x the τ of the first maximum when the ADEV rises at its start.
+
+    A rising ADEV at the shortest τ (slope > 0 where white noise gives -1/2) is the sensor's own
+    low-pass filter, which no IEEE 952 term (nor a first-order band-limited white) describes.
+    """
+    if adev[1] <= adev[0]:
+        return float(tau[0])
+    return 4.0 * float(tau[int(np.argmax(np.diff(adev) < 0))])
+
+
+def _imu_utils_axis(tau, adev, sim, fs, n, axis, unit):
+    """allanrs's loop (fit -> compare -> suggest -> refit) on one axis; misfits of both tools."""
+    import allanrs as ar
+    from allanrs.analysis import _white_density, analyze_axes
+
+    m = np.rint(tau * fs).astype(np.int64)
+    lo = _filter_cut(tau, adev)
+    use = tau >= lo
+    res = ar.AllanResult.from_arrays(
+        tau[use], adev[use], n_pairs=(n - 2 * m + 1)[use], fs=fs, axes=[axis], units=[unit]
+    )
+    a = analyze_axes(res)[0]
+    judged = use & (tau <= tau[-1] / 4)  # Stable32's stop ratio: the last points hold a few terms
+    ours = np.abs(a.final.adev(tau[judged]) / adev[judged] - 1)
+    theirs = np.abs(sim[judged] / adev[judged] - 1)
+    grid = np.geomspace(tau[use][0], tau[-1], 2000)
+    return {
+        "lo": lo,
+        "added": a.added,
+        "consistent": a.final_comparison.consistent,
+        "n": _white_density(a.final)[0],
+        "b": a.final.params.get("flicker", 0.0),
+        "k": a.final.params.get("rrw", 0.0),
+        "at1": float(a.final.adev(np.array([1.0]))[0]),
+        "floor": float(np.min(a.final.adev(grid))),
+        "ours": ours,
+        "theirs": theirs,
+    }
+
+
+def section_imu_utils(shared: Path) -> list[str]:
     d = shared / "data" / "imu_utils_adev_curves"
     deg_h = np.pi / 180 / 3600
     rows = []
     for s in ("16448", "A3", "N3", "gx4", "xsens", "BMI160"):
         y = d / f"{s}_imu_param.yaml"
-        for sensor, short, unit, scale in (("gyr", "gyr", "rad/s", deg_h), ("acc", "acc", "m/s^2", 1.0)):
-            tau = np.loadtxt(d / f"data_{s}_{sensor}_t.txt")
-            adev = np.column_stack([np.loadtxt(d / f"data_{s}_{sensor}_{a}.txt") for a in "xyz"]) * scale
-            sim = np.column_stack([np.loadtxt(d / f"data_{s}_sim_{sensor}_{a}.txt") for a in "xyz"]) * scale
-            res = ar.AllanResult.from_arrays(tau, adev, axes=["x", "y", "z"], units=[unit] * 3)
-            models = ar.fit(res, terms=["white", "flicker", "rrw"])
-            mis_o, mis_i = np.abs(models.adev(tau) / adev - 1), np.abs(sim / adev - 1)
-            misfit_ours = f"{np.median(mis_o):.2f} / {np.max(mis_o):.2f}"
-            misfit_iu = f"{np.median(mis_i):.2f} / {np.max(mis_i):.2f}"
-            n_ax = [m.params["white"] for m in models]
-            b_ax = [m.params["flicker"] for m in models]
-            k_ax = [m.params["rrw"] for m in models]
-            at1 = float(np.mean(models.adev(np.array([1.0]))[0]))
-            grid = np.geomspace(tau[0], tau[-1], 2000)
-            floor = float(np.mean(np.min(models.adev(grid), axis=0)))
-            iu_n, iu_w = _imu_utils_yaml(y, f"{short}_n"), _imu_utils_yaml(y, f"{short}_w")
-            i1 = int(np.argmin(np.abs(np.log(tau))))
-            meas1 = float(np.mean(adev[i1]))
+        for sensor, unit, scale in (("gyr", "rad/s", deg_h), ("acc", "m/s^2", 1.0)):
+            tau, adev, sim = _imu_utils_curve(d, s, sensor, scale)
+            fs, n = _imu_utils_length(tau)
+            ax = [_imu_utils_axis(tau, adev[:, j], sim[:, j], fs, n, a, unit) for j, a in enumerate("xyz")]
+            ours = np.concatenate([r["ours"] for r in ax])
+            theirs = np.concatenate([r["theirs"] for r in ax])
+            added = sorted({t for r in ax for t in r["added"]})
+            iu_n, iu_w = _imu_utils_yaml(y, f"{sensor}_n"), _imu_utils_yaml(y, f"{sensor}_w")
+            at1 = float(np.mean([r["at1"] for r in ax]))
+            floor = float(np.mean([r["floor"] for r in ax]))
             rows.append(
                 [
                     f"{s} {sensor}",
-                    f"{meas1:.4g} (τ = {tau[i1]:.3g} s)",
+                    f"{fs:.0f} Hz, {n / fs / 3600:.2f} h",
+                    f"≥ {max(r['lo'] for r in ax):.3g} s",
+                    ", ".join(added) or "—",
+                    f"{sum(r['consistent'] for r in ax)}/3",
+                    f"{rms([r['n'] for r in ax]):.4g}",
+                    f"{rms([r['b'] for r in ax]):.4g}",
+                    f"{rms([r['k'] for r in ax]):.3g}",
                     f"{iu_n:.4g}",
                     f"{at1:.4g} ({100 * (at1 / iu_n - 1):+.0f} %)",
-                    f"{rms(n_ax):.4g}",
                     f"{iu_w:.4g}",
                     f"{floor:.4g} ({100 * (floor / iu_w - 1):+.0f} %)",
-                    f"{rms(b_ax):.4g}",
-                    f"{rms(k_ax):.3g}",
-                    misfit_iu,
-                    misfit_ours,
+                    f"{np.median(theirs):.3f} / {np.max(theirs):.2f}",
+                    f"{np.median(ours):.3f} / {np.max(ours):.2f}",
                 ]
             )
     return [
         "### imu_utils (real IMUs, its curves and its fits)",
         "",
         "Input: `../shared/data/imu_utils_adev_curves/` (imu_utils's measured ADEV of six IMUs and its "
-        "`*_imu_param.yaml`; no truth, the raw bags are not public). allanrs fits imu_utils's curves "
-        "(`AllanResult.from_arrays`, white + flicker + rrw over the whole curve, no n_pairs so "
-        "uniform relative weights); mean or rms over x, y, z. Units: gyro rad/s…, accel m/s²….",
+        "`*_imu_param.yaml`; no truth, the raw bags are not public). allanrs runs the same loop as "
+        "`allanrs-cli analyze` on each axis (fit white + flicker + rrw, compare, add what the diagnosis "
+        "finds significant, at most two terms) on `AllanResult.from_arrays` with the rate and record "
+        "length implied by imu_utils's grid (its τ are factor × mean period with factors 1 … the largest "
+        "power of two ≤ L/2, so fs = 1/τ₀ and 2·m_max ≤ L < 4·m_max; L = 2 h × fs where that fits, as its "
+        "README says, else 3·m_max). Units: gyro rad/s…, accel m/s²….",
         "",
         "**Labels.** imu_utils's `gyr_n`/`acc_n` is its fitted ADEV *at τ = 1 s* (≈ N only where white "
         "noise dominates at 1 s), and `gyr_w`/`acc_w` is the *minimum of its fitted curve* — the "
         "bias-instability floor, not divided by 0.664 and **not a random-walk coefficient**, although "
-        "VINS-style configs read it as one. The IEEE quantities are N (allanrs `white`), B = floor/0.664 "
-        "(allanrs `flicker`) and K (allanrs `rrw`, which imu_utils does not report).",
+        "VINS-style configs read it as one. The IEEE quantities are N (allanrs `white`, or the "
+        "low-frequency density of band-limited white), B = floor/0.664 (allanrs `flicker`) and K "
+        "(allanrs `rrw`, which imu_utils does not report).",
         "",
         *table(
             [
                 "IMU",
-                "measured ADEV near 1 s (mean)",
-                "imu_utils `_n` (ADEV at 1 s)",
-                "allanrs model ADEV at 1 s (mean)",
+                "rate, length (from the grid)",
+                "τ used",
+                "terms the diagnosis added",
+                "consistent axes",
                 "allanrs N (rms)",
-                "imu_utils `_w` (curve min)",
-                "allanrs model min (mean)",
                 "allanrs B (IEEE, rms)",
                 "allanrs K (rms)",
+                "imu_utils `_n` (ADEV at 1 s)",
+                "allanrs model ADEV at 1 s (mean)",
+                "imu_utils `_w` (curve min)",
+                "allanrs model min (mean)",
                 "imu_utils misfit (median / max)",
                 "allanrs misfit (median / max)",
             ],
             rows,
         ),
-        "Misfit = median / max over τ and axes of |model ADEV / measured ADEV − 1| (imu_utils: its `sim` "
-        "curve; "
-        "allanrs: the fitted model). **Where the allanrs misfit is large, the allanrs fit failed on that "
-        "curve** (these are real sensors with filter roll-off at short τ and no term counts, so the fit "
-        "runs with uniform relative weights over the whole range); its parameters there are not usable, "
-        "and the table shows it rather than hiding it. imu_utils fits a five-term model with ceres and "
-        "stays within its own misfit column. The first column is imu_utils's own measured curve at the τ "
-        "nearest 1 s: where imu_utils's `_n` is far from it (BMI160), the yaml does not follow the "
-        "ADEV-at-1-s rule its README verifies for the ADIS16448; the files do not say why.",
+        "Misfit = median / max of |model ADEV / measured ADEV − 1| over the three axes and the τ both "
+        "tools are judged on: from the first τ used up to τ_last/4 (Stable32's stop ratio; beyond it the "
+        "curve holds a handful of terms). imu_utils: its `sim` curve (a five-term ceres fit); allanrs: the "
+        "final model of the loop. **τ used:** where an axis's ADEV *rises* at its shortest τ (the DJI A3 "
+        "and N3 accelerometers: slope ≈ +0.9 up to a maximum near 40 ms), the sensor's internal low-pass "
+        "filter dominates; no IEEE 952 term describes it (a first-order band-limited white rises only as "
+        '√τ), so the fit starts at 4× the τ of that maximum and the table says so. "Consistent axes" '
+        "counts the axes where the final model lies within the curve's confidence intervals (χ²_eff "
+        "test of `model.compare`); the others keep a misfit the diagnosis names as outside every known "
+        "term. Where imu_utils's `_n` is far from its own measured curve at 1 s (BMI160), the yaml does "
+        "not follow the ADEV-at-1-s rule its README verifies for the ADIS16448; the files do not say why.",
         "",
     ]
 

@@ -71,6 +71,38 @@ def test_crlb_of_gyro_k_on_this_recording_is_above_ten_percent():
     assert 0.11 < _whittle_crlb_rel_k(GYRO_N, GYRO_K, FS, DURATION) < 0.125
 
 
+def monte_carlo(n_seeds: int = 30) -> dict[str, np.ndarray | float]:
+    """Relative gyro-K errors over simulated recordings of the fixture's set-up, and on the fixture.
+
+    Keys: ``ours`` (allanrs per axis), ``sensor`` (allanrs rms of the axes, the imu.yaml value),
+    ``theirs`` (allan_variance_ros's rule, worst axis), ``fixture`` (allanrs per axis on the real
+    curve), ``bound`` (one-axis CRLB).
+    """
+    m = _avros_bins()
+    ours, sensor, theirs = [], [], []
+    for seed in range(n_seeds):
+        x = ar.simulate({"white": GYRO_N, "rrw": GYRO_K}, FS, DURATION, seed=7_000 + seed, axes=3)
+        res = ar.adev(x, FS, taus=m / FS, estimator="non-overlapping")
+        assert np.array_equal(res.m, m)
+        curve = ar.AllanResult.from_arrays(TAU, res.adev, fs=FS, axes=["x", "y", "z"], units=["rad/s"] * 3)
+        models = ar.fit(curve, terms=["white", "rrw"])
+        ours += [mod.params["rrw"] / GYRO_K - 1 for mod in models]
+        sensor.append(models.kalibr()["gyroscope_random_walk"] / GYRO_K - 1)
+        theirs.append(max(_avros_rw(TAU, res.adev[:, j]) for j in range(3)) / GYRO_K - 1)
+    d = _fixture()
+    fixture = ar.AllanResult.from_arrays(
+        d[:, 0], np.deg2rad(d[:, 4:7]), fs=FS, axes=["x", "y", "z"], units=["rad/s"] * 3
+    )
+    fixture_err = [mod.params["rrw"] / GYRO_K - 1 for mod in ar.fit(fixture, terms=["white", "rrw"])]
+    return {
+        "ours": np.array(ours),
+        "sensor": np.array(sensor),
+        "theirs": np.array(theirs),
+        "fixture": np.array(fixture_err),
+        "bound": _whittle_crlb_rel_k(GYRO_N, GYRO_K, FS, DURATION),
+    }
+
+
 @pytest.mark.slow
 def test_gyro_k_scatter_on_simulated_avros_recordings():
     """30 simulated recordings (90 axes) of the fixture's set-up, ADEV as allan_variance_ros computes it.
@@ -80,27 +112,9 @@ def test_gyro_k_scatter_on_simulated_avros_recordings():
     by more than +25 %. The fixture's own per-axis allanrs errors are consistent with that scatter
     (|error| < 3 simulated standard deviations): its gyro curve is a high draw, not a bias of the fit.
     """
-    m = _avros_bins()
-    ours, ours_sensor, theirs = [], [], []
-    for seed in range(30):
-        x = ar.simulate({"white": GYRO_N, "rrw": GYRO_K}, FS, DURATION, seed=7_000 + seed, axes=3)
-        res = ar.adev(x, FS, taus=m / FS, estimator="non-overlapping")
-        assert np.array_equal(res.m, m)
-        curve = ar.AllanResult.from_arrays(TAU, res.adev, fs=FS, axes=["x", "y", "z"], units=["rad/s"] * 3)
-        models = ar.fit(curve, terms=["white", "rrw"])
-        ours += [mod.params["rrw"] / GYRO_K - 1 for mod in models]
-        ours_sensor.append(models.kalibr()["gyroscope_random_walk"] / GYRO_K - 1)
-        theirs.append(max(_avros_rw(TAU, res.adev[:, j]) for j in range(3)) / GYRO_K - 1)
-    ours_a, sensor, theirs_a = np.array(ours), np.array(ours_sensor), np.array(theirs)
-    bound = _whittle_crlb_rel_k(GYRO_N, GYRO_K, FS, DURATION)
-
-    d = _fixture()
-    fixture = ar.AllanResult.from_arrays(
-        d[:, 0], np.deg2rad(d[:, 4:7]), fs=FS, axes=["x", "y", "z"], units=["rad/s"] * 3
-    )
-    fixture_err = np.array(
-        [mod.params["rrw"] / GYRO_K - 1 for mod in ar.fit(fixture, terms=["white", "rrw"])]
-    )
+    mc = monte_carlo()
+    ours_a, sensor, theirs_a, fixture_err = mc["ours"], mc["sensor"], mc["theirs"], mc["fixture"]
+    bound = float(mc["bound"])
     lo, hi = np.quantile(ours_a, [0.025, 0.975])
     z = fixture_err / ours_a.std(ddof=1)
     print(
