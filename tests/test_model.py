@@ -180,6 +180,27 @@ def test_bootstrap_sigmas_are_calibrated():
     assert np.all((rms > 0.5) & (rms < 1.6)), rms
 
 
+@pytest.mark.parametrize(
+    "truth",
+    [{"white": 1.7e-4, "flicker": 1e-5, "rrw": 2e-6}, {"white": 1.7e-4, "rrw": 2e-6}],
+    ids=["white+flicker+rrw", "white+rrw"],
+)
+def test_default_sigmas_are_calibrated(truth):
+    """Over 30 one-hour recordings (default log grid), (estimate - truth)/σ has an r.m.s. in
+    (0.75, 1.35) for every parameter: the default σ accounts for the correlation between τ points.
+
+    (Before the sandwich covariance it came out 1.70 / 1.42 / 1.36 for N / B / K on the first
+    case; an r.m.s. from 30 draws carries ≈ 13 % sampling error.)"""
+    z = []
+    for seed in range(30):
+        res = ar.adev(ar.simulate(truth, FS, 3600.0, seed=500 + seed), FS)
+        m = ar.fit(res, terms=list(truth))
+        z.append([(m.params[k] - v) / m.sigmas[k] for k, v in truth.items()])
+    rms = np.sqrt(np.mean(np.square(z), axis=0))
+    print("rms z", dict(zip(truth, rms.round(2), strict=True)))
+    assert np.all((rms > 0.75) & (rms < 1.35)), rms
+
+
 def test_fit_scales_with_the_data():
     tau = np.geomspace(0.01, 1000.0, 30)
     base = ar.NoiseModel.from_params({"white": 1e-3, "flicker": 2e-4, "rrw": 1e-5})

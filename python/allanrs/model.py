@@ -523,8 +523,9 @@ def fit(
     tau_range : (float, float), optional
         Use only τ in [low, high] s (e.g. to leave out a sensor's filter region).
     bootstrap : int
-        0 (default): uncertainties from the weighted least-squares covariance (fast, but about
-        1.5-2x too small: it ignores the correlation between octave neighbours). n >= 2:
+        0 (default): the sandwich covariance of the weighted fit, with the correlation between
+        τ points that the fitted model implies (calibrated to about ±20 % on simulations; a
+        curve without record length gets the plain covariance scaled by its residuals). n >= 2:
         parametric bootstrap, i.e. simulate the fitted model n times with the same record length
         and τ grid, refit, and report the standard deviation of the refits (slow: n simulations;
         needs a result with known ``n_samples`` and ``fs``).

@@ -20,9 +20,11 @@
 //! than an octave share one octave's weight, and the fit does not depend on how densely the
 //! curve was sampled (a linear 0.1 s grid would otherwise be dominated by its noisy long-τ end).
 //!
-//! Uncertainties: the covariance of the active coefficients is `(AᵀWA)⁻¹` (with the density
-//! weights, i.e. for `Σ d_i` octave-equivalent points), scaled by the reduced χ² when `ν` has no
-//! known scale. It still ignores the residual correlation between octave neighbours. A coefficient
+//! Uncertainties: when the record length is known, the covariance of the active coefficients is
+//! the sandwich `B V Bᵀ` of the estimator used, `B = (AᵀWA)⁻¹AᵀW`, with `V` the covariance of the
+//! AVAR estimates: SP 1065 variances `2σ⁴/ν` and the between-τ correlation the fitted model implies
+//! ([`crate::model::covariance`]). Without it, `(AᵀWA)⁻¹` (density weights, i.e. `Σ d_i`
+//! octave-equivalent points) scaled by the reduced χ², which ignores that correlation. A coefficient
 //! at 0 reports a one-sigma upper bound from the unconstrained covariance. Nonlinear parameters get
 //! their σ from the curvature of the profile χ² in ln θ. faer does the linear algebra and stays in
 //! this module.
@@ -31,6 +33,7 @@ use faer::Mat;
 
 use crate::ci::edf_simple;
 use crate::error::{AllanError, Result};
+use crate::model::covariance::SpectralRows;
 use crate::model::terms::{Term, TermKind};
 
 /// An Allan variance curve to fit.
@@ -148,6 +151,8 @@ struct Points {
     density: Vec<f64>,
     /// `(m_i, Np)` when the record length is known.
     edf_basis: Option<(Vec<usize>, usize)>,
+    /// Sample interval τ₀ = 1/fs, s (NaN when the rate is unknown).
+    tau0: f64,
 }
 
 const MAX_IRLS: usize = 30;
@@ -329,12 +334,14 @@ fn points(curve: &Curve<'_>, opts: &FitOptions) -> Result<(Points, usize, usize)
         _ => None,
     };
     let density = density_weights(&tau);
+    let tau0 = curve.fs.map_or(f64::NAN, |fs| 1.0 / fs);
     Ok((
         Points {
             tau,
             avar,
             density,
             edf_basis,
+            tau0,
         },
         n_nonfinite,
         n_outside,
@@ -670,6 +677,7 @@ fn covariances(
 ) -> (Vec<f64>, Vec<f64>) {
     let phi = shapes(pts, kinds, theta);
     let (a, b, norms) = weighted_design(&phi, &pts.avar, &sol.weights);
+    let rho = estimate_correlation(pts, kinds, theta, sol);
     let p = kinds.len();
     let diag = |cols: &[usize]| -> Vec<f64> {
         let mut out = vec![f64::INFINITY; p];
@@ -678,7 +686,11 @@ fn covariances(
         }
         let (_, pinv) = lstsq(&a, &b, cols);
         for (k, &j) in cols.iter().enumerate() {
-            let v: f64 = (0..a.len()).map(|i| pinv[(k, i)] * pinv[(k, i)]).sum();
+            let row: Vec<f64> = (0..a.len()).map(|i| pinv[(k, i)]).collect();
+            let v = match &rho {
+                None => row.iter().map(|x| x * x).sum(),
+                Some(r) => sandwich(&row, r, &pts.density),
+            };
             out[j] = v / (norms[j] * norms[j]);
         }
         out
@@ -686,6 +698,37 @@ fn covariances(
     let active: Vec<usize> = (0..p).filter(|&j| sol.coef[j] > 0.0).collect();
     let all: Vec<usize> = (0..p).collect();
     (diag(&active), diag(&all))
+}
+
+/// Correlation of the AVAR estimates under the fitted model ([`crate::model::covariance`]); only
+/// when the EDFs are absolute (record length and rate known).
+fn estimate_correlation(
+    pts: &Points,
+    kinds: &[TermKind],
+    theta: &[f64],
+    sol: &Solution,
+) -> Option<SpectralRows> {
+    pts.edf_basis.as_ref()?;
+    let model: Vec<Term> = kinds
+        .iter()
+        .zip(&sol.coef)
+        .zip(theta)
+        .map(|((&kind, &c), &theta)| Term {
+            kind,
+            value: c.max(0.0).sqrt(),
+            theta,
+        })
+        .collect();
+    SpectralRows::new(&model, &pts.tau, pts.tau0)
+}
+
+/// `Var(ĉ_k) = p_k diag(√w) V diag(√w) p_kᵀ` for the row `p_k` of the weighted pseudo-inverse, with
+/// `V_il = ρ_il s_i s_l`, `s_i² = 2σ⁴_i/ν_i` and `w_i = d_i ν_i/(2σ⁴_i)`: `√w_i V_il √w_l = ρ_il √(d_i d_l)`.
+/// This is the sandwich covariance of the estimator actually used (diagonal weights) when the
+/// estimates are correlated.
+fn sandwich(row: &[f64], rho: &SpectralRows, density: &[f64]) -> f64 {
+    let u: Vec<f64> = row.iter().zip(density).map(|(x, d)| x * d.sqrt()).collect();
+    rho.quadratic_form(&u)
 }
 
 /// σ of θ_j from the curvature of the profile χ² in ln θ (Δχ² = 1).

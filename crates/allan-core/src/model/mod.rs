@@ -4,6 +4,7 @@
 //!
 //! A model is a list of terms with parameters; fitting returns new parameters (THEORY.md §2).
 
+pub mod covariance;
 pub mod diagnose;
 pub mod fit;
 pub mod terms;

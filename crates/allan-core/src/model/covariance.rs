@@ -1,0 +1,211 @@
+//! Correlation between overlapping Allan variance estimates at different τ, from a noise model.
+//!
+//! With `Δ_τ(t) = ȳ_τ(t+τ) − ȳ_τ(t)` and `σ̂²(τ) = (1/2T)∫Δ_τ² dt` over a record of length T ≫ τ,
+//! Gaussian noise of one-sided rate PSD `S(f)` gives (Isserlis; the variance of a time-averaged
+//! square, e.g. Percival & Walden ch. 6)
+//!
+//! $$\mathrm{Cov}\big(\hat\sigma^2(\tau_i), \hat\sigma^2(\tau_j)\big) \approx \frac{16}{T}\int_0^\infty
+//!   S(f)^2\,\frac{\sin^4(\pi f\tau_i)}{(\pi f\tau_i)^2}\,\frac{\sin^4(\pi f\tau_j)}{(\pi f\tau_j)^2}\,df$$
+//!
+//! in the convention `σ²(τ) = 4∫S(f) sin⁴(πfτ)/(πfτ)² df` of [`crate::model::terms`]. For i = j it
+//! reproduces the large-record EDFs of THEORY.md §4.3 (white 1.5 L/m, flicker 1.17 L/m, RRW 0.93 L/m)
+//! and the octave-neighbour correlations of THEORY.md §2.6 (ρ ≈ 0.53 white, 0.69 flicker, 0.89 RRW);
+//! both are tests below. Only the correlation `ρ_ij = C_ij/√(C_ii C_jj)` is used (the variances
+//! come from the SP 1065 EDFs, exact at small m), so T cancels.
+//!
+//! The integral runs on a log-spaced frequency grid; where `fτ > 3` the factor `sin⁴(πfτ)` is
+//! replaced by its mean 3/8 (and `sin²(πfτ₀)` of the quantization PSD by 1/2); the tests below bound
+//! what that and the 100-per-decade grid cost. Deterministic terms (ramp, sinusoid) have
+//! no PSD here: they add no estimation noise.
+
+use std::f64::consts::PI;
+
+use crate::model::terms::{Term, TermKind};
+
+/// Log-grid density, points per decade.
+const PER_DECADE: f64 = 100.0;
+/// `fτ` above which `sin⁴(πfτ)` is replaced by its mean.
+const FAST: f64 = 3.0;
+/// Grid ends: `F_LOW/τ_max … F_HIGH/τ_min` (the integrand vanishes as f → 0 and decays as f⁻³ or faster).
+const F_LOW: f64 = 1e-2;
+const F_HIGH: f64 = 1e2;
+
+/// One-sided rate PSD `S(f)` of a stochastic term (0 for ramp and sinusoid), THEORY.md §2.1.
+///
+/// white `N²`; flicker `B²/(2πf)`; rrw `(K/2π)²/f²`; Gauss–Markov `(q_c T_c)²/(1+(2πfT_c)²)` with
+/// `q_c = √2 σ/√T_c`; quantization `(4Q²/τ₀) sin²(πfτ₀)` (its mean 1/2 for `fτ₀ > 3`).
+pub fn psd(term: &Term, f: f64, tau0: f64) -> f64 {
+    let v2 = term.value * term.value;
+    match term.kind {
+        TermKind::White => v2,
+        TermKind::Flicker => v2 / (2.0 * PI * f),
+        TermKind::Rrw => v2 / (2.0 * PI * f).powi(2),
+        TermKind::GaussMarkov => {
+            let tc = term.theta;
+            2.0 * v2 * tc / (1.0 + (2.0 * PI * f * tc).powi(2))
+        }
+        TermKind::Quantization => {
+            let s2 = if f * tau0 > FAST {
+                0.5
+            } else {
+                (PI * f * tau0).sin().powi(2)
+            };
+            4.0 * v2 / tau0 * s2
+        }
+        TermKind::Ramp | TermKind::Sinusoid => 0.0,
+    }
+}
+
+/// `sin⁴(πfτ)/(πfτ)²`, with sin⁴ replaced by 3/8 where `fτ > 3`.
+fn transfer(f: f64, tau: f64) -> f64 {
+    let u = PI * f * tau;
+    let s4 = if f * tau > FAST {
+        3.0 / 8.0
+    } else {
+        u.sin().powi(4)
+    };
+    s4 / (u * u)
+}
+
+/// The AVAR estimates' noise under a model, as unit-norm spectral rows `g̃_i(f)`:
+/// `ρ_ij = g̃_i · g̃_j`, so a quadratic form `uᵀρu = ‖Σ_i u_i g̃_i‖²` costs O(n_τ · n_f).
+#[derive(Debug, Clone)]
+pub struct SpectralRows {
+    rows: Vec<Vec<f64>>,
+}
+
+impl SpectralRows {
+    /// Rows for the model `terms` at `tau` (s); `tau0` is the sample interval (s, used by
+    /// quantization). `None` when the model has no stochastic term or `tau` is empty / not > 0.
+    pub fn new(terms: &[Term], tau: &[f64], tau0: f64) -> Option<Self> {
+        let (lo, hi) = tau
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &t| (a.min(t), b.max(t)));
+        if tau.is_empty() || !(lo > 0.0 && hi.is_finite()) {
+            return None;
+        }
+        let (f_lo, f_hi) = (F_LOW / hi, F_HIGH / lo);
+        let steps = ((f_hi / f_lo).log10() * PER_DECADE).ceil() as usize;
+        let dlnf = (f_hi / f_lo).ln() / steps as f64;
+        // Trapezoid in ln f: row_i(f_k) = transfer(f_k, τ_i) · S(f_k) · √(f_k Δln f · end weight).
+        let weights: Vec<(f64, f64)> = (0..=steps)
+            .map(|k| {
+                let f = f_lo * (k as f64 * dlnf).exp();
+                let s: f64 = terms.iter().map(|t| psd(t, f, tau0)).sum();
+                let end = if k == 0 || k == steps { 0.5 } else { 1.0 };
+                (f, s * (f * dlnf * end).sqrt())
+            })
+            .collect();
+        if weights.iter().all(|&(_, w)| w <= 0.0) {
+            return None;
+        }
+        let rows = tau
+            .iter()
+            .map(|&t| {
+                let mut r: Vec<f64> = weights.iter().map(|&(f, w)| transfer(f, t) * w).collect();
+                let norm = r.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if norm > 0.0 {
+                    r.iter_mut().for_each(|x| *x /= norm);
+                }
+                r
+            })
+            .collect();
+        Some(Self { rows })
+    }
+
+    /// Correlation `ρ_ij` of the estimates at `τ_i` and `τ_j`.
+    pub fn correlation(&self, i: usize, j: usize) -> f64 {
+        dot(&self.rows[i], &self.rows[j])
+    }
+
+    /// `uᵀρu` for weights `u` (one per τ).
+    pub fn quadratic_form(&self, u: &[f64]) -> f64 {
+        let mut acc = vec![0.0; self.rows.first().map_or(0, Vec::len)];
+        for (ui, row) in u.iter().zip(&self.rows) {
+            acc.iter_mut().zip(row).for_each(|(a, r)| *a += ui * r);
+        }
+        dot(&acc, &acc)
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn term(kind: TermKind, value: f64, theta: f64) -> Term {
+        Term { kind, value, theta }
+    }
+
+    /// `16 ∫ S² transfer² df / AVAR²` at τ = 1 s: the large-T relative variance times T/τ, i.e.
+    /// `2/(EDF · τ/T)`.
+    fn rel_var(t: &Term) -> f64 {
+        let (f_lo, f_hi, steps) = (1e-6f64, 1e4f64, 400_000usize);
+        let dlnf = (f_hi / f_lo).ln() / steps as f64;
+        let mut acc = 0.0;
+        for k in 0..=steps {
+            let f = f_lo * (k as f64 * dlnf).exp();
+            acc += (psd(t, f, 1e-3) * transfer(f, 1.0)).powi(2) * f * dlnf;
+        }
+        16.0 * acc / t.avar(1.0).powi(2)
+    }
+
+    #[test]
+    fn variance_reproduces_the_large_record_edfs_of_theory_4_3() {
+        // EDF·τ/T = 2/rel_var: white 1.5, flicker 1.17 (Greenhall 0.852/…), RRW 0.93 (THEORY.md §4.3).
+        for (kind, want) in [
+            (TermKind::White, 1.5),
+            (TermKind::Flicker, 1.17),
+            (TermKind::Rrw, 0.927),
+        ] {
+            let got = 2.0 / rel_var(&term(kind, 1e-3, 0.0));
+            assert!(
+                (got - want).abs() / want < 0.01,
+                "{kind:?}: {got} vs {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn octave_correlations_match_theory_2_6() {
+        // THEORY.md §2.6: octave neighbours ρ ≈ 0.5 (white), ≈ 0.9 (RRW); 8x apart ≈ 0.5 (RRW).
+        let tau = [1.0, 2.0, 8.0];
+        let white = SpectralRows::new(&[term(TermKind::White, 1e-3, 0.0)], &tau, 1e-3).unwrap();
+        let rrw = SpectralRows::new(&[term(TermKind::Rrw, 1e-3, 0.0)], &tau, 1e-3).unwrap();
+        assert!((white.correlation(0, 0) - 1.0).abs() < 1e-12);
+        assert!(
+            (white.correlation(0, 1) - 0.530).abs() < 0.01,
+            "{}",
+            white.correlation(0, 1)
+        );
+        assert!(white.correlation(0, 2) < 0.1);
+        assert!(
+            (rrw.correlation(0, 1) - 0.888).abs() < 0.01,
+            "{}",
+            rrw.correlation(0, 1)
+        );
+        assert!(
+            (rrw.correlation(0, 2) - 0.488).abs() < 0.02,
+            "{}",
+            rrw.correlation(0, 2)
+        );
+        // uᵀρu by rows equals the explicit double sum.
+        let u = [0.3, -1.2, 0.7];
+        let explicit: f64 = (0..3)
+            .flat_map(|i| (0..3).map(move |j| (i, j)))
+            .map(|(i, j)| u[i] * u[j] * rrw.correlation(i, j))
+            .sum();
+        assert!((rrw.quadratic_form(&u) - explicit).abs() < 1e-12);
+    }
+
+    #[test]
+    fn deterministic_models_have_no_correlation() {
+        let ramp = [term(TermKind::Ramp, 1e-3, 0.0)];
+        assert!(SpectralRows::new(&ramp, &[1.0, 2.0], 1e-3).is_none());
+        assert!(SpectralRows::new(&[], &[1.0], 1e-3).is_none());
+        assert!(SpectralRows::new(&[term(TermKind::White, 1.0, 0.0)], &[], 1e-3).is_none());
+    }
+}
