@@ -242,29 +242,16 @@ def _imu_utils_length(tau: np.ndarray) -> tuple[float, int]:
     return fs, n if 2 * m_max < n < 4 * m_max else 3 * m_max
 
 
-def _filter_cut(tau: np.ndarray, adev: np.ndarray) -> float:
-    """First τ used: τ[0], or 4x the τ of the first maximum when the ADEV rises at its start.
-
-    A rising ADEV at the shortest τ (slope > 0 where white noise gives -1/2) is the sensor's own
-    low-pass filter, which no IEEE 952 term (nor a first-order band-limited white) describes.
-    """
-    if adev[1] <= adev[0]:
-        return float(tau[0])
-    return 4.0 * float(tau[int(np.argmax(np.diff(adev) < 0))])
-
-
 def _imu_utils_axis(tau, adev, sim, fs, n, axis, unit):
     """allanrs's loop (fit -> compare -> suggest -> refit) on one axis; misfits of both tools."""
     import allanrs as ar
     from allanrs.analysis import _white_density, analyze_axes
 
     m = np.rint(tau * fs).astype(np.int64)
-    lo = _filter_cut(tau, adev)
+    res = ar.AllanResult.from_arrays(tau, adev, n_pairs=n - 2 * m + 1, fs=fs, axes=[axis], units=[unit])
+    a = analyze_axes(res)[0]  # fits past the filter region when the ADEV rises at its start
+    lo = a.tau_range[0] if a.tau_range is not None else float(tau[0])
     use = tau >= lo
-    res = ar.AllanResult.from_arrays(
-        tau[use], adev[use], n_pairs=(n - 2 * m + 1)[use], fs=fs, axes=[axis], units=[unit]
-    )
-    a = analyze_axes(res)[0]
     judged = use & (tau <= tau[-1] / 4)  # Stable32's stop ratio: the last points hold a few terms
     ours = np.abs(a.final.adev(tau[judged]) / adev[judged] - 1)
     theirs = np.abs(sim[judged] / adev[judged] - 1)
@@ -360,7 +347,8 @@ def section_imu_utils(shared: Path) -> list[str]:
         "final model of the loop. **τ used:** where an axis's ADEV *rises* at its shortest τ (the DJI A3 "
         "and N3 accelerometers: slope ≈ +0.9 up to a maximum near 40 ms), the sensor's internal low-pass "
         "filter dominates; no IEEE 952 term describes it (a first-order band-limited white rises only as "
-        '√τ), so the fit starts at 4× the τ of that maximum and the table says so. "Consistent axes" '
+        "√τ), so `allanrs.analysis` (`diagnose.filter_region`) fits from 4× the τ of that maximum and "
+        'the table says so. "Consistent axes" '
         "counts the axes where the final model lies within the curve's confidence intervals (χ²_eff "
         "test of `model.compare`); the others keep a misfit the diagnosis names as outside every known "
         "term. Where imu_utils's `_n` is far from its own measured curve at 1 s (BMI160), the yaml does "

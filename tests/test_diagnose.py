@@ -230,3 +230,33 @@ def test_each_axis_model_of_a_set_compares_with_its_axis_of_a_multi_axis_result(
     assert [c.result.axes[0] for c in comparisons] == list(res.axes)
     assert [c.result.units[0] for c in comparisons] == list(res.units)
     assert all(c.consistent for c in comparisons)
+
+
+def test_filter_region_only_cuts_a_rising_start_at_the_sample_rate():
+    """A curve rising at its first τ is cut 4x past its first maximum; nothing else is cut."""
+    tau = np.geomspace(0.0025, 100.0, 40)
+    rising = np.where(tau < 0.04, 1e-3 * tau / 0.04, 1e-3 * np.sqrt(0.04 / tau))
+    falling = 1e-3 / np.sqrt(tau)
+    fr = ar.diagnose.filter_region
+    assert fr(ar.AllanResult.from_arrays(tau, rising, fs=400.0)) == 4 * tau[tau < 0.04][-1]
+    assert fr(ar.AllanResult.from_arrays(tau, falling, fs=400.0)) == tau[0]
+    assert fr(ar.AllanResult.from_arrays(tau, rising)) == tau[0]  # rate unknown
+    assert fr(ar.AllanResult.from_arrays(tau, rising, fs=4000.0)) == tau[0]  # starts at m = 10
+    assert fr(ar.AllanResult.from_arrays(tau, np.sqrt(tau), fs=400.0)) == tau[0]  # never falls
+
+
+def test_analysis_fits_past_a_filter_and_says_so():
+    """White + rrw seen through a rising start: the loop fits from the cut and reports it."""
+    fs, n = 400.0, 400 * 7200
+    tau = np.geomspace(1 / fs, 1800.0, 60)
+    truth = ar.NoiseModel.from_params({"white": 1e-3, "rrw": 1e-5})
+    adev = np.where(tau < 0.04, truth.adev(np.array([0.04]))[0] * tau / 0.04, truth.adev(tau))
+    m = np.rint(tau * fs)
+    res = ar.AllanResult.from_arrays(tau, adev, n_pairs=n - 2 * m + 1, fs=fs, units=["rad/s"])
+    from allanrs.analysis import analyze_axes
+
+    (a,) = analyze_axes(res, terms=["white", "rrw"])
+    assert a.tau_range is not None and 0.1 < a.tau_range[0] < 0.2
+    assert "fitted from τ" in a.summary()
+    assert a.final.params["white"] == pytest.approx(1e-3, rel=1e-3)
+    assert a.to_dict()["tau_range"][0] == a.tau_range[0]

@@ -55,6 +55,9 @@ class AxisAnalysis:
     final_comparison: Comparison
     steps: tuple[Suggestion, ...] = ()
     added: list[str] = field(default_factory=list)
+    #: τ range fitted: None for the whole curve, else (low, inf) past the sensor's filter region
+    #: (:func:`allanrs.diagnose.filter_region`).
+    tau_range: tuple[float, float] | None = None
 
     @property
     def last_suggestion(self) -> Suggestion | None:
@@ -65,6 +68,11 @@ class AxisAnalysis:
         """Plain lines: the fit before, what was added and why, the fit after (or what remains)."""
         head = f"{self.axis}: {'+'.join(self.first.terms)} {self.first_comparison._summary()}"
         lines = [head]
+        if self.tau_range is not None:
+            lines.append(
+                f"  fitted from τ = {self.tau_range[0]:.3g} s: the ADEV rises at the shortest τ, where the "
+                "sensor's own low-pass filter dominates (no IEEE 952 term describes it)"
+            )
         for s in self.steps:
             if s.best is not None and s.best.name in self.added:
                 lines.append(f"  missing: {s.best.name} (ΔIC {s.best.delta_ic:.1f}) — {s.best.meaning}")
@@ -84,6 +92,7 @@ class AxisAnalysis:
             "first_comparison": self.first_comparison.to_dict(),
             "suggestions": [s.to_dict() for s in self.steps],
             "added": list(self.added),
+            "tau_range": list(self.tau_range) if self.tau_range is not None else None,
             "final_model": self.final.to_dict(),
             "final_comparison": self.final_comparison.to_dict(),
         }
@@ -99,6 +108,10 @@ def analyze_axes(
     max_additions: int = 2,
 ) -> list[AxisAnalysis]:
     """Fit ``terms`` to every axis, then let the diagnosis add what is missing.
+
+    An axis whose ADEV rises at its shortest τ (a high-order internal low-pass filter) is fitted
+    from past that region only (:func:`allanrs.diagnose.filter_region`; ``AxisAnalysis.tau_range``
+    and the summary say so).
 
     Parameters
     ----------
@@ -118,11 +131,15 @@ def analyze_axes(
     base = tuple(terms) if terms is not None else BASE_TERMS
     if int(max_additions) < 0:
         raise AllanError(f"`max_additions` must be >= 0, got {max_additions!r}")
+    from .diagnose import filter_region
+
     out = []
     for name in result.axes:
         res = result.axis(name)
-        first = cast(NoiseModel, fit(res, terms=list(base)))  # one axis -> one NoiseModel
-        cmp = first.compare(res)
+        lo = filter_region(res)
+        rng = (lo, math.inf) if lo > res.tau[0] else None
+        first = cast(NoiseModel, fit(res, terms=list(base), tau_range=rng))  # one axis -> one NoiseModel
+        cmp = first.compare(res, tau_range=rng)
         model, final_cmp, steps, added = first, cmp, [], []
         for _ in range(int(max_additions)):
             if final_cmp.consistent:
@@ -134,7 +151,7 @@ def analyze_axes(
                 break
             model, final_cmp = best.model, best.comparison
             added.append(best.name)
-        out.append(AxisAnalysis(name, res.units[0], first, cmp, model, final_cmp, tuple(steps), added))
+        out.append(AxisAnalysis(name, res.units[0], first, cmp, model, final_cmp, tuple(steps), added, rng))
     return out
 
 

@@ -560,6 +560,40 @@ def _span(r: MisfitRange) -> str:
     return f"τ = {r.tau_lo:.3g}–{r.tau_hi:.3g} s ({r.side})"
 
 
+def filter_region(result: AllanResult) -> float:
+    """Shortest τ (s) worth fitting on a one-axis curve: past a rising start, if there is one.
+
+    At the shortest τ of a still IMU white noise dominates (slope −1/2; quantization −1). An ADEV
+    that *rises* from its first to its second point there is the sensor's own low-pass filter
+    (a digital anti-alias / decimation filter of high order, e.g. the DJI A3 / N3 accelerometers:
+    slope ≈ +0.9 up to a maximum near 40 ms), which no IEEE 952 term describes — a first-order
+    band-limited white only rises as √τ. The fit should start at 4x the τ of that first maximum,
+    where a first-order filter's deficit is down to ≈ 10 % in ADEV (Gauss–Markov maximum at
+    τ ≈ 1.89 Tc, deficit ≈ 1.5 Tc/τ in AVAR; THEORY.md §2.2). Returns ``result.tau[0]`` when the
+    curve does not rise at its start, or does not start within 4 samples of the rate.
+
+    Examples
+    --------
+    >>> import numpy as np, allanrs as ar
+    >>> tau = np.geomspace(0.0025, 100.0, 40)
+    >>> rising = np.where(tau < 0.04, 1e-3 * tau / 0.04, 1e-3 * np.sqrt(0.04 / tau))
+    >>> res = ar.AllanResult.from_arrays(tau, rising, fs=400.0)
+    >>> peak = tau[tau < 0.04][-1]  # the last rising point, 0.0377 s
+    >>> bool(ar.diagnose.filter_region(res) == 4 * peak)
+    True
+    """
+    tau, a = result.tau, result.adev_2d[:, 0]
+    ok = np.isfinite(a)
+    tau, a = tau[ok], a[ok]
+    starts_at_rate = math.isfinite(result.fs) and tau.size > 0 and tau[0] * result.fs <= 4.0
+    if tau.size < 3 or not starts_at_rate or a[1] <= a[0]:
+        return float(tau[0]) if tau.size else math.nan
+    falling = np.flatnonzero(np.diff(a) < 0)
+    if falling.size == 0:
+        return float(tau[0])
+    return 4.0 * float(tau[falling[0]])
+
+
 def _hints(base: Comparison) -> list[str]:
     out = []
     sig = base.significant_ranges
