@@ -571,10 +571,10 @@ def fit(
     >>> print(better)  # a one-hour record cannot tell a slow ramp from RRW well
     NoiseModel(axis='x', unit='rad/s', terms=['white', 'flicker', 'rrw', 'ramp'])
       fitted on 89 τ in [0.01, 900] s, χ²/dof = 0.962
-      white                  N = 9.9982e-04 ± 8.46e-07             rad/s/√Hz
-      flicker                B = 0.0000e+00 < 7.59e-05 (1σ bound)  rad/s
-      rrw                    K = 6.1762e-06 ± 4.60e-06             rad/s^2/√Hz
-      ramp                   R = 3.3925e-07 ± 1.96e-07             rad/s^2
+      white                  N = 9.9982e-04 ± 1.24e-06             rad/s/√Hz
+      flicker                B = 0.0000e+00 < 8.91e-05 (1σ bound)  rad/s
+      rrw                    K = 6.1762e-06 ± 5.46e-06             rad/s^2/√Hz
+      ramp                   R = 3.3925e-07 ± 2.44e-07             rad/s^2
     """
     names = _check_terms(terms)
     models = tuple(
