@@ -20,6 +20,14 @@
 //!
 //! The sample rate is not needed while streaming (AVAR of rate samples is scale-free in `τ0`);
 //! `τ = m/f_s` is formed at the end from the rate the caller measured.
+//!
+//! **Segments** (gaps, THEORY.md §5.3 step 6): [`StreamOadev::new_segment`] marks a break; a
+//! term `j` is summed only if `θ_j, θ_{j+m}, θ_{j+2m}` all lie in one segment (`j ≥` the phase
+//! index where the segment starts), exactly as [`crate::segmented`] pools
+//! `Σ_s D_m^{(s)} / (2 m² Σ_s M_m^{(s)})`. The terms are counted as they are added, so
+//! `n_terms = Σ_s max(0, L_s − 2m + 1)`. The phase simply runs on across a break (a constant
+//! offset cancels within a segment); the segment lengths are kept (8 bytes per segment) for the
+//! confidence intervals.
 
 use rayon::prelude::*;
 
@@ -51,6 +59,12 @@ pub struct StreamOadev {
     /// Phase points written so far (θ_0 … θ_{n}), i.e. samples pushed.
     n: usize,
     pending: Vec<f64>,
+    /// Phase index where the current segment starts (its θ_0).
+    seg_begin: usize,
+    /// Lengths of the closed segments.
+    closed: Vec<usize>,
+    /// Terms summed per τ.
+    terms: Vec<usize>,
 }
 
 /// Bytes of state of [`StreamOadev::new`] for `k` axes and largest cluster size `m_max`.
@@ -100,6 +114,7 @@ impl StreamOadev {
                 sums,
             });
         }
+        let n_ms = ms.len();
         Ok(Self {
             ms,
             cap,
@@ -107,6 +122,9 @@ impl StreamOadev {
             mean: None,
             n: 0,
             pending: Vec::with_capacity(k * BLOCK),
+            seg_begin: 0,
+            closed: Vec::new(),
+            terms: vec![0; n_ms],
         })
     }
 
@@ -118,6 +136,21 @@ impl StreamOadev {
     /// Samples pushed so far.
     pub fn n_samples(&self) -> usize {
         self.n + self.pending.len() / self.axes.len()
+    }
+
+    /// End the current segment: no term after this call uses a sample pushed before it
+    /// (a gap in the record). A no-op while the current segment is empty.
+    pub fn new_segment(&mut self) {
+        self.flush();
+        if self.n > self.seg_begin {
+            self.closed.push(self.n - self.seg_begin);
+            self.seg_begin = self.n;
+        }
+    }
+
+    /// Segments so far (the open one included when it holds samples).
+    pub fn n_segments(&self) -> usize {
+        self.closed.len() + usize::from(self.n_samples() > self.seg_begin)
     }
 
     /// Push samples given row by row (`k` values per sample, interleaved).
@@ -164,32 +197,40 @@ impl StreamOadev {
                 .map(|a| crate::sum::sum((0..b).map(|i| self.pending[i * k + a])) / b as f64)
                 .collect()
         });
-        let (pending, ms, cap, n) = (&self.pending, &self.ms, self.cap, self.n);
+        let (pending, ms, cap, n, seg) = (&self.pending, &self.ms, self.cap, self.n, self.seg_begin);
         self.axes.par_iter_mut().enumerate().for_each(|(a, ax)| {
-            ax.absorb(pending, k, a, mean[a], ms, cap, n, b);
+            ax.absorb(pending, k, a, mean[a], ms, cap, (n, seg), b);
         });
+        for (count, &m) in self.terms.iter_mut().zip(ms) {
+            let (j0, j1) = term_range(n, b, m, seg);
+            *count += j1.saturating_sub(j0);
+        }
         self.n += b;
         self.pending.clear();
     }
 
-    /// Finish: AVAR per axis at every `m` with `2m ≤ L`, τ from the sample rate `fs` (Hz).
+    /// Finish: AVAR per axis at every `m` with at least one term (`2m ≤ L_s` for some
+    /// segment), τ from the sample rate `fs` (Hz).
     ///
     /// # Errors
-    /// `BadRate` for a bad `fs`; `TooShort` when fewer than 2 samples were pushed.
+    /// `BadRate` for a bad `fs`; `TooShort` when the longest segment has fewer than 2 samples.
     pub fn finish(mut self, fs: f64) -> Result<Oadev> {
         if !(fs.is_finite() && fs > 0.0) {
             return Err(AllanError::BadRate { fs });
         }
-        self.flush();
-        let l = self.n;
-        if l < 2 {
-            return Err(AllanError::TooShort { n: l, need: 2 });
+        self.new_segment();
+        let lengths = std::mem::take(&mut self.closed);
+        let longest = lengths.iter().copied().max().unwrap_or(0);
+        if longest < 2 {
+            return Err(AllanError::TooShort {
+                n: longest,
+                need: 2,
+            });
         }
-        let keep: Vec<usize> = (0..self.ms.len())
-            .filter(|&t| 2 * self.ms[t] <= l)
-            .collect();
+        let l = self.n;
+        let keep: Vec<usize> = (0..self.ms.len()).filter(|&t| self.terms[t] > 0).collect();
         let m: Vec<usize> = keep.iter().map(|&t| self.ms[t]).collect();
-        let n_terms: Vec<usize> = m.iter().map(|&mi| l - 2 * mi + 1).collect();
+        let n_terms: Vec<usize> = keep.iter().map(|&t| self.terms[t]).collect();
         let avar: Vec<Vec<f64>> = self
             .axes
             .iter()
@@ -210,8 +251,18 @@ impl StreamOadev {
             .map(|a| crate::noise_id::alphas_from_slope(&tau, a))
             .collect();
         let k = self.axes.len();
-        Ok(Oadev::unbroken(m, tau, n_terms, avar, l, alpha, vec![0; k]))
+        let mut out = Oadev::unbroken(m, tau, n_terms, avar, l, alpha, vec![0; k]);
+        out.segment_lengths = lengths;
+        Ok(out)
     }
+}
+
+/// Terms `j` completed by the phase points `n+1 ..= n+b` at cluster size `m` inside a segment
+/// starting at phase index `seg`: `j + 2m ∈ [n+1, n+b]` and `j ≥ seg`, as `[j0, j1)`.
+fn term_range(n: usize, b: usize, m: usize, seg: usize) -> (usize, usize) {
+    let j0 = (n + 1).saturating_sub(2 * m).max(seg);
+    let j1 = (n + b + 1).saturating_sub(2 * m);
+    (j0, j1)
 }
 
 impl Axis {
@@ -225,7 +276,7 @@ impl Axis {
         mean: f64,
         ms: &[usize],
         cap: usize,
-        n: usize,
+        (n, seg): (usize, usize),
         b: usize,
     ) {
         // θ index of the new points: n+1 ..= n+b (θ_0 = 0 was written by `new`).
@@ -238,13 +289,9 @@ impl Axis {
                 pos = 0;
             }
         }
-        let k_hi = n + b; // newest θ index
         for (t, &m) in ms.iter().enumerate() {
-            // terms j with j + 2m in [n+1, n+b]
-            let j0 = (n + 1).saturating_sub(2 * m);
-            let Some(j1) = (k_hi + 1).checked_sub(2 * m) else {
-                continue;
-            };
+            // terms j with j + 2m in [n+1, n+b], inside the current segment
+            let (j0, j1) = term_range(n, b, m, seg);
             if j1 <= j0 {
                 continue;
             }
@@ -344,6 +391,60 @@ mod tests {
         let m_max = 900_000;
         let b = state_bytes(6, m_max, 100);
         assert!(b <= 6 * 16 * m_max + 6 * 8 * 3 * BLOCK + 6 * 3200 + 6 * 8);
+    }
+
+    #[test]
+    fn segments_equal_the_pooled_batch_estimator() {
+        // segments of 3·BLOCK+5, 7, 1 and BLOCK/2 samples, pushed in odd pieces
+        let lens = [3 * BLOCK + 5, 7, 1, BLOCK / 2];
+        let segs: Vec<Vec<f64>> = lens
+            .iter()
+            .enumerate()
+            .map(|(s, &l)| {
+                (0..l)
+                    .map(|i| (((i + 13 * s) * 7919) % 1013) as f64 * 1e-3 + 9.81 * s as f64)
+                    .collect()
+            })
+            .collect();
+        let ms = vec![1, 2, 3, 4, 100, BLOCK / 4, BLOCK, BLOCK + 3];
+        let mut st = StreamOadev::new(1, ms.clone()).unwrap();
+        for y in &segs {
+            st.new_segment();
+            for p in y.chunks(4001) {
+                st.push(p).unwrap();
+            }
+        }
+        assert_eq!(st.n_segments(), 4);
+        let s = st.finish(1.0).unwrap();
+        let opts = Options {
+            grid: TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect()),
+            ..Options::default()
+        };
+        let series: Vec<Vec<Series<f64>>> =
+            segs.iter().map(|y| vec![Series::contiguous(y)]).collect();
+        let b = crate::segmented::oadev_segments(&series, 1.0, &opts).unwrap();
+        assert_eq!(s.m, b.m);
+        assert_eq!(s.n_terms, b.n_terms);
+        assert_eq!(s.segment_lengths, lens.to_vec());
+        assert_eq!(s.n_rate_samples, lens.iter().sum::<usize>());
+        for (p, q) in s.avar[0].iter().zip(&b.avar[0]) {
+            assert!(rel(*p, *q) < 1e-11, "{p} vs {q}");
+        }
+        // n_terms = Σ_s max(0, L_s − 2m + 1), checked by hand at m = 4: only segments 0 and 3
+        let i4 = s.m.iter().position(|&m| m == 4).unwrap();
+        assert_eq!(s.n_terms[i4], (3 * BLOCK + 5 - 7) + (BLOCK / 2 - 7));
+    }
+
+    #[test]
+    fn empty_segments_are_ignored_and_a_lone_sample_is_too_short() {
+        let mut s = StreamOadev::new(1, vec![1]).unwrap();
+        s.new_segment();
+        s.new_segment();
+        s.push(&[1.0]).unwrap();
+        s.new_segment();
+        s.push(&[2.0]).unwrap();
+        assert_eq!(s.n_segments(), 2);
+        assert!(matches!(s.finish(1.0), Err(AllanError::TooShort { n: 1, .. })));
     }
 
     proptest! {
