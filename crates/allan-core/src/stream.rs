@@ -197,7 +197,8 @@ impl StreamOadev {
                 .map(|a| crate::sum::sum((0..b).map(|i| self.pending[i * k + a])) / b as f64)
                 .collect()
         });
-        let (pending, ms, cap, n, seg) = (&self.pending, &self.ms, self.cap, self.n, self.seg_begin);
+        let (pending, ms, cap, n, seg) =
+            (&self.pending, &self.ms, self.cap, self.n, self.seg_begin);
         self.axes.par_iter_mut().enumerate().for_each(|(a, ax)| {
             ax.absorb(pending, k, a, mean[a], ms, cap, (n, seg), b);
         });
@@ -444,7 +445,10 @@ mod tests {
         s.new_segment();
         s.push(&[2.0]).unwrap();
         assert_eq!(s.n_segments(), 2);
-        assert!(matches!(s.finish(1.0), Err(AllanError::TooShort { n: 1, .. })));
+        assert!(matches!(
+            s.finish(1.0),
+            Err(AllanError::TooShort { n: 1, .. })
+        ));
     }
 
     proptest! {

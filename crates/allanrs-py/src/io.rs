@@ -10,7 +10,8 @@ use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
 use allan_core::io::mcap::{self, Catalog, Control, TimeSource};
-use allan_core::io::{SortChunk, StampStats, StreamOptions, stream_mcap_oadev};
+use allan_core::io::repair::{RepairMode, RepairOptions, RepairStage, RepairSummary};
+use allan_core::io::{StampStats, StreamOptions, stream_mcap_oadev};
 use allan_core::{AllanError as CoreError, Result as CoreResult};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -207,9 +208,37 @@ pub fn mcap_read<'py>(
     Ok(d)
 }
 
-/// Six-axis OADEV of an IMU topic in one streaming pass (samples never reach Python).
+fn repair_mode(s: &str) -> Result<RepairMode, PyAllanErr> {
+    match s {
+        "auto" => Ok(RepairMode::Auto),
+        "none" => Ok(RepairMode::None),
+        "resample" => Ok(RepairMode::Resample),
+        other => Err(PyAllanErr(CoreError::InvalidParameter {
+            name: "repair",
+            message: format!("must be 'auto', 'none' or 'resample', got {other:?}"),
+        })),
+    }
+}
+
+fn repair_dict<'py>(py: Python<'py>, r: &RepairSummary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("mode", r.mode.name())?;
+    d.set_item("action", r.action.name())?;
+    d.set_item("head_samples", r.head_samples)?;
+    d.set_item("head", crate::timing::report_dict(py, &r.head)?)?;
+    d.set_item("rate_discrepancy_ppm", r.rate_discrepancy_ppm)?;
+    d.set_item("sorted_in_chunk", r.sorted_in_chunk)?;
+    match &r.resample {
+        Some(x) => d.set_item("resample", crate::timing::resample_report_dict(py, x)?)?,
+        None => d.set_item("resample", py.None())?,
+    }
+    Ok(d)
+}
+
+/// Six-axis OADEV of an IMU topic in one streaming pass (samples never reach Python), with the
+/// timing check and repair of `allan_core::io::repair` (`repair` = auto | none | resample).
 #[pyfunction]
-#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, confidence=None, progress=None))]
+#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, confidence=None, progress=None, repair="auto", head=allan_core::io::repair::DEFAULT_HEAD, sampling="average"))]
 #[allow(clippy::too_many_arguments)]
 pub fn mcap_stream_oadev<'py>(
     py: Python<'py>,
@@ -221,7 +250,16 @@ pub fn mcap_stream_oadev<'py>(
     stop_ratio: f64,
     confidence: Option<f64>,
     progress: Option<Py<PyAny>>,
+    repair: &str,
+    head: usize,
+    sampling: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let mut stage = RepairStage::new(RepairOptions {
+        mode: repair_mode(repair)?,
+        head,
+        sampling: crate::timing::sampling(sampling)?,
+    })
+    .map_err(PyAllanErr)?;
     let opts = StreamOptions {
         topic,
         time: time_source(time)?,
@@ -231,14 +269,19 @@ pub fn mcap_stream_oadev<'py>(
     let c = catalog(py, path)?;
     let ctl = Control::default();
     let r = run(py, &ctl, progress.as_ref(), |ctl| {
-        stream_mcap_oadev(&c, &opts, ctl, &mut SortChunk)
+        stream_mcap_oadev(&c, &opts, ctl, &mut stage)
     })?;
     let iv = crate::oadev::intervals(&r.oadev, confidence)?;
     let d = crate::oadev::to_dict(py, r.oadev, iv)?;
     d.set_item("topic", r.topic)?;
     d.set_item("fs", r.fs)?;
     d.set_item("stamps", stamps_dict(py, &r.stamps)?)?;
-    d.set_item("state_bytes", r.state_bytes)?;
+    d.set_item("state_bytes", r.state_bytes + stage.state_bytes())?;
+    d.set_item("repair_state_bytes", stage.state_bytes())?;
+    if let Some(s) = stage.summary() {
+        d.set_item("timing", crate::timing::report_dict(py, &s.full)?)?;
+        d.set_item("repair", repair_dict(py, s)?)?;
+    }
     d.set_item("catalog", catalog_dict(py, &c)?)?;
     Ok(d)
 }

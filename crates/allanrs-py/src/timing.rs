@@ -48,7 +48,7 @@ fn unit(s: &str) -> Result<TimeUnit, PyAllanErr> {
     }
 }
 
-fn sampling(s: &str) -> Result<Sampling, PyAllanErr> {
+pub(crate) fn sampling(s: &str) -> Result<Sampling, PyAllanErr> {
     match s {
         "average" => Ok(Sampling::Average),
         "point" => Ok(Sampling::Point),
@@ -129,7 +129,7 @@ fn run_check<S: Stamp + numpy::Element>(
     py.detach(|| timing::check(s, opts)).map_err(PyAllanErr)
 }
 
-fn report_dict<'py>(py: Python<'py>, r: &TimingReport) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn report_dict<'py>(py: Python<'py>, r: &TimingReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("n_samples", r.n_samples)?;
     d.set_item("duration_s", r.duration_s)?;
@@ -237,7 +237,10 @@ fn run_resample<S: Stamp + numpy::Element>(
         .map_err(PyAllanErr)
 }
 
-fn resample_report_dict<'py>(py: Python<'py>, r: &ResampleReport) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn resample_report_dict<'py>(
+    py: Python<'py>,
+    r: &ResampleReport,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("n_in", r.n_in)?;
     d.set_item("n_out", r.n_out)?;

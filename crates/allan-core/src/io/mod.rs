@@ -7,14 +7,18 @@
 //! * [`cdr`] — ROS 2 `sensor_msgs/msg/Imu` CDR decoder (ECOSYSTEM.md §3.2);
 //! * [`mcap`] — catalog, topic selection, parallel chunk decoding (ECOSYSTEM.md §3.1);
 //! * [`stamps`] — constant-memory statistics of the sample times;
+//! * [`repair`] — timing check and repair (resampling, gap segments) as a [`ChunkStage`];
 //! * [`stream_mcap_oadev`] — the whole pass for the CLI: bounded memory (see [`crate::stream`]).
 //!
 //! Timing repair plugs in as a [`ChunkStage`]: it sees every decoded batch (times and rows) before
 //! the statistics and the estimator do, and may reorder, drop or resample samples (counting what
-//! it changes). The default [`SortChunk`] only sorts each batch by time.
+//! it changes). [`SortChunk`] only sorts each batch by time; [`repair::RepairStage`] checks the
+//! stamps and resamples / segments the record, telling the estimator where segments start
+//! ([`ChunkStage::segment_starts`]) and at which rate its rows are ([`ChunkStage::output_rate_hz`]).
 
 pub mod cdr;
 pub mod mcap;
+pub mod repair;
 pub mod stamps;
 
 use crate::error::Result;
@@ -35,6 +39,18 @@ pub trait ChunkStage: Send {
     /// Samples still held back by the stage, flushed at the end of the stream.
     fn finish(&mut self) -> Result<ImuBatch> {
         Ok(ImuBatch::default())
+    }
+
+    /// Rows of the batch last returned by [`ChunkStage::process`] / [`ChunkStage::finish`]
+    /// where a new segment starts (a gap): the estimator sums no term across them.
+    fn segment_starts(&self) -> &[usize] {
+        &[]
+    }
+
+    /// Rate of the rows the stage emits, Hz, when the stage fixes it (a resampler), known
+    /// after [`ChunkStage::finish`]; `None`: the mean rate of the stamps.
+    fn output_rate_hz(&self) -> Option<f64> {
+        None
     }
 }
 
@@ -62,9 +78,9 @@ pub struct StreamAnalysis {
     pub topic: String,
     /// Six-axis AVAR (gyro x, y, z in (rad/s)², accel x, y, z in (m/s²)²).
     pub oadev: Oadev,
-    /// Statistics of the sample times.
+    /// Statistics of the sample times (in arrival order, before the stage).
     pub stamps: StampStats,
-    /// Sample rate used for τ, Hz (mean rate of the stamps).
+    /// Sample rate used for τ, Hz: the stage's output rate, else the mean rate of the stamps.
     pub fs: f64,
     /// Bytes of estimator state (ring buffers + sums), for the memory report.
     pub state_bytes: usize,
@@ -86,7 +102,9 @@ pub struct StreamOptions {
 /// Read the IMU topic of an MCAP file and compute its six-axis OADEV in one bounded-memory pass.
 ///
 /// `L` (for the grid) comes from the catalog's message count; the estimator's state is
-/// `16·m_max` bytes per axis plus a block (see [`crate::stream`]).
+/// `16·m_max` bytes per axis plus a block (see [`crate::stream`]). When the stage splits the
+/// record into segments, τ with `m` above the stop rule of the longest segment
+/// (`m ≤ L_max/stop_ratio`, as [`crate::segmented`]) are dropped at the end.
 ///
 /// # Errors
 /// Everything [`mcap::stream_imu`] returns; `InvalidParameter` for an explicit grid;
@@ -114,23 +132,34 @@ pub fn stream_mcap_oadev(
     let mut est = StreamOadev::new(6, ms)?;
     let mut stats = StampStats::default();
     let mut flat: Vec<f64> = Vec::new();
-    let mut feed = |b: &ImuBatch, est: &mut StreamOadev, stats: &mut StampStats| -> Result<()> {
-        stats.extend(&b.t_ns);
-        flat.clear();
-        flat.extend(b.rows.iter().flatten());
-        est.push(&flat)
+    let mut feed = |b: &ImuBatch, starts: &[usize], est: &mut StreamOadev| -> Result<()> {
+        let mut from = 0;
+        for &s in starts.iter().chain(std::iter::once(&b.rows.len())) {
+            flat.clear();
+            flat.extend(b.rows[from..s.clamp(from, b.rows.len())].iter().flatten());
+            est.push(&flat)?;
+            if s < b.rows.len() {
+                est.new_segment();
+            }
+            from = s.max(from);
+        }
+        Ok(())
     };
     mcap::stream_imu(cat, &ids, &topic, opts.time, ctl, &mut |mut b| {
+        stats.extend(&b.t_ns);
         stage.process(&mut b)?;
-        feed(&b, &mut est, &mut stats)
+        feed(&b, stage.segment_starts(), &mut est)
     })?;
     let tail = stage.finish()?;
-    feed(&tail, &mut est, &mut stats)?;
+    feed(&tail, stage.segment_starts(), &mut est)?;
     stats.close();
-    let fs = stats
-        .mean_rate_hz()
-        .ok_or(crate::AllanError::BadRate { fs: f64::NAN })?;
-    let oadev = est.finish(fs)?;
+    let fs = match stage.output_rate_hz() {
+        Some(f) => f,
+        None => stats
+            .mean_rate_hz()
+            .ok_or(crate::AllanError::BadRate { fs: f64::NAN })?,
+    };
+    let oadev = keep_stop_rule(est.finish(fs)?, opts.stop_ratio)?;
     Ok(StreamAnalysis {
         topic,
         oadev,
@@ -138,4 +167,24 @@ pub fn stream_mcap_oadev(
         fs,
         state_bytes: crate::stream::state_bytes(6, m_max, n_taus),
     })
+}
+
+/// Drop the τ whose `m` exceeds the stop rule of the longest segment (a no-op for one segment
+/// sized by the grid).
+fn keep_stop_rule(mut o: Oadev, stop_ratio: f64) -> Result<Oadev> {
+    let longest = o.segment_lengths.iter().copied().max().unwrap_or(0);
+    let m_max = grid::stop_rule_max_m(longest, stop_ratio, Convention::Nist)?.max(1);
+    let keep = o.m.iter().take_while(|&&m| m <= m_max).count();
+    if keep == 0 {
+        return Err(crate::AllanError::TooShort {
+            n: longest,
+            need: 2 * o.m.first().copied().unwrap_or(1),
+        });
+    }
+    o.m.truncate(keep);
+    o.tau.truncate(keep);
+    o.n_terms.truncate(keep);
+    o.avar.iter_mut().for_each(|a| a.truncate(keep));
+    o.alpha.iter_mut().for_each(|a| a.truncate(keep));
+    Ok(o)
 }
