@@ -98,6 +98,9 @@ def mcap_stream_oadev(
     stop_ratio: float,
     confidence: float | None = None,
     progress: Callable[[int, int], None] | None = None,
+    repair: str = "auto",
+    head: int = 65536,
+    sampling: str = "average",
 ) -> dict[str, Any]: ...
 def strapdown_windows(
     gyro: npt.NDArray[np.float64] | None,

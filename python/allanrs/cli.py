@@ -58,6 +58,7 @@ class Analysis:
     source: dict[str, Any]
     stamps: dict[str, Any] | None = None
     timing: Any = None
+    repair: dict[str, Any] | None = None
     axes: list[analysis.AxisAnalysis] = field(default_factory=list)
     kalibr: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
@@ -83,23 +84,110 @@ def stage_read_and_adev(args: argparse.Namespace) -> Analysis:
     path = Path(args.file)
     if path.suffix.lower() == ".mcap" and not args.in_memory:
         with aio.progress_bar(not args.quiet, "reading") as cb:
-            res = aio.stream_adev(path, args.topic, time=args.time, taus=name, n_taus=n_taus, progress=cb)
-        return Analysis(result=res, source=res.extra["source"], stamps=res.extra["stamps"])
+            res = aio.stream_adev(
+                path, args.topic, time=args.time, taus=name, n_taus=n_taus, repair=args.repair, progress=cb
+            )
+        return Analysis(
+            result=res,
+            source=res.extra["source"],
+            stamps=res.extra["stamps"],
+            timing=res.timing,
+            repair=res.extra["repair"],
+        )
     with aio.progress_bar(not args.quiet, "reading") as cb:
         rec = aio.read(path, args.topic, time=args.time, columns=args.columns, fs=args.fs, progress=cb)
     a = stage_timing(rec)
     if not math.isfinite(rec.fs):
         raise AllanError(f"{path}: the sample times do not advance; cannot determine the sample rate")
-    res = adev(rec.samples, rec.fs, taus=name, n_taus=n_taus, axes=rec.axes, units=rec.axis_units)
-    a.result = res
+    a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
     return a
 
 
 def stage_timing(rec: aio.ImuRecording) -> Analysis:
-    """Timestamp statistics (and the full timing check when ``allanrs.timing`` is installed)."""
-    a = Analysis(result=None, source=rec.source, stamps=aio.stamp_summary(rec.t_ns))  # type: ignore[arg-type]
-    a.timing = timing.check(rec.t_ns * 1e-9)
+    """The timing check of the sample times (computed once; the repair reuses it)."""
+    a = Analysis(result=None, source=rec.source)  # type: ignore[arg-type]
+    a.timing = timing.check(rec.t_ns, "ns")
     return a
+
+
+def stage_repair_adev(rec: aio.ImuRecording, a: Analysis, mode: str, name: str, n_taus: int) -> AllanResult:
+    """ADEV of an in-memory recording with the repair :func:`allanrs.timing.repair_action` picks.
+
+    The rule of the streaming path, applied to the check of the whole record: no repair → the
+    samples at their mean rate; otherwise ``adev(samples, t=t_ns)`` on index time or resampled
+    on the timestamps, with the check already computed.
+    """
+    action = timing.repair_action(mode, a.timing)  # type: ignore[arg-type]
+    a.repair = {"mode": mode, "action": action, "head_samples": rec.n, "rate_discrepancy_ppm": 0.0}
+    kw: dict[str, Any] = {"taus": name, "n_taus": n_taus, "axes": rec.axes, "units": rec.axis_units}
+    if action == "none":
+        return adev(rec.samples, rec.fs, **kw)
+    base = "index" if action == "index" else "timestamps"
+    res = adev(rec.samples, t=rec.t_ns, unit="ns", time_base=base, timing=a.timing, **kw)
+    a.timing = res.timing
+    return res
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def repair_line(a: Analysis) -> str | None:
+    """One line that says what the timing repair did and why (THEORY.md §5.3)."""
+    t, r = a.timing, a.repair
+    if t is None or r is None:
+        return None
+    jit = f"interval jitter {100 * t.rel_jitter:.2g} %, lag-1 r {t.dt_lag1_autocorr:+.2f}"
+    if r["action"] == "none":
+        if r["mode"] == "none":
+            found = ", ".join(t.defects) or "no defect"
+            return f"timing (--repair none): samples used as they are at their mean rate; the check found: {found}"
+        return f"timing: clean periodic clock ({jit}, no gaps or duplicates): samples used as they are, not resampled"
+    rep = t.repair
+    what = (
+        f"intervals really vary ({jit}): integrated, interpolated onto a uniform "
+        f"{a.result.fs:.6g} Hz grid and differenced"
+        if r["action"] == "resample"
+        else f"uniform clock ({jit}): index time at the fitted {a.result.fs:.6g} Hz, not interpolated"
+    )
+    if rep is None:
+        return f"timing: {what}"
+    moved = r.get("sorted_in_chunk", 0) + rep.out_of_order_splits + rep.out_of_order_dropped
+    parts = [
+        f"{rep.n_in} samples -> {rep.n_out} grid rows in {_plural(rep.n_segments, 'segment')}",
+        f"{_plural(rep.duplicates_dropped + rep.duplicates_merged, 'duplicate')} merged",
+        f"{_plural(rep.gaps_split, 'gap')} split, {rep.gaps_filled} filled",
+        f"{moved} out-of-order handled",
+    ]
+    if "short_tau_correction" in a.result.extra:
+        parts.append("short-τ interpolation bias added back")
+    return f"timing: {what}; " + ", ".join(parts)
+
+
+def timing_warnings(a: Analysis) -> list[str]:
+    """Warnings about timing defects left unrepaired or a rate estimate that moved."""
+    t, r = a.timing, a.repair or {}
+    out: list[str] = []
+    if t is None:
+        return out
+    if r.get("action") == "none" and t.defects:
+        why = (
+            "--repair none"
+            if r.get("mode") == "none"
+            else f"the first {r.get('head_samples')} samples looked clean"
+        )
+        out.append(
+            f"timestamps: {', '.join(t.defects)} ({t.n_gaps} gaps, {t.n_duplicates} duplicates, "
+            f"{t.n_out_of_order} backward steps) not repaired ({why}); the estimator assumed uniform "
+            "sampling; use --repair resample"
+        )
+    ppm = r.get("rate_discrepancy_ppm") or 0.0
+    if math.isfinite(ppm) and abs(ppm) > 1000:
+        out.append(
+            f"the rate fitted on the first {r.get('head_samples')} samples differs from the whole "
+            f"record's by {ppm:+.0f} ppm (τ is off by that much): the clock changes rate"
+        )
+    return out
 
 
 def stage_fit(a: Analysis, terms: str) -> None:
@@ -115,23 +203,7 @@ def stage_kalibr(a: Analysis) -> None:
     """Kalibr values from the diagnosed per-axis models, and warnings that teach."""
     a.kalibr = analysis.kalibr(a.axes, a.result)
     a.warnings.extend(a.kalibr.pop("warnings", []))
-    st = a.stamps or {}
-    if st.get("n_backwards") or st.get("n_duplicates"):
-        a.warnings.append(
-            f"timestamps: {st['n_backwards']} step(s) backwards and {st['n_duplicates']} duplicate(s); "
-            "the estimator assumed uniform sampling"
-        )
-    if st.get("n_gaps"):
-        a.warnings.append(
-            f"timestamps: {st['n_gaps']} gap(s) longer than 1.5 × the median interval "
-            f"(max {st['max_dt_ns'] / 1e6:.3g} ms)"
-        )
-    med = st.get("median_dt_ns") or 0
-    if med > 0 and st.get("min_dt_ns") is not None and 0 < st["min_dt_ns"] < 0.8 * med:
-        a.warnings.append(
-            f"jittery clock: intervals from {st['min_dt_ns'] / 1e6:.4g} to {st['max_dt_ns'] / 1e6:.4g} ms "
-            f"(median {med / 1e6:.4g} ms); consider --time header or resampling"
-        )
+    a.warnings.extend(timing_warnings(a))
     if a.source.get("truncated"):
         a.warnings.append(f"file truncated: {a.source['truncated']}")
 
@@ -180,7 +252,7 @@ def write_json(a: Analysis, path: Path) -> None:
     doc = {
         "allanrs_version": __version__,
         "source": a.source,
-        "timing": {"stamps": a.stamps, "check": a.timing},
+        "timing": {"stamps": a.stamps, "check": a.timing, "repair": a.repair},
         "adev": a.result,
         "kalibr": {
             **a.kalibr,
@@ -254,6 +326,9 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     topic = f" {a.source['topic']}" if a.source.get("topic") else ""
     dur = res.n_samples / res.fs
     print(f"{what}{topic}: {res.n_axes} axes, {res.n_samples} samples at {res.fs:.6g} Hz ({dur:.1f} s)")
+    line = repair_line(a)
+    if line:
+        print(line)
     i1 = int(np.argmin(np.abs(res.tau - 1.0)))
     for j, ax in enumerate(res.axes):
         print(f"  {ax:8s} ADEV(τ={res.tau[i1]:.3g} s) = {res.adev_2d[i1, j]:.3e} {res.units[j]}")
@@ -433,6 +508,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     a.add_argument(
         "--in-memory", action="store_true", help="MCAP: read all samples into memory instead of streaming"
+    )
+    a.add_argument(
+        "--repair",
+        choices=("auto", "none", "resample"),
+        default="auto",
+        help="timing repair (THEORY.md §5.3). auto (default): a clean periodic clock is used as it is, "
+        "real interval variation (jitter, bursts, skew) is resampled on the timestamps, a uniform "
+        "clock with noisy stamps, gaps or duplicates goes on index time; gaps longer than 4 periods "
+        "split the record, shorter ones are filled, repeated stamps merged. none: check only. "
+        "resample: always resample. Streaming decides from the first 65536 samples",
     )
     a.set_defaults(func=_analyze)
     return p

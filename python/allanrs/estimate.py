@@ -12,7 +12,7 @@ from . import _core
 from ._units import default_axes, default_units
 from .exceptions import AllanError
 from .result import AllanResult
-from .timing import SamplingKind, Unit, positive, resample
+from .timing import SamplingKind, TimeBaseChoice, TimingReport, Unit, positive, resample
 
 Kind = Literal["rate", "phase"]
 Estimator = Literal["overlapping", "non-overlapping"]
@@ -58,6 +58,8 @@ def adev(
     dt: npt.ArrayLike | None = None,
     gaps: Literal["error", "nan"] = "error",
     short_tau_correction: Literal["white", "none"] = "white",
+    time_base: TimeBaseChoice = "auto",
+    timing: TimingReport | None = None,
     kind: Kind = "rate",
     taus: GridName | npt.ArrayLike = "log",
     n_taus: int = 100,
@@ -102,6 +104,13 @@ def adev(
         With ``t`` and resampling on the timestamps: add back the white-noise AVAR that linear
         interpolation of the integral removes, ``3 N² v̄ / τ²`` (THEORY.md §5.2 (d); N² and v̄
         from ``result.timing.repair``). The added AVAR is in ``extra["short_tau_correction"]``.
+    time_base : {"auto", "timestamps", "index"}
+        With ``t``: where the samples are placed (see :func:`allanrs.resample`; ``"auto"``
+        follows the timing check).
+    timing : TimingReport, optional
+        With ``t``: a :func:`allanrs.timing.check` of ``t`` already computed (it is not
+        computed again); its fitted period sets the grid and input interval. A check of the first
+        stamps only reproduces the streaming rule of ``allanrs.io.stream_adev``.
     kind : {"rate", "phase"}
         ``"rate"``: rate samples (rad/s, m/s²; "frequency" data). ``"phase"``: integrated
         samples (rad, m/s), N points spanning N - 1 intervals.
@@ -212,8 +221,9 @@ def adev(
         isinstance(data, (list, tuple)) and len(data) > 0 and all(isinstance(x, np.ndarray) for x in data)
     )
     if t is not None or is_list or gaps == "nan":
+        how = {"time_base": time_base, "timing": timing}
         return _segmented(
-            data, fs, t, dt, unit, sampling, gaps, short_tau_correction, grid, axes, units, is_list
+            data, fs, t, dt, unit, sampling, gaps, short_tau_correction, grid, axes, units, is_list, how
         )
     a, squeeze = _as_samples(data)
     f = _as_rate(fs)
@@ -261,6 +271,7 @@ def _segmented(
     axes: Sequence[str] | None,
     units: Sequence[str] | None,
     is_list: bool,
+    how: dict[str, Any],
 ) -> AllanResult:
     """The segmented paths of :func:`adev`: a list of segments, NaN gaps, or timestamps."""
     extra: dict[str, Any] = {}
@@ -275,7 +286,7 @@ def _segmented(
                 f"`kind` must be 'rate' with timestamps `t` (use sampling='delta' for increments), "
                 f"got {grid['kind']!r}"
             )
-        rs = resample(t, data, fs, unit=unit, sampling=sampling, dt=dt)
+        rs = resample(t, data, fs, unit=unit, sampling=sampling, dt=dt, **how)
         squeeze = rs.samples.ndim == 1
         segs = [s.reshape(s.shape[0], -1) for s in rs.segments()]
         f, report = rs.fs, rs.timing
@@ -294,16 +305,9 @@ def _segmented(
         raise AllanError("`data` has no valid samples (every row is a gap)")
     segs = [np.ascontiguousarray(s, dtype=np.float64) for s in segs]
     out = _core.oadev(segs, f, **grid)
-    if report is not None and report.repair is not None and correction == "white":
-        rep = report.repair
-        if sampling != "point" and rs.time_base == "timestamps" and rep.bridge_var_s > 0:
-            n2 = np.asarray(rep.white_psd)
-            add = 3.0 * np.outer(1.0 / out["tau"] ** 2, n2) * rep.bridge_var_s
-            corrected = out["avar"] + add.T
-            if "ci_low" in out:  # the interval scales with the estimate (same EDF)
-                scale = np.sqrt(corrected / out["avar"])
-                out["ci_low"], out["ci_high"] = out["ci_low"] * scale, out["ci_high"] * scale
-            out["avar"] = corrected
+    if report is not None and correction == "white":
+        add = short_tau_correction_avar(out, report.repair, sampling, rs.time_base)
+        if add is not None:
             extra["short_tau_correction"] = add
     return _result(
         out,
@@ -316,6 +320,26 @@ def _segmented(
         timing=report,
         extra=extra,
     )
+
+
+def short_tau_correction_avar(
+    out: dict[str, Any], rep: Any, sampling: str, time_base: str
+) -> np.ndarray | None:
+    """Add ``3 N² v̄ / τ²`` (THEORY.md §5.2 (d)) to ``out["avar"]`` (k, n) in place, scaling the CIs.
+
+    Only for samples resampled on their timestamps (not points, not index time) with a
+    positive bridge variance; returns the added (n, k) AVAR, or None when nothing was added.
+    """
+    if rep is None or sampling == "point" or time_base != "timestamps" or not rep.bridge_var_s > 0:
+        return None
+    n2 = np.asarray(rep.white_psd)
+    add = 3.0 * np.outer(1.0 / out["tau"] ** 2, n2) * rep.bridge_var_s
+    corrected = out["avar"] + add.T
+    if "ci_low" in out:  # the interval scales with the estimate (same EDF)
+        scale = np.sqrt(corrected / out["avar"])
+        out["ci_low"], out["ci_high"] = out["ci_low"] * scale, out["ci_high"] * scale
+    out["avar"] = corrected
+    return add
 
 
 def _result(

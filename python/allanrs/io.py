@@ -10,7 +10,7 @@ from __future__ import annotations
 import contextlib
 import re
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -18,8 +18,9 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from . import timing as _timing
 from ._units import IMU_AXES, IMU_UNITS
-from .estimate import _result
+from .estimate import _result, short_tau_correction_avar
 from .exceptions import AllanError
 from .result import AllanResult
 
@@ -208,13 +209,17 @@ def stream_adev(
     n_taus: int = 100,
     stop_ratio: float = 4.0,
     confidence: float | None = 0.683,
+    repair: _timing.RepairMode = "auto",
+    head: int = 65_536,
+    sampling: _timing.SamplingKind = "average",
+    short_tau_correction: Literal["white", "none"] = "white",
     progress: ProgressCallback | None = None,
 ) -> AllanResult:
-    """Six-axis overlapping ADEV of an MCAP IMU topic in one streaming pass.
+    """Six-axis overlapping ADEV of an MCAP IMU topic in one streaming pass, timing repaired.
 
-    The samples are decoded in Rust chunk by chunk (in parallel) and folded into the exact
-    fully overlapping estimator; they never reach Python, and memory does not grow with the
-    recording's length.
+    The samples are decoded in Rust chunk by chunk (in parallel), checked and repaired
+    (resampled, split at gaps) and folded into the exact fully overlapping estimator; they never
+    reach Python, and memory does not grow with the recording's length.
 
     Parameters
     ----------
@@ -230,14 +235,38 @@ def stream_adev(
         Confidence level of the χ² intervals, as in :func:`allanrs.adev`. The stream keeps no
         phase buffer, so the noise type behind each EDF is read from the local slope of the
         AVAR curve (μ = −α − 1) instead of the lag-1 autocorrelation.
+    repair : {"auto", "none", "resample"}
+        Timing repair (THEORY.md §5.3; rule: :func:`allanrs.timing.repair_action` applied to the
+        check of the first ``head`` stamps). ``"auto"``: a clean periodic clock is used as it is,
+        real interval variation is resampled on the timestamps, a uniform clock with noisy stamps,
+        gaps or duplicates goes on index time; ``"none"``: check only; ``"resample"``: always
+        resample on the timestamps. Gaps longer than 4 periods split the record (no second
+        difference spans them), shorter ones are filled with the local mean rate; repeated
+        stamps are merged; each chunk is sorted by time and a backward step across chunks starts
+        a segment.
+    head : int
+        Samples held back (about 56 bytes each) whose timing check fixes the grid rate (the
+        fitted period), the gap thresholds and the decision before any sample is placed. A
+        record shorter than ``head`` is repaired exactly as ``allanrs.adev(samples, t=t_ns,
+        unit="ns")`` would.
+    sampling : {"average", "point", "delta"}
+        What each value is, for the resampler (see :func:`allanrs.resample`).
+    short_tau_correction : {"white", "none"}
+        As in :func:`allanrs.adev`: after resampling on the timestamps, add back the white-noise
+        AVAR that interpolation removes.
     progress : callable, optional
         ``progress(done_bytes, total_bytes)``, called about every 100 ms.
 
     Returns
     -------
     AllanResult
-        Six axes (gyro rad/s, accel m/s²); ``fs`` is the mean rate of the stamps;
-        ``extra`` holds ``source``, ``stamps`` (timing statistics) and ``state_bytes``.
+        Six axes (gyro rad/s, accel m/s²); ``fs`` is the grid rate when the record was
+        repaired (the head's fitted rate), else the mean rate of the stamps. ``timing`` is the
+        check of every stamp (median and quantiles from the head) with ``timing.repair`` = what
+        the resampler did; ``extra`` holds ``source``, ``stamps`` (quick statistics in arrival
+        order), ``repair`` (``mode``, ``action``, ``head_samples``, ``head`` = the head's check,
+        ``rate_discrepancy_ppm`` = full-record fitted rate against the head's, i.e. the relative
+        error of τ, ``sorted_in_chunk``) and ``state_bytes``.
 
     Raises
     ------
@@ -247,7 +276,9 @@ def stream_adev(
     Notes
     -----
     State per axis: a ring buffer of 2·m_max + 16385 phase points (8 bytes each) plus one
-    compensated sum per τ, i.e. about 16·fs·τ_max bytes per axis (THEORY.md §1.2, §7.4).
+    compensated sum per τ, i.e. about 16·fs·τ_max bytes per axis (THEORY.md §1.2, §7.4); the
+    repair holds ``head`` samples until it decides, then O(1) per axis (plus 8 bytes per
+    segment). τ whose m exceed a quarter of the longest segment are dropped, as in memory.
 
     Examples
     --------
@@ -268,17 +299,38 @@ def stream_adev(
         stop_ratio=float(stop_ratio),
         confidence=None if confidence is None else float(confidence),
         progress=progress,
+        repair=repair,
+        head=int(head),
+        sampling=sampling,
     )
+    if short_tau_correction not in ("white", "none"):
+        raise AllanError(f"`short_tau_correction` must be 'white' or 'none', got {short_tau_correction!r}")
     cat = out["catalog"]
     _warn_truncated(cat)
     grid = {"kind": "rate", "convention": "nist", "estimator": "overlapping", "confidence": confidence}
-    extra = {
+    rep = dict(out["repair"])
+    rs = rep.pop("resample")
+    rs_report = None
+    if rs is not None:
+        rs["white_psd"] = tuple(rs["white_psd"])
+        rs_report = _timing.ResampleReport(**rs)
+    rep["head"] = _timing._report(rep["head"])
+    report = replace(_timing._report(out["timing"]), repair=rs_report)
+    extra: dict[str, Any] = {
         "source": _mcap_source(path, out, time),
         "stamps": out["stamps"],
+        "repair": rep,
         "state_bytes": int(out["state_bytes"]),
         "alpha_source": "slope of the AVAR curve (the stream keeps no phase buffer)",
     }
-    return _result(out, float(out["fs"]), 6, False, grid, IMU_AXES, IMU_UNITS, extra=extra)
+    if short_tau_correction == "white":
+        base = "timestamps" if rep["action"] == "resample" else "index"
+        add = short_tau_correction_avar(out, rs_report, sampling, base)
+        if add is not None:
+            extra["short_tau_correction"] = add
+    return _result(
+        out, float(out["fs"]), 6, False, grid, IMU_AXES, IMU_UNITS, timing=report, extra=extra
+    )
 
 
 # ---------------------------------------------------------------------------------------------

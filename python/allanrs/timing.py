@@ -420,6 +420,7 @@ def resample(
     duplicates: Literal["merge", "error"] = "merge",
     out_of_order: Literal["split", "drop", "error"] = "split",
     nominal_fs: float | None = None,
+    timing: TimingReport | None = None,
 ) -> Resampled:
     """Uniform samples from timestamped ones: integrate, interpolate the integral, difference.
 
@@ -461,6 +462,11 @@ def resample(
         reject the input.
     nominal_fs : float, optional
         Declared input rate, for the clock-drift figure of the report only.
+    timing : TimingReport, optional
+        ``check(t, unit, gap_factor=gap_factor)`` already computed: it is used instead of checking
+        again (its ``fit_period_s`` is the input interval, ``fit_rate_hz`` the default grid rate
+        and ``time_base`` the ``"auto"`` choice). A check of the first stamps only reproduces
+        the rule of the streaming reader (``allanrs.io.stream_adev``).
 
     Returns
     -------
@@ -522,7 +528,9 @@ def resample(
                 f"`dt` must have one interval per timestamp: got {a.shape[0]} timestamps "
                 f"and {dt_arr.shape[0]} intervals"
             )
-    report = check(a, unit, nominal_fs=nominal_fs, gap_factor=gap_factor)
+    if timing is not None and not isinstance(timing, TimingReport):
+        raise AllanError(f"`timing` must be a TimingReport from allanrs.timing.check, got {type(timing)!r}")
+    report = check(a, unit, nominal_fs=nominal_fs, gap_factor=gap_factor) if timing is None else timing
     input_dt = report.fit_period_s
     if time_base == "auto":
         base = "timestamps" if report.time_base == "resample" else "index"
@@ -555,6 +563,39 @@ def resample(
         time_base=base,
         timing=replace(report, repair=ResampleReport(**rep)),
     )
+
+
+RepairMode = Literal["auto", "none", "resample"]
+
+
+def repair_action(mode: RepairMode, report: TimingReport) -> str:
+    """What a timing repair does with a record, from its check (THEORY.md §5.3 step 4).
+
+    The rule of the CLI and of ``allanrs.io.stream_adev`` (Rust ``io::repair::decide``):
+    ``"none"`` for ``mode="none"`` or a clean periodic clock (no defect): the samples are used
+    as they are; ``"resample"`` for ``mode="resample"`` or real interval variation
+    (``time_base == "resample"``): integrate, interpolate at uniform times, difference;
+    ``"index"`` otherwise (timestamp jitter on a uniform clock, or a uniform clock with gaps,
+    duplicates or bursts): each sample in its own cell at the fitted period, gaps filled or
+    split, duplicates merged.
+
+    Examples
+    --------
+    >>> import numpy as np, allanrs as ar
+    >>> ar.timing.repair_action("auto", ar.timing.check(np.arange(1000) * 0.004))
+    'none'
+    >>> rng = np.random.default_rng(0)
+    >>> t = np.cumsum(0.004 * (1 + rng.uniform(-0.05, 0.05, 1000)))
+    >>> ar.timing.repair_action("auto", ar.timing.check(t))
+    'resample'
+    """
+    if mode not in ("auto", "none", "resample"):
+        raise AllanError(f"`repair` must be 'auto', 'none' or 'resample', got {mode!r}")
+    if mode == "none" or (mode == "auto" and not report.defects):
+        return "none"
+    if mode == "resample" or report.time_base == "resample":
+        return "resample"
+    return "index"
 
 
 def positive(v: Any, name: str, what: str = "a finite number > 0") -> float:

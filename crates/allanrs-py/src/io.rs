@@ -238,7 +238,7 @@ fn repair_dict<'py>(py: Python<'py>, r: &RepairSummary) -> PyResult<Bound<'py, P
 /// Six-axis OADEV of an IMU topic in one streaming pass (samples never reach Python), with the
 /// timing check and repair of `allan_core::io::repair` (`repair` = auto | none | resample).
 #[pyfunction]
-#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, confidence=None, progress=None, repair="auto", head=allan_core::io::repair::DEFAULT_HEAD, sampling="average"))]
+#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, confidence=None, progress=None, repair="auto", head=65536, sampling="average"))]
 #[allow(clippy::too_many_arguments)]
 pub fn mcap_stream_oadev<'py>(
     py: Python<'py>,
