@@ -321,6 +321,7 @@ def stream_adev(
         "stamps": out["stamps"],
         "repair": rep,
         "state_bytes": int(out["state_bytes"]),
+        "repair_state_bytes": int(out["repair_state_bytes"]),
         "alpha_source": "slope of the AVAR curve (the stream keeps no phase buffer)",
     }
     if short_tau_correction == "white":
