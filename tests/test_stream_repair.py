@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 import pytest
-from test_timing_sim import inside_ci, truth_parts
 
 import allanrs as ar
 import mcap_fixtures as mf
 from allanrs import cli
 from allanrs.examples import px4_like_timing
+from test_timing_sim import inside_ci, truth_parts
 
 T0 = 1_700_000_000_000_000_000
 

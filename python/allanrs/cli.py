@@ -122,7 +122,7 @@ def stage_repair_adev(rec: aio.ImuRecording, a: Analysis, mode: str, name: str, 
     kw: dict[str, Any] = {"taus": name, "n_taus": n_taus, "axes": rec.axes, "units": rec.axis_units}
     if action == "none":
         return adev(rec.samples, rec.fs, **kw)
-    base = "index" if action == "index" else "timestamps"
+    base: timing.TimeBaseChoice = "index" if action == "index" else "timestamps"
     res = adev(rec.samples, t=rec.t_ns, unit="ns", time_base=base, timing=a.timing, **kw)
     a.timing = res.timing
     return res
@@ -141,8 +141,12 @@ def repair_line(a: Analysis) -> str | None:
     if r["action"] == "none":
         if r["mode"] == "none":
             found = ", ".join(t.defects) or "no defect"
-            return f"timing (--repair none): samples used as they are at their mean rate; the check found: {found}"
-        return f"timing: clean periodic clock ({jit}, no gaps or duplicates): samples used as they are, not resampled"
+            return (
+                f"timing (--repair none): samples used as they are at their mean rate; check found: {found}"
+            )
+        return f"timing: clean periodic clock ({jit}, no gaps or duplicates): samples used as they are, " + (
+            "not resampled"
+        )
     rep = t.repair
     what = (
         f"intervals really vary ({jit}): integrated, interpolated onto a uniform "

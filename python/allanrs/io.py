@@ -329,9 +329,7 @@ def stream_adev(
         add = short_tau_correction_avar(out, rs_report, sampling, base)
         if add is not None:
             extra["short_tau_correction"] = add
-    return _result(
-        out, float(out["fs"]), 6, False, grid, IMU_AXES, IMU_UNITS, timing=report, extra=extra
-    )
+    return _result(out, float(out["fs"]), 6, False, grid, IMU_AXES, IMU_UNITS, timing=report, extra=extra)
 
 
 # ---------------------------------------------------------------------------------------------
