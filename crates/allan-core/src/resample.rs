@@ -40,7 +40,7 @@
 //! and appends uniform rows and segment starts to a [`ResampleOutput`]; [`resample`] runs it on
 //! whole arrays.
 //!
-//! **Cost.** Runs of regular samples (later stamp, no gap, at most one cell boundary in the
+//! **Cost.** Runs of regular samples (later stamp, no gap, at most two cell boundaries in the
 //! interval, no `dt`, timestamps time base, averages or increments) take a loop with the state
 //! in registers (`fast_run`, 1, 2, 3 or 6 axes) or a per-sample shortcut (`fast_regular`, other
 //! axis counts); both multiply by `1/Δ` where the general path divides, so they agree with it
@@ -366,6 +366,10 @@ enum Validate {
 /// Weight of the newest rate in the local mean used to fill short gaps (about 16 samples).
 const EMA_WEIGHT: f64 = 1.0 / 16.0;
 
+/// `1 − EMA_WEIGHT` (exact): the update `e ← (1 − w)·e + w·r` has one multiply and one add
+/// on its dependency chain (`e + w·(r − e)` has three).
+const EMA_KEEP: f64 = 1.0 - EMA_WEIGHT;
+
 impl<S: Stamp> Resampler<S> {
     /// A resampler for `k ≥ 1` axes.
     ///
@@ -576,15 +580,7 @@ impl<S: Stamp> Resampler<S> {
             let Some(c) = crossing(seg.origin, cell, step, a, b) else {
                 break;
             };
-            let (emit, inv, w1, w2) = (c.emit, c.inv, c.w1, c.w2);
-            if emit {
-                if let Some(term) = c.bridge {
-                    bridge += term;
-                }
-                if emitted == 0 {
-                    out.segment_starts.push(out.values.len() / out.k);
-                }
-            }
+            let (inv, w1) = (c.inv, c.w1);
             let mut same = true;
             for j in 0..K {
                 let v = pv[j];
@@ -595,15 +591,11 @@ impl<S: Stamp> Resampler<S> {
                     d2[j] += d * d;
                 }
                 ema[j] = if ema_ready {
-                    ema[j] + EMA_WEIGHT * (r - ema[j])
+                    EMA_KEEP * ema[j] + EMA_WEIGHT * r
                 } else {
                     r
                 };
                 acc[j] += r * w1;
-                if emit {
-                    out.values.push(acc[j] * fs);
-                    acc[j] = r * w2;
-                }
                 lval[j] = v;
                 lrate[j] = r;
                 pv[j] = cols[j].get(i);
@@ -612,10 +604,28 @@ impl<S: Stamp> Resampler<S> {
             if prev.is_some() {
                 w += linv + inv;
             }
-            if emit {
+            // one branch for everything a completed cell does: the cell index then depends on
+            // a predicted branch, not on the comparison's result (a long dependency chain)
+            if c.emit {
+                if emitted == 0 {
+                    out.segment_starts.push(out.values.len() / out.k);
+                }
+                if let Some(term) = c.bridge {
+                    bridge += term;
+                }
+                for j in 0..K {
+                    out.values.push(acc[j] * fs);
+                    acc[j] = lrate[j] * c.w2;
+                }
                 emitted += 1;
                 cell += 1.0;
                 n_out += 1;
+                if let Some(wm) = c.middle {
+                    out.values.extend(lrate.iter().map(|r| r * wm * fs));
+                    emitted += 1;
+                    cell += 1.0;
+                    n_out += 1;
+                }
             }
             ema_ready = true;
             same_count += usize::from(same);
@@ -654,7 +664,7 @@ impl<S: Stamp> Resampler<S> {
     }
 
     /// The common case in one fused pass: the pending sample (single, no `dt`) ends a regular
-    /// interval crossing at most one cell boundary and the new sample at `ts` comes later.
+    /// interval crossing at most two cell boundaries and the new sample at `ts` comes later.
     /// Does exactly what `sample` → `commit` → `add_interval` → `set_pending` would do, and
     /// returns false (doing nothing) when any condition fails.
     #[inline]
@@ -687,7 +697,12 @@ impl<S: Stamp> Resampler<S> {
             return false; // more than one boundary: the general loop
         };
         let Crossing {
-            emit, inv, w1, w2, ..
+            emit,
+            inv,
+            w1,
+            w2,
+            middle,
+            ..
         } = cross;
         self.bridge_sum += cross.bridge.unwrap_or(0.0);
         if emit && seg.emitted == 0 {
@@ -710,7 +725,7 @@ impl<S: Stamp> Resampler<S> {
             }
             let e = &mut self.ema[j];
             *e = if ema_ready {
-                *e + EMA_WEIGHT * (r - *e)
+                EMA_KEEP * *e + EMA_WEIGHT * r
             } else {
                 r
             };
@@ -728,14 +743,16 @@ impl<S: Stamp> Resampler<S> {
             self.pending.first[j] = y;
             self.pending.sum[j] = y;
         }
+        if let Some(wm) = middle {
+            out.values.extend(self.last.rate.iter().map(|r| r * wm * fs));
+        }
         if prev.is_some() {
             self.w += self.last.inv_dt + inv;
         }
-        if emit {
-            seg.emitted += 1;
-            seg.cell += 1.0;
-            self.report.n_out += 1;
-        }
+        let rows = usize::from(emit) + usize::from(middle.is_some());
+        seg.emitted += rows;
+        seg.cell += rows as f64;
+        self.report.n_out += rows;
         seg.covered = b;
         self.ema_ready = true;
         self.report.repeated_payloads += usize::from(same);
@@ -1101,7 +1118,7 @@ impl<S: Stamp> Resampler<S> {
     fn add_interval(&mut self, a: f64, b: f64, rate: &[f64], out: &mut ResampleOutput) {
         if self.ema_ready {
             for (e, r) in self.ema.iter_mut().zip(rate) {
-                *e += EMA_WEIGHT * (r - *e);
+                *e = EMA_KEEP * *e + EMA_WEIGHT * r;
             }
         } else {
             copy_into(&mut self.ema, rate);
@@ -1153,32 +1170,42 @@ struct Crossing {
     inv: f64,
     /// Length of `[a, b]` inside the open cell.
     w1: f64,
-    /// Length of `[a, b]` inside the next cell (0 without `emit`).
+    /// Length of `[a, b]` after its last crossed boundary, in the new open cell (0 without `emit`).
     w2: f64,
-    /// Brownian-bridge variance at the crossed grid point, when strictly inside `(a, b)`.
+    /// `b` also reaches the next cell's end: that cell lies inside `[a, b]`, of this length.
+    middle: Option<f64>,
+    /// Brownian-bridge variance summed over the crossed grid points strictly inside `(a, b)`.
     bridge: Option<f64>,
 }
 
-/// `None` when `[a, b]` crosses more than one cell boundary (the general loop handles it).
+/// `None` when `[a, b]` crosses more than two cell boundaries (the general loop handles it).
 #[inline(always)]
 fn crossing(origin: f64, cell: f64, step: f64, a: f64, b: f64) -> Option<Crossing> {
     let cell_end = origin + (cell + 1.0) * step;
     let emit = b >= cell_end;
-    if emit && b >= origin + (cell + 2.0) * step {
+    let next_end = origin + (cell + 2.0) * step;
+    let two = emit && b >= next_end;
+    if two && b >= origin + (cell + 3.0) * step {
         return None;
     }
     let inv = 1.0 / (b - a);
+    let last_end = if two { next_end } else { cell_end };
     let (w1, w2) = if emit {
-        (cell_end - a, b - cell_end)
+        (cell_end - a, b - last_end)
     } else {
         (b - a, 0.0)
     };
-    let bridge = (emit && cell_end < b).then_some((cell_end - a) * (b - cell_end) * inv);
+    let bridge_at = |g: f64| (g - a) * (b - g) * inv;
+    let mut bridge = (emit && cell_end < b).then(|| bridge_at(cell_end));
+    if two && next_end < b {
+        bridge = bridge.map(|v| v + bridge_at(next_end));
+    }
     Some(Crossing {
         emit,
         inv,
         w1,
         w2,
+        middle: two.then_some(next_end - cell_end),
         bridge,
     })
 }

@@ -23,7 +23,9 @@
 //! samples are flagged on top.
 //!
 //! Cost: one strided pass for the median and quantiles (exact up to [`QUANTILE_SAMPLE`]
-//! intervals, from a uniform-stride subsample above), then one streaming pass.
+//! intervals, from a uniform-stride subsample above; selection of the needed ranks, not a
+//! sort), then one streaming pass in parallel chunks (merged exactly, up to the order of the
+//! sums) that also finds NaN/inf stamps. The lag-1 sums need one product per interval.
 
 use crate::error::{AllanError, Result};
 
@@ -242,21 +244,25 @@ pub struct TimingReport {
 /// bad `nominal_fs`, `gap_factor` or `burst_factor`).
 pub fn check<S: Stamp>(t: &[S], opts: &CheckOptions) -> Result<TimingReport> {
     validate_options(opts)?;
-    validate_stamps(t)?;
+    if t.len() < 3 {
+        validate_stamps(t)?;
+    }
     let scale = opts.unit.scale();
-    let (sorted, exact) = positive_interval_sample(t, scale);
-    let Some(median) = quantile(&sorted, 0.5) else {
+    let (mut sample, exact) = positive_interval_sample(t, scale);
+    select_quantile_ranks(&mut sample);
+    let Some(median) = quantile(&sample, 0.5) else {
+        validate_stamps(t)?;
         return Err(no_increase(t, scale));
     };
-    let mut pass = Pass::new(median, opts);
-    for i in 0..t.len() - 1 {
-        let dt = t[i + 1].seconds_since(t[i], scale);
-        pass.add(dt, t[i + 1].seconds_since(t[0], scale));
+    let pass = main_pass(t, median, opts);
+    if !pass.finite {
+        // the pass saw a NaN/inf stamp: report it exactly as the upfront check would
+        validate_stamps(t)?;
     }
     let duration = t[t.len() - 1].seconds_since(t[0], scale);
     let quantiles = QUANTILE_LEVELS
         .iter()
-        .map(|&q| quantile(&sorted, q).unwrap_or(f64::NAN))
+        .map(|&q| quantile(&sample, q).unwrap_or(f64::NAN))
         .collect();
     Ok(pass.finish(t.len(), duration, quantiles, exact, opts))
 }
@@ -288,26 +294,36 @@ fn validate_options(opts: &CheckOptions) -> Result<()> {
     Ok(())
 }
 
-/// At least 3 stamps, all finite.
+/// Stamps per block of the finiteness scan (a branch-free fold per block vectorizes).
+const FINITE_BLOCK: usize = 1 << 14;
+
+/// At least 3 stamps, all finite (blocks scanned in parallel; the error counts them all).
 pub(crate) fn validate_stamps<S: Stamp>(t: &[S]) -> Result<()> {
+    use rayon::prelude::*;
     if t.len() < 3 {
         return Err(AllanError::InvalidParameter {
             name: "t",
             message: format!("needs at least 3 timestamps, got {}", t.len()),
         });
     }
+    let all_finite = t
+        .par_chunks(FINITE_BLOCK)
+        .all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite_stamp()));
+    if all_finite {
+        return Ok(());
+    }
     let mut bad = t
         .iter()
         .enumerate()
         .filter(|(_, v)| !v.is_finite_stamp())
         .map(|(i, _)| i);
-    if let Some(first_index) = bad.next() {
-        return Err(AllanError::NonFiniteTime {
+    match bad.next() {
+        Some(first_index) => Err(AllanError::NonFiniteTime {
             count: 1 + bad.count(),
             first_index,
-        });
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 fn no_increase<S: Stamp>(t: &[S], scale: f64) -> AllanError {
@@ -326,26 +342,58 @@ fn no_increase<S: Stamp>(t: &[S], scale: f64) -> AllanError {
     AllanError::InvalidParameter { name: "t", message }
 }
 
-/// Sorted positive intervals: all of them, or a uniform-stride subsample of about
-/// [`QUANTILE_SAMPLE`] when there are more. Returns `(sorted, exact)`.
+/// Positive intervals (unsorted): all of them, or a uniform-stride subsample of about
+/// [`QUANTILE_SAMPLE`] when there are more. Returns `(intervals, exact)`.
 fn positive_interval_sample<S: Stamp>(t: &[S], scale: f64) -> (Vec<f64>, bool) {
     let n_dt = t.len() - 1;
     let stride = n_dt.div_ceil(QUANTILE_SAMPLE).max(1);
-    let mut v: Vec<f64> = (0..n_dt)
+    let v: Vec<f64> = (0..n_dt)
         .step_by(stride)
         .map(|i| t[i + 1].seconds_since(t[i], scale))
         .filter(|&d| d > 0.0)
         .collect();
-    let mut exact = stride == 1;
     if v.is_empty() && stride > 1 {
-        v = (0..n_dt)
+        let all = (0..n_dt)
             .map(|i| t[i + 1].seconds_since(t[i], scale))
             .filter(|&d| d > 0.0)
             .collect();
-        exact = true;
+        return (all, true);
     }
-    v.sort_unstable_by(f64::total_cmp);
-    (v, exact)
+    (v, stride == 1)
+}
+
+/// Put the order statistics that [`quantile`] reads for [`QUANTILE_LEVELS`] (ranks
+/// `⌊q(n−1)⌋` and the next) at their sorted positions, the rest partitioned between them:
+/// recursive `select_nth_unstable` on the middle rank, `O(n log r)` for `r` ranks instead of a
+/// full `O(n log n)` sort, and [`quantile`] then returns the same values as on sorted data.
+fn select_quantile_ranks(v: &mut [f64]) {
+    let n = v.len();
+    if n == 0 {
+        return;
+    }
+    let mut ranks: Vec<usize> = QUANTILE_LEVELS
+        .iter()
+        .flat_map(|&q| {
+            let lo = (q * (n - 1) as f64).floor() as usize;
+            [lo, (lo + 1).min(n - 1)]
+        })
+        .collect();
+    ranks.sort_unstable();
+    ranks.dedup();
+    select_ranks(v, &ranks);
+}
+
+/// Place each of the sorted, distinct `ranks` (indices into `v`) at its sorted position.
+fn select_ranks(v: &mut [f64], ranks: &[usize]) {
+    if ranks.is_empty() {
+        return;
+    }
+    let mid = ranks.len() / 2;
+    let r = ranks[mid];
+    let (left, _, right) = v.select_nth_unstable_by(r, f64::total_cmp);
+    select_ranks(left, &ranks[..mid]);
+    let above: Vec<usize> = ranks[mid + 1..].iter().map(|&x| x - r - 1).collect();
+    select_ranks(right, &above);
 }
 
 /// Linear-interpolation quantile of sorted data (numpy's default method); `None` when empty.
@@ -361,57 +409,215 @@ pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     Some(sorted[lo] + frac * (sorted[hi] - sorted[lo]))
 }
 
-/// Streaming state of the main pass.
+/// Fewest intervals per parallel chunk of the main pass.
+const MIN_CHUNK: usize = 1 << 18;
+
+/// The streaming pass over all intervals, in chunks run in parallel and merged in order.
+///
+/// Each chunk starts from the interval before it (is it regular, short?), so lag-1 pairs and
+/// burst starts across a boundary count once; its gap-corrected index starts at the estimate
+/// $\operatorname{round}((t_{lo} - t_0)/\tilde\Delta)$ and the merge shifts its line fit by
+/// the true offset (centred co-moments do not change under a shift).
+fn main_pass<S: Stamp>(t: &[S], median: f64, opts: &CheckOptions) -> Pass {
+    use rayon::prelude::*;
+    let n_dt = t.len() - 1;
+    let chunks = (4 * rayon::current_num_threads())
+        .min(n_dt / MIN_CHUNK)
+        .max(1);
+    let size = n_dt.div_ceil(chunks);
+    let parts: Vec<Pass> = (0..chunks)
+        .into_par_iter()
+        .map(|c| chunk_pass(t, c * size, ((c + 1) * size).min(n_dt), median, opts))
+        .collect();
+    let mut it = parts.into_iter();
+    let mut pass = it.next().unwrap_or_else(|| Pass::new(median, opts));
+    for p in it {
+        pass.absorb(p);
+    }
+    pass.close_run();
+    pass
+}
+
+/// Intervals `lo..hi` (`dt_i = t[i+1] − t[i]`).
+fn chunk_pass<S: Stamp>(t: &[S], lo: usize, hi: usize, median: f64, opts: &CheckOptions) -> Pass {
+    let scale = opts.unit.scale();
+    let mut pass = Pass::new(median, opts);
+    if lo == 0 {
+        pass.fit.add(0.0, 0.0);
+        pass.finite = t[0].is_finite_stamp();
+    } else {
+        pass.start_after(t[lo].seconds_since(t[lo - 1], scale));
+        pass.k = (t[lo].seconds_since(t[0], scale) / median).round_ties_even();
+        pass.k0 = pass.k;
+    }
+    let mut finite = pass.finite;
+    for i in lo..hi {
+        let dt = t[i + 1].seconds_since(t[i], scale);
+        finite &= t[i + 1].is_finite_stamp();
+        pass.add(dt, t[i + 1].seconds_since(t[0], scale));
+    }
+    pass.finite = finite;
+    pass
+}
+
+/// Runs of short (burst) intervals, mergeable across chunks.
+#[derive(Debug, Clone, Copy, Default)]
+struct Bursts {
+    /// Short intervals.
+    n_intervals: usize,
+    /// Runs started (a short interval after a non-short one).
+    n_runs: usize,
+    /// The previous interval was short.
+    prev_short: bool,
+    /// Current run length (counted from this chunk's start).
+    run: usize,
+    /// Longest run seen (counted from this chunk's start).
+    longest: usize,
+    /// Length of the leading run when the first non-short interval came (`None`: all short).
+    lead: Option<usize>,
+}
+
+impl Bursts {
+    #[inline(always)]
+    fn add(&mut self, short: bool) {
+        if short {
+            self.n_intervals += 1;
+            self.n_runs += usize::from(!self.prev_short);
+            self.run += 1;
+            self.longest = self.longest.max(self.run);
+        } else {
+            if self.lead.is_none() {
+                self.lead = Some(self.run);
+            }
+            self.run = 0;
+        }
+        self.prev_short = short;
+    }
+
+    /// Append the runs of the chunk that follows.
+    fn absorb(&mut self, o: &Bursts) {
+        let o_lead = o.lead.unwrap_or(o.run);
+        self.longest = self.longest.max(o.longest).max(self.run + o_lead);
+        if self.lead.is_none() {
+            self.lead = o.lead.map(|l| self.run + l);
+        }
+        self.run = if o.lead.is_none() {
+            self.run + o.run
+        } else {
+            o.run
+        };
+        self.n_intervals += o.n_intervals;
+        self.n_runs += o.n_runs;
+        self.prev_short = o.prev_short;
+    }
+}
+
+/// Lag-1 products of consecutive regular intervals, with the values at the runs' ends.
+///
+/// Over the pairs $(p, x)$ of a run $x_1..x_m$: $\sum p = \sum x_j - x_m$,
+/// $\sum x = \sum x_j - x_1$ (same for squares), so only $\sum p x$ is summed per interval
+/// and the rest comes from the regular-interval sums and the runs' first and last values.
+#[derive(Debug, Clone, Copy, Default)]
+struct Lag1 {
+    n_pairs: usize,
+    spx: f64,
+    first: f64,
+    first_sq: f64,
+    last: f64,
+    last_sq: f64,
+}
+
+impl Lag1 {
+    fn absorb(&mut self, o: &Lag1) {
+        self.n_pairs += o.n_pairs;
+        self.spx += o.spx;
+        self.first += o.first;
+        self.first_sq += o.first_sq;
+        self.last += o.last;
+        self.last_sq += o.last_sq;
+    }
+
+    /// Co-moments of the pairs, given `Σx` and `Σx²` over all regular intervals.
+    fn moments(&self, sx: f64, sxx: f64) -> Moments {
+        Moments {
+            n: self.n_pairs as f64,
+            sx: sx - self.last,
+            sy: sx - self.first,
+            sxx: sxx - self.last_sq,
+            sxy: self.spx,
+            syy: sxx - self.first_sq,
+        }
+    }
+}
+
+/// Streaming state of the main pass (one chunk of intervals).
 struct Pass {
     median: f64,
     gap_thr: f64,
     burst_thr: f64,
     dt_min: f64,
     dt_max: f64,
-    regular: Moments,
-    lag1: Moments,
+    /// `n, Σx, Σx²` of the regular `x = Δ − median`.
+    n_regular: usize,
+    sx: f64,
+    sxx: f64,
+    lag1: Lag1,
     prev_regular: Option<f64>,
     fit: BlockFit,
+    /// Gap-corrected index at the chunk's start (an estimate after the first chunk).
+    k0: f64,
     k: f64,
     n_gaps: usize,
     longest_gap: f64,
     missing_time: f64,
     missing_samples: u64,
-    n_burst_intervals: usize,
-    n_bursts: usize,
-    run: usize,
-    longest_run: usize,
+    bursts: Bursts,
     n_dup: usize,
     n_ooo: usize,
     backstep: f64,
+    finite: bool,
 }
 
 impl Pass {
     fn new(median: f64, opts: &CheckOptions) -> Self {
-        let mut fit = BlockFit::default();
-        fit.add(0.0, 0.0);
         Self {
             median,
             gap_thr: opts.gap_factor * median,
             burst_thr: opts.burst_factor * median,
             dt_min: f64::INFINITY,
             dt_max: f64::NEG_INFINITY,
-            regular: Moments::default(),
-            lag1: Moments::default(),
+            n_regular: 0,
+            sx: 0.0,
+            sxx: 0.0,
+            lag1: Lag1::default(),
             prev_regular: None,
-            fit,
+            fit: BlockFit::default(),
+            k0: 0.0,
             k: 0.0,
             n_gaps: 0,
             longest_gap: 0.0,
             missing_time: 0.0,
             missing_samples: 0,
-            n_burst_intervals: 0,
-            n_bursts: 0,
-            run: 0,
-            longest_run: 0,
+            bursts: Bursts::default(),
             n_dup: 0,
             n_ooo: 0,
             backstep: 0.0,
+            finite: true,
+        }
+    }
+
+    /// Start a chunk after an interval `dt` of the previous chunk: is it short, regular?
+    fn start_after(&mut self, dt: f64) {
+        self.bursts.prev_short = dt > 0.0 && dt < self.burst_thr;
+        self.prev_regular = (dt > 0.0 && dt <= self.gap_thr).then_some(dt - self.median);
+    }
+
+    /// The run of regular intervals (if any) ends: record its last value.
+    #[inline(always)]
+    fn close_run(&mut self) {
+        if let Some(p) = self.prev_regular.take() {
+            self.lag1.last += p;
+            self.lag1.last_sq += p * p;
         }
     }
 
@@ -419,52 +625,93 @@ impl Pass {
     #[inline(always)]
     fn add(&mut self, dt: f64, t_rel: f64) {
         self.dt_max = self.dt_max.max(dt);
-        let short = dt > 0.0 && dt < self.burst_thr;
-        if short {
-            self.n_burst_intervals += 1;
-            if self.run == 0 {
-                self.n_bursts += 1;
-            }
-            self.run += 1;
-            self.longest_run = self.longest_run.max(self.run);
-        } else {
-            self.run = 0;
-        }
+        self.bursts.add(dt > 0.0 && dt < self.burst_thr);
         if dt < 0.0 {
             self.n_ooo += 1;
             self.backstep = self.backstep.max(-dt);
-            self.prev_regular = None;
+            self.close_run();
             return;
         }
         if dt == 0.0 {
             self.n_dup += 1;
-            self.prev_regular = None;
+            self.close_run();
             return;
         }
         self.dt_min = self.dt_min.min(dt);
-        // round(dt/median) is 1 for every non-gap interval (dt <= 1.5·median), at least 1 always
-        let steps = if dt > self.gap_thr {
-            (dt / self.median).round_ties_even().max(1.0)
-        } else {
-            1.0
-        };
-        self.k += steps;
-        // fit the small deviation from k·median (no cancellation in the residual sums)
-        self.fit.add(self.k, t_rel - self.k * self.median);
         if dt > self.gap_thr {
-            self.n_gaps += 1;
-            self.longest_gap = self.longest_gap.max(dt);
-            self.missing_time += dt - self.median;
-            self.missing_samples += (steps - 1.0) as u64;
-            self.prev_regular = None;
+            self.add_gap(dt, t_rel);
             return;
         }
+        self.k += 1.0;
+        // fit the small deviation from k·median (no cancellation in the residual sums)
+        self.fit.add(self.k, t_rel - self.k * self.median);
         let x = dt - self.median;
-        self.regular.add(x, x);
-        if let Some(p) = self.prev_regular {
-            self.lag1.add(p, x);
+        self.n_regular += 1;
+        self.sx += x;
+        self.sxx += x * x;
+        match self.prev_regular {
+            Some(p) => {
+                self.lag1.n_pairs += 1;
+                self.lag1.spx += p * x;
+            }
+            None => {
+                self.lag1.first += x;
+                self.lag1.first_sq += x * x;
+            }
         }
         self.prev_regular = Some(x);
+    }
+
+    /// A gap interval: it advances the index by `round(Δ/median) ≥ 1` steps.
+    #[inline(never)]
+    fn add_gap(&mut self, dt: f64, t_rel: f64) {
+        let steps = (dt / self.median).round_ties_even().max(1.0);
+        self.k += steps;
+        self.fit.add(self.k, t_rel - self.k * self.median);
+        self.n_gaps += 1;
+        self.longest_gap = self.longest_gap.max(dt);
+        self.missing_time += dt - self.median;
+        self.missing_samples += (steps - 1.0) as u64;
+        self.close_run();
+    }
+
+    /// Append the chunk that follows (it started from this one's last interval).
+    fn absorb(&mut self, o: Pass) {
+        self.dt_min = self.dt_min.min(o.dt_min);
+        self.dt_max = self.dt_max.max(o.dt_max);
+        self.n_regular += o.n_regular;
+        self.sx += o.sx;
+        self.sxx += o.sxx;
+        self.lag1.absorb(&o.lag1);
+        self.prev_regular = o.prev_regular;
+        // the chunk's index started at k0; here it truly starts at self.k
+        let shift = self.k - o.k0;
+        let mut fit = o.fit.finish();
+        fit.shift(shift, -shift * self.median);
+        self.fit.flush();
+        self.fit.total.merge(&fit);
+        self.k = o.k + shift;
+        self.n_gaps += o.n_gaps;
+        self.longest_gap = self.longest_gap.max(o.longest_gap);
+        self.missing_time += o.missing_time;
+        self.missing_samples += o.missing_samples;
+        self.bursts.absorb(&o.bursts);
+        self.n_dup += o.n_dup;
+        self.n_ooo += o.n_ooo;
+        self.backstep = self.backstep.max(o.backstep);
+        self.finite &= o.finite;
+    }
+
+    /// `n, Σx, Σx²` of the regular intervals as [`Moments`] (x paired with itself).
+    fn regular(&self) -> Moments {
+        Moments {
+            n: self.n_regular as f64,
+            sx: self.sx,
+            sy: self.sx,
+            sxx: self.sxx,
+            sxy: self.sxx,
+            syy: self.sxx,
+        }
     }
 
     fn finish(
@@ -478,15 +725,17 @@ impl Pass {
         let fit = self.fit.finish();
         let period = self.median + fit.slope();
         let nominal_dt = opts.nominal_fs.map_or(f64::NAN, |fs| 1.0 / fs);
-        let dt_std = self.regular.std_x();
+        let regular = self.regular();
+        let dt_std = regular.std_x();
         let rel_jitter = dt_std / self.median;
-        let r1 = self.lag1.corr();
+        let r1 = self.lag1.moments(self.sx, self.sxx).corr();
+        let b = self.bursts;
         let mut defects = Vec::new();
         let flags = [
             (self.n_ooo > 0, Defect::OutOfOrder),
             (self.n_dup > 0, Defect::Duplicates),
             (self.n_gaps > 0, Defect::Gaps),
-            (self.n_bursts > 0, Defect::Bursts),
+            (b.n_runs > 0, Defect::Bursts),
         ];
         defects.extend(flags.iter().filter(|f| f.0).map(|f| f.1));
         // NaN jitter (fewer than 2 regular intervals) counts as uniform: nothing to repair
@@ -508,7 +757,7 @@ impl Pass {
             fit_rate_hz: 1.0 / period,
             clock_drift_ppm: (nominal_dt / period - 1.0) * 1e6,
             fit_residual_rms_s: fit.residual_rms(),
-            dt_mean_s: self.median + self.regular.mean_x(),
+            dt_mean_s: self.median + regular.mean_x(),
             dt_std_s: dt_std,
             rel_jitter,
             dt_lag1_autocorr: r1,
@@ -521,13 +770,9 @@ impl Pass {
             longest_gap_s: self.longest_gap,
             missing_time_s: self.missing_time,
             missing_samples: self.missing_samples,
-            n_burst_intervals: self.n_burst_intervals,
-            n_bursts: self.n_bursts,
-            longest_burst_samples: if self.longest_run > 0 {
-                self.longest_run + 1
-            } else {
-                0
-            },
+            n_burst_intervals: b.n_intervals,
+            n_bursts: b.n_runs,
+            longest_burst_samples: if b.longest > 0 { b.longest + 1 } else { 0 },
             n_duplicates: self.n_dup,
             n_out_of_order: self.n_ooo,
             largest_backstep_s: self.backstep,
@@ -621,6 +866,12 @@ impl LineFit {
         self.mx += dx * o.n / n;
         self.my += dy * o.n / n;
         self.n = n;
+    }
+
+    /// Move every point by `(dx, dy)`: the means move, the centred co-moments do not.
+    fn shift(&mut self, dx: f64, dy: f64) {
+        self.mx += dx;
+        self.my += dy;
     }
 
     pub(crate) fn slope(&self) -> f64 {
