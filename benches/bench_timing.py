@@ -1,7 +1,10 @@
 """Timestamp check + resample of 10^8 timestamps vs one numpy pass over them.
 
 Run: ``python benches/bench_timing.py [--n 100000000]`` (about 4 GB of RAM at 10^8).
-Prints the times and the ratios to ``np.diff(t)`` (one read + one write pass) in the same process.
+Prints the wall and CPU times and their ratios to ``np.diff(t)`` (one read + one write pass) in the
+same process. The check's main pass runs in parallel chunks (rayon), so its CPU time sums all threads
+and can exceed its wall time; ``RAYON_NUM_THREADS=1`` gives the single-threaded cost. On a shared,
+loaded machine wall time also counts the time the process waits for a core: note ``uptime``.
 """
 
 from __future__ import annotations
@@ -15,10 +18,7 @@ import allanrs as ar
 
 
 def best_of(k: int, fn) -> tuple[float, float]:
-    """Best wall time and best CPU time (process_time) over k runs, s.
-
-    Every timed call is single-threaded, so CPU time is the fair comparison on a shared,
-    loaded machine (wall time also counts the time the process waits for a core)."""
+    """Best wall time and best CPU time (process_time, all threads) over k runs, s."""
     wall = cpu = float("inf")
     for _ in range(k):
         w0, c0 = time.perf_counter(), time.process_time()

@@ -318,11 +318,11 @@ def check(
 
     Notes
     -----
-    One strided pass collects up to 2^20 positive intervals (median and quantiles), one
-    streaming pass does the rest, in Rust without the GIL. The defect classes and their repairs
-    follow THEORY.md §5.3: independent interval variation (lag-1 autocorrelation of the intervals
-    near 0) needs resampling; white noise on the stamps of a uniform clock (autocorrelation near
-    -1/2) needs index time instead.
+    One strided pass collects up to 2^20 positive intervals (median and quantiles, by selection),
+    one streaming pass in parallel chunks does the rest, in Rust without the GIL. The defect
+    classes and their repairs follow THEORY.md §5.3: independent interval variation (lag-1
+    autocorrelation of the intervals near 0) needs resampling; white noise on the stamps of a
+    uniform clock (autocorrelation near -1/2) needs index time instead.
 
     Examples
     --------

@@ -744,7 +744,8 @@ impl<S: Stamp> Resampler<S> {
             self.pending.sum[j] = y;
         }
         if let Some(wm) = middle {
-            out.values.extend(self.last.rate.iter().map(|r| r * wm * fs));
+            out.values
+                .extend(self.last.rate.iter().map(|r| r * wm * fs));
         }
         if prev.is_some() {
             self.w += self.last.inv_dt + inv;
