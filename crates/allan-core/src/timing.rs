@@ -963,6 +963,9 @@ impl<S: Stamp> StreamCheck<S> {
     pub fn extend(&mut self, t: &[S]) {
         let scale = self.opts.unit.scale();
         for &v in t {
+            if self.first.is_none() {
+                self.pass.fit.add(0.0, 0.0); // the first stamp is point (0, 0) of the line fit
+            }
             let first = *self.first.get_or_insert(v);
             if let Some(prev) = self.last {
                 self.pass
@@ -981,8 +984,9 @@ impl<S: Stamp> StreamCheck<S> {
             _ => 0.0,
         };
         let exact = head_is_all && self.exact;
-        self.pass
-            .finish(self.n, duration, self.quantiles, exact, &self.opts)
+        let mut pass = self.pass;
+        pass.close_run(); // the last run of regular intervals ends with the stream
+        pass.finish(self.n, duration, self.quantiles, exact, &self.opts)
     }
 }
 
