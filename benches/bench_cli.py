@@ -6,7 +6,10 @@ times both tools on the same file in this script (best of ``--repeat``, warm pag
 peak RSS from ``/usr/bin/time -v``, and compares both tools' Kalibr values with the truth.
 
     .venv/bin/pip install -e ".[bench]"        # dedrunk-cli
-    .venv/bin/python benches/bench_cli.py [--duration 3600] [--fs 1000] [--repeat 2]
+    .venv/bin/python benches/bench_cli.py [--duration 3600] [--fs 1000] [--repeat 3]
+
+Also times ``allanrs-cli analyze --no-plot`` (dedrunk draws no figure) and prints the
+``--timings`` breakdown of allanrs (Rust streaming pass vs the rest).
 """
 
 from __future__ import annotations
@@ -81,15 +84,28 @@ def generate(path: Path, duration_s: float, fs: float, seed: int = 42) -> None:
     tmp.rename(path)
 
 
-def timed(cmd: list[str], cwd: Path) -> tuple[float, float, str]:
-    """Wall time (s), peak RSS (MB) via /usr/bin/time -v, stdout+stderr."""
+def timed(cmd: list[str], cwd: Path) -> tuple[float, float, float, str]:
+    """Wall time (s), peak RSS (MB) and CPU time (user + sys, s) via /usr/bin/time -v, stdout+stderr."""
     t0 = time.perf_counter()
     p = subprocess.run(["/usr/bin/time", "-v", *cmd], cwd=cwd, capture_output=True, text=True, check=False)
     wall = time.perf_counter() - t0
     if p.returncode != 0:
         raise SystemExit(f"{cmd[0]} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
-    rss_kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", p.stderr).group(1))
-    return wall, rss_kb / 1024, p.stdout + p.stderr
+
+    def field(name: str) -> float:
+        m = re.search(rf"{re.escape(name)}: ([0-9.]+)", p.stderr)
+        return float(m.group(1)) if m else float("nan")
+
+    cpu = field("User time (seconds)") + field("System time (seconds)")
+    return wall, field("Maximum resident set size (kbytes)") / 1024, cpu, p.stdout + p.stderr
+
+
+def stages(log: str) -> dict[str, float]:
+    """The ``--timings`` lines of allanrs-cli: ``{stage: seconds}``."""
+    out = {}
+    for m in re.finditer(r"^  (\S.*?)\s+([0-9.]+) s$", log.split("timings (wall):")[-1], re.M):
+        out[m.group(1)] = float(m.group(2))
+    return out
 
 
 def kalibr_values(path: Path) -> dict[str, float]:
@@ -104,7 +120,10 @@ def kalibr_values(path: Path) -> dict[str, float]:
 def measure(duration: float = 3600.0, fs: float = 1000.0, repeat: int = 2) -> dict:
     """Generate (or reuse) the MCAP, time both tools (best of ``repeat``), read their Kalibr values.
 
-    Returns ``{"file", "n", "mb", "wall": {tool: s}, "rss_mb": {tool: MB}, "kalibr": {tool: {...}}}``.
+    Tools: ``allanrs`` (the default command, the headline), ``allanrs --no-plot`` (like for like:
+    dedrunk draws no figure) and ``dedrunk``. Returns ``{"file", "n", "mb", "wall": {tool: s},
+    "rss_mb": {tool: MB}, "cpu_s": {tool: s}, "stages": {tool: {stage: s}}, "kalibr": {tool: {...}}}``
+    (``stages``: the allanrs ``--timings`` breakdown of the fastest run).
     """
     OUT.mkdir(parents=True, exist_ok=True)
     bag = OUT / f"imu_{int(duration)}s_{int(fs)}hz.mcap"
@@ -117,11 +136,22 @@ def measure(duration: float = 3600.0, fs: float = 1000.0, repeat: int = 2) -> di
     dedrunk = shutil.which("dedrunk", path=str(bindir)) or shutil.which("dedrunk")
     if dedrunk is None:
         raise SystemExit("dedrunk not found: pip install -e '.[bench]'")
+
+    def allanrs(out: str, *extra: str) -> tuple[list[str], Path]:
+        return [
+            allanrs_cli,
+            "analyze",
+            str(bag),
+            "--out",
+            str(OUT / out),
+            "-q",
+            "--timings",
+            *extra,
+        ], OUT / out / "imu.yaml"
+
     runs = {
-        "allanrs": (
-            [allanrs_cli, "analyze", str(bag), "--out", str(OUT / "allanrs"), "-q"],
-            OUT / "allanrs" / "imu.yaml",
-        ),
+        "allanrs": allanrs("allanrs"),
+        "allanrs --no-plot": allanrs("allanrs-noplot", "--no-plot"),
         "dedrunk": (
             [
                 dedrunk,
@@ -136,19 +166,20 @@ def measure(duration: float = 3600.0, fs: float = 1000.0, repeat: int = 2) -> di
             OUT / "dedrunk.yaml",
         ),
     }
-    res: dict[str, tuple[float, float]] = {}
-    for name, (cmd, _) in runs.items():
-        best = (float("inf"), 0.0)
-        for _ in range(repeat):
-            wall, rss, _log = timed(cmd, OUT)
-            best = min(best, (wall, rss))
-        res[name] = best
+    res: dict[str, tuple[float, float, float, str]] = {}
+    for _ in range(repeat):  # interleaved, so a burst of load elsewhere hits every tool alike
+        for name, (cmd, _) in runs.items():
+            r = timed(cmd, OUT)
+            if name not in res or r[0] < res[name][0]:
+                res[name] = r
     return {
         "file": bag.name,
         "n": round(duration * fs),
         "mb": bag.stat().st_size / 1e6,
         "wall": {k: v[0] for k, v in res.items()},
         "rss_mb": {k: v[1] for k, v in res.items()},
+        "cpu_s": {k: v[2] for k, v in res.items()},
+        "stages": {k: stages(v[3]) for k, v in res.items() if k.startswith("allanrs")},
         "kalibr": {k: kalibr_values(p) for k, (_, p) in runs.items()},
     }
 
@@ -157,22 +188,32 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--duration", type=float, default=3600.0)
     ap.add_argument("--fs", type=float, default=1000.0)
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     r = measure(args.duration, args.fs, args.repeat)
-    res = {k: (r["wall"][k], r["rss_mb"][k]) for k in r["wall"]}
     n = r["n"]
-    print(f"file: {r['file']}, {n} Imu messages, {r['mb']:.0f} MB (zstd chunks)")
-    for name, (wall, rss) in res.items():
-        print(f"  {name:8s} wall {wall:6.2f} s   peak RSS {rss:7.1f} MB")
-    ratio = res["dedrunk"][0] / res["allanrs"][0]
-    print(f"  speedup allanrs vs dedrunk: {ratio:.2f}x")
+    print(f"file: {r['file']}, {n} Imu messages, {r['mb']:.0f} MB (zstd chunks); best of {args.repeat}")
+    for name in r["wall"]:
+        print(
+            f"  {name:18s} wall {r['wall'][name]:6.2f} s   cpu {r['cpu_s'][name]:6.2f} s   "
+            f"peak RSS {r['rss_mb'][name]:7.1f} MB"
+        )
+    for name in ("allanrs", "allanrs --no-plot"):
+        print(f"  speedup {name} vs dedrunk: {r['wall']['dedrunk'] / r['wall'][name]:.2f}x (wall)")
+    for name, st in r["stages"].items():
+        total = st.pop("total of the stages", sum(st.values()))
+        print(f"  time breakdown of {name} (wall {r['wall'][name]:.2f} s):")
+        for k, v in st.items():
+            print(f"    {k:32s} {v:6.3f} s")
+        print(f"    {'start-up, imports, exit (rest)':32s} {r['wall'][name] - total:6.3f} s")
     tau_max = n / 4 / args.fs
     budget = (16 * args.fs * tau_max * 6) / 2**20 + 64
-    print(
-        f"  RSS budget 16 B x fs x tau_max x 6 axes + 64 MB = {budget:.0f} MB (tau_max = {tau_max:.0f} s): "
-        f"{'OK' if res['allanrs'][1] <= budget else 'EXCEEDED'}"
-    )
+    for name in ("allanrs", "allanrs --no-plot"):
+        ok = "OK" if r["rss_mb"][name] <= budget else "EXCEEDED"
+        print(
+            f"  {name}: RSS budget 16 B x fs x tau_max x 6 axes + 64 MB = {budget:.0f} MB "
+            f"(tau_max = {tau_max:.0f} s): {ok}"
+        )
     vals = r["kalibr"]
     print(f"  {'field':30s} {'truth':>10s} " + " ".join(f"{k:>18s}" for k in vals))
     for f, truth in TRUTH.items():

@@ -153,16 +153,45 @@ def _white_density(m: NoiseModel) -> tuple[float, float, str]:
     return 0.0, math.nan, "none"
 
 
-def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, Any]:
-    """Kalibr fields from the final models: per sensor the rms over its axes, per axis the detail.
+def kalibr_model(a: AxisAnalysis, result: AllanResult) -> tuple[NoiseModel, str]:
+    """The model Kalibr's N and K are read from, and why.
 
-    A rate random walk the data do not support (fitted at zero) is replaced by its one-sigma
-    upper bound and flagged, and the warning says how long a recording would resolve it.
+    Kalibr's model has no bias-instability term. When the final model carries a flicker term
+    that the data do not support — refitting without it, the diagnosis would not add it back
+    (:func:`allanrs.diagnose.term_evidence`: the same IC rule that adds terms) — N and K come
+    from that refit: an unsupported term fitted above zero trades off against K (they share the
+    τ range around the ADEV minimum) and biases K low. Otherwise the final model is used.
+    """
+    from .diagnose import term_evidence
+
+    m = a.final
+    if m.params.get("flicker", 0.0) <= 0.0:
+        return m, "final model"
+    one = result.axis(a.axis)
+    start = {k: v for k, v in m.params.items() if k != "flicker"}
+    terms = tuple(t for t in m.term_names if t != "flicker")
+    try:
+        reduced = NoiseModel(terms, axis=m.axis, unit=m.unit, fit_info={"start": start}).fit(one)
+        delta_ic, significant = term_evidence(reduced, m, one)
+    except AllanError as exc:
+        return m, f"final model (refit without flicker failed: {exc})"
+    if significant:
+        return m, f"final model (flicker supported, ΔIC = {delta_ic:.1f})"
+    return reduced, f"{'+'.join(terms)} (flicker not supported, ΔIC = {delta_ic:.1f})"
+
+
+def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, Any]:
+    """Kalibr fields: per sensor the rms over its axes, per axis the detail.
+
+    Per axis N and K come from :func:`kalibr_model` (the final model, without a flicker term the
+    data do not support). A rate random walk the data do not support (fitted at zero) is
+    replaced by its one-sigma upper bound and flagged, and the warning says how long a recording
+    would resolve it.
     """
     per_axis: dict[str, dict[str, Any]] = {}
     warnings: list[str] = []
     for a in analyses:
-        m = a.final
+        m, k_model = kalibr_model(a, result)
         n, n_sig, n_from = _white_density(m)
         k = float(m.params.get("rrw", 0.0))
         k_sig = float(m.sigmas.get("rrw", math.nan))
@@ -177,13 +206,15 @@ def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, A
             "K": k,
             "K_sigma": k_sig,
             "K_upper_bound": k_bound,
-            "B": float(m.params.get("flicker", 0.0)),
-            "terms": m.terms,
+            "B": float(a.final.params.get("flicker", 0.0)),
+            "terms": a.final.terms,
+            "kalibr_model": k_model,
             "consistent": a.final_comparison.consistent,
             "p_value": a.final_comparison.p_value,
         }
     out: dict[str, Any] = {
-        "method": "weighted fit of the diagnosed noise model (allanrs.fit + compare/suggest)",
+        "method": "weighted fit of the diagnosed noise model (allanrs.fit + compare/suggest), "
+        "without a flicker term the data do not support (Kalibr has none)",
         "axes": per_axis,
     }
     for unit, sensor in SENSOR_PREFIX.items():
@@ -224,53 +255,57 @@ def human_duration(seconds: float) -> str:
 
 def figure(result: AllanResult, analyses: Sequence[AxisAnalysis], path: str | None = None) -> Figure:
     """Per sensor (unit): ADEV with CI band, final model and its terms, residual panel (±2 band,
-    significant misfit ranges of the final model shaded). Saved to ``path`` when given."""
-    from .plot import _finish, _pyplot
+    significant misfit ranges of the final model shaded). Saved to ``path`` when given.
 
-    plt = _pyplot()
+    Drawn for speed (it is on the critical path of ``allanrs-cli analyze``): with ``path`` the
+    figure is rendered without pyplot, with fixed margins instead of a layout engine, plain-text
+    labels instead of mathtext, and the minor grid as one line collection per panel.
+    """
+    from .plot import _finish, _log_grid, _new_figure
+
     groups: dict[str, list[AxisAnalysis]] = {}
     for a in analyses:
         groups.setdefault(a.unit, []).append(a)
-    fig, axs = plt.subplots(
-        2,
-        len(groups),
-        figsize=(6.4 * len(groups), 7.0),
-        squeeze=False,
-        sharex="col",
-        gridspec_kw={"height_ratios": [2.2, 1]},
-        layout="constrained",
+    ncol = len(groups)
+    fig = _new_figure(path, figsize=(6.4 * ncol, 7.0))
+    axs = fig.subplots(2, ncol, squeeze=False, sharex="col", gridspec_kw={"height_ratios": [2.2, 1]})
+    width = 6.4 * ncol  # inches; fixed margins fit the labels of this layout
+    fig.subplots_adjust(
+        left=0.8 / width, right=1 - 0.12 / width, top=0.955, bottom=0.075, wspace=0.22, hspace=0.07
     )
     tau = result.tau
     for col, (unit, items) in enumerate(groups.items()):
         top, bottom = axs[0, col], axs[1, col]
+        top.set_xscale("log")
+        top.set_yscale("log")
         for i, a in enumerate(items):
             c = f"C{i}"
             one = result.axis(a.axis)
-            top.loglog(tau, one.adev, "o", ms=2.5, color=c, label=f"{a.axis} measured")
+            top.plot(tau, one.adev, "o", ms=2.5, color=c, label=f"{a.axis} measured")
             if one.ci_low is not None and one.ci_high is not None:
                 top.fill_between(tau, one.ci_low, one.ci_high, color=c, alpha=0.15, lw=0)
-            top.loglog(
+            top.plot(
                 tau, a.final.adev(tau), "-", color=c, lw=1.2, label=f"{a.axis} {'+'.join(a.final.terms)}"
             )
             if i == 0:
                 for term, avar in a.final.components(tau).items():
                     if np.any(avar > 0):
-                        top.loglog(tau, np.sqrt(np.where(avar > 0, avar, np.nan)), ":", color=c, lw=0.8)
+                        top.plot(tau, np.sqrt(np.where(avar > 0, avar, np.nan)), ":", color=c, lw=0.8)
                         k = int(np.nanargmax(avar))
                         top.annotate(term, (tau[k], math.sqrt(avar[k])), fontsize=7, color=c)
             cmp = a.final_comparison
-            bottom.semilogx(cmp.result.tau, cmp.residual, ".-", ms=3, lw=0.6, color=c)
+            bottom.plot(cmp.result.tau, cmp.residual, ".-", ms=3, lw=0.6, color=c)
             for r in cmp.ranges:
                 if r.significant:
                     bottom.axvspan(r.tau_lo, r.tau_hi, color=c, alpha=0.15, lw=0)
                     top.axvspan(r.tau_lo, r.tau_hi, color=c, alpha=0.08, lw=0)
         bottom.axhspan(-2, 2, color="0.85", zorder=0)
         bottom.axhline(0, color="0.4", lw=0.6)
-        top.set_ylabel(rf"$\sigma(\tau)$ [{unit}]" if unit else r"$\sigma(\tau)$")
+        top.set_ylabel(f"σ(τ) [{unit}]" if unit else "σ(τ)")
         top.set_title({"rad/s": "gyroscope", "m/s^2": "accelerometer"}.get(unit, unit or "axes"))
-        top.grid(True, which="both", ls=":", lw=0.5)
         top.legend(fontsize="x-small", ncol=2)
-        bottom.set_xlabel(r"$\tau$ [s]")
+        bottom.set_xlabel("τ [s]")
         bottom.set_ylabel("residual [σ]")
-        bottom.grid(True, which="both", ls=":", lw=0.5)
+        _log_grid(top, x=True, y=True)
+        _log_grid(bottom, x=True, y=False)
     return _finish(fig, path)

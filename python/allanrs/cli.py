@@ -13,7 +13,9 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Sequence
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -218,6 +220,7 @@ def write_yaml(a: Analysis, path: Path) -> None:
             f"#   {ax:8s} N = {v['N']:.4e} ± {v['N_sigma']:.2g} ({v['N_from']})  K = {v['K']:.4e}{note}"
             f"  B = {v['B']:.3e} (not in Kalibr)  model {'+'.join(v['terms'])}, "
             f"{'consistent' if v['consistent'] else 'INCONSISTENT'} (p = {v['p_value']:.2g})"
+            + ("" if v["kalibr_model"] == "final model" else f"; N, K from {v['kalibr_model']}")
         )
     for w in a.warnings:
         lines.append(f"# WARNING: {w}")
@@ -236,15 +239,44 @@ def write_yaml(a: Analysis, path: Path) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-def write_outputs(a: Analysis, out: Path) -> list[Path]:
-    """allan.csv, allan.png, result.json, imu.yaml in ``out``."""
+def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings | None = None) -> list[Path]:
+    """allan.csv, allan.png (unless ``plot`` is False), result.json, imu.yaml in ``out``."""
+    clock = clock or Timings()
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "allan.csv", out / "allan.png", out / "result.json", out / "imu.yaml"]
-    write_csv(a.result, paths[0])
-    analysis.figure(a.result, a.axes, path=str(paths[1]))
-    write_json(a, paths[2])
-    write_yaml(a, paths[3])
+    with clock.stage("write allan.csv"):
+        write_csv(a.result, paths[0])
+    if plot:
+        with clock.stage("draw allan.png"):
+            analysis.figure(a.result, a.axes, path=str(paths[1]))
+    else:
+        paths.remove(paths[1])
+    with clock.stage("write result.json, imu.yaml"):
+        write_json(a, out / "result.json")
+        write_yaml(a, out / "imu.yaml")
     return paths
+
+
+class Timings:
+    """Wall time of each named stage of ``analyze`` (``--timings``)."""
+
+    def __init__(self) -> None:
+        self.stages: dict[str, float] = {}
+
+    @contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        """Time the ``with`` body under ``name`` (added to earlier time of the same name)."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.stages[name] = self.stages.get(name, 0.0) + time.perf_counter() - t0
+
+    def report(self) -> str:
+        """One line per stage, then their total (the rest of the wall time is start-up)."""
+        lines = [f"  {k:30s} {v:7.3f} s" for k, v in self.stages.items()]
+        lines.append(f"  {'total of the stages':30s} {sum(self.stages.values()):7.3f} s")
+        return "timings (wall):\n" + "\n".join(lines)
 
 
 def print_summary(a: Analysis, paths: list[Path]) -> None:
@@ -295,11 +327,17 @@ def _analyze(args: argparse.Namespace) -> int:
     if args.example == (args.file is not None):
         print("allanrs-cli analyze: give either a FILE or --example", file=sys.stderr)
         return 2
-    a = stage_read_and_adev(args)
-    stage_fit(a, args.terms)
-    stage_kalibr(a)
-    paths = write_outputs(a, Path(args.out))
-    print_summary(a, paths)
+    clock = Timings()
+    with clock.stage("read + adev + CIs"):
+        a = stage_read_and_adev(args)
+    with clock.stage("fit, compare, suggest, kalibr"):
+        stage_fit(a, args.terms)
+        stage_kalibr(a)
+    paths = write_outputs(a, Path(args.out), plot=not args.no_plot, clock=clock)
+    with clock.stage("print summary"):
+        print_summary(a, paths)
+    if args.timings:
+        print(clock.report())
     return 0
 
 
@@ -434,6 +472,10 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--in-memory", action="store_true", help="MCAP: read all samples into memory instead of streaming"
     )
+    a.add_argument(
+        "--no-plot", action="store_true", help="do not draw allan.png (the other outputs are written)"
+    )
+    a.add_argument("--timings", action="store_true", help="print the wall time of each stage")
     a.set_defaults(func=_analyze)
     return p
 

@@ -322,6 +322,34 @@ def compare(
     return _comparison(model, one, d["base"], tau_range)
 
 
+def term_evidence(reduced: NoiseModel, full: NoiseModel, result: AllanResult) -> tuple[float, bool]:
+    """IC gain of ``full`` over ``reduced`` (one more term) on ``result``, and whether it is
+    significant by the rule :meth:`Comparison.suggest` uses to add a term (ΔIC ≥ 2 when
+    ``reduced`` fails, ≥ 6 when it passes). Both models must be fitted to the same axis.
+
+    Examples
+    --------
+    >>> import allanrs as ar
+    >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=100.0, duration=3600.0, seed=1)
+    >>> res = ar.adev(x, 100.0)
+    >>> small, big = ar.fit(res, terms=["white", "rrw"]), ar.fit(res, terms=["white", "flicker", "rrw"])
+    >>> term_evidence(small, big, res)[1]
+    False
+    """
+    reduced._require_fitted()
+    full._require_fitted()
+    one = _one_axis(reduced, result)
+    d = _core.rank_curve(
+        np.ascontiguousarray(one.tau, dtype=np.float64),
+        np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
+        base=_model_spec(reduced),
+        candidates=[_model_spec(full)],
+        **_curve_args(one, None),
+    )
+    (r,) = d["ranked"]
+    return float(r["delta_ic"]), bool(r["significant"])
+
+
 # -- suggestions ------------------------------------------------------------------------------
 def _fmt(v: float) -> str:
     return f"{v:.3g}"

@@ -246,7 +246,7 @@ def stream_adev(
 
     Notes
     -----
-    State per axis: a ring buffer of 2·m_max + 16385 phase points (8 bytes each) plus one
+    State per axis: a ring buffer of 2·m_max + 65537 phase points (8 bytes each) plus one
     compensated sum per τ, i.e. about 16·fs·τ_max bytes per axis (THEORY.md §1.2, §7.4).
 
     Examples
