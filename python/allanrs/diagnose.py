@@ -312,14 +312,21 @@ def compare(
     """
     model._require_fitted()
     one = _one_axis(model, result)
-    d = _core.rank_curve(
+    d = _rank(one, model, [], tau_range)
+    return _comparison(model, one, d["base"], tau_range)
+
+
+def _rank(
+    one: AllanResult, base: NoiseModel, candidates: list[NoiseModel], tau_range: tuple[float, float] | None
+) -> dict[str, Any]:
+    """``_core.rank_curve`` of ``base`` and ``candidates`` on the one-axis ``one``."""
+    return _core.rank_curve(
         np.ascontiguousarray(one.tau, dtype=np.float64),
         np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        base=_model_spec(model),
-        candidates=[],
+        base=_model_spec(base),
+        candidates=[_model_spec(m) for m in candidates],
         **_curve_args(one, tau_range),
     )
-    return _comparison(model, one, d["base"], tau_range)
 
 
 def term_evidence(reduced: NoiseModel, full: NoiseModel, result: AllanResult) -> tuple[float, bool]:
@@ -338,15 +345,7 @@ def term_evidence(reduced: NoiseModel, full: NoiseModel, result: AllanResult) ->
     """
     reduced._require_fitted()
     full._require_fitted()
-    one = _one_axis(reduced, result)
-    d = _core.rank_curve(
-        np.ascontiguousarray(one.tau, dtype=np.float64),
-        np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        base=_model_spec(reduced),
-        candidates=[_model_spec(full)],
-        **_curve_args(one, None),
-    )
-    (r,) = d["ranked"]
+    (r,) = _rank(_one_axis(reduced, result), reduced, [full], None)["ranked"]
     return float(r["delta_ic"]), bool(r["significant"])
 
 
@@ -612,7 +611,6 @@ def suggest(comparison: Comparison) -> Suggestion:
     """
     base_model = comparison.model
     one, tau_range = comparison.result, comparison.tau_range
-    args = _curve_args(one, tau_range)
     base_refit = NoiseModel(base_model.term_names, axis=base_model.axis, unit=base_model.unit).fit(
         one, tau_range=tau_range
     )
@@ -638,13 +636,7 @@ def suggest(comparison: Comparison) -> Suggestion:
             continue
         names.append(name)
         models.append(m)
-    d = _core.rank_curve(
-        np.ascontiguousarray(one.tau, dtype=np.float64),
-        np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        base=_model_spec(base_refit),
-        candidates=[_model_spec(m) for m in models],
-        **args,
-    )
+    d = _rank(one, base_refit, models, tau_range)
     cands = []
     for r in d["ranked"]:
         i = r["index"]

@@ -20,9 +20,11 @@
 //! sampling model is off by up to 25 % (THEORY.md §9.2). The noise type is the one identified per τ
 //! by [`crate::noise_id`]. Chi-square quantiles come from the `statrs` crate.
 
+use rayon::prelude::*;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 use crate::error::{AllanError, Result};
+use crate::oadev::Oadev;
 
 /// Simple SP 1065 EDF of the overlapping AVAR for noise exponent `alpha`, `np` phase points,
 /// averaging factor `m`. Always ≥ 1 (a τ with a single term cannot claim less).
@@ -175,6 +177,19 @@ pub fn intervals_pooled(
         out.adev_hi.push(hi.sqrt());
     }
     Ok(out)
+}
+
+/// [`intervals_pooled`] of every axis of `out` at `confidence`, the axes in parallel (the χ²
+/// quantiles are inverted by bisection on the regularised incomplete gamma: ~50 CDF calls each).
+///
+/// # Errors
+/// As [`intervals_pooled`].
+pub fn intervals_all(out: &Oadev, confidence: f64) -> Result<Vec<Intervals>> {
+    out.avar
+        .par_iter()
+        .zip(out.alpha.par_iter())
+        .map(|(v, a)| intervals_pooled(v, a, &out.m, &out.segment_lengths, confidence))
+        .collect()
 }
 
 #[cfg(test)]

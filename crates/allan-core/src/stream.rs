@@ -51,7 +51,9 @@ pub struct StreamOadev {
     mean: Option<Vec<f64>>,
     /// Phase points written so far (θ_0 … θ_{n}), i.e. samples pushed.
     n: usize,
-    pending: Vec<f64>,
+    /// Samples not yet integrated, one contiguous column per axis (de-interleaved on push, so
+    /// each axis's integration reads its own column sequentially).
+    pending: Vec<Vec<f64>>,
 }
 
 /// Bytes of state of [`StreamOadev::new`] for `k` axes and largest cluster size `m_max`.
@@ -107,7 +109,7 @@ impl StreamOadev {
             axes,
             mean: None,
             n: 0,
-            pending: Vec::with_capacity(k * BLOCK),
+            pending: (0..k).map(|_| Vec::with_capacity(BLOCK)).collect(),
         })
     }
 
@@ -118,7 +120,7 @@ impl StreamOadev {
 
     /// Samples pushed so far.
     pub fn n_samples(&self) -> usize {
-        self.n + self.pending.len() / self.axes.len()
+        self.n + self.pending[0].len()
     }
 
     /// Push samples given row by row (`k` values per sample, interleaved).
@@ -143,11 +145,14 @@ impl StreamOadev {
         }
         let mut rest = rows;
         while !rest.is_empty() {
-            let room = k * BLOCK - self.pending.len();
-            let take = room.min(rest.len());
-            self.pending.extend_from_slice(&rest[..take]);
-            rest = &rest[take..];
-            if self.pending.len() == k * BLOCK {
+            let take = (BLOCK - self.pending[0].len()).min(rest.len() / k);
+            for row in rest[..take * k].chunks_exact(k) {
+                for (col, &v) in self.pending.iter_mut().zip(row) {
+                    col.push(v);
+                }
+            }
+            rest = &rest[take * k..];
+            if self.pending[0].len() == BLOCK {
                 self.flush();
             }
         }
@@ -155,22 +160,26 @@ impl StreamOadev {
     }
 
     fn flush(&mut self) {
-        let k = self.axes.len();
-        let b = self.pending.len() / k;
+        let b = self.pending[0].len();
         if b == 0 {
             return;
         }
         let mean = self.mean.get_or_insert_with(|| {
-            (0..k)
-                .map(|a| crate::sum::sum((0..b).map(|i| self.pending[i * k + a])) / b as f64)
+            self.pending
+                .iter()
+                .map(|col| crate::sum::sum(col.iter().copied()) / b as f64)
                 .collect()
         });
-        let (pending, ms, cap, n) = (&self.pending, &self.ms, self.cap, self.n);
-        self.axes.par_iter_mut().enumerate().for_each(|(a, ax)| {
-            ax.absorb(pending, k, a, mean[a], ms, cap, n, b);
-        });
+        let (ms, cap, n) = (&self.ms, self.cap, self.n);
+        self.axes
+            .par_iter_mut()
+            .zip(self.pending.par_iter_mut())
+            .zip(mean.par_iter())
+            .for_each(|((ax, col), &mu)| {
+                ax.absorb(col, mu, ms, cap, n);
+                col.clear();
+            });
         self.n += b;
-        self.pending.clear();
     }
 
     /// Finish: AVAR per axis at every `m` with `2m ≤ L`, τ from the sample rate `fs` (Hz).
@@ -216,23 +225,13 @@ impl StreamOadev {
 }
 
 impl Axis {
-    /// Integrate `b` new samples of axis `a` and add the completed terms of every `m`.
-    #[allow(clippy::too_many_arguments)]
-    fn absorb(
-        &mut self,
-        rows: &[f64],
-        k: usize,
-        a: usize,
-        mean: f64,
-        ms: &[usize],
-        cap: usize,
-        n: usize,
-        b: usize,
-    ) {
+    /// Integrate the new samples `col` of this axis and add the completed terms of every `m`.
+    fn absorb(&mut self, col: &[f64], mean: f64, ms: &[usize], cap: usize, n: usize) {
+        let b = col.len();
         // θ index of the new points: n+1 ..= n+b (θ_0 = 0 was written by `new`).
         let mut pos = (n + 1) % cap;
-        for i in 0..b {
-            self.theta.add(rows[i * k + a] - mean);
+        for &y in col {
+            self.theta.add(y - mean);
             self.ring[pos] = self.theta.value();
             pos += 1;
             if pos == cap {

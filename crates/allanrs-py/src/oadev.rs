@@ -53,15 +53,10 @@ pub fn oadev<'py>(
 }
 
 /// χ² intervals of every axis when a confidence level is given (EDF pooled over segments).
+/// Called with the GIL held; released while the axes are computed in parallel.
 pub(crate) fn intervals(out: &Oadev, confidence: Option<f64>) -> PyResult<Option<Vec<Intervals>>> {
     let Some(c) = confidence else { return Ok(None) };
-    let iv = out
-        .avar
-        .iter()
-        .zip(&out.alpha)
-        .map(|(v, a)| ci::intervals_pooled(v, a, &out.m, &out.segment_lengths, c))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(PyAllanErr)?;
+    let iv = Python::attach(|py| py.detach(|| ci::intervals_all(out, c))).map_err(PyAllanErr)?;
     Ok(Some(iv))
 }
 
