@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from collections.abc import Iterator, Sequence
@@ -498,5 +499,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+def console() -> None:
+    """The ``allanrs-cli`` console script: :func:`main`, then exit without interpreter teardown.
+
+    Every output file is closed when :func:`main` returns; what finalisation would still do is
+    free objects (matplotlib's module state alone takes ~0.08 s). stdout and stderr are flushed
+    first; if that fails (a closed pipe) the normal exit path reports it.
+    """
+    rc = main()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except OSError:
+        sys.exit(rc)
+    os._exit(rc)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()
