@@ -8,7 +8,8 @@ suggest). Rules compared per sensor:
 * ``rms of final K`` — the rule before: K of each axis's final (diagnosed) model, rms over axes;
 * ``mean`` / ``median`` / ``max`` of the same per-axis K (``max``: allan_variance_ros);
 * ``pooled fit, IC-selected`` — the imu.yaml rule on one fit to the axis-mean AVAR (K² enters
-  the AVAR linearly, so this estimates the rms directly, with three times the EDF);
+  the AVAR linearly, so this estimates the rms directly; the curve has three times the EDF, but the
+  fit and the ΔIC treat it as one axis, so it understates the evidence for flicker ~3×);
 * ``rms, IC-selected (imu.yaml)`` — the rule now: :func:`allanrs.analysis.kalibr`, which reads
   N, K from the final model without a flicker term the data do not support;
 * ``rms of white+rrw fits`` — reference: the true model forced on every axis.
