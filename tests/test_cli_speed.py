@@ -99,3 +99,15 @@ def test_kalibr_random_walk_is_unbiased_over_seeds_where_the_old_rule_was_low():
         old.append(np.sqrt(np.mean([a.final.params["rrw"] ** 2 for a in axes])) / truth["rrw"] - 1)
     assert abs(np.mean(new)) < 0.025, np.mean(new)
     assert np.mean(old) < np.mean(new) - 0.01, (np.mean(old), np.mean(new))
+
+
+def test_kalibr_refit_without_flicker_keeps_the_final_models_tau_range():
+    res = _one_axis({"white": 2e-4, "rrw": 2e-5}, seed=0)
+    rng = (0.05, 1e9)  # e.g. the fit started past a sensor filter region
+    m = ar.fit(res, terms=["white", "flicker", "rrw"], tau_range=rng)
+    c = m.compare(res, tau_range=rng)
+    assert m.params["flicker"] > 0
+    reduced, note = analysis.kalibr_model(analysis.AxisAnalysis("gyro_x", "rad/s", m, c, m, c), res)
+    assert note.startswith("white+rrw (flicker not supported")
+    assert reduced.fit_info["tau_range"][0] >= 0.05
+    assert reduced.terms == ["white", "rrw"]

@@ -168,11 +168,14 @@ def kalibr_model(a: AxisAnalysis, result: AllanResult) -> tuple[NoiseModel, str]
     if m.params.get("flicker", 0.0) <= 0.0:
         return m, "final model"
     one = result.axis(a.axis)
+    rng = a.final_comparison.tau_range  # the τ range the final model was fitted and judged on
     start = {k: v for k, v in m.params.items() if k != "flicker"}
     terms = tuple(t for t in m.term_names if t != "flicker")
     try:
-        reduced = NoiseModel(terms, axis=m.axis, unit=m.unit, fit_info={"start": start}).fit(one)
-        delta_ic, significant = term_evidence(reduced, m, one)
+        reduced = NoiseModel(terms, axis=m.axis, unit=m.unit, fit_info={"start": start}).fit(
+            one, tau_range=rng
+        )
+        delta_ic, significant = term_evidence(reduced, m, one, tau_range=rng)
     except AllanError as exc:
         return m, f"final model (refit without flicker failed: {exc})"
     if significant:

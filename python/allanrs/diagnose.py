@@ -329,10 +329,17 @@ def _rank(
     )
 
 
-def term_evidence(reduced: NoiseModel, full: NoiseModel, result: AllanResult) -> tuple[float, bool]:
+def term_evidence(
+    reduced: NoiseModel,
+    full: NoiseModel,
+    result: AllanResult,
+    *,
+    tau_range: tuple[float, float] | None = None,
+) -> tuple[float, bool]:
     """IC gain of ``full`` over ``reduced`` (one more term) on ``result``, and whether it is
     significant by the rule :meth:`Comparison.suggest` uses to add a term (ΔIC ≥ 2 when
-    ``reduced`` fails, ≥ 6 when it passes). Both models must be fitted to the same axis.
+    ``reduced`` fails, ≥ 6 when it passes). Both models must be fitted to the same axis (and
+    ``tau_range``, in s, the τ range they were fitted on).
 
     Examples
     --------
@@ -345,7 +352,7 @@ def term_evidence(reduced: NoiseModel, full: NoiseModel, result: AllanResult) ->
     """
     reduced._require_fitted()
     full._require_fitted()
-    (r,) = _rank(_one_axis(reduced, result), reduced, [full], None)["ranked"]
+    (r,) = _rank(_one_axis(reduced, result), reduced, [full], tau_range)["ranked"]
     return float(r["delta_ic"]), bool(r["significant"])
 
 
