@@ -312,14 +312,48 @@ def compare(
     """
     model._require_fitted()
     one = _one_axis(model, result)
-    d = _core.rank_curve(
+    d = _rank(one, model, [], tau_range)
+    return _comparison(model, one, d["base"], tau_range)
+
+
+def _rank(
+    one: AllanResult, base: NoiseModel, candidates: list[NoiseModel], tau_range: tuple[float, float] | None
+) -> dict[str, Any]:
+    """``_core.rank_curve`` of ``base`` and ``candidates`` on the one-axis ``one``."""
+    return _core.rank_curve(
         np.ascontiguousarray(one.tau, dtype=np.float64),
         np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        base=_model_spec(model),
-        candidates=[],
+        base=_model_spec(base),
+        candidates=[_model_spec(m) for m in candidates],
         **_curve_args(one, tau_range),
     )
-    return _comparison(model, one, d["base"], tau_range)
+
+
+def term_evidence(
+    reduced: NoiseModel,
+    full: NoiseModel,
+    result: AllanResult,
+    *,
+    tau_range: tuple[float, float] | None = None,
+) -> tuple[float, bool]:
+    """IC gain of ``full`` over ``reduced`` (one more term) on ``result``, and whether it is
+    significant by the rule :meth:`Comparison.suggest` uses to add a term (ΔIC ≥ 2 when
+    ``reduced`` fails, ≥ 6 when it passes). Both models must be fitted to the same axis (and
+    ``tau_range``, in s, the τ range they were fitted on).
+
+    Examples
+    --------
+    >>> import allanrs as ar
+    >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=100.0, duration=3600.0, seed=1)
+    >>> res = ar.adev(x, 100.0)
+    >>> small, big = ar.fit(res, terms=["white", "rrw"]), ar.fit(res, terms=["white", "flicker", "rrw"])
+    >>> term_evidence(small, big, res)[1]
+    False
+    """
+    reduced._require_fitted()
+    full._require_fitted()
+    (r,) = _rank(_one_axis(reduced, result), reduced, [full], tau_range)["ranked"]
+    return float(r["delta_ic"]), bool(r["significant"])
 
 
 # -- suggestions ------------------------------------------------------------------------------
@@ -618,7 +652,6 @@ def suggest(comparison: Comparison) -> Suggestion:
     """
     base_model = comparison.model
     one, tau_range = comparison.result, comparison.tau_range
-    args = _curve_args(one, tau_range)
     base_refit = NoiseModel(base_model.term_names, axis=base_model.axis, unit=base_model.unit).fit(
         one, tau_range=tau_range
     )
@@ -644,13 +677,7 @@ def suggest(comparison: Comparison) -> Suggestion:
             continue
         names.append(name)
         models.append(m)
-    d = _core.rank_curve(
-        np.ascontiguousarray(one.tau, dtype=np.float64),
-        np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        base=_model_spec(base_refit),
-        candidates=[_model_spec(m) for m in models],
-        **args,
-    )
+    d = _rank(one, base_refit, models, tau_range)
     cands = []
     for r in d["ranked"]:
         i = r["index"]
