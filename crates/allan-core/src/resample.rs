@@ -45,11 +45,15 @@
 //! in registers (`fast_run`, 1, 2, 3 or 6 axes) or a per-sample shortcut (`fast_regular`, other
 //! axis counts); both multiply by `1/Δ` where the general path divides, so they agree with it
 //! to rounding and with each other bit for bit (tested). [`resample`] checks the stamps once
-//! and the values for NaN/inf as it reads them.
+//! and the values for NaN/inf as it reads them; on long inputs it runs two chunks in parallel
+//! (submodule `parallel`: the state at the boundary is rebuilt from the stamps before it, the
+//! same rows to rounding), and it writes the rows to memory advised for huge pages.
 
 use crate::error::{AllanError, Result};
 use crate::series::{Sample, Series};
 use crate::timing::{Stamp, TimeUnit};
+
+mod parallel;
 
 /// What each input sample represents.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -1220,7 +1224,8 @@ fn copy_into(dst: &mut [f64], src: &[f64]) {
 }
 
 /// Resample whole arrays: `t` (one stamp per row), optional integration intervals `dt` (s),
-/// and one [`Series`] per axis.
+/// and one [`Series`] per axis. Long inputs on timestamps without `dt` run in two parallel
+/// chunks (module `resample::parallel`), the rest in one [`Resampler`] pass; both give the same result.
 ///
 /// # Errors
 /// As [`Resampler::new`], [`Resampler::push`] and [`Resampler::push_with_dt`];
@@ -1233,7 +1238,65 @@ pub fn resample<S: Stamp, T: Sample>(
 ) -> Result<(ResampleOutput, ResampleReport)> {
     crate::timing::validate_stamps(t)?;
     let mut rs = Resampler::new(*opts, samples.len())?;
+    if dt.is_none() {
+        let out = ResampleOutput::new(samples.len());
+        rs.validate_chunk(t, samples, &out, Validate::Shapes)?;
+        let split = parallel::resample_split(t, samples, opts);
+        if let Some((out, report, nonfinite)) = split {
+            check_values(samples, nonfinite)?;
+            return Ok((out, report));
+        }
+    }
     resample_with(&mut rs, t, dt, samples, opts)
+}
+
+/// Rows to allocate for: the time span at `fs` (at most 4 per sample).
+fn expected_rows<S: Stamp>(t: &[S], opts: &ResampleOptions) -> usize {
+    let span = t[t.len() - 1].seconds_since(t[0], opts.unit.scale()).abs();
+    (span * opts.fs).min(4.0 * t.len() as f64 + 16.0) as usize + 4
+}
+
+/// Reserve room for `n` more values, on huge pages when large ([`advise_huge_pages`]).
+fn reserve_values(v: &mut Vec<f64>, n: usize) {
+    v.reserve(n);
+    let spare = v.spare_capacity_mut();
+    // SAFETY: `MaybeUninit<f64>` has the layout of `f64`; the slice is only advised, never read
+    let spare = unsafe { std::slice::from_raw_parts_mut(spare.as_mut_ptr().cast(), spare.len()) };
+    advise_huge_pages(spare);
+}
+
+/// On Linux, ask for transparent huge pages on a large untouched buffer
+/// (`madvise(MADV_HUGEPAGE)`, as numpy does for its arrays): the first write then faults one
+/// 2 MiB page instead of 512 pages of 4 KiB, most of the cost of filling a fresh buffer.
+fn advise_huge_pages(buf: &mut [f64]) {
+    #[cfg(target_os = "linux")]
+    {
+        const PAGE: usize = 4096;
+        let bytes = std::mem::size_of_val(buf);
+        if bytes < 1 << 24 {
+            return;
+        }
+        let start = buf.as_mut_ptr() as usize;
+        let lo = start.next_multiple_of(PAGE);
+        let hi = (start + bytes) / PAGE * PAGE;
+        // SAFETY: [lo, hi) lies inside `buf`; the advice changes only how the kernel backs the
+        // pages, never their contents. Failure is harmless (ignored).
+        unsafe {
+            libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE);
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = buf;
+}
+
+/// After a pass that read a non-finite value: the exact error of the upfront check.
+fn check_values<T: Sample>(samples: &[Series<'_, T>], nonfinite: bool) -> Result<()> {
+    if nonfinite {
+        for (axis, s) in samples.iter().enumerate() {
+            s.check_finite(axis)?;
+        }
+    }
+    Ok(())
 }
 
 /// [`resample`] on a given resampler (tests switch its fast paths off). The stamps are
@@ -1248,18 +1311,12 @@ fn resample_with<S: Stamp, T: Sample>(
 ) -> Result<(ResampleOutput, ResampleReport)> {
     let mut out = ResampleOutput::new(samples.len());
     // one allocation for the expected rows (growth by doubling would copy and re-fault pages)
-    let span = t[t.len() - 1].seconds_since(t[0], opts.unit.scale()).abs();
-    let rows = (span * opts.fs).min(4.0 * t.len() as f64 + 16.0) as usize + 4;
-    out.values.reserve(rows * samples.len());
+    reserve_values(&mut out.values, expected_rows(t, opts) * samples.len());
     if let Some(d) = dt {
         rs.validate_dt(t, d)?;
     }
     rs.push_inner(t, dt, samples, &mut out, Validate::Shapes)?;
-    if rs.nonfinite_seen {
-        for (axis, s) in samples.iter().enumerate() {
-            s.check_finite(axis)?;
-        }
-    }
+    check_values(samples, rs.nonfinite_seen)?;
     let report = rs.clone().finish(&mut out);
     Ok((out, report))
 }
@@ -1550,7 +1607,7 @@ mod tests {
     }
 
     /// Same shape, segments and counts; every float within a few ulps (relative 1e-13).
-    fn same_to_rounding(
+    pub(super) fn same_to_rounding(
         a: &(ResampleOutput, ResampleReport),
         b: &(ResampleOutput, ResampleReport),
     ) -> bool {

@@ -69,6 +69,17 @@ impl<'a, T: Sample> Series<'a, T> {
         Self::strided(data, axis * n, 1, n)
     }
 
+    /// Samples `lo..hi` of this series (caller guarantees `lo <= hi <= len`).
+    pub fn range(&self, lo: usize, hi: usize) -> Self {
+        debug_assert!(lo <= hi && hi <= self.len);
+        Self {
+            data: self.data,
+            offset: self.offset + lo * self.stride,
+            stride: self.stride,
+            len: hi - lo,
+        }
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.len
