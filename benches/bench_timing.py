@@ -2,8 +2,9 @@
 
 Run: ``python benches/bench_timing.py [--n 100000000]`` (about 4 GB of RAM at 10^8).
 Prints the wall and CPU times and their ratios to ``np.diff(t)`` (one read + one write pass) in the
-same process. The check's main pass runs in parallel chunks (rayon), so its CPU time sums all threads
-and can exceed its wall time; ``RAYON_NUM_THREADS=1`` gives the single-threaded cost. On a shared,
+same process. The check's main pass and the resampler (two chunks from 2^18 samples on) run in
+parallel (rayon), so their CPU time sums all threads and can exceed the wall time;
+``RAYON_NUM_THREADS=1`` gives the single-threaded cost. On a shared,
 loaded machine wall time also counts the time the process waits for a core: note ``uptime``.
 """
 

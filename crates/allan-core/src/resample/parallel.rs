@@ -24,6 +24,7 @@ use super::{ResampleOptions, ResampleOutput, ResampleReport, Resampler, Sampling
 use super::{ResampleTimeBase, Validate};
 use crate::series::{Sample, Series};
 use crate::timing::Stamp;
+use rayon::prelude::*;
 
 /// Inputs shorter than this run sequentially (the split costs a backward scan and a copy).
 pub(super) const MIN_SPLIT_LEN: usize = 1 << 18;
@@ -227,22 +228,22 @@ fn last_split<S: Stamp>(times: Times<'_, S>, opts: &ResampleOptions, j: usize) -
     let own = opts.input_dt_s * f64::from(opts.sampling == Sampling::Average);
     let threshold = opts.gap_threshold_s.max(opts.split_gap_s + own);
     let margin = 8.0 * f64::EPSILON * times.at(j).abs() + f64::MIN_POSITIVE;
-    let mut hi = j;
-    while hi > 1 {
-        let lo = hi.saturating_sub(SCAN_BLOCK).max(1);
+    let in_block = |blk: usize| {
+        let (lo, hi) = (1 + blk * SCAN_BLOCK, (1 + (blk + 1) * SCAN_BLOCK).min(j));
         let (a, b) = (&times.t[lo - 1..hi - 1], &times.t[lo..hi]);
         let candidate = a.iter().zip(b).fold(false, |any, (&x, &y)| {
             let d = y.seconds_since(x, scale);
             any | (d < margin) | (d > threshold - margin)
         });
-        if candidate {
-            if let Some(k) = (lo..hi).rev().find(|&k| breaks(k)) {
-                return (times.interval(k) >= 0.0).then_some(k);
-            }
-        }
-        hi = lo;
+        candidate
+            .then(|| (lo..hi).rev().find(|&k| breaks(k)))
+            .flatten()
+    };
+    let blocks = j.saturating_sub(1).div_ceil(SCAN_BLOCK);
+    match (0..blocks).into_par_iter().filter_map(in_block).max() {
+        Some(k) => (times.interval(k) >= 0.0).then_some(k),
+        None => Some(0),
     }
-    Some(0)
 }
 
 /// Increments without `dt` have no local mean right after a segment start, so each gap that
@@ -346,7 +347,8 @@ fn run_tail<S: Stamp, T: Sample>(
     rs.index = w0;
     push(&mut rs, t, samples, w0..j + 1, &mut Sink::discard(k))?;
     let r = &rs.report;
-    let steps = r.n_in - r.duplicates_dropped - r.duplicates_merged - r.gaps_filled - r.gaps_split;
+    let skipped = r.duplicates_dropped + r.duplicates_merged + r.gaps_filled + r.gaps_split;
+    let steps = r.n_in.saturating_sub(skipped);
     let p = &rs.pending;
     let ready = rs.ema_ready && p.active && p.count == 1 && rs.last.regular_dt.is_some();
     let forgotten = w0 == at.start || steps >= WARMUP_MIN_STEPS;
