@@ -1260,33 +1260,31 @@ fn expected_rows<S: Stamp>(t: &[S], opts: &ResampleOptions) -> usize {
 fn reserve_values(v: &mut Vec<f64>, n: usize) {
     v.reserve(n);
     let spare = v.spare_capacity_mut();
-    // SAFETY: `MaybeUninit<f64>` has the layout of `f64`; the slice is only advised, never read
-    let spare = unsafe { std::slice::from_raw_parts_mut(spare.as_mut_ptr().cast(), spare.len()) };
-    advise_huge_pages(spare);
+    advise_huge_pages(spare.as_mut_ptr().cast(), std::mem::size_of_val(spare));
 }
 
 /// On Linux, ask for transparent huge pages on a large untouched buffer
 /// (`madvise(MADV_HUGEPAGE)`, as numpy does for its arrays): the first write then faults one
 /// 2 MiB page instead of 512 pages of 4 KiB, most of the cost of filling a fresh buffer.
-fn advise_huge_pages(buf: &mut [f64]) {
+/// `ptr .. ptr + bytes` is an allocation that is not read here (it may be uninitialised).
+fn advise_huge_pages(ptr: *mut u8, bytes: usize) {
     #[cfg(target_os = "linux")]
     {
         const PAGE: usize = 4096;
-        let bytes = std::mem::size_of_val(buf);
         if bytes < 1 << 24 {
             return;
         }
-        let start = buf.as_mut_ptr() as usize;
+        let start = ptr as usize;
         let lo = start.next_multiple_of(PAGE);
         let hi = (start + bytes) / PAGE * PAGE;
-        // SAFETY: [lo, hi) lies inside `buf`; the advice changes only how the kernel backs the
-        // pages, never their contents. Failure is harmless (ignored).
+        // SAFETY: [lo, hi) lies inside the allocation; the advice changes only how the kernel
+        // backs the pages, never their contents, and nothing is read. Failure is harmless.
         unsafe {
             libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE);
         }
     }
     #[cfg(not(target_os = "linux"))]
-    let _ = buf;
+    let _ = (ptr, bytes);
 }
 
 /// After a pass that read a non-finite value: the exact error of the upfront check.

@@ -174,7 +174,10 @@ pub(super) fn split_at<S: Stamp, T: Sample>(
     let span = times.at(n - 1) - at.covered;
     let tail_rows = ((span * opts.fs) as usize + 4).min(4 * (n - j) + 16);
     let mut values = vec![0.0; (head_rows + tail_rows) * k];
-    super::advise_huge_pages(&mut values);
+    super::advise_huge_pages(
+        values.as_mut_ptr().cast(),
+        std::mem::size_of_val(values.as_slice()),
+    );
     let (hbuf, tbuf) = values.split_at_mut(head_rows * k);
     let (head, tail) = rayon::join(
         || run_head(t, samples, opts, j, hbuf),
