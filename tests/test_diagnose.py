@@ -260,3 +260,17 @@ def test_analysis_fits_past_a_filter_and_says_so():
     assert "fitted from τ" in a.summary()
     assert a.final.params["white"] == pytest.approx(1e-3, rel=1e-3)
     assert a.to_dict()["tau_range"][0] == a.tau_range[0]
+
+
+def test_a_vibration_line_at_the_shortest_tau_is_diagnosed_not_cut():
+    """A sinusoid dominating the first τ also makes the ADEV rise there: it is found, not cut away."""
+    from allanrs.analysis import analyze_axes
+
+    truth = {"white": 1e-4, "sinusoid": (1e-2, 20.0)}
+    x = ar.simulate(truth, fs=100.0, duration=3600.0, seed=3)
+    res = ar.adev(x, 100.0, units=["rad/s"])
+    assert res.adev[1] > res.adev[0] and ar.diagnose.filter_region(res) > res.tau[0]
+    (a,) = analyze_axes(res, terms=["white", "flicker", "rrw"])
+    assert a.tau_range is None
+    assert "sinusoid" in a.added and a.final_comparison.consistent, a.summary()
+    assert a.final.params["sinusoid_frequency"] == pytest.approx(20.0, rel=1e-3)

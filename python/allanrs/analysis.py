@@ -109,9 +109,10 @@ def analyze_axes(
 ) -> list[AxisAnalysis]:
     """Fit ``terms`` to every axis, then let the diagnosis add what is missing.
 
-    An axis whose ADEV rises at its shortest τ (a high-order internal low-pass filter) is fitted
-    from past that region only (:func:`allanrs.diagnose.filter_region`; ``AxisAnalysis.tau_range``
-    and the summary say so).
+    An axis whose ADEV rises at its shortest τ and that the loop cannot explain over the whole
+    curve (a high-order internal low-pass filter; a vibration line there is explained by the
+    sinusoid term and kept) is analysed again from past that region only
+    (:func:`allanrs.diagnose.filter_region`; ``AxisAnalysis.tau_range`` and the summary say so).
 
     Parameters
     ----------
@@ -136,23 +137,33 @@ def analyze_axes(
     out = []
     for name in result.axes:
         res = result.axis(name)
+        a = _analyze_axis(res, base, int(max_additions), None)
         lo = filter_region(res)
-        rng = (lo, math.inf) if lo > res.tau[0] else None
-        first = cast(NoiseModel, fit(res, terms=list(base), tau_range=rng))  # one axis -> one NoiseModel
-        cmp = first.compare(res, tau_range=rng)
-        model, final_cmp, steps, added = first, cmp, [], []
-        for _ in range(int(max_additions)):
-            if final_cmp.consistent:
-                break
-            sug = final_cmp.suggest()
-            steps.append(sug)
-            best = sug.best
-            if best is None or not best.significant:
-                break
-            model, final_cmp = best.model, best.comparison
-            added.append(best.name)
-        out.append(AxisAnalysis(name, res.units[0], first, cmp, model, final_cmp, tuple(steps), added, rng))
+        if lo > res.tau[0] and not a.final_comparison.consistent:
+            # the whole curve could not be explained and it rises at its start: fit past the filter
+            a = _analyze_axis(res, base, int(max_additions), (lo, math.inf))
+        out.append(a)
     return out
+
+
+def _analyze_axis(
+    res: AllanResult, base: Sequence[str], max_additions: int, rng: tuple[float, float] | None
+) -> AxisAnalysis:
+    """fit → compare → (suggest → add) up to ``max_additions`` times, on one axis and τ range."""
+    first = cast(NoiseModel, fit(res, terms=list(base), tau_range=rng))  # one axis -> one NoiseModel
+    cmp = first.compare(res, tau_range=rng)
+    model, final_cmp, steps, added = first, cmp, [], []
+    for _ in range(max_additions):
+        if final_cmp.consistent:
+            break
+        sug = final_cmp.suggest()
+        steps.append(sug)
+        best = sug.best
+        if best is None or not best.significant:
+            break
+        model, final_cmp = best.model, best.comparison
+        added.append(best.name)
+    return AxisAnalysis(res.axes[0], res.units[0], first, cmp, model, final_cmp, tuple(steps), added, rng)
 
 
 def _white_density(m: NoiseModel) -> tuple[float, float, str]:
