@@ -40,14 +40,14 @@ def _avros_bins() -> np.ndarray:
     return np.array([int(p * 0.1 * FS) for p in PERIOD])
 
 
-def _whittle_crlb_rel_k(n: float, k: float, fs: float, duration: float) -> float:
-    """Relative CRLB of K (N also unknown): Fisher matrix of the Whittle likelihood,
+def _whittle_crlb(n: float, k: float, fs: float, duration: float) -> tuple[float, float]:
+    """Relative CRLBs of (N, K), both unknown: Fisher matrix of the Whittle likelihood,
     F_ij = Σ_f ∂ln S/∂θ_i · ∂ln S/∂θ_j over the Fourier frequencies f = j/T, S = N² + K²/(2πf)²."""
     f = np.arange(1, int(fs * duration) // 2) / duration
     s = n**2 + k**2 / (2 * np.pi * f) ** 2
     g = np.stack([2 * n / s, 2 * k / (2 * np.pi * f) ** 2 / s])
     cov = np.linalg.inv(g @ g.T)
-    return float(np.sqrt(cov[1, 1]) / k)
+    return float(np.sqrt(cov[0, 0]) / n), float(np.sqrt(cov[1, 1]) / k)
 
 
 def _stats(err: np.ndarray) -> str:
@@ -67,8 +67,13 @@ def test_transcribed_avros_rule_reproduces_its_imu_yaml():
 
 
 def test_crlb_of_gyro_k_on_this_recording_is_above_ten_percent():
-    """No unbiased estimator gets one axis's K within 10 % reliably: the bound is ≈ 11.7 %."""
-    assert 0.11 < _whittle_crlb_rel_k(GYRO_N, GYRO_K, FS, DURATION) < 0.125
+    """No unbiased estimator gets one axis's K within 10 % reliably: the bound is ≈ 11.7 %.
+
+    The same Fisher matrix gives N's bound; white noise dominates almost every frequency, so it
+    must be the closed form for the level of iid Gaussian samples, 1/√(2L)."""
+    rel_n, rel_k = _whittle_crlb(GYRO_N, GYRO_K, FS, DURATION)
+    assert rel_n == pytest.approx(1 / np.sqrt(2 * FS * DURATION), rel=0.01)
+    assert 0.11 < rel_k < 0.125
 
 
 def monte_carlo(n_seeds: int = 30) -> dict[str, np.ndarray | float]:
@@ -99,7 +104,7 @@ def monte_carlo(n_seeds: int = 30) -> dict[str, np.ndarray | float]:
         "sensor": np.array(sensor),
         "theirs": np.array(theirs),
         "fixture": np.array(fixture_err),
-        "bound": _whittle_crlb_rel_k(GYRO_N, GYRO_K, FS, DURATION),
+        "bound": _whittle_crlb(GYRO_N, GYRO_K, FS, DURATION)[1],
     }
 
 

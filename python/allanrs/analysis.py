@@ -138,10 +138,10 @@ def analyze_axes(
     for name in result.axes:
         res = result.axis(name)
         a = _analyze_axis(res, base, int(max_additions), None)
-        lo = filter_region(res)
-        if lo > res.tau[0] and not a.final_comparison.consistent:
-            # the whole curve could not be explained and it rises at its start: fit past the filter
-            a = _analyze_axis(res, base, int(max_additions), (lo, math.inf))
+        if not a.final_comparison.consistent:
+            lo = filter_region(res)
+            if lo > res.tau[0]:  # unexplained and rising at its start: fit past the filter
+                a = _analyze_axis(res, base, int(max_additions), (lo, math.inf))
         out.append(a)
     return out
 
