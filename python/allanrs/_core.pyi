@@ -102,6 +102,7 @@ def mcap_stream_oadev(
     head: int = 65536,
     sampling: str = "average",
 ) -> dict[str, Any]: ...
+def render_figure(spec_json: str, path: str, font: str | None = None) -> None: ...
 def strapdown_windows(
     gyro: npt.NDArray[np.float64] | None,
     accel: npt.NDArray[np.float64],

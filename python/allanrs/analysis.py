@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -286,57 +287,38 @@ def human_duration(seconds: float) -> str:
 
 def figure(result: AllanResult, analyses: Sequence[AxisAnalysis], path: str | None = None) -> Figure:
     """Per sensor (unit): ADEV with CI band, final model and its terms, residual panel (±2 band,
-    significant misfit ranges of the final model shaded). Saved to ``path`` when given.
+    significant misfit ranges of the final model shaded), as a matplotlib Figure (saved to
+    ``path`` when given, any format matplotlib writes). :func:`save_figure` writes the same
+    figure as PNG much faster.
 
-    Drawn for speed (it is on the critical path of ``allanrs-cli analyze``): with ``path`` the
-    figure is rendered without pyplot, with fixed margins instead of a layout engine, plain-text
-    labels instead of mathtext, and the minor grid as one line collection per panel.
+    >>> import allanrs as ar
+    >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, 100.0, 600.0, seed=1)
+    >>> res = ar.adev(x, 100.0, axes=["gyro_x"], units=["rad/s"])
+    >>> fig = ar.analysis.figure(res, ar.analysis.analyze_axes(res))
+    >>> [ax.get_xscale() for ax in fig.axes]
+    ['log', 'log']
     """
-    from .plot import _finish, _log_grid, _new_figure
+    from . import _report_figure as rf
 
-    groups: dict[str, list[AxisAnalysis]] = {}
-    for a in analyses:
-        groups.setdefault(a.unit, []).append(a)
-    ncol = len(groups)
-    fig = _new_figure(path, figsize=(6.4 * ncol, 7.0))
-    axs = fig.subplots(2, ncol, squeeze=False, sharex="col", gridspec_kw={"height_ratios": [2.2, 1]})
-    width = 6.4 * ncol  # inches; fixed margins fit the labels of this layout
-    fig.subplots_adjust(
-        left=0.8 / width, right=1 - 0.12 / width, top=0.955, bottom=0.075, wspace=0.22, hspace=0.07
-    )
-    tau = result.tau
-    for col, (unit, items) in enumerate(groups.items()):
-        top, bottom = axs[0, col], axs[1, col]
-        top.set_xscale("log")
-        top.set_yscale("log")
-        for i, a in enumerate(items):
-            c = f"C{i}"
-            one = result.axis(a.axis)
-            top.plot(tau, one.adev, "o", ms=2.5, color=c, label=f"{a.axis} measured")
-            if one.ci_low is not None and one.ci_high is not None:
-                top.fill_between(tau, one.ci_low, one.ci_high, color=c, alpha=0.15, lw=0)
-            top.plot(
-                tau, a.final.adev(tau), "-", color=c, lw=1.2, label=f"{a.axis} {'+'.join(a.final.terms)}"
-            )
-            if i == 0:
-                for term, avar in a.final.components(tau).items():
-                    if np.any(avar > 0):
-                        top.plot(tau, np.sqrt(np.where(avar > 0, avar, np.nan)), ":", color=c, lw=0.8)
-                        k = int(np.nanargmax(avar))
-                        top.annotate(term, (tau[k], math.sqrt(avar[k])), fontsize=7, color=c)
-            cmp = a.final_comparison
-            bottom.plot(cmp.result.tau, cmp.residual, ".-", ms=3, lw=0.6, color=c)
-            for r in cmp.ranges:
-                if r.significant:
-                    bottom.axvspan(r.tau_lo, r.tau_hi, color=c, alpha=0.15, lw=0)
-                    top.axvspan(r.tau_lo, r.tau_hi, color=c, alpha=0.08, lw=0)
-        bottom.axhspan(-2, 2, color="0.85", zorder=0)
-        bottom.axhline(0, color="0.4", lw=0.6)
-        top.set_ylabel(f"σ(τ) [{unit}]" if unit else "σ(τ)")
-        top.set_title({"rad/s": "gyroscope", "m/s^2": "accelerometer"}.get(unit, unit or "axes"))
-        top.legend(fontsize="x-small", ncol=2)
-        bottom.set_xlabel("τ [s]")
-        bottom.set_ylabel("residual [σ]")
-        _log_grid(top, x=True, y=True)
-        _log_grid(bottom, x=True, y=False)
-    return _finish(fig, path)
+    return rf.draw_matplotlib(rf.spec(result, analyses), path)
+
+
+def save_figure(result: AllanResult, analyses: Sequence[AxisAnalysis], path: str | Path) -> None:
+    """Write the :func:`figure` to ``path``: a ``.png`` is rendered natively (Rust, plotters:
+    ~20 ms, no matplotlib import — what ``allanrs-cli analyze`` writes as allan.png); any other
+    extension is drawn by matplotlib.
+
+    >>> import allanrs as ar, pathlib, tempfile
+    >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, 100.0, 600.0, seed=1)
+    >>> res = ar.adev(x, 100.0, axes=["gyro_x"], units=["rad/s"])
+    >>> png = pathlib.Path(tempfile.mkdtemp()) / "allan.png"
+    >>> ar.analysis.save_figure(res, ar.analysis.analyze_axes(res), png)
+    >>> png.read_bytes()[:4]
+    b'\\x89PNG'
+    """
+    from . import _report_figure as rf
+
+    if str(path).lower().endswith(".png"):
+        rf.save_png(rf.spec(result, analyses), path)
+    else:
+        rf.draw_matplotlib(rf.spec(result, analyses), path)

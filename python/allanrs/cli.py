@@ -325,7 +325,7 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
         write_csv(a.result, paths[0])
     if plot:
         with clock.stage("draw allan.png"):
-            analysis.figure(a.result, a.axes, path=str(paths[1]))
+            analysis.save_figure(a.result, a.axes, paths[1])
     else:
         paths.remove(paths[1])
     with clock.stage("write result.json, imu.yaml"):

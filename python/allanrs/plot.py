@@ -54,7 +54,10 @@ def drift(prediction: Any = None, measurement: Any = None, path: str | None = No
 def _finish(fig: Figure, path: str | None) -> Figure:
     """Save ``fig`` to ``path`` (format by extension) and close it, when a path is given."""
     if path is not None:
-        fig.savefig(path, dpi=120)
+        if str(path).lower().endswith(".png"):  # zlib level 1: ~1.3x larger, encoded ~5x faster
+            fig.savefig(path, dpi=120, pil_kwargs={"compress_level": 1})
+        else:
+            fig.savefig(path, dpi=120)
         if fig.canvas.manager is not None:  # a pyplot figure: release it
             _pyplot().close(fig)
     return fig

@@ -10,6 +10,7 @@ mod error;
 mod io;
 mod model;
 mod oadev;
+mod plot;
 mod segmented;
 mod timing;
 
@@ -29,6 +30,8 @@ mod _core {
     use super::model::{fit_curve, model_avar, simulate};
     #[pymodule_export]
     use super::oadev::oadev;
+    #[pymodule_export]
+    use super::plot::render_figure;
     #[pymodule_export]
     use super::timing::{check_timing, resample};
 
