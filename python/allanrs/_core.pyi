@@ -17,6 +17,7 @@ __all__ = [
     "model_avar",
     "oadev",
     "rank_curve",
+    "render_figure",
     "resample",
     "simulate",
     "strapdown_windows",
