@@ -4,17 +4,48 @@
 >>> res = ar.adev(np.random.default_rng(0).standard_normal(10_000), fs=100.0, taus="octave")
 >>> res.tau[:3]
 array([0.01, 0.02, 0.04])
+
+The submodules and names below are imported on first use (PEP 562), so ``allanrs-cli`` can start
+reading a file before numpy and the analysis modules are loaded; ``import allanrs`` itself only
+loads the extension module.
 """
 
-from . import diagnose, drift, examples, io, plot, timing
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from ._core import __version__
-from .diagnose import Candidate, Comparison, Suggestion
-from .estimate import adev
-from .exceptions import AllanError
-from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff
-from .result import AllanResult
-from .simulation import simulate
-from .timing import Resampled, TimingReport, resample
+
+if TYPE_CHECKING:
+    from . import analysis, diagnose, drift, examples, io, plot, timing
+    from .diagnose import Candidate, Comparison, Suggestion
+    from .estimate import adev
+    from .exceptions import AllanError
+    from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff
+    from .result import AllanResult
+    from .simulation import simulate
+    from .timing import Resampled, TimingReport, resample
+
+_SUBMODULES = ("analysis", "diagnose", "drift", "examples", "io", "plot", "timing")
+#: public name → the submodule that defines it
+_NAMES = {
+    "AllanError": "exceptions",
+    "AllanResult": "result",
+    "Candidate": "diagnose",
+    "Comparison": "diagnose",
+    "NoiseModel": "model",
+    "NoiseModelSet": "model",
+    "Readoff": "model",
+    "Resampled": "timing",
+    "Suggestion": "diagnose",
+    "TimingReport": "timing",
+    "adev": "estimate",
+    "fit": "model",
+    "readoff": "model",
+    "resample": "timing",
+    "simulate": "simulation",
+}
 
 __all__ = [
     "AllanError",
@@ -29,6 +60,7 @@ __all__ = [
     "TimingReport",
     "__version__",
     "adev",
+    "analysis",
     "diagnose",
     "drift",
     "examples",
@@ -40,3 +72,17 @@ __all__ = [
     "simulate",
     "timing",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    if name in _NAMES:
+        value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
+        globals()[name] = value  # later lookups skip this function
+        return value
+    raise AttributeError(f"module 'allanrs' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -7,9 +7,8 @@ reaching Python.
 
 from __future__ import annotations
 
-import contextlib
 import re
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
@@ -19,13 +18,14 @@ import numpy.typing as npt
 
 from . import _core
 from . import timing as _timing
+from ._progress import ProgressCallback
+from ._stream import stream_arguments
 from ._units import IMU_AXES, IMU_UNITS
 from .estimate import _result, short_tau_correction_avar
 from .exceptions import AllanError
 from .result import AllanResult
 
 TimeSource = Literal["header", "log"]
-ProgressCallback = Callable[[int, int], None]
 
 __all__ = ["ImuRecording", "catalog", "read", "stamp_summary", "stream_adev"]
 
@@ -114,35 +114,6 @@ class ImuRecording:
             f"ImuRecording({src}{' ' + top if top else ''}: {self.n} samples, {self.duration_s:.3f} s, "
             f"{self.fs:.4g} Hz, axes {', '.join(self.axes)})"
         )
-
-
-# ---------------------------------------------------------------------------------------------
-# progress
-
-
-@contextlib.contextmanager
-def progress_bar(enabled: bool, desc: str) -> Iterator[ProgressCallback | None]:
-    """A ``progress(done, total)`` callback drawing a tqdm bar (bytes), or None."""
-    if not enabled:
-        yield None
-        return
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover - tqdm is optional
-        yield None
-        return
-    bar = tqdm(total=0, unit="B", unit_scale=True, desc=desc, leave=False)
-
-    def cb(done: int, total: int) -> None:
-        if total and bar.total != total:
-            bar.total = total
-        bar.n = done
-        bar.refresh()
-
-    try:
-        yield cb
-    finally:
-        bar.close()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -288,23 +259,29 @@ def stream_adev(
     ...
     OSError: missing.mcap: No such file or directory (os error 2)
     """
-    if taus not in ("log", "octave", "decade", "all"):
-        raise AllanError(f"`taus` must be 'log', 'octave', 'decade' or 'all' for streaming, got {taus!r}")
-    out = _core.mcap_stream_oadev(
-        str(path),
-        topic=topic,
-        time=time,
-        taus_name=taus,
-        n_taus=int(n_taus),
-        stop_ratio=float(stop_ratio),
-        confidence=None if confidence is None else float(confidence),
-        progress=progress,
-        repair=repair,
-        head=int(head),
-        sampling=sampling,
-    )
     if short_tau_correction not in ("white", "none"):
         raise AllanError(f"`short_tau_correction` must be 'white' or 'none', got {short_tau_correction!r}")
+    kw = stream_arguments(
+        topic,
+        time,
+        taus,
+        n_taus,
+        stop_ratio=stop_ratio,
+        confidence=confidence,
+        repair=repair,
+        head=head,
+        sampling=sampling,
+    )
+    out = _core.mcap_stream_oadev(str(path), progress=progress, **kw)
+    return stream_result(out, path, kw, short_tau_correction)
+
+
+def stream_result(
+    out: dict[str, Any], path: str | Path, kw: dict[str, Any], short_tau_correction: str = "white"
+) -> AllanResult:
+    """The :class:`AllanResult` of :func:`stream_adev` from the raw output ``out`` of
+    ``_core.mcap_stream_oadev(path, **kw)`` (the CLI starts that call before numpy is loaded)."""
+    time, confidence, sampling = kw["time"], kw["confidence"], kw["sampling"]
     cat = out["catalog"]
     _warn_truncated(cat)
     grid = {"kind": "rate", "convention": "nist", "estimator": "overlapping", "confidence": confidence}

@@ -1,0 +1,464 @@
+"""The stages of ``allanrs-cli`` (:mod:`allanrs.cli` parses the arguments and calls these).
+
+``analyze`` is a pipeline of small stages, each a function below:
+read → timing → adev (+ CIs) → per-axis fit/compare/suggest/refit (:mod:`allanrs.analysis`) → outputs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import analysis, timing
+from . import io as aio
+from ._core import __version__
+from ._progress import progress_bar
+from ._stream import EarlyStream
+from .drift import budget, predict
+from .estimate import adev
+from .examples import static_imu_with_drift
+from .exceptions import AllanError
+from .result import AllanResult
+
+# ---------------------------------------------------------------------------------------------
+# pipeline state
+
+
+@dataclass
+class Analysis:
+    """Everything ``analyze`` learns; written to result.json."""
+
+    result: AllanResult
+    source: dict[str, Any]
+    stamps: dict[str, Any] | None = None
+    timing: Any = None
+    repair: dict[str, Any] | None = None
+    axes: list[analysis.AxisAnalysis] = field(default_factory=list)
+    kalibr: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------------------------------
+# stages
+
+
+def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = None) -> Analysis:
+    """Read the input and compute the ADEV (streaming for MCAP — the pass ``early`` started by
+    :mod:`allanrs.cli` — in memory otherwise)."""
+    name, n_taus = args.taus
+    if args.example:
+        ex = static_imu_with_drift()
+        res = adev(ex.samples, ex.fs, taus=name, n_taus=n_taus, axes=ex.axes, units=ex.units)
+        src = {
+            "format": "example",
+            "description": ex.description,
+            "truth": ex.truth,
+            "duration_s": ex.samples.shape[0] / ex.fs,
+        }
+        return Analysis(result=res, source=src)
+    path = Path(args.file)
+    if early is not None:
+        res = aio.stream_result(early.result(), path, early.kwargs)
+        return Analysis(
+            result=res,
+            source=res.extra["source"],
+            stamps=res.extra["stamps"],
+            timing=res.timing,
+            repair=res.extra["repair"],
+        )
+    with progress_bar(not args.quiet, "reading") as cb:
+        rec = aio.read(path, args.topic, time=args.time, columns=args.columns, fs=args.fs, progress=cb)
+    a = stage_timing(rec)
+    if not math.isfinite(rec.fs):
+        raise AllanError(f"{path}: the sample times do not advance; cannot determine the sample rate")
+    a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
+    return a
+
+
+def stage_timing(rec: aio.ImuRecording) -> Analysis:
+    """The timing check of the sample times (computed once; the repair reuses it)."""
+    a = Analysis(result=None, source=rec.source)  # type: ignore[arg-type]
+    a.timing = timing.check(rec.t_ns, "ns")
+    return a
+
+
+def stage_repair_adev(rec: aio.ImuRecording, a: Analysis, mode: str, name: str, n_taus: int) -> AllanResult:
+    """ADEV of an in-memory recording with the repair :func:`allanrs.timing.repair_action` picks.
+
+    The rule of the streaming path, applied to the check of the whole record: no repair → the
+    samples at their mean rate; otherwise ``adev(samples, t=t_ns)`` on index time or resampled
+    on the timestamps, with the check already computed.
+    """
+    action = timing.repair_action(mode, a.timing)  # type: ignore[arg-type]
+    a.repair = {"mode": mode, "action": action, "head_samples": rec.n, "rate_discrepancy_ppm": 0.0}
+    kw: dict[str, Any] = {"taus": name, "n_taus": n_taus, "axes": rec.axes, "units": rec.axis_units}
+    if action == "none":
+        return adev(rec.samples, rec.fs, **kw)
+    base: timing.TimeBaseChoice = "index" if action == "index" else "timestamps"
+    res = adev(rec.samples, t=rec.t_ns, unit="ns", time_base=base, timing=a.timing, **kw)
+    a.timing = res.timing
+    return res
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def repair_line(a: Analysis) -> str | None:
+    """One line that says what the timing repair did and why (THEORY.md §5.3)."""
+    t, r = a.timing, a.repair
+    if t is None or r is None:
+        return None
+    jit = f"interval jitter {100 * t.rel_jitter:.2g} %, lag-1 r {t.dt_lag1_autocorr:+.2f}"
+    if r["action"] == "none":
+        if r["mode"] == "none":
+            found = ", ".join(t.defects) or "no defect"
+            return (
+                f"timing (--repair none): samples used as they are at their mean rate; check found: {found}"
+            )
+        return f"timing: clean periodic clock ({jit}, no gaps or duplicates): samples used as they are, " + (
+            "not resampled"
+        )
+    rep = t.repair
+    what = (
+        f"intervals really vary ({jit}): integrated, interpolated onto a uniform "
+        f"{a.result.fs:.6g} Hz grid and differenced"
+        if r["action"] == "resample"
+        else f"uniform clock ({jit}): index time at the fitted {a.result.fs:.6g} Hz, not interpolated"
+    )
+    if rep is None:
+        return f"timing: {what}"
+    moved = r.get("sorted_in_chunk", 0) + rep.out_of_order_splits + rep.out_of_order_dropped
+    parts = [
+        f"{rep.n_in} samples -> {rep.n_out} grid rows in {_plural(rep.n_segments, 'segment')}",
+        f"{_plural(rep.duplicates_dropped + rep.duplicates_merged, 'duplicate')} merged",
+        f"{_plural(rep.gaps_split, 'gap')} split, {rep.gaps_filled} filled",
+        f"{moved} out-of-order handled",
+    ]
+    if "short_tau_correction" in a.result.extra:
+        parts.append("short-τ interpolation bias added back")
+    return f"timing: {what}; " + ", ".join(parts)
+
+
+def timing_warnings(a: Analysis) -> list[str]:
+    """Warnings about timing defects left unrepaired or a rate estimate that moved."""
+    t, r = a.timing, a.repair or {}
+    out: list[str] = []
+    if t is None:
+        return out
+    if r.get("action") == "none" and t.defects:
+        why = (
+            "--repair none"
+            if r.get("mode") == "none"
+            else f"the first {r.get('head_samples')} samples looked clean"
+        )
+        out.append(
+            f"timestamps: {', '.join(t.defects)} ({t.n_gaps} gaps, {t.n_duplicates} duplicates, "
+            f"{t.n_out_of_order} backward steps) not repaired ({why}); the estimator assumed uniform "
+            "sampling; use --repair resample"
+        )
+    ppm = r.get("rate_discrepancy_ppm") or 0.0
+    if math.isfinite(ppm) and abs(ppm) > 1000:
+        out.append(
+            f"the rate fitted on the first {r.get('head_samples')} samples differs from the whole "
+            f"record's by {ppm:+.0f} ppm (τ is off by that much): the clock changes rate"
+        )
+    return out
+
+
+def stage_fit(a: Analysis, terms: str) -> None:
+    """Per axis: fit, compare with the measurement, and (``--terms auto``) add what is missing."""
+    if terms == "auto":
+        a.axes = analysis.analyze_axes(a.result)
+    else:
+        chosen = [t.strip() for t in terms.split(",") if t.strip()]
+        a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
+
+
+def stage_kalibr(a: Analysis) -> None:
+    """Kalibr values from the diagnosed per-axis models, and warnings that teach."""
+    a.kalibr = analysis.kalibr(a.axes, a.result)
+    a.warnings.extend(a.kalibr.pop("warnings", []))
+    a.warnings.extend(timing_warnings(a))
+    if a.source.get("truncated"):
+        a.warnings.append(f"file truncated: {a.source['truncated']}")
+
+
+# ---------------------------------------------------------------------------------------------
+# outputs
+
+
+def write_csv(result: AllanResult, path: Path) -> None:
+    """``tau_s, m, n_pairs`` then one ADEV column per axis (unit in the header), CI columns if known."""
+
+    def unit_tag(u: str) -> str:
+        return u.replace("/", "per").replace("^", "")
+
+    header = ["tau_s", "m", "n_pairs"] + [
+        f"adev_{a}_{unit_tag(u)}" if u else f"adev_{a}"
+        for a, u in zip(result.axes, result.units, strict=True)
+    ]
+    cols = [result.tau, result.m, result.n_pairs, result.adev_2d]
+    fmt = ["%.9g", "%d", "%d"] + ["%.9e"] * result.n_axes
+    if result.ci_low_2d is not None and result.ci_high_2d is not None:
+        header += [f"ci_low_{a}" for a in result.axes] + [f"ci_high_{a}" for a in result.axes]
+        cols += [result.ci_low_2d, result.ci_high_2d]
+        fmt += ["%.9e"] * (2 * result.n_axes)
+    np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(header), comments="", fmt=fmt)
+
+
+def _jsonable(x: Any) -> Any:
+    if hasattr(x, "to_dict"):
+        return _jsonable(x.to_dict())
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def write_json(a: Analysis, path: Path) -> None:
+    """result.json: source, timing, ADEV (with units), Kalibr values, model, comparison, warnings."""
+    doc = {
+        "allanrs_version": __version__,
+        "source": a.source,
+        "timing": {"stamps": a.stamps, "check": a.timing, "repair": a.repair},
+        "adev": a.result,
+        "kalibr": {
+            **a.kalibr,
+            "units": {
+                "gyroscope_noise_density": "rad/s/sqrt(Hz)",
+                "gyroscope_random_walk": "rad/s^2/sqrt(Hz)",
+                "accelerometer_noise_density": "m/s^2/sqrt(Hz)",
+                "accelerometer_random_walk": "m/s^3/sqrt(Hz)",
+            },
+        },
+        "comparison": a.axes,
+        "warnings": a.warnings,
+    }
+    path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
+
+
+def write_yaml(a: Analysis, path: Path) -> None:
+    """imu.yaml in Kalibr's format (continuous-time noise densities), per-axis values in comments."""
+    k = a.kalibr
+    res = a.result
+    src = a.source.get("path", a.source.get("format", "?"))
+    lines = [
+        f"# Kalibr IMU noise model written by allanrs {__version__} from {src}",
+        "# Continuous-time units (Kalibr convention): *_noise_density = white-noise density N,",
+        "# *_random_walk = rate-random-walk density K (THEORY.md §3).",
+    ]
+    lines.append(f"# METHOD: {k['method']}")
+    lines.append(
+        "# Value used per field: the rms of the sensor's three axes "
+        "(the largest is in result.json). Per axis:"
+    )
+    for ax, v in k.get("axes", {}).items():
+        note = " (no +1/2 region: 1σ upper bound)" if v["K_upper_bound"] else f" ± {v['K_sigma']:.2g}"
+        lines.append(
+            f"#   {ax:8s} N = {v['N']:.4e} ± {v['N_sigma']:.2g} ({v['N_from']})  K = {v['K']:.4e}{note}"
+            f"  B = {v['B']:.3e} (not in Kalibr)  model {'+'.join(v['terms'])}, "
+            f"{'consistent' if v['consistent'] else 'INCONSISTENT'} (p = {v['p_value']:.2g})"
+            + ("" if v["kalibr_model"] == "final model" else f"; N, K from {v['kalibr_model']}")
+        )
+    for w in a.warnings:
+        lines.append(f"# WARNING: {w}")
+
+    def field_line(key: str, unit: str) -> None:
+        if key in k:
+            lines.append(f"{key}: {k[key]:.6e}  # {unit}")
+
+    field_line("accelerometer_noise_density", "m/s^2/sqrt(Hz)")
+    field_line("accelerometer_random_walk", "m/s^3/sqrt(Hz)")
+    field_line("gyroscope_noise_density", "rad/s/sqrt(Hz)")
+    field_line("gyroscope_random_walk", "rad/s^2/sqrt(Hz)")
+    topic = a.source.get("topic")
+    lines.append(f"rostopic: {topic if topic else '/imu0'}")
+    lines.append(f"update_rate: {res.fs:.6g}  # Hz")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings | None = None) -> list[Path]:
+    """allan.csv, allan.png (unless ``plot`` is False), result.json, imu.yaml in ``out``."""
+    clock = clock or Timings()
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "allan.csv", out / "allan.png", out / "result.json", out / "imu.yaml"]
+    with clock.stage("write allan.csv"):
+        write_csv(a.result, paths[0])
+    if plot:
+        with clock.stage("draw allan.png"):
+            analysis.save_figure(a.result, a.axes, paths[1])
+    else:
+        paths.remove(paths[1])
+    with clock.stage("write result.json, imu.yaml"):
+        write_json(a, out / "result.json")
+        write_yaml(a, out / "imu.yaml")
+    return paths
+
+
+class Timings:
+    """Wall time of each named stage of ``analyze`` (``--timings``)."""
+
+    def __init__(self) -> None:
+        self.stages: dict[str, float] = {}
+
+    @contextmanager
+    def stage(self, name: str) -> Iterator[list[float]]:
+        """Time the ``with`` body under ``name`` (added to earlier time of the same name). The
+        body may move the start earlier: it gets ``[t0]`` (``time.perf_counter`` seconds)."""
+        t0 = [time.perf_counter()]
+        try:
+            yield t0
+        finally:
+            self.stages[name] = self.stages.get(name, 0.0) + time.perf_counter() - t0[0]
+
+    def report(self) -> str:
+        """One line per stage, then their total (the rest of the wall time is start-up)."""
+        lines = [f"  {k:30s} {v:7.3f} s" for k, v in self.stages.items()]
+        lines.append(f"  {'total of the stages':30s} {sum(self.stages.values()):7.3f} s")
+        return "timings (wall):\n" + "\n".join(lines)
+
+
+def print_summary(a: Analysis, paths: list[Path]) -> None:
+    """Concise summary: input, rate, Kalibr values, warnings, files written."""
+    res = a.result
+    what = a.source.get("path") or "example"
+    topic = f" {a.source['topic']}" if a.source.get("topic") else ""
+    dur = res.n_samples / res.fs
+    print(f"{what}{topic}: {res.n_axes} axes, {res.n_samples} samples at {res.fs:.6g} Hz ({dur:.1f} s)")
+    line = repair_line(a)
+    if line:
+        print(line)
+    i1 = int(np.argmin(np.abs(res.tau - 1.0)))
+    for j, ax in enumerate(res.axes):
+        print(f"  {ax:8s} ADEV(τ={res.tau[i1]:.3g} s) = {res.adev_2d[i1, j]:.3e} {res.units[j]}")
+    k = a.kalibr
+    print(f"Kalibr ({k.get('method', '?')}):")
+    for key in (
+        "gyroscope_noise_density",
+        "gyroscope_random_walk",
+        "accelerometer_noise_density",
+        "accelerometer_random_walk",
+    ):
+        if key in k:
+            print(f"  {key}: {k[key]:.4e}")
+    if a.source.get("description"):
+        print(f"  (example: {a.source['description']})")
+    print("noise model per axis (fit → compare → what is missing → refit):")
+    for x in a.axes:
+        print("  " + x.summary().replace("\n", "\n  "))
+    line = drift_budget(a.axes)
+    if line:
+        print(line)
+    for w in a.warnings:
+        print(f"warning: {w}")
+    print("wrote " + ", ".join(str(p) for p in paths))
+
+
+def drift_budget(axes: list[analysis.AxisAnalysis]) -> str | None:
+    """The dead-reckoning budget line from the fitted accel x and gyro y models (THEORY.md §6)."""
+    by = {x.axis: x.final for x in axes}
+    acc, gyr = by.get("accel_x"), by.get("gyro_y")
+    if acc is None:
+        return None
+    return (
+        budget(predict(acc, gyr)) + " (from the fitted accel_x" + (" and gyro_y" if gyr else "") + " models)"
+    )
+
+
+def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:
+    """``allanrs-cli analyze``: the stages, the outputs, the summary."""
+    clock = Timings()
+    with clock.stage("read + adev + CIs") as started:
+        a = stage_read_and_adev(args, early)
+        if early is not None:  # the pass began before the imports: time it from its start
+            started[0] = early.started
+    with clock.stage("fit, compare, suggest, kalibr"):
+        stage_fit(a, args.terms)
+        stage_kalibr(a)
+    paths = write_outputs(a, Path(args.out), plot=not args.no_plot, clock=clock)
+    with clock.stage("print summary"):
+        print_summary(a, paths)
+    if args.timings:
+        print(clock.report())
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# info
+
+
+def _fmt_stamps(st: dict[str, Any]) -> str:
+    rate = st.get("mean_rate_hz")
+    med = st.get("median_dt_ns") or 0
+    parts = [
+        f"{st['n']} samples",
+        f"{st['duration_s']:.3f} s",
+        f"mean rate {rate:.6g} Hz" if rate else "rate unknown",
+        f"median dt {med / 1e6:.4g} ms",
+    ]
+    if st.get("max_dt_ns") is not None:
+        parts.append(f"dt {st['min_dt_ns'] / 1e6:.4g}..{st['max_dt_ns'] / 1e6:.4g} ms")
+    parts.append(f"gaps {st['n_gaps']}, duplicates {st['n_duplicates']}, backwards {st['n_backwards']}")
+    return ", ".join(parts)
+
+
+def info(args: argparse.Namespace) -> int:
+    """``allanrs-cli info``: what a recording holds."""
+    path = Path(args.file)
+    if path.suffix.lower() != ".mcap":
+        rec = aio.read(path, args.topic, columns=args.columns, fs=args.fs)
+        print(f"{path}: {rec.source.get('format')} {rec.source.get('topic') or ''}".rstrip())
+        print(f"  axes: {', '.join(rec.axes)}")
+        print(f"  timing: {_fmt_stamps(aio.stamp_summary(rec.t_ns))}")
+        return 0
+    cat = aio.catalog(path)
+    kind = (
+        "indexed (summary, chunk index, statistics)" if cat["indexed"] else "linear scan (no usable summary)"
+    )
+    comp = ", ".join(f"{k or 'none'} x{v}" for k, v in cat["compressions"].items()) or "no chunks"
+    print(f"{path}: MCAP, {cat['file_bytes']} bytes, {cat['n_chunks']} chunk(s) [{comp}], {kind}")
+    if cat["summary_note"]:
+        print(f"  note: {cat['summary_note']}")
+    if cat["truncated"]:
+        print(f"  warning: {cat['truncated']}")
+    t0, t1 = cat["log_time_range_ns"]
+    span = (t1 - t0) * 1e-9
+    print(f"  log time span {span:.3f} s")
+    if not cat["channels"]:
+        print("  no channels")
+    for ch in cat["channels"]:
+        rate = (
+            f", {ch['message_count'] / span:.4g} Hz (log time)"
+            if span > 0 and ch["message_count"] > 1
+            else ""
+        )
+        schema = ch["schema_name"] or "no schema"
+        print(
+            f"  {ch['topic']}  [{schema}, {ch['message_encoding'] or '?'}]  {ch['message_count']} msgs{rate}"
+        )
+    imu_topics = sorted({c["topic"] for c in cat["channels"] if c["is_imu"]})
+    if not imu_topics:
+        print("  no sensor_msgs/msg/Imu (CDR) topic")
+        return 0
+    for t in imu_topics:
+        with progress_bar(not args.quiet, t) as cb:
+            st = aio._core.mcap_read(str(path), topic=t, time=args.time, output="stamps", progress=cb)
+        print(f"  {t} timing ({args.time}): {_fmt_stamps(st)}")
+    return 0
