@@ -56,7 +56,7 @@ def test_cli_result_equals_the_library_stream(bag, tmp_path, capsys):
 def test_errors_of_the_early_pass_reach_the_caller(tmp_path, capsys):
     missing = tmp_path / "missing.mcap"
     early = EarlyStream(str(missing), stream_arguments(None, "header", "log", 100), progress=False)
-    with pytest.raises(OSError, match="missing.mcap"):
+    with pytest.raises(OSError, match=r"missing\.mcap"):
         early.result()
     assert cli.main(["analyze", str(missing), "--out", str(tmp_path), "-q"]) == 1
     assert "error: " in capsys.readouterr().err and not (tmp_path / "result.json").exists()
