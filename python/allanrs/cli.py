@@ -169,9 +169,12 @@ def console() -> None:
     """The ``allanrs-cli`` console script: :func:`main`, then exit without interpreter teardown.
 
     Every output file is closed when :func:`main` returns; what finalisation would still do is
-    free objects (matplotlib's module state alone takes ~0.08 s). stdout and stderr are flushed
+    free objects (module state of numpy and the analysis). stdout and stderr are flushed
     first; if that fails (a closed pipe) the normal exit path reports it.
     """
+    # one BLAS thread: numpy's OpenBLAS workers otherwise spin for ~0.1 s after numpy's import,
+    # on the cores the Rust pass is using (the analysis makes no BLAS call worth a thread)
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     rc = main()
     try:
         sys.stdout.flush()

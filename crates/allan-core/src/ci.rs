@@ -21,7 +21,7 @@
 //! by [`crate::noise_id`]. Chi-square quantiles come from the `statrs` crate.
 
 use rayon::prelude::*;
-use statrs::distribution::{ChiSquared, ContinuousCDF};
+use statrs::distribution::{ChiSquared, Continuous, ContinuousCDF, Normal};
 
 use crate::error::{AllanError, Result};
 use crate::oadev::Oadev;
@@ -66,28 +66,53 @@ pub fn chi2_interval(avar: f64, edf: f64, confidence: f64) -> Result<(f64, f64)>
     Ok((edf * avar / hi_q, edf * avar / lo_q))
 }
 
-/// Quantile of `dist` at probability `p ∈ (0, 1)` by bisection in ln x on statrs' CDF.
+/// Quantile of `dist` at probability `p ∈ (0, 1)`: safeguarded Newton in `u = ln x` on statrs'
+/// CDF, started at the Wilson–Hilferty approximation
+/// `x ≈ ν (1 − 2/(9ν) + z √(2/(9ν)))³` (z the normal quantile; Johnson, Kotz & Balakrishnan,
+/// *Continuous Univariate Distributions* 1, §18.5).
 ///
 /// statrs 0.18's own `inverse_cdf` runs 8 bisection then 4 Newton steps and returns NaN for
 /// small ν (e.g. ν = 1, p = 0.025), which are exactly the long-τ points; its CDF (regularised
-/// incomplete gamma) is accurate, so it is inverted here to relative 1e-13.
+/// incomplete gamma) is accurate, so it is inverted here, to relative 1e-13 where the CDF allows
+/// (its own scatter, ~1e-9 at ν ~ 10⁶, limits the quantile there to ~1e-11). Each step is
+/// Newton (`du = (F − p) / (f·x)`) when it stays inside the bracket that the CDF values keep,
+/// bisection otherwise: typically 3–5 CDF evaluations where bisection needs ~50 (for the
+/// ν ≈ 10⁶ of short τ each one costs O(√ν)).
 fn quantile(dist: &ChiSquared, p: f64) -> f64 {
-    let (mut lo, mut hi) = (1e-300f64.ln(), dist.freedom().max(1.0).ln());
+    let nu = dist.freedom();
+    let (mut lo, mut hi) = (1e-300f64.ln(), nu.max(1.0).ln());
     while dist.cdf(hi.exp()) < p && hi < 700.0 {
         hi += 1.0;
     }
+    let z = Normal::standard().inverse_cdf(p);
+    let c = 2.0 / (9.0 * nu);
+    let wh = nu * (1.0 - c + z * c.sqrt()).powi(3);
+    let mut u = if wh > 0.0 && wh.ln() > lo && wh.ln() < hi {
+        wh.ln()
+    } else {
+        0.5 * (lo + hi)
+    };
     for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if dist.cdf(mid.exp()) < p {
-            lo = mid;
+        let x = u.exp();
+        let g = dist.cdf(x) - p;
+        if g < 0.0 {
+            lo = u;
         } else {
-            hi = mid;
+            hi = u;
         }
-        if hi - lo < 1e-13 {
-            break;
+        let slope = dist.pdf(x) * x;
+        let newton = u - g / slope;
+        let next = if slope > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - u).abs() < 1e-14 || hi - lo < 1e-13 {
+            return next.exp();
         }
+        u = next;
     }
-    (0.5 * (lo + hi)).exp()
+    u.exp()
 }
 
 /// `confidence` must lie strictly between 0 and 1.
@@ -224,6 +249,43 @@ mod tests {
         assert!(rel(edf_simple(0, np, 1000), 1500.0) < 0.01);
         assert!(rel(edf_simple(-2, np, 1000), 1000.0) < 0.01);
         assert!(edf_simple(-2, 11, 5) >= 1.0);
+    }
+
+    /// Bisection in ln x on the same CDF (the simple, slow method) as the reference.
+    fn bisect(dist: &ChiSquared, p: f64) -> f64 {
+        let (mut lo, mut hi) = (1e-300f64.ln(), 800.0f64);
+        for _ in 0..400 {
+            let mid = 0.5 * (lo + hi);
+            if dist.cdf(mid.exp()) < p {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (0.5 * (lo + hi)).exp()
+    }
+
+    #[test]
+    fn newton_quantiles_equal_bisection_over_the_edf_range() {
+        for &nu in &[1.0, 1.3, 2.0, 4.7, 10.0, 93.0, 1e3, 4.2e4, 1e6, 3.6e6] {
+            let dist = ChiSquared::new(nu).unwrap();
+            for &p in &[1e-6, 0.0005, 0.025, 0.1585, 0.5, 0.8415, 0.975, 0.9995] {
+                let (q, r) = (quantile(&dist, p), bisect(&dist, p));
+                if nu <= 1e5 {
+                    assert!(rel(q, r) < 1e-12, "nu {nu} p {p}: {q} vs {r}");
+                } else {
+                    // statrs' CDF itself scatters by ~1e-9 at ν ~ 10⁶ (measured: ±1e-9 over
+                    // steps of 1e-6 in x at ν = 3.6e6), which leaves the quantile defined to
+                    // ~1e-11 relative: both answers must sit on the CDF within that scatter
+                    assert!(
+                        (dist.cdf(q) - p).abs() < 2e-9,
+                        "nu {nu} p {p}: F(q) = {}",
+                        dist.cdf(q)
+                    );
+                    assert!(rel(q, r) < 1e-10, "nu {nu} p {p}: {q} vs {r}");
+                }
+            }
+        }
     }
 
     /// Published χ² table quantiles: ν = 1: 0.000982 / 5.0239 (2.5 % / 97.5 %);
