@@ -245,7 +245,7 @@ def _imu_utils_length(tau: np.ndarray) -> tuple[float, int]:
 def _imu_utils_axis(tau, adev, sim, fs, n, axis, unit):
     """allanrs's loop (fit -> compare -> suggest -> refit) on one axis; misfits of both tools."""
     import allanrs as ar
-    from allanrs.analysis import _white_density, analyze_axes
+    from allanrs.analysis import white_density, analyze_axes
 
     m = np.rint(tau * fs).astype(np.int64)
     res = ar.AllanResult.from_arrays(tau, adev, n_pairs=n - 2 * m + 1, fs=fs, axes=[axis], units=[unit])
@@ -260,7 +260,7 @@ def _imu_utils_axis(tau, adev, sim, fs, n, axis, unit):
         "lo": lo,
         "added": a.added,
         "consistent": a.final_comparison.consistent,
-        "n": _white_density(a.final)[0],
+        "n": white_density(a.final)[0],
         "b": a.final.params.get("flicker", 0.0),
         "k": a.final.params.get("rrw", 0.0),
         "at1": float(a.final.adev(np.array([1.0]))[0]),

@@ -167,8 +167,15 @@ def _analyze_axis(
     return AxisAnalysis(res.axes[0], res.units[0], first, cmp, model, final_cmp, tuple(steps), added, rng)
 
 
-def _white_density(m: NoiseModel) -> tuple[float, float, str]:
-    """N (and its sigma) of a model; for band-limited white, the low-frequency level σ√(2Tc)."""
+def white_density(m: NoiseModel) -> tuple[float, float, str]:
+    """White-noise density N of a model (input unit·√s), its σ and where it comes from; for
+    band-limited white (Gauss–Markov) the low-frequency level σ√(2Tc), with no σ.
+
+    >>> import allanrs as ar
+    >>> m = ar.NoiseModel(["white", "rrw"], params={"white": 2e-4, "rrw": 2e-5})
+    >>> ar.analysis.white_density(m)[::2]
+    (0.0002, 'white')
+    """
     p, s = m.params, m.sigmas
     if "white" in p:
         return p["white"], s.get("white", math.nan), "white"
@@ -224,7 +231,7 @@ def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, A
     warnings: list[str] = []
     for a in analyses:
         m, k_model = kalibr_model(a, result)
-        n, n_sig, n_from = _white_density(m)
+        n, n_sig, n_from = white_density(m)
         k = float(m.params.get("rrw", 0.0))
         k_sig = float(m.sigmas.get("rrw", math.nan))
         k_bound = "rrw" in m.fit_info.get("at_zero", ()) or k == 0.0
