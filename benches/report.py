@@ -245,7 +245,7 @@ def _imu_utils_length(tau: np.ndarray) -> tuple[float, int]:
 def _imu_utils_axis(tau, adev, sim, fs, n, axis, unit):
     """allanrs's loop (fit -> compare -> suggest -> refit) on one axis; misfits of both tools."""
     import allanrs as ar
-    from allanrs.analysis import white_density, analyze_axes
+    from allanrs.analysis import analyze_axes, white_density
 
     m = np.rint(tau * fs).astype(np.int64)
     res = ar.AllanResult.from_arrays(tau, adev, n_pairs=n - 2 * m + 1, fs=fs, axes=[axis], units=[unit])
