@@ -168,10 +168,8 @@ def draw_matplotlib(fig: dict[str, Any], path: str | Path | None = None) -> Figu
     """The same figure drawn with matplotlib (saved to ``path`` when given)."""
     from .plot import _finish, _log_grid, _new_figure
 
-    pt = 72.0 / DPI  # px → points
     out = _new_figure(None if path is None else str(path), figsize=(WIDTH_PX / DPI, HEIGHT_PX / DPI))
-    nrows, ncols = len(fig["row_heights"]), fig["ncols"]
-    grid = out.add_gridspec(nrows, ncols, height_ratios=fig["row_heights"])
+    grid = out.add_gridspec(len(fig["row_heights"]), fig["ncols"], height_ratios=fig["row_heights"])
     width = WIDTH_PX / DPI
     out.subplots_adjust(
         left=0.8 / width, right=1 - 0.12 / width, top=0.955, bottom=0.075, wspace=0.22, hspace=0.07
@@ -181,31 +179,10 @@ def draw_matplotlib(fig: dict[str, Any], path: str | Path | None = None) -> Figu
         ax.set_xscale("log" if p["x_log"] else "linear")
         ax.set_yscale("log" if p["y_log"] else "linear")
         for it in p["items"]:
-            kind, color = it["kind"], it["color"]
-            if kind == "hspan":
-                ax.axhspan(it["y0"], it["y1"], color=color, alpha=it["alpha"], lw=0, zorder=0)
-            elif kind == "vspan":
-                ax.axvspan(it["x0"], it["x1"], color=color, alpha=it["alpha"], lw=0)
-            elif kind == "band":
-                ax.fill_between(it["x"], _nan(it["lo"]), _nan(it["hi"]), color=color, alpha=it["alpha"], lw=0)
-            elif kind == "line":
-                ls = "none" if it.get("width", 1) == 0 else (":" if it.get("dash") else "-")
-                marker = "o" if it.get("marker", 0) else ""
-                ax.plot(
-                    it["x"],
-                    _nan(it["y"]),
-                    ls=ls,
-                    marker=marker,
-                    ms=2 * it.get("marker", 0) * pt + 1,
-                    lw=max(it.get("width", 1), 1) * pt * 1.2,
-                    color=color,
-                    label=it.get("label"),
-                )
-            elif kind == "text":
-                ax.annotate(it["text"], (it["x"], it["y"]), fontsize=it["size"] * pt, color=color)
+            _draw_item(ax, it)
         ax.set_xlim(p["x_range"])
         ax.set_ylim(p["y_range"])
-        ax.set_title(p.get("title", ""), y=1.0)
+        ax.set_title(p.get("title", ""), y=1.0)  # a fixed position: no layout search
         ax.set_ylabel(p.get("y_label", ""))
         if p.get("x_label"):
             ax.set_xlabel(p["x_label"])
@@ -215,6 +192,32 @@ def draw_matplotlib(fig: dict[str, Any], path: str | Path | None = None) -> Figu
             ax.legend(fontsize="x-small", ncol=2, loc="upper center")
         _log_grid(ax, x=p["x_log"], y=p["y_log"])
     return _finish(out, None if path is None else str(path))
+
+
+def _draw_item(ax: Any, it: dict[str, Any]) -> None:
+    """One item of a panel on matplotlib axes (sizes: px of the spec → points at ``DPI``)."""
+    pt = 72.0 / DPI
+    kind, color = it["kind"], it["color"]
+    if kind == "hspan":
+        ax.axhspan(it["y0"], it["y1"], color=color, alpha=it["alpha"], lw=0, zorder=0)
+    elif kind == "vspan":
+        ax.axvspan(it["x0"], it["x1"], color=color, alpha=it["alpha"], lw=0)
+    elif kind == "band":
+        ax.fill_between(it["x"], _nan(it["lo"]), _nan(it["hi"]), color=color, alpha=it["alpha"], lw=0)
+    elif kind == "line":
+        width, marker = it.get("width", 1), it.get("marker", 0)
+        ax.plot(
+            it["x"],
+            _nan(it["y"]),
+            ls="none" if width == 0 else (":" if it.get("dash") else "-"),
+            marker="o" if marker else "",
+            ms=2 * marker * pt + 1,
+            lw=max(width, 1) * pt * 1.2,
+            color=color,
+            label=it.get("label"),
+        )
+    elif kind == "text":
+        ax.annotate(it["text"], (it["x"], it["y"]), fontsize=it["size"] * pt, color=color)
 
 
 def _nan(v: Sequence[float | None]) -> np.ndarray:

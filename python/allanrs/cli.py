@@ -47,8 +47,7 @@ def _analyze(args: argparse.Namespace) -> int:
         print("allanrs-cli analyze: give either a FILE or --example", file=sys.stderr)
         return 2
     early = None
-    streams = args.file is not None and args.file.lower().endswith(".mcap") and not args.in_memory
-    if streams and not args.example:
+    if args.file is not None and args.file.lower().endswith(".mcap") and not args.in_memory:
         name, n_taus = args.taus
         kw = stream_arguments(args.topic, args.time, name, n_taus, repair=args.repair)
         early = EarlyStream(args.file, kw, progress=not args.quiet)

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
 use crate::spec::{Figure, Item, Panel, parse_color};
@@ -87,8 +87,8 @@ fn panel_areas<'a>(
 
 type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
-/// Tick label formatters of the x and y axis.
-type Labels = (fn(f64) -> String, fn(f64) -> String);
+/// The chart of one panel, whatever its axis types.
+type Chart<'a, 'b, X, Y> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>;
 
 fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, p: &Panel, text: bool) -> DrawResult {
     let mut b = ChartBuilder::on(area);
@@ -102,107 +102,34 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, p: &Panel, text: boo
         b.caption(&p.title, (FAMILY, 19));
     }
     let ([x0, x1], [y0, y1]) = (p.x_range, p.y_range);
-    let (fx, fy): Labels = (
-        if p.x_log { ticks::pow10 } else { ticks::plain },
-        if p.y_log { ticks::pow10 } else { ticks::plain },
-    );
     match (p.x_log, p.y_log) {
-        (true, true) => draw_items(
-            &mut b.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?,
-            p,
-            text,
-            (fx, fy),
-        ),
-        (true, false) => draw_items(
-            &mut b.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?,
-            p,
-            text,
-            (fx, fy),
-        ),
-        (false, true) => draw_items(
-            &mut b.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?,
-            p,
-            text,
-            (fx, fy),
-        ),
-        (false, false) => draw_items(
-            &mut b.build_cartesian_2d(x0..x1, y0..y1)?,
-            p,
-            text,
-            (fx, fy),
-        ),
+        (true, true) => on_axes(&mut b, (x0..x1).log_scale(), (y0..y1).log_scale(), p, text),
+        (true, false) => on_axes(&mut b, (x0..x1).log_scale(), y0..y1, p, text),
+        (false, true) => on_axes(&mut b, x0..x1, (y0..y1).log_scale(), p, text),
+        (false, false) => on_axes(&mut b, x0..x1, y0..y1, p, text),
     }
 }
 
-fn rgb(s: &str) -> RGBColor {
-    let (r, g, b) = parse_color(s).unwrap_or((0, 0, 0)); // checked by Figure::check
-    RGBColor(r, g, b)
-}
-
-/// Points drawable on the panel's axes (finite; positive on a log axis).
-fn drawable(p: &Panel, x: f64, y: f64) -> bool {
-    x.is_finite() && y.is_finite() && (!p.x_log || x > 0.0) && (!p.y_log || y > 0.0)
-}
-
-fn draw_items<'a, X, Y>(
-    c: &mut ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>,
+/// Build the panel's coordinates from `x`, `y` and draw it: spans under the grid, then the grid
+/// and tick labels, then bands, lines and texts in order, then the legend.
+fn on_axes<'a, 'b, X, Y>(
+    b: &mut ChartBuilder<'a, '_, BitMapBackend<'b>>,
+    x: X,
+    y: Y,
     p: &Panel,
     text: bool,
-    (fx, fy): Labels,
 ) -> DrawResult
 where
-    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
-    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
 {
-    let ([xl, xh], [yl, yh]) = (p.x_range, p.y_range);
+    let mut c = b.build_cartesian_2d(x, y)?;
     for item in &p.items {
-        match item {
-            Item::Hspan {
-                y0,
-                y1,
-                color,
-                alpha,
-            } => {
-                let r = [(xl, y0.clamp(yl, yh)), (xh, y1.clamp(yl, yh))];
-                c.draw_series(std::iter::once(Rectangle::new(
-                    r,
-                    rgb(color).mix(*alpha).filled(),
-                )))?;
-            }
-            Item::Vspan {
-                x0,
-                x1,
-                color,
-                alpha,
-            } => {
-                let r = [(x0.clamp(xl, xh), yl), (x1.clamp(xl, xh), yh)];
-                c.draw_series(std::iter::once(Rectangle::new(
-                    r,
-                    rgb(color).mix(*alpha).filled(),
-                )))?;
-            }
-            _ => {}
-        }
+        draw_span(&mut c, p, item)?;
     }
-    let (lx, ly) = (|v: &f64| fx(*v), |v: &f64| fy(*v));
-    let mut mesh = c.configure_mesh();
-    mesh.bold_line_style(RGBColor(205, 205, 205))
-        .light_line_style(RGBColor(238, 238, 238))
-        .x_labels(12)
-        .y_labels(if p.y_log { 12 } else { 9 })
-        .y_max_light_lines(if p.y_log { 10 } else { 0 })
-        .label_style((FAMILY, 14))
-        .axis_desc_style((FAMILY, 15));
-    if text {
-        mesh.x_desc(&p.x_label).y_desc(&p.y_label);
-        mesh.x_label_formatter(&lx).y_label_formatter(&ly);
-        if p.x_label.is_empty() {
-            mesh.x_label_formatter(&|_| String::new());
-        }
-    } else {
-        mesh.disable_x_axis().disable_y_axis();
-    }
-    mesh.draw()?;
+    draw_grid(&mut c, p, text)?;
     let mut legend = false;
     for item in &p.items {
         match item {
@@ -212,20 +139,7 @@ where
                 hi,
                 color,
                 alpha,
-            } => {
-                let upper = x.iter().zip(hi).map(|(&a, &b)| (a, b));
-                let lower = x.iter().zip(lo).rev().map(|(&a, &b)| (a, b));
-                let pts: Vec<(f64, f64)> = upper
-                    .chain(lower)
-                    .filter(|&(a, b)| drawable(p, a, b))
-                    .collect();
-                if pts.len() >= 3 {
-                    c.draw_series(std::iter::once(Polygon::new(
-                        pts,
-                        rgb(color).mix(*alpha).filled(),
-                    )))?;
-                }
-            }
+            } => draw_band(&mut c, p, (x, lo, hi), rgb(color).mix(*alpha))?,
             Item::Line {
                 x,
                 y,
@@ -235,40 +149,13 @@ where
                 marker,
                 label,
             } => {
-                let col = rgb(color);
-                let style = col.stroke_width(*width);
-                let mut labelled = label.is_none();
-                for run in runs(p, x, y) {
-                    if *width > 0 && run.len() >= 2 {
-                        let anno = match dash {
-                            Some([on, off]) => {
-                                c.draw_series(DashedLineSeries::new(run.clone(), *on, *off, style))?
-                            }
-                            None => c.draw_series(LineSeries::new(run.clone(), style))?,
-                        };
-                        if !labelled {
-                            let w = *width;
-                            anno.label(label.clone().unwrap_or_default())
-                                .legend(move |(a, b)| {
-                                    PathElement::new(
-                                        vec![(a - 8, b), (a + 8, b)],
-                                        col.stroke_width(w.max(2)),
-                                    )
-                                });
-                            labelled = true;
-                        }
-                    }
-                    if *marker > 0 {
-                        let r = *marker as i32;
-                        let anno =
-                            c.draw_series(run.iter().map(|&pt| Circle::new(pt, r, col.filled())))?;
-                        if !labelled {
-                            anno.label(label.clone().unwrap_or_default())
-                                .legend(move |(a, b)| Circle::new((a, b), r + 1, col.filled()));
-                            labelled = true;
-                        }
-                    }
-                }
+                let style = LineStyle {
+                    color: rgb(color),
+                    width: *width,
+                    dash: *dash,
+                    marker: *marker,
+                };
+                draw_line(&mut c, p, x, y, style, label.as_deref())?;
                 legend |= label.is_some();
             }
             Item::Text {
@@ -291,6 +178,159 @@ where
             .border_style(RGBColor(200, 200, 200))
             .label_font((FAMILY, 12))
             .draw()?;
+    }
+    Ok(())
+}
+
+fn rgb(s: &str) -> RGBColor {
+    let (r, g, b) = parse_color(s).unwrap_or((0, 0, 0)); // checked by Figure::check
+    RGBColor(r, g, b)
+}
+
+/// Points drawable on the panel's axes (finite; positive on a log axis).
+fn drawable(p: &Panel, x: f64, y: f64) -> bool {
+    x.is_finite() && y.is_finite() && (!p.x_log || x > 0.0) && (!p.y_log || y > 0.0)
+}
+
+/// A shaded vertical or horizontal range across the panel (other items: nothing).
+fn draw_span<X, Y>(c: &mut Chart<'_, '_, X, Y>, p: &Panel, item: &Item) -> DrawResult
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let ([xl, xh], [yl, yh]) = (p.x_range, p.y_range);
+    let (corners, color, alpha) = match item {
+        Item::Hspan {
+            y0,
+            y1,
+            color,
+            alpha,
+        } => (
+            [(xl, y0.clamp(yl, yh)), (xh, y1.clamp(yl, yh))],
+            color,
+            alpha,
+        ),
+        Item::Vspan {
+            x0,
+            x1,
+            color,
+            alpha,
+        } => (
+            [(x0.clamp(xl, xh), yl), (x1.clamp(xl, xh), yh)],
+            color,
+            alpha,
+        ),
+        _ => return Ok(()),
+    };
+    c.draw_series(std::iter::once(Rectangle::new(
+        corners,
+        rgb(color).mix(*alpha).filled(),
+    )))?;
+    Ok(())
+}
+
+/// Major and minor grid, tick labels (powers of ten on log axes) and axis labels.
+fn draw_grid<X, Y>(c: &mut Chart<'_, '_, X, Y>, p: &Panel, text: bool) -> DrawResult
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let label = |log: bool| -> fn(f64) -> String { if log { ticks::pow10 } else { ticks::plain } };
+    let (fx, fy) = (label(p.x_log), label(p.y_log));
+    let (lx, ly) = (|v: &f64| fx(*v), |v: &f64| fy(*v));
+    let none = |_: &f64| String::new();
+    let mut mesh = c.configure_mesh();
+    mesh.bold_line_style(RGBColor(205, 205, 205))
+        .light_line_style(RGBColor(238, 238, 238))
+        .x_labels(12)
+        .y_labels(if p.y_log { 12 } else { 9 })
+        .y_max_light_lines(if p.y_log { 10 } else { 0 })
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 15));
+    if text {
+        mesh.x_desc(&p.x_label)
+            .y_desc(&p.y_label)
+            .y_label_formatter(&ly);
+        // an empty x label: the panel shares x with the one below, which carries the labels
+        mesh.x_label_formatter(if p.x_label.is_empty() { &none } else { &lx });
+    } else {
+        mesh.disable_x_axis().disable_y_axis();
+    }
+    mesh.draw()?;
+    Ok(())
+}
+
+/// A filled band between `lo` and `hi` (its drawable corners, as one polygon).
+fn draw_band<X, Y>(
+    c: &mut Chart<'_, '_, X, Y>,
+    p: &Panel,
+    (x, lo, hi): (&[f64], &[f64], &[f64]),
+    fill: RGBAColor,
+) -> DrawResult
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let upper = x.iter().zip(hi).map(|(&a, &b)| (a, b));
+    let lower = x.iter().zip(lo).rev().map(|(&a, &b)| (a, b));
+    let pts: Vec<(f64, f64)> = upper
+        .chain(lower)
+        .filter(|&(a, b)| drawable(p, a, b))
+        .collect();
+    if pts.len() >= 3 {
+        c.draw_series(std::iter::once(Polygon::new(pts, fill.filled())))?;
+    }
+    Ok(())
+}
+
+/// How a [`Item::Line`] is drawn.
+#[derive(Clone, Copy)]
+struct LineStyle {
+    color: RGBColor,
+    width: u32,
+    dash: Option<[u32; 2]>,
+    marker: u32,
+}
+
+/// A polyline and/or its markers, run by run; the legend entry (if labelled) goes with the
+/// first series drawn: a line glyph for a line, a dot for markers only.
+fn draw_line<X, Y>(
+    c: &mut Chart<'_, '_, X, Y>,
+    p: &Panel,
+    x: &[f64],
+    y: &[Option<f64>],
+    s: LineStyle,
+    label: Option<&str>,
+) -> DrawResult
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let mut pending = label.map(str::to_owned);
+    let stroke = s.color.stroke_width(s.width);
+    for run in runs(p, x, y) {
+        if s.width > 0 && run.len() >= 2 {
+            let anno = match s.dash {
+                Some([on, off]) => {
+                    c.draw_series(DashedLineSeries::new(run.clone(), on, off, stroke))?
+                }
+                None => c.draw_series(LineSeries::new(run.clone(), stroke))?,
+            };
+            if let Some(l) = pending.take() {
+                let glyph = s.color.stroke_width(s.width.max(2));
+                anno.label(l)
+                    .legend(move |(a, b)| PathElement::new(vec![(a - 8, b), (a + 8, b)], glyph));
+            }
+        }
+        if s.marker > 0 {
+            let r = i32::try_from(s.marker).unwrap_or(i32::MAX);
+            let anno = c.draw_series(run.iter().map(|&pt| Circle::new(pt, r, s.color.filled())))?;
+            if let Some(l) = pending.take() {
+                let dot = s.color.filled();
+                anno.label(l)
+                    .legend(move |(a, b)| Circle::new((a, b), r.saturating_add(1), dot));
+            }
+        }
     }
     Ok(())
 }
