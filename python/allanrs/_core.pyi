@@ -18,6 +18,7 @@ __all__ = [
     "oadev",
     "rank_curve",
     "render_figure",
+    "repair_action",
     "resample",
     "simulate",
     "strapdown_windows",
@@ -103,6 +104,7 @@ def mcap_stream_oadev(
     head: int = 65536,
     sampling: str = "average",
 ) -> dict[str, Any]: ...
+def repair_action(mode: str, has_defects: bool, time_base: str) -> str: ...
 def render_figure(spec_json: str, path: str, font: str | None = None) -> None: ...
 def strapdown_windows(
     gyro: npt.NDArray[np.float64] | None,

@@ -325,7 +325,8 @@ def save_figure(result: AllanResult, analyses: Sequence[AxisAnalysis], path: str
     """
     from . import _report_figure as rf
 
+    fig = rf.spec(result, analyses)
     if str(path).lower().endswith(".png"):
-        rf.save_png(rf.spec(result, analyses), path)
+        rf.save_png(fig, path)
     else:
-        rf.draw_matplotlib(rf.spec(result, analyses), path)
+        rf.draw_matplotlib(fig, path)

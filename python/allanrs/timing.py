@@ -571,7 +571,8 @@ RepairMode = Literal["auto", "none", "resample"]
 def repair_action(mode: RepairMode, report: TimingReport) -> str:
     """What a timing repair does with a record, from its check (THEORY.md §5.3 step 4).
 
-    The rule of the CLI and of ``allanrs.io.stream_adev`` (Rust ``io::repair::decide``):
+    The rule of the CLI and of ``allanrs.io.stream_adev``, computed by the same Rust function
+    (``io::repair::decide``):
     ``"none"`` for ``mode="none"`` or a clean periodic clock (no defect): the samples are used
     as they are; ``"resample"`` for ``mode="resample"`` or real interval variation
     (``time_base == "resample"``): integrate, interpolate at uniform times, difference;
@@ -591,11 +592,7 @@ def repair_action(mode: RepairMode, report: TimingReport) -> str:
     """
     if mode not in ("auto", "none", "resample"):
         raise AllanError(f"`repair` must be 'auto', 'none' or 'resample', got {mode!r}")
-    if mode == "none" or (mode == "auto" and not report.defects):
-        return "none"
-    if mode == "resample" or report.time_base == "resample":
-        return "resample"
-    return "index"
+    return _core.repair_action(mode, bool(report.defects), report.time_base)
 
 
 def positive(v: Any, name: str, what: str = "a finite number > 0") -> float:

@@ -201,13 +201,12 @@ impl Figure {
 
 impl Item {
     fn check(&self) -> std::result::Result<(), String> {
-        let alpha_ok = |a: f64| (0.0..=1.0).contains(&a);
-        match self {
+        let (color, alpha) = match self {
             Item::Line { x, y, color, .. } => {
                 if x.len() != y.len() {
                     return Err(format!("line has {} x and {} y values", x.len(), y.len()));
                 }
-                parse_color(color).map(|_| ())
+                (color, None)
             }
             Item::Band {
                 x,
@@ -217,26 +216,20 @@ impl Item {
                 alpha,
             } => {
                 if x.len() != lo.len() || x.len() != hi.len() {
-                    return Err(format!(
-                        "band has {} x, {} lo and {} hi values",
-                        x.len(),
-                        lo.len(),
-                        hi.len()
-                    ));
+                    let (nx, nl, nh) = (x.len(), lo.len(), hi.len());
+                    return Err(format!("band has {nx} x, {nl} lo and {nh} hi values"));
                 }
-                if !alpha_ok(*alpha) {
-                    return Err(format!("alpha {alpha} outside [0, 1]"));
-                }
-                parse_color(color).map(|_| ())
+                (color, Some(*alpha))
             }
             Item::Vspan { color, alpha, .. } | Item::Hspan { color, alpha, .. } => {
-                if !alpha_ok(*alpha) {
-                    return Err(format!("alpha {alpha} outside [0, 1]"));
-                }
-                parse_color(color).map(|_| ())
+                (color, Some(*alpha))
             }
-            Item::Text { color, .. } => parse_color(color).map(|_| ()),
+            Item::Text { color, .. } => (color, None),
+        };
+        if let Some(a) = alpha.filter(|a| !(0.0..=1.0).contains(a)) {
+            return Err(format!("alpha {a} outside [0, 1]"));
         }
+        parse_color(color).map(|_| ())
     }
 }
 

@@ -10,8 +10,9 @@ use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
 use allan_core::io::mcap::{self, Catalog, Control, TimeSource};
-use allan_core::io::repair::{RepairMode, RepairOptions, RepairStage, RepairSummary};
+use allan_core::io::repair::{RepairMode, RepairOptions, RepairStage, RepairSummary, decide_on};
 use allan_core::io::{StampStats, StreamOptions, stream_mcap_oadev};
+use allan_core::timing::TimeBase;
 use allan_core::{AllanError as CoreError, Result as CoreResult};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -218,6 +219,26 @@ fn repair_mode(s: &str) -> Result<RepairMode, PyAllanErr> {
             message: format!("must be 'auto', 'none' or 'resample', got {other:?}"),
         })),
     }
+}
+
+/// What a timing repair does (`"none"`, `"index"`, `"resample"`) for `mode`, given whether the
+/// check found a defect and its recommended `time_base` (`"uniform"`, `"index"`, `"resample"`):
+/// the rule of the streaming reader (`allan_core::io::repair::decide`).
+#[pyfunction]
+pub fn repair_action(mode: &str, has_defects: bool, time_base: &str) -> PyResult<&'static str> {
+    let base = match time_base {
+        "uniform" => TimeBase::Uniform,
+        "index" => TimeBase::Index,
+        "resample" => TimeBase::Resample,
+        other => {
+            return Err(PyAllanErr(CoreError::InvalidParameter {
+                name: "time_base",
+                message: format!("must be 'uniform', 'index' or 'resample', got {other:?}"),
+            })
+            .into());
+        }
+    };
+    Ok(decide_on(repair_mode(mode)?, has_defects, base).name())
 }
 
 fn repair_dict<'py>(py: Python<'py>, r: &RepairSummary) -> PyResult<Bound<'py, PyDict>> {

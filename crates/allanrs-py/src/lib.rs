@@ -25,7 +25,7 @@ mod _core {
     #[pymodule_export]
     use super::error::AllanError;
     #[pymodule_export]
-    use super::io::{mcap_catalog, mcap_read, mcap_stream_oadev};
+    use super::io::{mcap_catalog, mcap_read, mcap_stream_oadev, repair_action};
     #[pymodule_export]
     use super::model::{fit_curve, model_avar, simulate};
     #[pymodule_export]

@@ -131,13 +131,11 @@ pub fn stream_mcap_oadev(
     let n_taus = ms.len();
     let mut est = StreamOadev::new(6, ms)?;
     let mut stats = StampStats::default();
-    let mut flat: Vec<f64> = Vec::new();
-    let mut feed = |b: &ImuBatch, starts: &[usize], est: &mut StreamOadev| -> Result<()> {
+    let feed = |b: &ImuBatch, starts: &[usize], est: &mut StreamOadev| -> Result<()> {
         let mut from = 0;
         for &s in starts.iter().chain(std::iter::once(&b.rows.len())) {
-            flat.clear();
-            flat.extend(b.rows[from..s.clamp(from, b.rows.len())].iter().flatten());
-            est.push(&flat)?;
+            // the rows are [f64; 6]: the estimator reads them in place, interleaved
+            est.push(b.rows[from..s.clamp(from, b.rows.len())].as_flattened())?;
             if s < b.rows.len() {
                 est.new_segment();
             }

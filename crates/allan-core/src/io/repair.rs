@@ -107,11 +107,17 @@ impl RepairAction {
 /// (timestamp jitter on a uniform clock, or a uniform clock with gaps, duplicates, bursts or
 /// backward steps) → [`RepairAction::Index`].
 pub fn decide(mode: RepairMode, head: &TimingReport) -> RepairAction {
+    decide_on(mode, !head.defects.is_empty(), head.time_base)
+}
+
+/// [`decide`] from the two facts of the check it uses: whether any defect was found and the
+/// recommended time base (the in-memory path of `allanrs.timing.repair_action` calls this).
+pub fn decide_on(mode: RepairMode, has_defects: bool, time_base: TimeBase) -> RepairAction {
     match mode {
         RepairMode::None => RepairAction::None,
         RepairMode::Resample => RepairAction::Resample,
-        RepairMode::Auto if head.defects.is_empty() => RepairAction::None,
-        RepairMode::Auto => match head.time_base {
+        RepairMode::Auto if !has_defects => RepairAction::None,
+        RepairMode::Auto => match time_base {
             TimeBase::Resample => RepairAction::Resample,
             TimeBase::Index | TimeBase::Uniform => RepairAction::Index,
         },
