@@ -6,6 +6,7 @@ This is what ``allanrs-cli analyze`` runs; it composes :func:`allanrs.fit`,
 * :mod:`~allanrs.analysis.pipeline` — :func:`analyze_axes` → :class:`AxisAnalysis` per axis;
 * :mod:`~allanrs.analysis.kalibr_rule` — :func:`kalibr`, the Kalibr values of a recording;
 * :mod:`~allanrs.analysis.report_figure` — :func:`figure` / :func:`save_figure` (native PNG);
+* :mod:`~allanrs.analysis.quality` — :func:`assess`, the metrics and problems of a run;
 * :mod:`~allanrs.analysis.outputs` — ``allan.csv``, ``result.json``, ``imu.yaml``.
 
 >>> import allanrs as ar
@@ -18,12 +19,16 @@ This is what ``allanrs-cli analyze`` runs; it composes :func:`allanrs.fit`,
 
 from .kalibr_rule import kalibr, kalibr_model, white_density
 from .pipeline import BASE_TERMS, AxisAnalysis, analyze_axes, human_duration
+from .quality import Problem, Quality, assess
 from .report_figure import figure, save_figure
 
 __all__ = [
     "BASE_TERMS",
     "AxisAnalysis",
+    "Problem",
+    "Quality",
     "analyze_axes",
+    "assess",
     "figure",
     "human_duration",
     "kalibr",

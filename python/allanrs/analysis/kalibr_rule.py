@@ -96,12 +96,13 @@ def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, A
             "B": float(a.final.params.get("flicker", 0.0)),
             "terms": a.final.terms,
             "kalibr_model": k_model,
+            "flicker": _flicker_use(a.final, k_model),
             "consistent": a.final_comparison.consistent,
             "p_value": a.final_comparison.p_value,
         }
     out: dict[str, Any] = {
-        "method": "weighted fit of the diagnosed noise model (allanrs.fit + compare/suggest), "
-        "without a flicker term the data do not support (Kalibr has none)",
+        "method": "weighted fit of the diagnosed noise model (allanrs.fit + compare/suggest); "
+        + flicker_sentence(per_axis),
         "axes": per_axis,
     }
     for unit, sensor in kalibr_format.SENSORS.items():
@@ -114,12 +115,12 @@ def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, A
         out[f"{sensor}_random_walk_max"] = max(per_axis[x]["K"] for x in axes)
         bounded = [x for x in axes if per_axis[x]["K_upper_bound"]]
         if bounded:
-            warnings.append(_short_for_k(bounded, per_axis, result))
+            warnings.append(k_not_resolved(bounded, result))
     out["warnings"] = warnings
     return out
 
 
-def _short_for_k(axes: list[str], per_axis: dict[str, dict[str, Any]], result: AllanResult) -> str:
+def k_not_resolved(axes: Sequence[str], result: AllanResult) -> str:
     """Teach what to do when K is not resolved: its +1/2 slope only shows at τ beyond the longest
     usable τ (about L/4), and that grows only with the recording length."""
     have = result.n_samples / result.fs
@@ -129,3 +130,40 @@ def _short_for_k(axes: list[str], per_axis: dict[str, dict[str, Any]], result: A
         f"K's 1σ upper bound; record at least {human_duration(4 * have)} (the longest usable τ grows "
         "with the length) to measure it"
     )
+
+
+def _flicker_use(final: NoiseModel, k_model: str) -> str:
+    """What became of the final model's flicker term for Kalibr (see :func:`kalibr_model`):
+    ``"none"`` (not in the model), ``"zero"`` (fitted at zero), ``"dropped"`` (not supported: N
+    and K from the refit without it), ``"kept"`` (supported) or ``"kept_refit_failed"``."""
+    if "flicker" not in final.term_names:
+        return "none"
+    if final.params.get("flicker", 0.0) <= 0.0:
+        return "zero"
+    if "flicker not supported" in k_model:
+        return "dropped"
+    return "kept_refit_failed" if "refit without flicker failed" in k_model else "kept"
+
+
+_FLICKER_WORDS = {
+    "dropped": "dropped as not supported by the data (N, K from the refit without it) on",
+    "kept": "kept as supported by the data on",
+    "kept_refit_failed": "kept (the refit without it failed) on",
+    "zero": "fitted at zero on",
+    "none": "not in the model of",
+}
+
+
+def flicker_sentence(per_axis: dict[str, dict[str, Any]]) -> str:
+    """What was done with the flicker term on each axis, in one clause (Kalibr has no flicker
+    term; :func:`kalibr_model`).
+
+    >>> flicker_sentence({"gyro_x": {"flicker": "dropped"}, "gyro_y": {"flicker": "kept"},
+    ...                   "gyro_z": {"flicker": "dropped"}})
+    'flicker (Kalibr has none) dropped as not supported by the data (N, K from the refit without it) on gyro_x, gyro_z; kept as supported by the data on gyro_y'
+    """
+    groups: dict[str, list[str]] = {}
+    for ax, v in per_axis.items():
+        groups.setdefault(v["flicker"], []).append(ax)
+    parts = [f"{_FLICKER_WORDS[k]} {', '.join(groups[k])}" for k in _FLICKER_WORDS if k in groups]
+    return "flicker (Kalibr has none) " + "; ".join(parts) if parts else "no axis"

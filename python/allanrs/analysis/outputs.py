@@ -18,6 +18,7 @@ from .._core import __version__
 from ..model import kalibr as kalibr_format
 from ..result import AllanResult
 from .pipeline import AxisAnalysis
+from .quality import Quality
 
 #: Version of the result.json layout (bumped when a field changes meaning; fields are only added).
 SCHEMA_VERSION = 1
@@ -36,6 +37,7 @@ class Analysis:
     kalibr: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     still: dict[str, Any] | None = None  # the still check (docs/theory.md §11), None when skipped
+    quality: Quality | None = None  # metrics and problems (:func:`allanrs.analysis.quality.assess`)
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -74,7 +76,8 @@ def _jsonable(x: Any) -> Any:
 
 
 def write_json(a: Analysis, path: Path) -> None:
-    """result.json: source, timing, ADEV (with units), Kalibr values, model, comparison, warnings."""
+    """result.json: source, timing, ADEV (with units), Kalibr values, model, comparison, warnings,
+    still check, quality (metrics and problems)."""
     doc = {
         "schema_version": SCHEMA_VERSION,
         "allanrs_version": __version__,
@@ -85,12 +88,14 @@ def write_json(a: Analysis, path: Path) -> None:
         "comparison": a.axes,
         "warnings": a.warnings,
         "still": a.still,
+        "quality": a.quality,
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 
 
 def write_yaml(a: Analysis, path: Path) -> None:
-    """imu.yaml in Kalibr's format (continuous-time noise densities), per-axis values in comments."""
+    """imu.yaml in Kalibr's format (continuous-time noise densities), per-axis values in comments;
+    the quality line, then one ``WARNING:`` line per problem, saying what was done on which axes."""
     k = a.kalibr
     res = a.result
     src = a.source.get("path", a.source.get("format", "?"))
@@ -111,8 +116,11 @@ def write_yaml(a: Analysis, path: Path) -> None:
             f"{'consistent' if v['consistent'] else 'INCONSISTENT'} (p = {v['p_value']:.2g})"
             + ("" if v["kalibr_model"] == "final model" else f"; N, K from {v['kalibr_model']}")
         )
-    for w in a.warnings:
-        lines.append(f"WARNING: {w}")
+    if a.quality is not None:
+        lines.append(a.quality.summary())
+        lines.extend(a.quality.warning_lines())
+    else:
+        lines.extend(f"WARNING: {w}" for w in a.warnings)
 
     topic = a.source.get("topic")
     text = kalibr_format.yaml_text(

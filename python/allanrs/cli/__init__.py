@@ -1,7 +1,8 @@
 """``allanrs-cli``: IMU noise analysis from the command line.
 
 ``allanrs-cli info FILE`` and ``allanrs-cli analyze FILE | --example``.
-Exit codes: 0 success, 1 data or format error (one-line message), 2 usage error, 130 interrupted.
+Exit codes: 0 success, 1 data or format error (one-line message) or, with ``analyze --strict``, a
+problem of the run (outputs written and marked), 2 usage error, 130 interrupted.
 
 This module only parses the arguments; the stages live in :mod:`allanrs.cli.stages`. For an MCAP
 file, ``analyze`` starts the streaming pass (Rust, on a thread) before it imports numpy and the
@@ -114,7 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="allanrs-cli",
         description="IMU noise analysis with allanrs: overlapping Allan deviation, Kalibr imu.yaml.",
-        epilog="Exit codes: 0 success, 1 data or format error, 2 usage error, 130 interrupted, "
+        epilog="Exit codes: 0 success, 1 data or format error (or a problem with analyze --strict), "
+        "2 usage error, 130 interrupted, "
         "141 output pipe closed.",
         parents=[common],
     )
@@ -172,6 +174,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-plot", action="store_true", help="do not draw allan.png (the other outputs are written)"
     )
     a.add_argument("--timings", action="store_true", help="print the wall time of each stage")
+    a.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit with code 1 when the run has any problem (the WARNING lines on stderr; rows filled, "
+        "gaps split, motion cut away, an inconsistent final model, K not resolved, ...): the outputs are "
+        "still written, complete and marked",
+    )
     add_still_arguments(a)
     a.set_defaults(func=_analyze)
     return p

@@ -11,6 +11,7 @@ import math
 import os
 import re
 import shutil
+import sys
 import tempfile
 import time
 from collections.abc import Iterator, Mapping
@@ -24,6 +25,7 @@ from .. import _core, analysis, timing
 from .. import io as aio
 from .._utils.progress import progress_bar
 from .._utils.units import IMU_AXES
+from ..analysis import quality
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
 from ..drift import budget, predict
 from ..estimate import adev
@@ -62,17 +64,17 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
     if early is not None:
         with errors_located(path, IMU_AXES):
             out = early.result()
-        chk = stream_still(out, mode)
-        if chk is None or chk.still or mode != "auto":
-            res = aio.stream_result(out, path, early.kwargs)
-            check_truncated(args, res.extra["source"], res.extra["stamps"]["n"])
+        res = aio.stream_result(out, path, early.kwargs)
+        check_truncated(args, res.extra["source"], res.extra["stamps"]["n"])
+        still = None if mode == "off" else still_verdict(stream_check(out), mode, {})
+        if still is None or still["still"] or mode != "auto":
             return Analysis(
                 result=res,
                 source=res.extra["source"],
                 stamps=res.extra["stamps"],
                 timing=res.timing,
                 repair=res.extra["repair"],
-                still=None if chk is None else {**chk.to_dict(), "analysed": "whole record"},
+                still=None if still is None else {**still, "analysed": "whole record"},
             )
         # --still auto on a moving MCAP: read it into memory and cut the still interval
     with progress_bar(not args.quiet, "reading") as cb:
@@ -86,8 +88,6 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
     with errors_located(path, rec.axes):
         a = stage_timing(rec)
         a.still = still
-        if still and still.get("warning"):
-            a.warnings.append(still["warning"])
         a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
     return a
 
@@ -118,46 +118,50 @@ def check_truncated(args: argparse.Namespace, source: dict[str, Any], n: int) ->
         )
 
 
-def stream_still(out: StreamOut, mode: str) -> astill.StillCheck | None:
-    """The still check that the streaming MCAP pass computed; raises as :func:`stage_still`."""
-    if mode == "off":
-        return None
+def stream_check(out: StreamOut) -> astill.StillCheck:
+    """The still check that the streaming MCAP pass computed (an error if it could not run)."""
     d = out["still"]
     if isinstance(d, str):
         raise AllanError(f"the still check failed: {d}")
-    chk = astill.StillCheck.from_core(d)
-    err = astill.accel_unit_error(chk, declared=False)
+    return astill.StillCheck.from_core(d)
+
+
+def still_verdict(chk: astill.StillCheck, mode: str, declared: Mapping[str, str]) -> dict[str, Any]:
+    """The verdict of a still check, the same for every read path (docs/theory.md §11): a
+    gravity magnitude of about 1 without a declared accel unit is an error, as is a moving
+    record under ``check`` (its one-line explanation); an unknown gravity magnitude and a gyro
+    that looks like deg/s (undeclared) are ``unit_warnings`` (code, sentence). Returns the
+    still-check block of result.json."""
+    err = astill.accel_unit_error(chk, declared="accel" in declared)
     if err:
         raise AllanError(err)
+    doc = chk.to_dict()
+    warn = []
+    if w := astill.accel_unit_warning(chk):
+        warn.append(("accel_unit", w))
+    if chk.gyro_looks_deg and "gyro" not in declared:
+        warn.append(("gyro_unit", astill.gyro_unit_warning(chk)))
+    if warn:
+        doc["warning"] = "; ".join(w for _, w in warn)
+        doc["unit_warnings"] = [list(x) for x in warn]
     if not chk.still and mode == "check":
         raise AllanError(chk.explain())
-    return chk
+    return doc
 
 
 def stage_still(
     rec: aio.ImuRecording, mode: str, units: str | None
 ) -> tuple[aio.ImuRecording, dict[str, Any] | None]:
-    """Declared units → SI, then the still check (docs/theory.md §11): ``check`` refuses a moving
-    record (its one-line explanation), ``auto`` keeps its longest still interval, ``off`` skips.
-    A gravity magnitude of about 1 without ``--units accel=...`` is an error."""
+    """Declared units → SI, then the still check (docs/theory.md §11, :func:`still_verdict`):
+    ``check`` refuses a moving record, ``auto`` keeps its longest still interval, ``off`` skips."""
     declared = astill.parse_units(units) if units else {}
     rec = astill.apply_units(rec, declared)
     if mode == "off":
         return rec, None
     chk = astill.still_check(rec)
-    err = astill.accel_unit_error(chk, declared="accel" in declared)
-    if err:
-        raise AllanError(err)
-    doc = chk.to_dict()
-    warn = [astill.accel_unit_warning(chk)]
-    if chk.gyro_looks_deg and "gyro" not in declared:
-        warn.append(astill.gyro_unit_warning(chk))
-    if any(warn):
-        doc["warning"] = "; ".join(w for w in warn if w)
+    doc = still_verdict(chk, mode, declared)
     if chk.still:
         return rec, {**doc, "analysed": "whole record"}
-    if mode == "check":
-        raise AllanError(chk.explain())
     part = astill.still_part(rec, chk)
     return part, {**doc, "analysed": "longest still interval", "interval_s": list(chk.longest_still or ())}
 
@@ -244,32 +248,6 @@ def repair_line(a: Analysis) -> str | None:
     return f"timing: {what}; " + ", ".join(parts)
 
 
-def timing_warnings(a: Analysis) -> list[str]:
-    """Warnings about timing defects left unrepaired or a rate estimate that moved."""
-    t, r = a.timing, a.repair or {}
-    out: list[str] = []
-    if t is None:
-        return out
-    if r.get("action") == "none" and t.defects:
-        why = (
-            "--repair none"
-            if r.get("mode") == "none"
-            else f"the first {r.get('head_samples')} samples looked clean"
-        )
-        out.append(
-            f"timestamps: {', '.join(t.defects)} ({t.n_gaps} gaps, {t.n_duplicates} duplicates, "
-            f"{t.n_out_of_order} backward steps) not repaired ({why}); the estimator assumed uniform "
-            "sampling; use --repair resample"
-        )
-    ppm = r.get("rate_discrepancy_ppm") or 0.0
-    if math.isfinite(ppm) and abs(ppm) > 1000:
-        out.append(
-            f"the rate fitted on the first {r.get('head_samples')} samples differs from the whole "
-            f"record's by {ppm:+.0f} ppm (τ is off by that much): the clock changes rate"
-        )
-    return out
-
-
 def stage_fit(a: Analysis, terms: str) -> None:
     """Per axis: fit, compare with the measurement, and (``--terms auto``) add what is missing."""
     try:
@@ -288,30 +266,29 @@ def stage_fit(a: Analysis, terms: str) -> None:
 
 
 def stage_kalibr(a: Analysis) -> None:
-    """Kalibr values from the diagnosed per-axis models, and warnings that teach."""
+    """Kalibr values from the diagnosed per-axis models (their warnings are problems of
+    :func:`stage_quality`)."""
     a.kalibr = analysis.kalibr(a.axes, a.result)
-    a.warnings.extend(a.kalibr.pop("warnings", []))
-    a.warnings.extend(timing_warnings(a))
-    a.warnings.extend(source_warnings(a))
+    a.kalibr.pop("warnings", None)
 
 
-def source_warnings(a: Analysis) -> list[str]:
-    """What the reader left out, sorted or could not read (counted in ``source``)."""
-    src, out = a.source, []
-    if src.get("truncated"):
-        n = a.stamps["n"] if a.stamps else a.result.n_samples
-        out.append(f"file truncated ({src['truncated']}): analysed the {n} samples before that point")
-    if src.get("rows_out_of_order"):
-        out.append(
-            f"{_plural(src['rows_out_of_order'], 'backward time step')} in the file: "
-            "the rows were sorted by time"
-        )
-    if src.get("n_rows_without_accel"):
-        out.append(
-            f"{_plural(src['n_rows_without_accel'], 'sensor_combined row')} without a new accelerometer "
-            "sample left out"
-        )
-    return out
+def stage_quality(a: Analysis, notes: list[str]) -> None:
+    """The metrics and problems of the run (:func:`allanrs.analysis.quality.assess`); the
+    problems' sentences are also result.json's ``warnings``."""
+    a.quality = quality.assess(
+        a.result,
+        a.axes,
+        a.kalibr,
+        timing=a.timing,
+        repair=a.repair,
+        still=a.still,
+        source=a.source,
+        stamps=a.stamps,
+        notes=notes,
+    )
+    a.warnings = [p.message for p in a.quality.problems]
+
+
 
 
 # ---------------------------------------------------------------------------------------------
@@ -418,8 +395,8 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     line = drift_budget(a.axes)
     if line:
         print(line)
-    for w in a.warnings:
-        print(f"warning: {w}")
+    if a.quality is not None:
+        print(a.quality.summary())
     print("wrote " + ", ".join(str(p) for p in paths))
 
 
@@ -445,13 +422,33 @@ def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:
         with clock.stage("fit, compare, suggest, kalibr"):
             stage_fit(a, args.terms)
             stage_kalibr(a)
-    a.warnings.extend(caught)
-    with collected_warnings(a.warnings):
+    stage_quality(a, caught)
+    late: list[str] = []  # warnings while writing: after the files, so on stderr only
+    with collected_warnings(late):
         paths = write_outputs(a, Path(args.out), plot=not args.no_plot, clock=clock)
     with clock.stage("print summary"):
         print_summary(a, paths)
     if args.timings:
         print(clock.report())
+    return report_problems(a, late, strict=getattr(args, "strict", False))
+
+
+def report_problems(a: Analysis, late: list[str], *, strict: bool) -> int:
+    """One ``WARNING:`` line per problem on stderr, after the summary; the exit code: 0, or 1
+    with ``strict`` when there is any problem (the outputs are written and marked), with a last
+    line saying how many."""
+    sys.stdout.flush()
+    lines = [*(a.quality.warning_lines() if a.quality else []), *(f"WARNING: {w}" for w in late)]
+    for line in lines:
+        print(line, file=sys.stderr)
+    if strict and lines:
+        n = len(lines)
+        print(
+            f"allanrs-cli: --strict: {n} problem{'' if n == 1 else 's'} (the WARNING lines above); "
+            "the outputs are written and marked, exit code 1",
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 
@@ -485,8 +482,8 @@ def info(args: argparse.Namespace) -> int:
         print(f"{path}: {rec.source.get('format')} {rec.source.get('topic') or ''}".rstrip())
         print(f"  axes: {', '.join(rec.axes)}")
         print(f"  timing: {_fmt_stamps(aio.stamp_summary(rec.t_ns))}")
-        a = Analysis(result=None, source=rec.source)  # type: ignore[arg-type]
-        for w in [*source_warnings(a), *notes]:
+        src = [msg for _, msg in quality.source_messages(rec.source, rec.n)]
+        for w in [*src, *notes]:
             print(f"  warning: {w}")
         return 0
     cat = aio.catalog(path)
