@@ -148,7 +148,8 @@ def test_rows_out_of_order_are_sorted_and_counted(
     assert rec.source["rows_out_of_order"] == 3
     rc, text, err = run(capsys, "analyze", str(p), "--out", str(tmp_path / "o"), "-q", "--taus", "octave")
     assert rc == 0, err
-    assert "warning: 3 backward time steps in the file: the rows were sorted by time" in text
+    assert "WARNING: 3 backward time steps in the file: the rows were sorted by time\n" in err
+    assert "rows_sorted" in text
 
 
 def test_cli_csv_without_time_with_fs(capsys: pytest.CaptureFixture[str], tmp_path: Path, rows) -> None:
@@ -171,10 +172,11 @@ def test_truncated_mcap_with_allow_truncated(capsys: pytest.CaptureFixture[str],
     for extra in ([], ["--in-memory"]):
         out = tmp_path / f"o{len(extra)}"
         rc, text, err = run(capsys, "analyze", str(cut), "--allow-truncated", "--out", str(out), "-q", *extra)
-        assert rc == 0 and err == "", err
+        assert rc == 0, err
         assert f"cut.mcap /imu/data: 6 axes, {n_read} samples" in text
-        want = rf"^warning: file truncated \(.*\): analysed the {n_read} samples before"
-        assert re.search(want, text, re.M)
+        want = rf"^WARNING: file truncated \(.*\): analysed the {n_read} samples before"
+        assert re.search(want, err, re.M)
+        assert all(line.startswith("WARNING: ") for line in err.splitlines()), err
         doc = json.loads((out / "result.json").read_text())
         assert any("file truncated" in w for w in doc["warnings"])
 

@@ -6,7 +6,8 @@
   printed output; the prose between them must say so ("prints" or "the output of the block
   above"), and the text must equal what the block printed, exactly (no normalisation).
 * The first command block's ``allanrs-cli analyze --example`` (after its ``pip install .``) runs
-  as a subprocess, and its output must equal the block under "What `analyze --example` prints".
+  as a subprocess, and its stdout followed by its stderr (only WARNING lines, printed last) must
+  equal the block under "What `analyze --example` prints".
 
 The other command blocks are not run here: the test command is this suite itself, and the
 benchmark report takes about ten minutes (``benches/report.py``).
@@ -102,9 +103,11 @@ def test_the_first_command_and_its_output(tmp_path: Path) -> None:
         check=False,
     )
     assert p.returncode == 0, p.stderr
-    assert "Traceback" not in p.stderr and "arning" not in p.stderr, p.stderr
+    assert "Traceback" not in p.stderr, p.stderr
+    # stderr holds only the problems of the run, one WARNING line each, printed after stdout
+    assert all(line.startswith("WARNING: ") for line in p.stderr.splitlines()), p.stderr
     assert sorted(os.listdir(tmp_path)) == ["allan.csv", "allan.png", "imu.yaml", "result.json"]
-    assert p.stdout == shown.code
+    assert p.stdout + p.stderr == shown.code
 
 
 def test_the_checker_sees_a_wrong_output() -> None:

@@ -86,7 +86,7 @@ def test_g_and_deg_per_s_inputs_are_detected_and_declarable() -> None:
     ok = ar.io.still_check(fixed)
     assert ok.still and ok.accel_unit == "m/s^2" and not ok.gyro_looks_deg
     np.testing.assert_allclose(fixed.gyro, rec.gyro, rtol=1e-12)
-    with pytest.raises(ar.AllanError, match="--units"):
+    with pytest.raises(ar.AllanError, match="`units`: expected accel=<"):
         astill.parse_units("accel=furlong")
 
 

@@ -23,6 +23,7 @@ OPTION_OF = {
     "terms": "the noise terms",
     "result": "the curve",
     "repair": "--repair",
+    "units": "--units",
     "path": "FILE",
     "t": "the sample times",
     "data": "the samples",

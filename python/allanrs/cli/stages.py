@@ -78,13 +78,21 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             )
         # --still auto on a moving MCAP: read it into memory and cut the still interval
     with progress_bar(not args.quiet, "reading") as cb:
-        rec = aio.read(path, args.topic, time=args.time, columns=args.columns, fs=args.fs, progress=cb)
+        rec = aio.read(
+            path,
+            args.topic,
+            time=args.time,
+            columns=args.columns,
+            fs=args.fs,
+            progress=cb,
+            units=getattr(args, "units", None),
+        )
     check_truncated(args, rec.source, rec.n)
     if not math.isfinite(rec.fs):
         raise AllanError(
             f"{path}: all {rec.n} sample times are equal ({rec.t_ns[0]} ns); cannot determine the sample rate"
         )
-    rec, still = stage_still(rec, mode, getattr(args, "units", None))
+    rec, still = stage_still(rec, mode)
     with errors_located(path, rec.axes):
         a = stage_timing(rec)
         a.still = still
@@ -149,13 +157,11 @@ def still_verdict(chk: astill.StillCheck, mode: str, declared: Mapping[str, str]
     return doc
 
 
-def stage_still(
-    rec: aio.ImuRecording, mode: str, units: str | None
-) -> tuple[aio.ImuRecording, dict[str, Any] | None]:
-    """Declared units → SI, then the still check (docs/theory.md §11, :func:`still_verdict`):
-    ``check`` refuses a moving record, ``auto`` keeps its longest still interval, ``off`` skips."""
-    declared = astill.parse_units(units) if units else {}
-    rec = astill.apply_units(rec, declared)
+def stage_still(rec: aio.ImuRecording, mode: str) -> tuple[aio.ImuRecording, dict[str, Any] | None]:
+    """The still check of a recording read with its declared units (docs/theory.md §11,
+    :func:`still_verdict`): ``check`` refuses a moving record, ``auto`` keeps its longest still
+    interval, ``off`` skips."""
+    declared = {k: v["from"] for k, v in rec.source.get("unit_conversion", {}).items()}
     if mode == "off":
         return rec, None
     chk = astill.still_check(rec)

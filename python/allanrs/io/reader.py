@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +15,7 @@ from ..exceptions import AllanError
 from .files import check_recording_file, file_format
 from .mcap import TimeSource, read_mcap
 from .recording import ImuRecording
+from .still import apply_units, parse_units
 from .tabular import read_csv, read_npy
 from .ulog import read_ulog
 
@@ -27,6 +28,7 @@ def read(
     columns: str | Sequence[str] | None = None,
     fs: float | None = None,
     progress: ProgressCallback | None = None,
+    units: str | Mapping[str, str] | None = None,
 ) -> ImuRecording:
     """Read an IMU recording (format chosen by the file extension).
 
@@ -51,6 +53,11 @@ def read(
         file that has times.
     progress : callable, optional
         MCAP: ``progress(done_bytes, total_bytes)``.
+    units : str or mapping, optional
+        Units of the file's samples when not SI, as the command line's ``--units``:
+        ``"accel=g,gyro=deg/s"`` or ``{"accel": "g", "gyro": "deg/s"}`` (accel: m/s^2, g, mg;
+        gyro: rad/s, deg/s, mrad/s). The samples are converted to SI and the conversion is
+        recorded in ``source["unit_conversion"]``.
 
     Returns
     -------
@@ -84,6 +91,8 @@ def read(
     >>> rec = ar.io.read(p)
     >>> rec.n, round(rec.fs, 6), rec.samples.shape
     (1000, 100.0, (1000, 6))
+    >>> ar.io.read(p, units="gyro=deg/s").source["unit_conversion"]["gyro"]["from"]
+    'deg/s'
     """
     p = Path(path)
     if time not in ("header", "log"):
@@ -91,16 +100,19 @@ def read(
     fmt = file_format(p)
     if fs is not None:
         fs = positive("fs", fs, "a finite sample rate > 0 Hz")
+    declared = parse_units(units) if units else {}
     check_recording_file(p)
     if fmt in ("mcap", "ulog") and fs is not None:
         raise AllanError(f"{p}: `fs` is only for files without sample times; an {fmt} file has them")
     if fmt == "mcap":
-        return read_mcap(p, topic, time, progress)
-    if fmt == "ulog":
-        return read_ulog(p, topic)
-    if fmt == "csv":
-        return read_csv(p, columns, fs)
-    return read_npy(p, fs)
+        rec = read_mcap(p, topic, time, progress)
+    elif fmt == "ulog":
+        rec = read_ulog(p, topic)
+    elif fmt == "csv":
+        rec = read_csv(p, columns, fs)
+    else:
+        rec = read_npy(p, fs)
+    return apply_units(rec, declared)
 
 
 def stamp_summary(t_ns: npt.ArrayLike) -> dict[str, Any]:

@@ -9,6 +9,7 @@ the report.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -223,17 +224,26 @@ def accel_unit_error(chk: StillCheck, declared: bool) -> str | None:
     return None
 
 
-def parse_units(spec: str) -> dict[str, str]:
-    """``"accel=g,gyro=deg/s"`` → ``{"accel": "g", "gyro": "deg/s"}`` (checked)."""
+def parse_units(spec: str | Mapping[str, str]) -> dict[str, str]:
+    """Declared units, checked: ``"accel=g,gyro=deg/s"`` (the command line's ``--units``) or
+    ``{"accel": "g", "gyro": "deg/s"}`` → ``{"accel": "g", "gyro": "deg/s"}``.
+
+    >>> parse_units("accel=g, gyro=deg/s")
+    {'accel': 'g', 'gyro': 'deg/s'}
+    """
+    pairs = (
+        [p.partition("=")[::2] for p in filter(None, (p.strip() for p in spec.split(",")))]
+        if isinstance(spec, str)
+        else list(spec.items())
+    )
     out: dict[str, str] = {}
-    for part in filter(None, (p.strip() for p in spec.split(","))):
-        key, _, unit = part.partition("=")
-        key, unit = key.strip(), unit.strip()
+    for key, unit in pairs:
+        key, unit = str(key).strip(), str(unit).strip()
         table = {"accel": ACCEL_UNITS, "gyro": GYRO_UNITS}.get(key)
         if table is None or unit not in table:
             raise AllanError(
-                f"--units: expected accel=<{'|'.join(ACCEL_UNITS)}> and/or "
-                f"gyro=<{'|'.join(GYRO_UNITS)}>, got {part!r}"
+                f"`units`: expected accel=<{'|'.join(ACCEL_UNITS)}> and/or "
+                f"gyro=<{'|'.join(GYRO_UNITS)}>, got {f'{key}={unit}'!r}"
             )
         out[key] = unit
     return out
