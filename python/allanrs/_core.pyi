@@ -448,6 +448,7 @@ def mcap_stream_oadev(
     repair: str = "auto",
     head: int = 65536,
     sampling: str = "average",
+    window: tuple[int, int, int] | None = None,
 ) -> StreamOut: ...
 def repair_action(mode: str, has_defects: bool, time_base: str) -> str: ...
 def still_check(

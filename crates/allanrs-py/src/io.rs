@@ -10,7 +10,7 @@ use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
 use allan_core::io::mcap::{self, Catalog, Control, TimeSource};
-use allan_core::io::{StampStats, StreamOptions, stream_mcap_oadev};
+use allan_core::io::{SampleWindow, StampStats, StreamOptions, stream_mcap_oadev};
 use allan_core::timing::TimeBase;
 use allan_core::timing::repair::{
     RepairMode, RepairOptions, RepairStage, RepairSummary, decide_on,
@@ -227,8 +227,9 @@ fn repair_dict<'py>(py: Python<'py>, r: &RepairSummary) -> PyResult<Bound<'py, P
 
 /// Six-axis OADEV of an IMU topic in one streaming pass (samples never reach Python), with the
 /// timing check and repair of `allan_core::timing::repair` (`repair` = auto | none | resample).
+/// `window = (start_ns, end_ns, expected_samples)`: analyse only the samples in `[start, end)`.
 #[pyfunction]
-#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, confidence=None, progress=None, repair="auto", head=65536, sampling="average"))]
+#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, confidence=None, progress=None, repair="auto", head=65536, sampling="average", window=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn mcap_stream_oadev<'py>(
     py: Python<'py>,
@@ -243,6 +244,7 @@ pub fn mcap_stream_oadev<'py>(
     repair: &str,
     head: usize,
     sampling: &str,
+    window: Option<(i64, i64, usize)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut stage = RepairStage::new(RepairOptions {
         mode: repair.parse().map_err(PyAllanErr)?,
@@ -255,6 +257,11 @@ pub fn mcap_stream_oadev<'py>(
         time: time.parse().map_err(PyAllanErr)?,
         grid: convert::grid(Some(taus_name), n_taus, None)?,
         stop_ratio,
+        window: window.map(|(start_ns, end_ns, expected)| SampleWindow {
+            start_ns,
+            end_ns,
+            expected,
+        }),
     };
     let c = catalog(py, path)?;
     let ctl = Control::default();

@@ -67,16 +67,16 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         res = aio.stream_result(out, path, early.kwargs)
         check_truncated(args, res.extra["source"], res.extra["stamps"]["n"])
         still = None if mode == "off" else still_verdict(stream_check(out), mode, {})
-        if still is None or still["still"] or mode != "auto":
-            return Analysis(
-                result=res,
-                source=res.extra["source"],
-                stamps=res.extra["stamps"],
-                timing=res.timing,
-                repair=res.extra["repair"],
-                still=None if still is None else {**still, "analysed": "whole record"},
-            )
-        # --still auto on a moving MCAP: read it into memory and cut the still interval
+        if still is not None and not still["still"]:  # --still auto on a moving record
+            res, still = stream_still_part(args, out, early.kwargs, still)
+        return Analysis(
+            result=res,
+            source=res.extra["source"],
+            stamps=res.extra["stamps"],
+            timing=res.timing,
+            repair=res.extra["repair"],
+            still=None if still is None else {"analysed": "whole record", **still},
+        )
     with progress_bar(not args.quiet, "reading") as cb:
         rec = aio.read(
             path,
@@ -155,6 +155,32 @@ def still_verdict(chk: astill.StillCheck, mode: str, declared: Mapping[str, str]
     if not chk.still and mode == "check":
         raise AllanError(chk.explain())
     return doc
+
+
+def stream_still_part(
+    args: argparse.Namespace, out: StreamOut, kwargs: dict[str, Any], still: dict[str, Any]
+) -> tuple[AllanResult, dict[str, Any]]:
+    """The ADEV of the longest still interval of a moving MCAP record, in a second streaming pass.
+
+    The interval is known only once the first pass has seen the whole record, and that pass
+    keeps no samples (its memory does not grow with the record), so its estimator cannot be
+    rerun on a part of them: a reread of the file is the only bounded-memory way. The second
+    pass keeps only the samples inside the interval (times relative to the first sample, as
+    the still check reports them) and repairs and analyses them as a file holding nothing else.
+    """
+    if still["longest_still"] is None:
+        raise AllanError("the IMU never stays still long enough: no still interval to analyse")
+    lo, hi = still["longest_still"]
+    t0 = int(out["stamps"]["first_ns"])
+    rate = out["stamps"].get("mean_rate_hz") or 0.0
+    window = (t0 + round(lo * 1e9), t0 + round(hi * 1e9), max(int((hi - lo) * rate), 1))
+    kw = {**kwargs, "window": window}
+    path = Path(args.file)
+    with errors_located(path, IMU_AXES), progress_bar(not args.quiet, "reading the still interval") as cb:
+        part = _core.mcap_stream_oadev(str(path), progress=cb, **kw)
+    res = aio.stream_result(part, path, kw)
+    res.extra["source"]["still_interval"] = [lo, hi]
+    return res, {**still, "analysed": "longest still interval", "interval_s": [lo, hi]}
 
 
 def stage_still(rec: aio.ImuRecording, mode: str) -> tuple[aio.ImuRecording, dict[str, Any] | None]:

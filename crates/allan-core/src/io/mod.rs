@@ -102,6 +102,42 @@ pub struct StreamOptions {
     pub grid: TauGrid,
     /// Stop rule `m ≤ L/stop_ratio`.
     pub stop_ratio: f64,
+    /// Only the samples with `start ≤ t < end` (ns, in the chosen time source) are analysed, as
+    /// if the file held nothing else; `None`: every sample.
+    pub window: Option<SampleWindow>,
+}
+
+/// A time interval of a recording to analyse on its own (the still interval of a record that
+/// moved): `[start_ns, end_ns)`, and the number of samples it is expected to hold, which sizes
+/// the τ grid as the message count does for a whole topic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SampleWindow {
+    /// First time kept, ns.
+    pub start_ns: i64,
+    /// First time no longer kept, ns.
+    pub end_ns: i64,
+    /// Samples expected in the window (sizes the τ grid).
+    pub expected: usize,
+}
+
+impl SampleWindow {
+    /// Keep the rows of `b` inside the window (in place, order kept).
+    fn keep(&self, b: &mut ImuBatch) {
+        let inside = |t: i64| t >= self.start_ns && t < self.end_ns;
+        if b.t_ns.iter().all(|&t| inside(t)) {
+            return;
+        }
+        let mut k = 0;
+        for i in 0..b.t_ns.len() {
+            if inside(b.t_ns[i]) {
+                b.t_ns[k] = b.t_ns[i];
+                b.rows[k] = b.rows[i];
+                k += 1;
+            }
+        }
+        b.t_ns.truncate(k);
+        b.rows.truncate(k);
+    }
 }
 
 /// Read the IMU topic of an MCAP file and compute its six-axis OADEV in one bounded-memory pass.
@@ -125,6 +161,7 @@ pub fn stream_mcap_oadev(
     // is bounded by what the file can hold (>= 16 bytes per compressed Imu message record).
     let claimed = mcap::message_count(cat, &ids).min(cat.file_bytes / 16);
     let expected = usize::try_from(claimed).unwrap_or(usize::MAX);
+    let expected = opts.window.map_or(expected, |w| w.expected.min(expected));
     if matches!(opts.grid, TauGrid::Explicit(_)) {
         return Err(crate::AllanError::InvalidParameter {
             name: "taus",
@@ -150,6 +187,12 @@ pub fn stream_mcap_oadev(
         Ok(())
     };
     let pass = mcap::stream_imu(cat, &ids, &topic, opts.time, ctl, &mut |mut b| {
+        if let Some(w) = &opts.window {
+            w.keep(&mut b);
+            if b.is_empty() {
+                return Ok(());
+            }
+        }
         stats.extend(&b.t_ns);
         still.push(&b.t_ns, &b.rows);
         stage.process(&mut b)?;
