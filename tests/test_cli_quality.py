@@ -65,7 +65,9 @@ def clean_csv(path: Path) -> Path:
     x += [0.003, -0.002, 0.001, 0.1, -0.2, G0]
     t = np.arange(n) * 10_000_000
     cols = np.column_stack([t, x])
-    np.savetxt(path, cols, delimiter=",", header="t_ns,gx,gy,gz,ax,ay,az", comments="", fmt=["%d"] + ["%.9g"] * 6)
+    np.savetxt(
+        path, cols, delimiter=",", header="t_ns,gx,gy,gz,ax,ay,az", comments="", fmt=["%d"] + ["%.9g"] * 6
+    )
     return path
 
 
@@ -82,7 +84,14 @@ def test_a_clean_record_has_no_problem_and_passes_strict(
     # metrics are written when all is well: 60000 exact stamps, nothing filled, no gap, still
     assert m["samples"]["rows"] == 60_000 and m["samples"]["filled"] == 0
     assert m["samples"]["filled_fraction"] == 0.0 and m["samples"]["resampled"] is False
-    assert m["gaps"] == {"count": 0, "longest_s": 0.0, "missing_time_s": 0.0, "split": 0, "filled": 0, "segments": 1}
+    assert m["gaps"] == {
+        "count": 0,
+        "longest_s": 0.0,
+        "missing_time_s": 0.0,
+        "split": 0,
+        "filled": 0,
+        "segments": 1,
+    }
     assert m["still"]["verdict"] == "still" and m["still"]["moving_intervals"] == 0
     assert set(m["axes"]) == {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"}
     assert all(v["consistent"] and not v["K_upper_bound"] for v in m["axes"].values())
@@ -95,7 +104,9 @@ def test_a_clean_record_has_no_problem_and_passes_strict(
 # a real PX4 SITL ULog: a quarter of its grid rows filled
 
 
-def test_sitl_ulog_with_a_quarter_of_its_rows_filled(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_sitl_ulog_with_a_quarter_of_its_rows_filled(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     p = shared_path("data", "pyulog", "sample_logging_tagged_and_default_params.ulg")
     pyulog = pytest.importorskip("pyulog")
     ts = pyulog.ULog(str(p), ["sensor_combined"]).get_dataset("sensor_combined").data["timestamp"]
@@ -133,7 +144,16 @@ def test_adis16405_inconsistent_axes_are_marked_everywhere(
 ) -> None:
     p = shared_path("data", "adis16405_smac", "adis16405_imu2.csv.gz")
     # README: gyro x, y, z in deg/s then accel x, y, z in g, 100 Hz, no timestamps
-    argv = ["analyze", str(p), "--fs", "100", "--columns", "none,0,1,2,3,4,5", "--units", "accel=g,gyro=deg/s"]
+    argv = [
+        "analyze",
+        str(p),
+        "--fs",
+        "100",
+        "--columns",
+        "none,0,1,2,3,4,5",
+        "--units",
+        "accel=g,gyro=deg/s",
+    ]
     o = tmp_path / "o"
     rc, out, err = run(capsys, *argv, "-q", "--no-plot", "--strict", "--out", str(o))
     assert rc == 1
@@ -152,7 +172,9 @@ def test_adis16405_inconsistent_axes_are_marked_everywhere(
     # the METHOD line says per axis what became of flicker, as the per-axis lines do
     method = next(ln for ln in yaml.splitlines() if ln.startswith("# METHOD: "))
     dropped = re.findall(r"^#   (\w+) .*\(flicker not supported, ", yaml, re.M)
-    said = re.search(r"dropped as not supported by the data \(N, K from the refit without it\) on ([\w, ]+)", method)
+    said = re.search(
+        r"dropped as not supported by the data \(N, K from the refit without it\) on ([\w, ]+)", method
+    )
     assert (said.group(1).split(", ") if said else []) == dropped
     assert "without a flicker term the data do not support" not in yaml
     kept = [ax for ax, v in doc["kalibr"]["axes"].items() if v["flicker"] == "kept"]
@@ -184,7 +206,9 @@ def test_still_auto_streams_the_still_interval_as_the_in_memory_path_cuts_it(
     runs = {}
     for mode in ([], ["--in-memory"]):
         o = tmp_path / f"o{len(mode)}"
-        rc, out, err = run(capsys, "analyze", str(f), "-q", "--no-plot", "--still", "auto", "--out", str(o), *mode)
+        rc, out, err = run(
+            capsys, "analyze", str(f), "-q", "--no-plot", "--still", "auto", "--out", str(o), *mode
+        )
         assert rc == 0, err
         runs[len(mode)] = (outputs(o)[0], out, err)
     (s, s_out, s_err), (m, m_out, m_err) = runs[0], runs[1]
@@ -208,7 +232,18 @@ def test_unit_warning_and_truncation_come_the_same_way_on_both_paths(
     f = push_bag(tmp_path, gravity=False)  # gravity removed by the driver: |g| ≈ 0
     errs = []
     for mode in ([], ["--in-memory"]):
-        rc, _, err = run(capsys, "analyze", str(f), "-q", "--no-plot", "--still", "auto", "--out", str(tmp_path / f"u{len(mode)}"), *mode)
+        rc, _, err = run(
+            capsys,
+            "analyze",
+            str(f),
+            "-q",
+            "--no-plot",
+            "--still",
+            "auto",
+            "--out",
+            str(tmp_path / f"u{len(mode)}"),
+            *mode,
+        )
         assert rc == 0, err
         errs.append(err)
     assert errs[0] == errs[1]
@@ -217,7 +252,9 @@ def test_unit_warning_and_truncation_come_the_same_way_on_both_paths(
     cut = mf.truncate(push_bag(tmp_path), tmp_path / "cut.mcap", 0.6)
     msgs = []
     for mode in ([], ["--in-memory"]):
-        rc, _, err = run(capsys, "analyze", str(cut), "-q", "--no-plot", "--out", str(tmp_path / f"t{len(mode)}"), *mode)
+        rc, _, err = run(
+            capsys, "analyze", str(cut), "-q", "--no-plot", "--out", str(tmp_path / f"t{len(mode)}"), *mode
+        )
         assert rc == 1
         msgs.append(err)
     # the truncation is found before the motion (the still check would refuse the record too)

@@ -158,9 +158,11 @@ def flicker_sentence(per_axis: dict[str, dict[str, Any]]) -> str:
     """What was done with the flicker term on each axis, in one clause (Kalibr has no flicker
     term; :func:`kalibr_model`).
 
-    >>> flicker_sentence({"gyro_x": {"flicker": "dropped"}, "gyro_y": {"flicker": "kept"},
-    ...                   "gyro_z": {"flicker": "dropped"}})
-    'flicker (Kalibr has none) dropped as not supported by the data (N, K from the refit without it) on gyro_x, gyro_z; kept as supported by the data on gyro_y'
+    >>> use = {"x": {"flicker": "dropped"}, "y": {"flicker": "kept"}, "z": {"flicker": "dropped"}}
+    >>> for part in flicker_sentence(use).split("; "):
+    ...     print(part)
+    flicker (Kalibr has none) dropped as not supported by the data (N, K from the refit without it) on x, z
+    kept as supported by the data on y
     """
     groups: dict[str, list[str]] = {}
     for ax, v in per_axis.items():

@@ -10,11 +10,11 @@ a code, the axes it concerns and one sentence saying what was done about it; the
 writes them into every output (``result.json``'s ``quality`` block, ``imu.yaml``'s header, the
 summary, one ``WARNING:`` line each on stderr) and fails on any of them with ``--strict``.
 
->>> p = Problem("k_upper_bound", ("gyro_z",), "K not resolved on gyro_z: the value used is its 1σ upper bound")
+>>> p = Problem("k_upper_bound", ("gyro_z",), "K not resolved on gyro_z: its 1σ upper bound is used")
 >>> p
-Problem(k_upper_bound [gyro_z]: K not resolved on gyro_z: the value used is its 1σ upper bound)
+Problem(k_upper_bound [gyro_z]: K not resolved on gyro_z: its 1σ upper bound is used)
 >>> Quality({}, (p,)).warning_lines()
-['WARNING: K not resolved on gyro_z: the value used is its 1σ upper bound']
+['WARNING: K not resolved on gyro_z: its 1σ upper bound is used']
 """
 
 from __future__ import annotations
@@ -154,7 +154,7 @@ def _timing(
     rep = t.repair
     action = r.get("action", "none")
     rows = int(rep.n_out) if rep is not None else int(result.n_samples)
-    filled = int(round(rep.filled_time_s * result.fs)) if rep is not None else 0
+    filled = round(rep.filled_time_s * result.fs) if rep is not None else 0
     frac = filled / rows if rows else 0.0
     metrics["samples"] = {
         "rows": rows,
@@ -281,7 +281,10 @@ def source_messages(src: Mapping[str, Any], n_samples: int) -> list[tuple[str, s
     out = []
     if src.get("truncated"):
         out.append(
-            ("truncated", f"file truncated ({src['truncated']}): analysed the {n_samples} samples before that point")
+            (
+                "truncated",
+                f"file truncated ({src['truncated']}): analysed the {n_samples} samples before that point",
+            )
         )
     if src.get("rows_out_of_order"):
         out.append(
@@ -319,19 +322,23 @@ def _models(
             "K_upper_bound": bool(k.get("K_upper_bound", False)),
             "flicker": k.get("flicker"),
             "not_resolved": [lo.term for lo in a.left_out],
-            "skipped_points": {key[2:]: int(s.get(key, 0)) for key in ("n_nonfinite", "n_outside", "n_low_edf")},
+            "skipped_points": {
+                key[2:]: int(s.get(key, 0)) for key in ("n_nonfinite", "n_outside", "n_low_edf")
+            },
         }
     metrics["axes"] = by_axis
     out = []
     bad = [a for a in axes if not a.final_comparison.consistent]
     if bad:
-        each = ", ".join(f"{a.axis} ({'+'.join(a.final.terms)}, p = {a.final_comparison.p_value:.2g})" for a in bad)
+        each = ", ".join(
+            f"{a.axis} ({'+'.join(a.final.terms)}, p = {a.final_comparison.p_value:.2g})" for a in bad
+        )
         out.append(
             Problem(
                 "inconsistent",
                 tuple(a.axis for a in bad),
-                f"the final noise model does not describe the measured curve within its uncertainty on {each}: "
-                "its N and K are written as fitted, and the misfit per τ is in result.json",
+                "the final noise model does not describe the measured curve within its uncertainty "
+                f"on {each}: its N and K are written as fitted, and the misfit per τ is in result.json",
             )
         )
     nan = [a for a in axes if a.final_comparison.stats.get("n_nonfinite", 0)]

@@ -321,8 +321,6 @@ def stage_quality(a: Analysis, notes: list[str]) -> None:
     a.warnings = [p.message for p in a.quality.problems]
 
 
-
-
 # ---------------------------------------------------------------------------------------------
 # outputs
 

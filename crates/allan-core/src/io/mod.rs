@@ -284,3 +284,37 @@ fn keep_stop_rule(mut o: Oadev, stop_ratio: f64) -> Result<Oadev> {
     o.alpha.iter_mut().for_each(|a| a.truncate(keep));
     Ok(o)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_window_keeps_exactly_the_rows_inside_it_in_order() {
+        // times out of order within the batch, as a chunk may hold them before sorting
+        let t = [5, 1, 3, 7, 2, 6, 4, 0];
+        let mut b = ImuBatch {
+            t_ns: t.to_vec(),
+            rows: t.iter().map(|&x| [x as f64; 6]).collect(),
+        };
+        let w = SampleWindow {
+            start_ns: 2,
+            end_ns: 6,
+            expected: 4,
+        };
+        w.keep(&mut b);
+        assert_eq!(b.t_ns, vec![5, 3, 2, 4]);
+        assert!(
+            b.rows
+                .iter()
+                .zip(&b.t_ns)
+                .all(|(r, &x)| r.iter().all(|&v| v == x as f64))
+        );
+        let mut all = ImuBatch {
+            t_ns: vec![2, 3],
+            rows: vec![[1.0; 6], [2.0; 6]],
+        };
+        w.keep(&mut all);
+        assert_eq!((all.t_ns, all.rows), (vec![2, 3], vec![[1.0; 6], [2.0; 6]]));
+    }
+}

@@ -67,7 +67,7 @@ pub struct StillAccumulator {
     t_max: i64,
     n: u64,
     pub(super) window_ns: f64,
-    windows: Vec<WindowStats>,
+    pub(super) windows: Vec<WindowStats>,
     fixed: bool,
     head: Vec<(i64, [f64; 6])>,
 }
@@ -123,7 +123,7 @@ impl StillAccumulator {
     }
 
     /// Window length from the head's rate: `max(window_s, min_window_samples / fs)`.
-    fn fix_window(&mut self) {
+    pub(super) fn fix_window(&mut self) {
         let span = (self.t_max - self.t_min) as f64 * 1e-9;
         let fs = if span > 0.0 {
             (self.n - 1) as f64 / span
