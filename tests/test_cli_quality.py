@@ -80,7 +80,9 @@ def test_a_clean_record_has_no_problem_and_passes_strict(
     assert err == ""
     doc, yaml = outputs(tmp_path / "o")
     check_marked(doc, yaml, err, 0)
+    assert set(doc["quality"]) == {"ok", "n_problems", "problems", "metrics"}
     m = doc["quality"]["metrics"]
+    assert set(m) == {"samples", "gaps", "still", "reader", "axes"}
     # metrics are written when all is well: 60000 exact stamps, nothing filled, no gap, still
     assert m["samples"]["rows"] == 60_000 and m["samples"]["filled"] == 0
     assert m["samples"]["filled_fraction"] == 0.0 and m["samples"]["resampled"] is False

@@ -307,17 +307,8 @@ def stage_kalibr(a: Analysis) -> None:
 def stage_quality(a: Analysis, notes: list[str]) -> None:
     """The metrics and problems of the run (:func:`allanrs.analysis.quality.assess`); the
     problems' sentences are also result.json's ``warnings``."""
-    a.quality = quality.assess(
-        a.result,
-        a.axes,
-        a.kalibr,
-        timing=a.timing,
-        repair=a.repair,
-        still=a.still,
-        source=a.source,
-        stamps=a.stamps,
-        notes=notes,
-    )
+    found = {k: getattr(a, k) for k in ("timing", "repair", "still", "source", "stamps")}
+    a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, **found)
     a.warnings = [p.message for p in a.quality.problems]
 
 

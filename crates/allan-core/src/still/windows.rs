@@ -78,13 +78,12 @@ const HEAD_ROWS: usize = 4096;
 impl StillAccumulator {
     /// A new accumulator. Missing sensors' columns are ignored (pass anything, e.g. NaN).
     pub fn new(opts: StillOptions, has_gyro: bool, has_accel: bool) -> Result<Self> {
-        if !(opts.window_s.is_finite() && opts.window_s > 0.0) {
+        let w = opts.window_s;
+        if !(w.is_finite() && w > 0.0) {
+            let message = format!("must be a finite window length > 0 s, got {w}");
             return Err(AllanError::InvalidParameter {
                 name: "window_s",
-                message: format!(
-                    "must be a finite window length > 0 s, got {}",
-                    opts.window_s
-                ),
+                message,
             });
         }
         Ok(Self {
