@@ -204,7 +204,8 @@ def test_cli_repair_line_streaming_and_in_memory_agree(capsys, jit_file, tmp_pat
     rc, out, err = run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--repair", "none")
     assert rc == 0, err
     assert "timing (--repair none): samples used as they are" in out
-    assert "not repaired (--repair none)" in out
+    assert "timing_unrepaired" in out
+    assert re.search(r"^WARNING: timestamps: .* not repaired \(--repair none\)", err, re.M)
 
 
 def test_cli_clean_file_says_not_resampled(capsys, tmp_path: Path) -> None:
