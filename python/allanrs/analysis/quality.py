@@ -322,6 +322,7 @@ def _models(
             "K_upper_bound": bool(k.get("K_upper_bound", False)),
             "flicker": k.get("flicker"),
             "not_resolved": [lo.term for lo in a.left_out],
+            "tau_range": None if a.tau_range is None else list(a.tau_range),
             "skipped_points": {
                 key[2:]: int(s.get(key, 0)) for key in ("n_nonfinite", "n_outside", "n_low_edf")
             },

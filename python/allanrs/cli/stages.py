@@ -444,10 +444,10 @@ def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:
             stage_fit(a, args.terms)
             stage_kalibr(a)
     stage_quality(a, caught)
-    late: list[str] = []  # warnings while writing: after the files, so on stderr only
+    late: list[str] = []  # warnings while writing or printing: after the files, so on stderr only
     with collected_warnings(late):
         paths = write_outputs(a, Path(args.out), plot=not args.no_plot, clock=clock)
-    with clock.stage("print summary"):
+    with clock.stage("print summary"), collected_warnings(late):
         print_summary(a, paths)
     if args.timings:
         print(clock.report())
