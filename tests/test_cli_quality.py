@@ -137,6 +137,24 @@ def test_sitl_ulog_with_a_quarter_of_its_rows_filled(
     assert (tmp_path / "s" / "imu.yaml").read_text() == yaml
 
 
+def test_filled_rows_lower_the_white_noise_avar_by_their_fraction() -> None:
+    """What the ``filled`` sentence says, measured: unit white noise on the SITL log's own
+    stamps (665 of 2693 grid rows filled), repaired on index time as the CLI does."""
+    p = shared_path("data", "pyulog", "sample_logging_tagged_and_default_params.ulg")
+    pyulog = pytest.importorskip("pyulog")
+    ts = pyulog.ULog(str(p), ["sensor_combined"]).get_dataset("sensor_combined").data["timestamp"]
+    rng = np.random.default_rng(0)
+    taus = np.array([0.004, 0.008, 0.04])
+    avar = []
+    for _ in range(40):
+        x = rng.standard_normal((ts.size, 1))
+        res = ar.adev(x, t=ts.astype(np.int64), unit="us", time_base="index", taus=taus)
+        avar.append(res.adev_2d[:, 0] ** 2 * res.m)  # unit white noise: AVAR(m) = 1/m without filling
+    assert res.timing.repair.gaps_filled == 665 and res.n_samples == 2693
+    # 40 seeds x ~2700 terms: the mean is known to about 1 %
+    np.testing.assert_allclose(np.mean(avar, axis=0), 1 - 665 / 2693, rtol=0.04)
+
+
 # ---------------------------------------------------------------------------------------------
 # real ADIS16405 recordings: final models inconsistent on some axes
 

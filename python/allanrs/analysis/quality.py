@@ -30,8 +30,8 @@ from .pipeline import AxisAnalysis
 
 #: Rows filled across short gaps above this fraction of the grid are a problem. A filled row
 #: carries the local mean rate, not measured noise, so a fraction f of filled rows lowers the
-#: AVAR at the shortest τ by about f: 1 % (0.5 % in ADEV) is well inside the χ² interval of any
-#: point, 25 % is not.
+#: white-noise AVAR by about f (tests/test_cli_quality.py measures it on a real ULog's stamps):
+#: 1 % (0.5 % in ADEV) is well inside the χ² interval of any point, 25 % is not.
 FILLED_LIMIT = 0.01
 
 
@@ -183,7 +183,7 @@ def _timing(
                 f"{filled} of {rows} rows ({100 * frac:.3g} %) were filled across "
                 f"{_plural(rep.gaps_filled, 'short gap')} (longest {1e3 * t.longest_gap_s:.4g} ms) "
                 f"with the local mean rate on every axis ({_axes_text(names)}): they carry no measured "
-                f"noise, so the ADEV at the shortest τ is low by about {100 * frac:.2g} % in variance",
+                f"noise, so the white-noise AVAR (and N²) is low by about {100 * frac:.2g} %",
             )
         )
     if split:
