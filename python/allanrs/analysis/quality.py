@@ -140,7 +140,7 @@ def assess(
     problems += _still(still, names, metrics)
     problems += _source(src, stamps, result, names, metrics)
     problems += _models(axes, kalibr, result, metrics)
-    problems += [Problem("note", names, n) for n in notes]
+    problems += [Problem("note", (), n) for n in notes]  # a library warning names no axis
     return Quality(metrics, tuple(problems))
 
 
