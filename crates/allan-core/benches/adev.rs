@@ -4,6 +4,8 @@
 //!
 //! `cargo bench -p allan-core --bench adev` (see `benches/README.md`).
 
+mod common;
+
 use std::cell::Cell;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -121,11 +123,7 @@ fn baseline(c: &mut Criterion) -> (Option<f64>, usize) {
 }
 
 fn main() {
-    let mut c = Criterion::default()
-        .sample_size(10)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(2))
-        .configure_from_args();
+    let mut c = common::criterion(Duration::from_secs(2));
     over_n(&mut c);
     over_taus(&mut c);
     let (ratio, taus) = baseline(&mut c);

@@ -4,6 +4,8 @@
 //!
 //! `cargo bench -p allan-core --bench fit` (see `benches/README.md`).
 
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -52,11 +54,5 @@ fn fits(c: &mut Criterion) {
 }
 
 fn main() {
-    let mut c = Criterion::default()
-        .sample_size(10)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(3))
-        .configure_from_args();
-    fits(&mut c);
-    c.final_summary();
+    common::run(Duration::from_secs(3), &[fits]);
 }

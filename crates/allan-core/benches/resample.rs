@@ -5,6 +5,8 @@
 //!
 //! `cargo bench -p allan-core --bench resample` (see `benches/README.md`).
 
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -56,11 +58,5 @@ fn bench(c: &mut Criterion) {
 }
 
 fn main() {
-    let mut c = Criterion::default()
-        .sample_size(10)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(3))
-        .configure_from_args();
-    bench(&mut c);
-    c.final_summary();
+    common::run(Duration::from_secs(3), &[bench]);
 }

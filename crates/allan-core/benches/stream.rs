@@ -3,6 +3,8 @@
 //!
 //! `cargo bench -p allan-core --bench stream` (see `benches/README.md`).
 
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -46,11 +48,5 @@ fn push(c: &mut Criterion) {
 }
 
 fn main() {
-    let mut c = Criterion::default()
-        .sample_size(10)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(5))
-        .configure_from_args();
-    push(&mut c);
-    c.final_summary();
+    common::run(Duration::from_secs(5), &[push]);
 }
