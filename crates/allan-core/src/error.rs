@@ -109,3 +109,16 @@ pub enum AllanError {
 
 /// Result alias used throughout allan-core.
 pub type Result<T> = std::result::Result<T, AllanError>;
+
+/// Fail with `NonFinite` when a non-finite value was seen: `count` of them, the first at
+/// `first = Some((sample index, axis))`; `Ok` when `first` is None.
+pub(crate) fn found_non_finite(count: usize, first: Option<(usize, usize)>) -> Result<()> {
+    match first {
+        Some((first_index, axis)) => Err(AllanError::NonFinite {
+            count,
+            first_index,
+            axis,
+        }),
+        None => Ok(()),
+    }
+}

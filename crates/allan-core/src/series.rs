@@ -3,7 +3,7 @@
 //! An `(N, k)` array in C order stores axis `j` at `data[j + i*k]`; in Fortran order at
 //! `data[j*N + i]`. [`Series`] covers both without copying, for `f32` and `f64` samples.
 
-use crate::error::{AllanError, Result};
+use crate::error::{AllanError, Result, found_non_finite};
 
 /// A sample type the kernels read (converted to `f64` on load; accumulation is always `f64`).
 pub trait Sample: Copy + Send + Sync + Into<f64> {}
@@ -194,14 +194,7 @@ pub fn check_finite_record<T: Sample>(records: &[&[Series<'_, T>]]) -> Result<()
         }
         offset += axes.first().map_or(0, Series::len);
     }
-    match first {
-        Some((first_index, axis)) => Err(AllanError::NonFinite {
-            count,
-            first_index,
-            axis,
-        }),
-        None => Ok(()),
-    }
+    found_non_finite(count, first)
 }
 
 /// [`check_finite_record`] of one unbroken record.
@@ -215,6 +208,7 @@ pub fn check_finite_axes<T: Sample>(axes: &[Series<'_, T>]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_util::non_finite;
 
     /// 11 non-finite values planted at known places of a 6-axis C-order record.
     fn planted() -> (Vec<f64>, usize) {
@@ -235,14 +229,7 @@ mod tests {
             .map(|j| Series::strided(&y, j, k, 6000).unwrap())
             .collect();
         let e = check_finite_axes(&axes).unwrap_err();
-        assert_eq!(
-            e,
-            AllanError::NonFinite {
-                count: 12,
-                first_index: 1234,
-                axis: 2
-            }
-        );
+        assert_eq!(e, non_finite(12, 1234, 2));
     }
 
     #[test]
@@ -254,14 +241,7 @@ mod tests {
         let s1 = [Series::contiguous(&b), Series::contiguous(&c)];
         let e = check_finite_record(&[&s0[..], &s1[..]]).unwrap_err();
         // segment 1 starts at sample 3: b's NaN at 1 -> sample 4 (axis 0), c's inf at 0 -> sample 3 (axis 1)
-        assert_eq!(
-            e,
-            AllanError::NonFinite {
-                count: 3,
-                first_index: 3,
-                axis: 1
-            }
-        );
+        assert_eq!(e, non_finite(3, 3, 1));
         assert!(check_finite_axes(&s0).is_ok());
     }
 }

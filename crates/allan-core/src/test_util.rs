@@ -10,6 +10,7 @@
 //!   (`s ← 6364136223846793005·s + 1442695040888963407`), top 53 bits as a uniform in [0, 1);
 //! * [`rng`] / [`white`] — `ChaCha8Rng::seed_from_u64` and standard normal samples from it.
 
+use crate::error::AllanError;
 use crate::model::{Term, TermKind};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -59,4 +60,13 @@ pub(crate) fn white(n: usize, seed: u64) -> Vec<f64> {
 /// A model term from its three fields.
 pub(crate) fn term(kind: TermKind, value: f64, theta: f64) -> Term {
     Term { kind, value, theta }
+}
+
+/// The `NonFinite` error of `count` values, the first at sample `first_index` of `axis`.
+pub(crate) fn non_finite(count: usize, first_index: usize, axis: usize) -> AllanError {
+    AllanError::NonFinite {
+        count,
+        first_index,
+        axis,
+    }
 }

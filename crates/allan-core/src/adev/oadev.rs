@@ -351,7 +351,7 @@ fn pairwise(v: &[f64]) -> f64 {
 mod tests {
     use super::*;
     use crate::reference;
-    use crate::test_util::rel;
+    use crate::test_util::{non_finite, rel};
     use proptest::prelude::*;
 
     #[test]
@@ -371,15 +371,7 @@ mod tests {
                 ..Options::default()
             };
             let e = oadev(&axes, 100.0, &opts).unwrap_err();
-            assert_eq!(
-                e,
-                AllanError::NonFinite {
-                    count: 11,
-                    first_index: 1234,
-                    axis: 2
-                },
-                "{kind:?}"
-            );
+            assert_eq!(e, non_finite(11, 1234, 2), "{kind:?}");
         }
     }
 

@@ -136,7 +136,7 @@ mod tests {
     use super::*;
     use crate::grid::{Convention, TauGrid};
     use crate::reference;
-    use crate::test_util::Lcg;
+    use crate::test_util::{Lcg, non_finite};
 
     fn data(n: usize, seed: u64) -> Vec<f64> {
         let mut lcg = Lcg::new(seed);
@@ -160,14 +160,7 @@ mod tests {
             ..Options::default()
         };
         let e = oadev_segments(&segs, 10.0, &opts).unwrap_err();
-        assert_eq!(
-            e,
-            AllanError::NonFinite {
-                count: 3,
-                first_index: 405,
-                axis: 1
-            }
-        );
+        assert_eq!(e, non_finite(3, 405, 1));
     }
 
     #[test]

@@ -189,23 +189,23 @@ fn nnls_columns(cols: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
 }
 
 impl Problem<'_> {
+    /// The columns of candidates `sel` divided by the scale `s` of each row.
+    fn weighted_columns(&self, sel: &[usize], s: &[f64]) -> Vec<Vec<f64>> {
+        sel.iter()
+            .map(|&j| {
+                let column = &self.cands[j].column;
+                column.iter().zip(s).map(|(c, s)| c / s).collect()
+            })
+            .collect()
+    }
+
     /// χ² and amplitudes² of the joint fit of candidates `sel` with weights `1/s`.
     fn chi2(&self, sel: &[usize]) -> (f64, Vec<f64>) {
         let b: Vec<f64> = self.y.iter().zip(&self.s).map(|(y, s)| y / s).collect();
         if sel.is_empty() {
             return (b.iter().map(|v| v * v).sum(), Vec::new());
         }
-        let cols: Vec<Vec<f64>> = sel
-            .iter()
-            .map(|&j| {
-                self.cands[j]
-                    .column
-                    .iter()
-                    .zip(&self.s)
-                    .map(|(c, s)| c / s)
-                    .collect()
-            })
-            .collect();
+        let cols = self.weighted_columns(sel, &self.s);
         let x = nnls_columns(&cols, &b);
         let chi = (0..b.len())
             .map(|i| {
@@ -247,17 +247,7 @@ impl Problem<'_> {
                         2.0 * (sy * v / self.nu).sqrt() + v * 2.0 / self.nu + fl;
                 }
             }
-            let cols: Vec<Vec<f64>> = sel
-                .iter()
-                .map(|&j| {
-                    self.cands[j]
-                        .column
-                        .iter()
-                        .zip(&s)
-                        .map(|(c, s)| c / s)
-                        .collect()
-                })
-                .collect();
+            let cols = self.weighted_columns(sel, &s);
             let b: Vec<f64> = self.y.iter().zip(&s).map(|(y, s)| y / s).collect();
             x = nnls_columns(&cols, &b);
         }

@@ -22,7 +22,7 @@
 
 use rayon::prelude::*;
 
-use crate::error::{AllanError, Result};
+use crate::error::{AllanError, Result, found_non_finite};
 
 /// How the attitude is propagated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -84,14 +84,7 @@ fn check_finite(data: &[f64], axis0: usize) -> Result<()> {
             first.get_or_insert((i / 3, axis0 + i % 3));
         }
     }
-    match first {
-        Some((first_index, axis)) => Err(AllanError::NonFinite {
-            count,
-            first_index,
-            axis,
-        }),
-        None => Ok(()),
-    }
+    found_non_finite(count, first)
 }
 
 fn validate(gyro: Option<&[f64]>, accel: &[f64], o: &Options) -> Result<usize> {

@@ -5,7 +5,7 @@
 use super::resampler::FastPaths;
 use super::*;
 use crate::error::AllanError;
-use crate::test_util::Lcg;
+use crate::test_util::{Lcg, non_finite};
 
 fn run(t: &[f64], y: &[f64], opts: ResampleOptions) -> (ResampleOutput, ResampleReport) {
     resample(t, None, &[Series::contiguous(y)], &opts).unwrap()
@@ -342,14 +342,7 @@ fn non_finite_value_in_a_later_chunk_is_at_its_record_index() {
     let e = rs
         .push(&t[20..], &[Series::contiguous(&y[20..])], &mut out)
         .unwrap_err();
-    assert_eq!(
-        e,
-        AllanError::NonFinite {
-            count: 1,
-            first_index: 33,
-            axis: 0
-        }
-    );
+    assert_eq!(e, non_finite(1, 33, 0));
 }
 
 #[test]
