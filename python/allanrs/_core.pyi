@@ -471,44 +471,38 @@ def strapdown_windows(
     mode: str,
     outputs: list[int],
 ) -> StrapdownOut: ...
+
+@type_check_only
+class CurveIn(TypedDict):
+    tau: _F64
+    avar: _F64
+    n_rate_samples: int | None
+    fs: float | None
+    tau_min: float
+    tau_max: float
+
 def rank_curve(
-    tau: npt.NDArray[np.float64],
-    avar: npt.NDArray[np.float64],
+    curve: CurveIn,
     *,
     base: tuple[list[tuple[str, float, float]], int],
     candidates: list[tuple[list[tuple[str, float, float]], int]],
-    info: tuple[int | None, float | None, float, float],
 ) -> RankOut: ...
 def diagnose_constants() -> tuple[float, float, float, float, float]: ...
-def drift_channels(
-    accel: dict[str, float],
-    gyro: dict[str, float],
-    t: _F64,
-    *,
-    g: float,
-    calibration: float | None,
-    accel_bias: float,
-    gyro_bias: float,
-) -> dict[str, list[tuple[str, _F64, bool]]]: ...
-def drift_time_to(
-    accel: dict[str, float],
-    gyro: dict[str, float],
-    *,
-    g: float,
-    calibration: float | None,
-    accel_bias: float,
-    gyro_bias: float,
-    limits: dict[str, float],
-    k_sigma: float,
-) -> dict[str, float]: ...
+
+@type_check_only
+class DriftModelIn(TypedDict):
+    accel_params: dict[str, float]
+    gyro_params: dict[str, float]
+    g: float
+    calibration_s: float | None
+    accel_bias: float
+    gyro_bias: float
+
+def drift_channels(model: DriftModelIn, t: _F64) -> dict[str, list[tuple[str, _F64, bool]]]: ...
+def drift_time_to(model: DriftModelIn, *, limits: dict[str, float], k_sigma: float) -> dict[str, float]: ...
 def drift_compare(
-    accel: dict[str, float],
-    gyro: dict[str, float],
+    model: DriftModelIn,
     *,
-    g: float,
-    calibration: float | None,
-    accel_bias: float,
-    gyro_bias: float,
     t: _F64,
     velocity: tuple[_F64, _F64],
     position: tuple[_F64, _F64],
@@ -519,13 +513,7 @@ def drift_compare(
     max_terms: int,
     band: tuple[float, float],
 ) -> DriftCompareOut: ...
-def suggest_curve(
-    tau: npt.NDArray[np.float64],
-    avar: npt.NDArray[np.float64],
-    *,
-    base: list[str],
-    info: tuple[int | None, float | None, float, float],
-) -> SuggestOut: ...
+def suggest_curve(curve: CurveIn, *, base: list[str]) -> SuggestOut: ...
 
 @type_check_only
 class LeftOutOut(TypedDict):
@@ -541,13 +529,7 @@ class PlanOut(TypedDict):
     n_eff: float
     record_s: float
 
-def plan_terms(
-    tau: npt.NDArray[np.float64],
-    avar: npt.NDArray[np.float64],
-    *,
-    base: list[str],
-    info: tuple[int | None, float | None, float, float],
-) -> PlanOut: ...
+def plan_terms(curve: CurveIn, *, base: list[str]) -> PlanOut: ...
 def suggest_needs(n_eff: float, n_params: int, record: float) -> float | None: ...
 def not_reached_terms(
     tau: list[float],

@@ -11,18 +11,12 @@ use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::dict::put;
 use crate::error::PyAllanErr;
 use crate::model::{TermTuple, fit_dict, parse_kinds, parse_terms};
 
 /// A model as sent from Python: its terms and its number of fitted parameters.
 type ModelSpec = (Vec<TermTuple>, usize);
-
-/// `d[name] = value.name` for each field name.
-macro_rules! put {
-    ($d:expr, $v:expr, $($f:ident),+) => {
-        $( $d.set_item(stringify!($f), $v.$f)?; )+
-    };
-}
 
 fn comparison_dict<'py>(py: Python<'py>, c: &Comparison) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -32,38 +26,12 @@ fn comparison_dict<'py>(py: Python<'py>, c: &Comparison) -> PyResult<Bound<'py, 
     let ranges = PyList::empty(py);
     for r in &c.ranges {
         let e = PyDict::new(py);
-        put!(
-            e,
-            r,
-            first,
-            last,
-            tau_lo,
-            tau_hi,
-            sign,
-            max_abs,
-            significant
-        );
+        put!(e, r; first, last, tau_lo, tau_hi, sign, max_abs, significant);
         ranges.append(e)?;
     }
     d.set_item("ranges", ranges)?;
-    put!(
-        d,
-        c,
-        n_used,
-        n_nonfinite,
-        n_outside,
-        n_low_edf,
-        n_model_zero,
-        chi2,
-        n_eff,
-        chi2_eff,
-        n_params,
-        dof_eff,
-        p_value,
-        ic,
-        range_threshold,
-        consistent
-    );
+    put!(d, c; n_used, n_nonfinite, n_outside, n_low_edf, n_model_zero, chi2, n_eff, chi2_eff,
+        n_params, dof_eff, p_value, ic, range_threshold, consistent);
     Ok(d)
 }
 
@@ -85,29 +53,54 @@ fn parse_models(models: &[ModelSpec]) -> Result<Vec<(Vec<Term>, usize)>, PyAllan
         .collect()
 }
 
-/// Record length, rate and τ range of a curve: `(n_rate_samples, fs, tau_min, tau_max)`.
-type CurveInfo = (Option<usize>, Option<f64>, f64, f64);
+/// A one-axis curve as sent from Python (`CurveIn` in `_core.pyi`): τ (s), AVAR, the record
+/// length and rate when known, and the τ range to use (s).
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct CurveIn<'py> {
+    tau: PyReadonlyArray1<'py, f64>,
+    avar: PyReadonlyArray1<'py, f64>,
+    n_rate_samples: Option<usize>,
+    fs: Option<f64>,
+    tau_min: f64,
+    tau_max: f64,
+}
+
+impl CurveIn<'_> {
+    /// The core curve and the fit options of its τ range.
+    fn parts(&self) -> PyResult<(Curve<'_>, FitOptions)> {
+        let curve = Curve::new(
+            self.tau.as_slice()?,
+            self.avar.as_slice()?,
+            self.n_rate_samples,
+            self.fs,
+        );
+        let opts = FitOptions {
+            tau_min: self.tau_min,
+            tau_max: self.tau_max,
+        };
+        Ok((curve, opts))
+    }
+}
+
+/// The dict a binding returns.
+type DictOut<'py> = PyResult<Bound<'py, PyDict>>;
 
 /// Compare a base model and its candidates (possibly none) with one curve and rank the candidates
 /// (see `allanrs.NoiseModel.compare` and `allanrs.Comparison.suggest`).
 #[pyfunction]
-#[pyo3(signature = (tau, avar, *, base, candidates, info))]
+#[pyo3(signature = (curve, *, base, candidates))]
 pub fn rank_curve<'py>(
     py: Python<'py>,
-    tau: PyReadonlyArray1<'py, f64>,
-    avar: PyReadonlyArray1<'py, f64>,
+    curve: CurveIn<'py>,
     base: ModelSpec,
     candidates: Vec<ModelSpec>,
-    info: CurveInfo,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> DictOut<'py> {
     let models = parse_models(&[&[base][..], &candidates[..]].concat())?;
-    let (n_rate_samples, fs, tau_min, tau_max) = info;
-    let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
-    let curve = Curve::new(tau, avar, n_rate_samples, fs);
-    let opts = FitOptions { tau_min, tau_max };
+    let (curve, opts) = curve.parts()?;
     let (cmps, ranking) = py.detach(|| {
         compare_all(&curve, &models, &opts).map(|c| {
-            let r = rank(tau, &c[0], &c[1..]);
+            let r = rank(curve.tau, &c[0], &c[1..]);
             (c, r)
         })
     })?;
@@ -127,7 +120,7 @@ fn put_ranking(py: Python<'_>, d: &Bound<'_, PyDict>, ranking: &diagnose::Rankin
     let ranked = PyList::empty(py);
     for r in &ranking.ranked {
         let e = PyDict::new(py);
-        put!(e, r, index, delta_ic, explains, significant);
+        put!(e, r; index, delta_ic, explains, significant);
         ranked.append(e)?;
     }
     d.set_item("ranked", ranked)?;
@@ -138,23 +131,14 @@ fn put_ranking(py: Python<'_>, d: &Bound<'_, PyDict>, ranking: &diagnose::Rankin
 /// (`allan_core::model::diagnose::suggest`; see `allanrs.Comparison.suggest`). Each candidate
 /// comes with its fit, its comparison and its meaning in words.
 #[pyfunction]
-#[pyo3(signature = (tau, avar, *, base, info))]
-pub fn suggest_curve<'py>(
-    py: Python<'py>,
-    tau: PyReadonlyArray1<'py, f64>,
-    avar: PyReadonlyArray1<'py, f64>,
-    base: Vec<String>,
-    info: CurveInfo,
-) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (curve, *, base))]
+pub fn suggest_curve<'py>(py: Python<'py>, curve: CurveIn<'py>, base: Vec<String>) -> DictOut<'py> {
     let kinds = parse_kinds(&base)?;
-    let (n_rate_samples, fs, tau_min, tau_max) = info;
-    let (tau, avar) = (tau.as_slice()?, avar.as_slice()?);
-    let curve = Curve::new(tau, avar, n_rate_samples, fs);
-    let opts = FitOptions { tau_min, tau_max };
+    let (curve, opts) = curve.parts()?;
     let s = py
         .detach(|| diagnose::suggest(&curve, &kinds, &opts))
         .map_err(PyAllanErr)?;
-    let fs = fs.unwrap_or(f64::NAN);
+    let fs = curve.fs.unwrap_or(f64::NAN);
     let d = PyDict::new(py);
     d.set_item("base_fit", fit_dict(py, &s.base_fit)?)?;
     d.set_item("base", comparison_dict(py, &s.base)?)?;
@@ -207,18 +191,11 @@ fn left_out_list<'py>(py: Python<'py>, items: &[LeftOut]) -> PyResult<Bound<'py,
 /// The terms of `base` one curve has the octaves for (`allan_core::model::resolve::plan`):
 /// `{"fit": [...], "left_out": [...], "n_eff": float, "record_s": float}`.
 #[pyfunction]
-#[pyo3(signature = (tau, avar, *, base, info))]
-pub fn plan_terms<'py>(
-    py: Python<'py>,
-    tau: PyReadonlyArray1<'py, f64>,
-    avar: PyReadonlyArray1<'py, f64>,
-    base: Vec<String>,
-    info: CurveInfo,
-) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (curve, *, base))]
+pub fn plan_terms<'py>(py: Python<'py>, curve: CurveIn<'py>, base: Vec<String>) -> DictOut<'py> {
     let kinds = parse_kinds(&base)?;
-    let (n_rate_samples, fs, tau_min, tau_max) = info;
-    let curve = Curve::new(tau.as_slice()?, avar.as_slice()?, n_rate_samples, fs);
-    let p = resolve::plan(&curve, &kinds, &FitOptions { tau_min, tau_max }).map_err(PyAllanErr)?;
+    let (curve, opts) = curve.parts()?;
+    let p = resolve::plan(&curve, &kinds, &opts).map_err(PyAllanErr)?;
     let d = PyDict::new(py);
     let names: Vec<&str> = p.fit.iter().map(|k| k.name()).collect();
     d.set_item("fit", names)?;

@@ -8,10 +8,11 @@ use allan_core::drift::compare::{ChannelMeasure, Measured, Options as CompareOpt
 use allan_core::drift::{Channel, DriftModel, Limits, SensorNoise};
 use allan_core::strapdown::{self, Options};
 use numpy::prelude::*;
-use numpy::{PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::dict::{indices, shaped};
 use crate::error::PyAllanErr;
 
 fn slice<'a>(
@@ -66,61 +67,51 @@ pub fn strapdown_windows<'py>(
         .detach(|| strapdown::measure(g, a, &opts))
         .map_err(PyAllanErr)?;
     let shape = (runs.starts.len(), opts.outputs.len(), 3);
-    let arr = |v: Vec<f64>| -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let a = numpy::ndarray::Array3::from_shape_vec(shape, v)
-            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-        Ok(a.into_pyarray(py))
-    };
     let d = PyDict::new(py);
-    d.set_item(
-        "starts",
-        runs.starts
-            .iter()
-            .map(|&s| s as u64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item("attitude", arr(runs.attitude)?)?;
-    d.set_item("velocity", arr(runs.velocity)?)?;
-    d.set_item("position", arr(runs.position)?)?;
+    d.set_item("starts", indices(py, &runs.starts))?;
+    d.set_item("attitude", shaped(py, shape, runs.attitude)?)?;
+    d.set_item("velocity", shaped(py, shape, runs.velocity)?)?;
+    d.set_item("position", shaped(py, shape, runs.position)?)?;
     Ok(d)
 }
 
-/// The accelerometer and gyro parameter mappings (SI, the fitted-model keys) as a core model.
-fn drift_model(
-    accel: &HashMap<String, f64>,
-    gyro: &HashMap<String, f64>,
+/// A drift model as sent from Python (`DriftModelIn` in `_core.pyi`, the fields of
+/// `allanrs.drift.DriftPrediction` of the same names): the accelerometer and gyro parameter
+/// mappings (SI, the fitted-model keys), gravity, the calibration time and the biases.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct ModelIn {
+    accel_params: HashMap<String, f64>,
+    gyro_params: HashMap<String, f64>,
     g: f64,
-    calibration: Option<f64>,
-    biases: (f64, f64),
-) -> Result<DriftModel, PyAllanErr> {
-    let sensor = |p: &HashMap<String, f64>, bias: f64| {
-        SensorNoise::from_params(p.iter().map(|(k, &v)| (k.as_str(), v)), bias)
-    };
-    Ok(DriftModel::new(
-        sensor(accel, biases.0)?,
-        sensor(gyro, biases.1)?,
-        g,
-        calibration,
-    )?)
+    calibration_s: Option<f64>,
+    accel_bias: f64,
+    gyro_bias: f64,
+}
+
+impl ModelIn {
+    fn core(&self) -> Result<DriftModel, PyAllanErr> {
+        let sensor = |p: &HashMap<String, f64>, bias: f64| {
+            SensorNoise::from_params(p.iter().map(|(k, &v)| (k.as_str(), v)), bias)
+        };
+        Ok(DriftModel::new(
+            sensor(&self.accel_params, self.accel_bias)?,
+            sensor(&self.gyro_params, self.gyro_bias)?,
+            self.g,
+            self.calibration_s,
+        )?)
+    }
 }
 
 /// Variance per term of each channel at times `t`: `{channel: [(key, variance, deterministic)]}`
 /// (see `allanrs.drift.predict`).
 #[pyfunction]
-#[pyo3(signature = (accel, gyro, t, *, g, calibration, accel_bias, gyro_bias))]
-#[allow(clippy::too_many_arguments)]
 pub fn drift_channels<'py>(
     py: Python<'py>,
-    accel: HashMap<String, f64>,
-    gyro: HashMap<String, f64>,
+    model: ModelIn,
     t: PyReadonlyArray1<'py, f64>,
-    g: f64,
-    calibration: Option<f64>,
-    accel_bias: f64,
-    gyro_bias: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = drift_model(&accel, &gyro, g, calibration, (accel_bias, gyro_bias))?;
+    let m = model.core()?;
     let t = t.as_slice()?;
     let chans: Vec<_> = py.detach(|| Channel::ALL.iter().map(|&c| (c, m.channel(c, t))).collect());
     let d = PyDict::new(py);
@@ -138,20 +129,14 @@ pub fn drift_channels<'py>(
 /// First time `k_sigma` × the 1-σ error of each channel in `limits` reaches its limit (s; inf
 /// if not by 1e7 s): `{channel: time}` (see `DriftPrediction.time_to`).
 #[pyfunction]
-#[pyo3(signature = (accel, gyro, *, g, calibration, accel_bias, gyro_bias, limits, k_sigma))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (model, *, limits, k_sigma))]
 pub fn drift_time_to<'py>(
     py: Python<'py>,
-    accel: HashMap<String, f64>,
-    gyro: HashMap<String, f64>,
-    g: f64,
-    calibration: Option<f64>,
-    accel_bias: f64,
-    gyro_bias: f64,
+    model: ModelIn,
     limits: HashMap<String, f64>,
     k_sigma: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = drift_model(&accel, &gyro, g, calibration, (accel_bias, gyro_bias))?;
+    let m = model.core()?;
     let mut lim = Limits::default();
     for (name, &v) in &limits {
         let slot = match name.parse::<Channel>().map_err(PyAllanErr)? {
@@ -180,18 +165,12 @@ type Measure<'py> = (PyReadonlyArray1<'py, f64>, PyReadonlyArray1<'py, f64>);
 /// a strapdown measurement.
 #[pyfunction]
 #[pyo3(signature = (
-    accel, gyro, *, g, calibration, accel_bias, gyro_bias,
-    t, velocity, position, attitude, n_windows, n_eff, t_min, max_terms, band
+    model, *, t, velocity, position, attitude, n_windows, n_eff, t_min, max_terms, band
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn drift_compare<'py>(
     py: Python<'py>,
-    accel: HashMap<String, f64>,
-    gyro: HashMap<String, f64>,
-    g: f64,
-    calibration: Option<f64>,
-    accel_bias: f64,
-    gyro_bias: f64,
+    model: ModelIn,
     t: PyReadonlyArray1<'py, f64>,
     velocity: Measure<'py>,
     position: Measure<'py>,
@@ -202,7 +181,7 @@ pub fn drift_compare<'py>(
     max_terms: usize,
     band: (f64, f64),
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = drift_model(&accel, &gyro, g, calibration, (accel_bias, gyro_bias))?;
+    let m = model.core()?;
     fn view<'a>(x: &'a Measure<'_>) -> PyResult<ChannelMeasure<'a>> {
         Ok(ChannelMeasure {
             rms: x.0.as_slice()?,

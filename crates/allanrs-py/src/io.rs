@@ -21,6 +21,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert;
+use crate::dict::{put, put_names, shaped};
 use crate::error::PyAllanErr;
 
 /// Run `job` on a worker thread, feeding `progress` and honouring Ctrl-C.
@@ -83,40 +84,25 @@ fn catalog_dict<'py>(py: Python<'py>, c: &Catalog) -> PyResult<Bound<'py, PyDict
     let chans = PyList::empty(py);
     for ch in &c.channels {
         let x = PyDict::new(py);
-        x.set_item("id", ch.id)?;
-        x.set_item("topic", &ch.topic)?;
-        x.set_item("schema_name", &ch.schema_name)?;
-        x.set_item("schema_encoding", &ch.schema_encoding)?;
-        x.set_item("message_encoding", &ch.message_encoding)?;
-        x.set_item("message_count", ch.message_count)?;
+        put!(x, ch; id, topic, schema_name, schema_encoding, message_encoding, message_count);
         x.set_item("is_imu", ch.is_imu())?;
         chans.append(x)?;
     }
-    d.set_item("path", &c.path)?;
-    d.set_item("file_bytes", c.file_bytes)?;
+    put!(d, c; path, file_bytes);
     d.set_item("channels", chans)?;
-    d.set_item("indexed", c.indexed)?;
-    d.set_item("n_chunks", c.n_chunks)?;
-    d.set_item("compressions", c.compressions.clone())?;
-    d.set_item("log_time_range_ns", c.log_time_range_ns)?;
-    d.set_item("truncated", c.truncated.clone())?;
-    d.set_item("summary_note", c.summary_note.clone())?;
+    put!(d, c; indexed, n_chunks, compressions, log_time_range_ns, truncated, summary_note);
     Ok(d)
 }
 
 fn stamps_dict<'py>(py: Python<'py>, s: &StampStats) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("n", s.n)?;
-    d.set_item("first_ns", s.first_ns)?;
-    d.set_item("last_ns", s.last_ns)?;
+    put!(d, s; n, first_ns, last_ns);
     d.set_item("duration_s", s.duration_s())?;
     d.set_item("mean_rate_hz", s.mean_rate_hz())?;
-    d.set_item("median_dt_ns", s.median_dt_ns)?;
+    put!(d, s; median_dt_ns);
     d.set_item("min_dt_ns", if s.n >= 2 { Some(s.min_dt_ns) } else { None })?;
     d.set_item("max_dt_ns", if s.n >= 2 { Some(s.max_dt_ns) } else { None })?;
-    d.set_item("n_backwards", s.n_backwards)?;
-    d.set_item("n_duplicates", s.n_duplicates)?;
-    d.set_item("n_gaps", s.n_gaps)?;
+    put!(d, s; n_backwards, n_duplicates, n_gaps);
     Ok(d)
 }
 
@@ -190,12 +176,10 @@ pub fn mcap_read<'py>(
     let (c, topic, batch) = on_topic(py, path, topic, time, progress, mcap::read_imu)?;
     let n = batch.len();
     let flat: Vec<f64> = batch.rows.into_iter().flatten().collect();
-    let data = numpy::ndarray::Array2::from_shape_vec((n, 6), flat)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     let d = PyDict::new(py);
     d.set_item("topic", topic)?;
     d.set_item("t_ns", batch.t_ns.into_pyarray(py))?;
-    d.set_item("data", data.into_pyarray(py))?;
+    d.set_item("data", shaped(py, (n, 6), flat)?)?;
     d.set_item("catalog", catalog_dict(py, &c)?)?;
     Ok(d)
 }
@@ -212,12 +196,10 @@ pub fn repair_action(mode: &str, has_defects: bool, time_base: &str) -> PyResult
 
 fn repair_dict<'py>(py: Python<'py>, r: &RepairSummary) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("mode", r.mode.name())?;
-    d.set_item("action", r.action.name())?;
-    d.set_item("head_samples", r.head_samples)?;
+    put_names!(d, r; mode, action);
+    put!(d, r; head_samples);
     d.set_item("head", crate::timing::report_dict(py, &r.head)?)?;
-    d.set_item("rate_discrepancy_ppm", r.rate_discrepancy_ppm)?;
-    d.set_item("sorted_in_chunk", r.sorted_in_chunk)?;
+    put!(d, r; rate_discrepancy_ppm, sorted_in_chunk);
     match &r.resample {
         Some(x) => d.set_item("resample", crate::timing::resample_report_dict(py, x)?)?,
         None => d.set_item("resample", py.None())?,

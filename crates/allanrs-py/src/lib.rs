@@ -6,6 +6,7 @@
 mod ci;
 mod convert;
 mod diagnose;
+mod dict;
 mod drift;
 mod error;
 mod io;

@@ -9,6 +9,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::dict::put;
 use crate::error::PyAllanErr;
 
 /// `(name, value, theta)` as sent from Python.
@@ -89,24 +90,13 @@ pub(crate) fn fit_dict<'py>(py: Python<'py>, f: &Fit) -> PyResult<Bound<'py, PyD
     for t in &f.terms {
         let e = PyDict::new(py);
         e.set_item("name", t.term.kind.name())?;
-        e.set_item("value", t.term.value)?;
-        e.set_item("sigma", t.sigma)?;
-        e.set_item("theta", t.term.theta)?;
-        e.set_item("theta_sigma", t.theta_sigma)?;
-        e.set_item("at_zero", t.at_zero)?;
+        put!(e, t.term; value, theta);
+        put!(e, t; sigma, theta_sigma, at_zero);
         list.append(e)?;
     }
     d.set_item("terms", list)?;
-    d.set_item("chi2", f.chi2)?;
-    d.set_item("n_used", f.n_used)?;
-    d.set_item("n_nonfinite", f.n_nonfinite)?;
-    d.set_item("n_outside", f.n_outside)?;
-    d.set_item("n_params", f.n_params)?;
-    d.set_item("edf_known", f.edf_known)?;
-    d.set_item("inflation", f.inflation)?;
-    d.set_item("n_eff", f.n_eff)?;
-    d.set_item("scale", f.scale)?;
-    d.set_item("iterations", f.iterations)?;
+    put!(d, f; chi2, n_used, n_nonfinite, n_outside, n_params, edf_known, inflation, n_eff, scale,
+        iterations);
     Ok(d)
 }
 

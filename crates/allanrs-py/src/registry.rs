@@ -11,6 +11,7 @@ use allan_core::model::{ALL_TERMS, Term};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::dict::{put, put_names};
 use crate::error::PyAllanErr;
 
 /// Every noise term with its parameters (`TermEntry` in `_core.pyi`), in canonical order.
@@ -21,8 +22,7 @@ pub fn term_registry(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
         let params = PyList::empty(py);
         for p in s.params {
             let e = PyDict::new(py);
-            e.set_item("key", p.key)?;
-            e.set_item("symbol", p.symbol)?;
+            put!(e, p; key, symbol);
             e.set_item("unit_rule", p.unit.name())?;
             e.set_item(
                 "slot",
@@ -36,13 +36,9 @@ pub fn term_registry(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
         let d = PyDict::new(py);
         d.set_item("name", s.kind.name())?;
         d.set_item("params", params)?;
-        d.set_item("default", s.default)?;
-        d.set_item("spectrum", s.spectrum.name())?;
-        d.set_item("psd", s.psd)?;
-        d.set_item("drift_law", s.drift_law)?;
-        d.set_item("drift_label", s.drift_label)?;
-        d.set_item("meaning", s.meaning)?;
-        d.set_item("suggestion", s.suggestion)?;
+        put!(d, s; default);
+        put_names!(d, s; spectrum);
+        put!(d, s; psd, drift_law, drift_label, meaning, suggestion);
         out.append(d)?;
     }
     Ok(out)

@@ -7,6 +7,7 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::dict::{indices, shaped};
 use crate::error::PyAllanErr;
 
 /// χ² intervals of every axis when a confidence level is given (EDF pooled over segments).
@@ -24,10 +25,7 @@ fn rows<'py, T: numpy::Element>(
     n_tau: usize,
 ) -> PyResult<Bound<'py, numpy::PyArray2<T>>> {
     let k = rows.len();
-    let flat: Vec<T> = rows.into_iter().flatten().collect();
-    let a = numpy::ndarray::Array2::from_shape_vec((k, n_tau), flat)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    Ok(a.into_pyarray(py))
+    shaped(py, (k, n_tau), rows.into_iter().flatten().collect())
 }
 
 pub(crate) fn to_dict(
@@ -65,22 +63,9 @@ pub(crate) fn to_dict(
                 .collect::<Vec<_>>(),
         )?;
     }
-    d.set_item(
-        "m",
-        r.m.into_iter()
-            .map(|m| m as u64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
+    d.set_item("m", indices(py, &r.m))?;
     d.set_item("tau", r.tau.into_pyarray(py))?;
-    d.set_item(
-        "n_pairs",
-        r.n_terms
-            .into_iter()
-            .map(|m| m as u64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
+    d.set_item("n_pairs", indices(py, &r.n_terms))?;
     d.set_item("avar", avar)?;
     d.set_item("n_rate_samples", r.n_rate_samples)?;
     Ok(d)

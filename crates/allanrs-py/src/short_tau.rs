@@ -4,10 +4,11 @@
 use allan_core::AllanError as CoreError;
 use allan_core::resample::{ResampleTimeBase, Sampling};
 use allan_core::short_tau;
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::dict::shaped;
 use crate::error::PyAllanErr;
 
 fn bad(name: &'static str, message: String) -> PyAllanErr {
@@ -36,10 +37,7 @@ fn array<'py>(
     rows: Vec<Vec<f64>>,
     shape: (usize, usize),
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = rows.into_iter().flatten().collect();
-    let a = numpy::ndarray::Array2::from_shape_vec(shape, flat)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    Ok(a.into_pyarray(py))
+    shaped(py, shape, rows.into_iter().flatten().collect())
 }
 
 /// `None` when the correction does not apply (`allan_core::short_tau::applies`: point samples,

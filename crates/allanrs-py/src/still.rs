@@ -3,64 +3,36 @@
 
 use allan_core::AllanError as CoreError;
 use allan_core::still::{StillOptions, StillReport, check};
-use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::dict::{put, put_arrays, put_names};
 use crate::error::PyAllanErr;
 
 /// The report as a dict of plain values and numpy arrays.
 pub fn report_dict<'py>(py: Python<'py>, r: StillReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("still", r.still)?;
-    d.set_item("window_s", r.window_s)?;
-    d.set_item("fs", r.fs)?;
-    d.set_item("duration_s", r.duration_s)?;
-    d.set_item("n_windows", r.n_windows)?;
-    d.set_item("window_start_s", r.window_start_s.into_pyarray(py))?;
-    d.set_item("window_moving", r.window_moving.into_pyarray(py))?;
-    d.set_item("window_gyro_dev", r.window_gyro_dev.into_pyarray(py))?;
-    d.set_item("window_accel_dev", r.window_accel_dev.into_pyarray(py))?;
-    d.set_item("window_gyro_std", r.window_gyro_std.into_pyarray(py))?;
-    d.set_item("window_accel_std", r.window_accel_std.into_pyarray(py))?;
-    d.set_item("window_gravity", r.window_gravity.into_pyarray(py))?;
+    put!(d, r; still, window_s, fs, duration_s, n_windows);
+    put_arrays!(py, d, r; window_start_s, window_moving, window_gyro_dev, window_accel_dev,
+        window_gyro_std, window_accel_std, window_gravity);
     let mv = PyList::empty(py);
     for m in &r.moving {
         let x = PyDict::new(py);
-        x.set_item("start_s", m.start_s)?;
-        x.set_item("end_s", m.end_s)?;
-        x.set_item("motion", m.motion.name())?;
-        x.set_item("peak_rotation", m.peak_rotation)?;
-        x.set_item("peak_accel", m.peak_accel)?;
+        put!(x, m; start_s, end_s, peak_rotation, peak_accel);
+        put_names!(x, m; motion);
         mv.append(x)?;
     }
     d.set_item("moving", mv)?;
-    d.set_item("longest_still", r.longest_still)?;
-    d.set_item("moving_fraction", r.moving_fraction)?;
-    d.set_item("gyro_bias", r.gyro_bias.to_vec())?;
-    d.set_item("gyro_typical_std", r.gyro_typical_std)?;
-    d.set_item("accel_typical_std", r.accel_typical_std)?;
-    d.set_item("gravity_magnitude", r.gravity_magnitude)?;
-    d.set_item("accel_unit", r.accel_unit.name())?;
-    d.set_item("gyro_density", r.gyro_density)?;
-    d.set_item("gyro_looks_deg", r.gyro_looks_deg)?;
-    d.set_item("has_gyro", r.has_gyro)?;
-    d.set_item("has_accel", r.has_accel)?;
-    let o = r.options;
+    put!(d, r; longest_still, moving_fraction, gyro_bias, gyro_typical_std, accel_typical_std,
+        gravity_magnitude);
+    put_names!(d, r; accel_unit);
+    put!(d, r; gyro_density, gyro_looks_deg, has_gyro, has_accel);
     let od = PyDict::new(py);
-    od.set_item("window_s", o.window_s)?;
-    od.set_item("min_window_samples", o.min_window_samples)?;
-    od.set_item("gyro_mean_limit", o.gyro_mean_limit)?;
-    od.set_item("accel_mean_limit", o.accel_mean_limit)?;
-    od.set_item("spread_factor", o.spread_factor)?;
-    od.set_item("gyro_density_limit", o.gyro_density_limit)?;
-    od.set_item("accel_density_limit", o.accel_density_limit)?;
-    od.set_item("gyro_floor_density", o.gyro_floor_density)?;
-    od.set_item("accel_floor_density", o.accel_floor_density)?;
-    od.set_item("gravity_window_tol", o.gravity_window_tol)?;
-    od.set_item("gravity_unit_tol", o.gravity_unit_tol)?;
-    od.set_item("gyro_bias_deg_hint", o.gyro_bias_deg_hint)?;
-    od.set_item("gyro_density_deg_hint", o.gyro_density_deg_hint)?;
+    put!(od, r.options; window_s, min_window_samples, gyro_mean_limit, accel_mean_limit,
+        spread_factor, gyro_density_limit, accel_density_limit, gyro_floor_density,
+        accel_floor_density, gravity_window_tol, gravity_unit_tol, gyro_bias_deg_hint,
+        gyro_density_deg_hint);
     d.set_item("options", od)?;
     Ok(d)
 }

@@ -6,12 +6,12 @@ use allan_core::AllanError as CoreError;
 use allan_core::Series;
 use allan_core::resample::{ResampleOptions, ResampleOutput, ResampleReport};
 use allan_core::timing::{self, CheckOptions, Stamp, TimingReport};
-use numpy::prelude::*;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert;
+use crate::dict::{indices, put, put_names, shaped};
 use crate::error::PyAllanErr;
 
 fn bad(name: &'static str, message: String) -> PyAllanErr {
@@ -68,39 +68,16 @@ fn run_check<S: Stamp + numpy::Element>(
 
 pub(crate) fn report_dict<'py>(py: Python<'py>, r: &TimingReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("n_samples", r.n_samples)?;
-    d.set_item("duration_s", r.duration_s)?;
-    d.set_item("median_dt_s", r.median_dt_s)?;
-    d.set_item("nominal_rate_hz", r.nominal_rate_hz)?;
-    d.set_item("fit_period_s", r.fit_period_s)?;
-    d.set_item("fit_rate_hz", r.fit_rate_hz)?;
-    d.set_item("clock_drift_ppm", r.clock_drift_ppm)?;
-    d.set_item("fit_residual_rms_s", r.fit_residual_rms_s)?;
-    d.set_item("dt_mean_s", r.dt_mean_s)?;
-    d.set_item("dt_std_s", r.dt_std_s)?;
-    d.set_item("rel_jitter", r.rel_jitter)?;
-    d.set_item("dt_lag1_autocorr", r.dt_lag1_autocorr)?;
-    d.set_item("dt_min_s", r.dt_min_s)?;
-    d.set_item("dt_max_s", r.dt_max_s)?;
+    put!(d, r; n_samples, duration_s, median_dt_s, nominal_rate_hz, fit_period_s, fit_rate_hz,
+        clock_drift_ppm, fit_residual_rms_s, dt_mean_s, dt_std_s, rel_jitter, dt_lag1_autocorr,
+        dt_min_s, dt_max_s);
     d.set_item("dt_quantile_levels", timing::QUANTILE_LEVELS.to_vec())?;
-    d.set_item("dt_quantiles_s", r.dt_quantiles_s.clone())?;
-    d.set_item("quantiles_exact", r.quantiles_exact)?;
-    d.set_item("gap_threshold_s", r.gap_threshold_s)?;
-    d.set_item("n_gaps", r.n_gaps)?;
-    d.set_item("longest_gap_s", r.longest_gap_s)?;
-    d.set_item("missing_time_s", r.missing_time_s)?;
-    d.set_item("missing_samples", r.missing_samples)?;
-    d.set_item("n_burst_intervals", r.n_burst_intervals)?;
-    d.set_item("n_bursts", r.n_bursts)?;
-    d.set_item("longest_burst_samples", r.longest_burst_samples)?;
-    d.set_item("n_duplicates", r.n_duplicates)?;
-    d.set_item("n_out_of_order", r.n_out_of_order)?;
-    d.set_item("largest_backstep_s", r.largest_backstep_s)?;
-    d.set_item(
-        "defects",
-        r.defects.iter().map(|x| x.name()).collect::<Vec<_>>(),
-    )?;
-    d.set_item("time_base", r.time_base.name())?;
+    put!(d, r; dt_quantiles_s, quantiles_exact, gap_threshold_s, n_gaps, longest_gap_s,
+        missing_time_s, missing_samples, n_burst_intervals, n_bursts, longest_burst_samples,
+        n_duplicates, n_out_of_order, largest_backstep_s);
+    let defects: Vec<&str> = r.defects.iter().map(|x| x.name()).collect();
+    d.set_item("defects", defects)?;
+    put_names!(d, r; time_base);
     Ok(d)
 }
 
@@ -146,18 +123,8 @@ pub fn resample<'py>(
         run_resample(py, &a, dt_slice, &cols, &opts)?
     };
     let d = PyDict::new(py);
-    let rows = out.rows();
-    let values = numpy::ndarray::Array2::from_shape_vec((rows, out.k), out.values)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    d.set_item("values", values.into_pyarray(py))?;
-    d.set_item(
-        "segment_starts",
-        out.segment_starts
-            .iter()
-            .map(|&v| v as u64)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
+    d.set_item("values", shaped(py, (out.rows(), out.k), out.values)?)?;
+    d.set_item("segment_starts", indices(py, &out.segment_starts))?;
     d.set_item("report", resample_report_dict(py, &report)?)?;
     Ok(d)
 }
@@ -179,21 +146,8 @@ pub(crate) fn resample_report_dict<'py>(
     r: &ResampleReport,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("n_in", r.n_in)?;
-    d.set_item("n_out", r.n_out)?;
-    d.set_item("n_segments", r.n_segments)?;
-    d.set_item("duplicates_dropped", r.duplicates_dropped)?;
-    d.set_item("duplicates_merged", r.duplicates_merged)?;
-    d.set_item("out_of_order_dropped", r.out_of_order_dropped)?;
-    d.set_item("out_of_order_splits", r.out_of_order_splits)?;
-    d.set_item("gaps_filled", r.gaps_filled)?;
-    d.set_item("filled_time_s", r.filled_time_s)?;
-    d.set_item("gaps_split", r.gaps_split)?;
-    d.set_item("split_time_s", r.split_time_s)?;
-    d.set_item("discarded_time_s", r.discarded_time_s)?;
-    d.set_item("increments_replaced", r.increments_replaced)?;
-    d.set_item("repeated_payloads", r.repeated_payloads)?;
-    d.set_item("bridge_var_s", r.bridge_var_s)?;
-    d.set_item("white_psd", r.white_psd.clone())?;
+    put!(d, r; n_in, n_out, n_segments, duplicates_dropped, duplicates_merged, out_of_order_dropped,
+        out_of_order_splits, gaps_filled, filled_time_s, gaps_split, split_time_s, discarded_time_s,
+        increments_replaced, repeated_payloads, bridge_var_s, white_psd);
     Ok(d)
 }

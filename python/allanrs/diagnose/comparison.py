@@ -21,33 +21,32 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Generic
 
 import numpy as np
 import numpy.typing as npt
 
 from .. import plot as _plot
 from ..result import AllanResult
-from .curve import RESIDUAL_LIMIT, STATS, STATS2, MisfitRange, misfit_ranges, one_axis, rank
+from .curve import RESIDUAL_LIMIT, STATS, STATS2, M, MisfitRange, misfit_ranges, one_axis, rank
 from .suggestion import Suggestion, suggest
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from .._core import ComparisonOut
-    from ..model import NoiseModel
 
 FloatArray = npt.NDArray[np.float64]
 
 
 @dataclass(frozen=True, repr=False, eq=False)
-class Comparison:
+class Comparison(Generic[M]):
     """A noise model against one axis of a measured Allan deviation.
 
     Attributes
     ----------
     model : NoiseModel
-        The model compared.
+        The model compared (any :class:`~allanrs.diagnose.curve.NoiseModelLike`).
     result : AllanResult
         The one-axis measurement.
     residual : (n,) ndarray of float
@@ -66,7 +65,7 @@ class Comparison:
         The τ range (s) compared.
     """
 
-    model: NoiseModel
+    model: M
     result: AllanResult
     residual: FloatArray
     edf: FloatArray
@@ -102,7 +101,7 @@ class Comparison:
         """The misfit ranges beyond the family-wise threshold."""
         return tuple(r for r in self.ranges if r.significant)
 
-    def suggest(self) -> Suggestion:
+    def suggest(self) -> Suggestion[M]:
         """Refit with each missing term (and refinements), rank by an information criterion.
 
         Returns
@@ -128,8 +127,8 @@ class Comparison:
 
     @classmethod
     def from_core(
-        cls, model: NoiseModel, one: AllanResult, d: ComparisonOut, tau_range: tuple[float, float] | None
-    ) -> Comparison:
+        cls, model: M, one: AllanResult, d: ComparisonOut, tau_range: tuple[float, float] | None
+    ) -> Comparison[M]:
         """The comparison the core computed (``d``: a comparison of ``_core.rank_curve`` or
         ``_core.suggest_curve``) as an object."""
         residual = np.asarray(d["residual"], dtype=np.float64)
@@ -202,9 +201,7 @@ class Comparison:
         return "\n".join(lines)
 
 
-def compare(
-    model: NoiseModel, result: AllanResult, *, tau_range: tuple[float, float] | None = None
-) -> Comparison:
+def compare(model: M, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> Comparison[M]:
     """Compare a fitted ``model`` with the same axis of ``result``.
 
     Parameters

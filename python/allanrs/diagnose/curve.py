@@ -2,16 +2,18 @@
 them (``allan_core::model::diagnose``): the constants, misfit ranges and the plumbing that hands a
 model and a curve to the core.
 
-Models are used only through their attributes (``term_names``, ``params``, ``fit_info``,
-``axis``, ``unit``), so this package works on any object shaped like :class:`allanrs.NoiseModel`
-(and :class:`~allanrs.NoiseModel` can offer ``compare`` without an import cycle).
+Models are used only through what :class:`NoiseModelLike` describes (``term_names``, ``params``,
+``fit_info``, ``axis``, ``unit``, ...), so this package works on any object shaped like
+:class:`allanrs.NoiseModel` (and :class:`~allanrs.NoiseModel` can offer ``compare`` without an
+import cycle).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol, Self, TypeVar
 
 import numpy as np
 
@@ -21,13 +23,40 @@ from ..result import AllanResult
 from ..terms import PARAM_KEYS, term_tuples
 
 if TYPE_CHECKING:
-    from .._core import ComparisonOut, RankOut
-    from ..model import NoiseModel
+    from .._core import ComparisonOut, CurveIn, FitOut, RankOut
 
 RESIDUAL_LIMIT, P_REJECT, MIN_EDF, MIN_DELTA_IC, STRONG_DELTA_IC = _core.diagnose_constants()
 #: Statistics of a comparison, as the core returns them.
 STATS = ("n_used", "n_nonfinite", "n_outside", "n_low_edf", "n_model_zero", "chi2", "n_eff", "chi2_eff")
 STATS2 = ("n_params", "dof_eff", "p_value", "ic", "range_threshold", "consistent")
+
+
+class NoiseModelLike(Protocol):
+    """What this package uses of a one-axis noise model (:class:`allanrs.NoiseModel` is one)."""
+
+    @property
+    def term_names(self) -> tuple[str, ...]: ...
+    @property
+    def terms(self) -> list[str]: ...
+    @property
+    def params(self) -> dict[str, float]: ...
+    @property
+    def sigmas(self) -> dict[str, float]: ...
+    @property
+    def axis(self) -> str: ...
+    @property
+    def unit(self) -> str: ...
+    @property
+    def fit_info(self) -> dict[str, Any]: ...
+    def _require_fitted(self) -> None: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def from_core_fit(
+        self, terms: Sequence[str], out: FitOut, result: AllanResult, tau_range: tuple[float, float] | None
+    ) -> Self: ...
+
+
+#: The model type a comparison, suggestion or candidate carries.
+M = TypeVar("M", bound=NoiseModelLike)
 
 
 @dataclass(frozen=True)
@@ -51,16 +80,10 @@ class MisfitRange:
         return "model too low" if self.sign > 0 else "model too high"
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain-Python copy."""
-        return {
-            "tau_lo_s": self.tau_lo,
-            "tau_hi_s": self.tau_hi,
-            "sign": self.sign,
-            "side": self.side,
-            "max_abs_residual": self.max_abs,
-            "n_points": self.n_points,
-            "significant": self.significant,
-        }
+        """Plain-Python copy (τ in s, ``max_abs`` as ``max_abs_residual``)."""
+        keys = {"tau_lo": "tau_lo_s", "tau_hi": "tau_hi_s", "max_abs": "max_abs_residual"}
+        names = ("tau_lo", "tau_hi", "sign", "side", "max_abs", "n_points", "significant")
+        return {keys.get(n, n): getattr(self, n) for n in names}
 
 
 def misfit_ranges(d: ComparisonOut, result_tau: np.ndarray, residual: np.ndarray) -> tuple[MisfitRange, ...]:
@@ -75,12 +98,12 @@ def misfit_ranges(d: ComparisonOut, result_tau: np.ndarray, residual: np.ndarray
     return tuple(out)
 
 
-def model_spec(model: NoiseModel) -> tuple[list[tuple[str, float, float]], int]:
+def model_spec(model: NoiseModelLike) -> tuple[list[tuple[str, float, float]], int]:
     k = int(model.fit_info.get("n_params", sum(len(PARAM_KEYS[t]) for t in model.terms)))
     return term_tuples(model.term_names, model.params), k
 
 
-def one_axis(model: NoiseModel, result: AllanResult) -> AllanResult:
+def one_axis(model: NoiseModelLike, result: AllanResult) -> AllanResult:
     if model.axis not in result.axes:
         raise AllanError(
             f"`result` has axes {list(result.axes)} but the model describes axis {model.axis!r}; "
@@ -95,23 +118,29 @@ def one_axis(model: NoiseModel, result: AllanResult) -> AllanResult:
     return one
 
 
-def curve_args(result: AllanResult, tau_range: tuple[float, float] | None) -> dict[str, Any]:
+def core_curve(result: AllanResult, tau_range: tuple[float, float] | None) -> CurveIn:
+    """The one-axis ``result`` on ``tau_range`` (s) as the core's diagnosis functions take it."""
     lo, hi = (0.0, math.inf) if tau_range is None else (float(tau_range[0]), float(tau_range[1]))
     if not (0 <= lo < hi):
         raise AllanError(f"`tau_range` must be (low, high) seconds with 0 <= low < high, got {tau_range!r}")
     known = result.n_samples > 0 and math.isfinite(result.fs)
-    info = (int(result.n_samples) if known else None, float(result.fs) if known else None, lo, hi)
-    return {"info": info}
+    return {
+        "tau": np.ascontiguousarray(result.tau, dtype=np.float64),
+        "avar": np.ascontiguousarray(result.avar_2d[:, 0], dtype=np.float64),
+        "n_rate_samples": int(result.n_samples) if known else None,
+        "fs": float(result.fs) if known else None,
+        "tau_min": lo,
+        "tau_max": hi,
+    }
 
 
 def rank(
-    one: AllanResult, base: NoiseModel, candidates: list[NoiseModel], tau_range: tuple[float, float] | None
+    one: AllanResult,
+    base: NoiseModelLike,
+    candidates: list[NoiseModelLike],
+    tau_range: tuple[float, float] | None,
 ) -> RankOut:
     """``_core.rank_curve`` of ``base`` and ``candidates`` on the one-axis ``one``."""
     return _core.rank_curve(
-        np.ascontiguousarray(one.tau, dtype=np.float64),
-        np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        base=model_spec(base),
-        candidates=[model_spec(m) for m in candidates],
-        **curve_args(one, tau_range),
+        core_curve(one, tau_range), base=model_spec(base), candidates=[model_spec(m) for m in candidates]
     )

@@ -5,13 +5,10 @@ each candidate term with its fitted values comes with the suggestion from the Ru
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, TypeAlias
+from typing import Any, TypeAlias
 
 from .. import _core
-from .curve import MisfitRange
-
-if TYPE_CHECKING:
-    from ..model import NoiseModel
+from .curve import MisfitRange, NoiseModelLike
 
 #: A :class:`allanrs.diagnose.comparison.Comparison` (typed loosely: that module imports this one).
 Comparison: TypeAlias = Any
@@ -19,7 +16,7 @@ Comparison: TypeAlias = Any
 Candidate: TypeAlias = Any
 
 
-def corner_frequency(model: NoiseModel) -> tuple[float, float]:
+def corner_frequency(model: NoiseModelLike) -> tuple[float, float]:
     """Corner ``fc = 1/(2π Tc)`` (Hz) and its one-sigma uncertainty of a band-limited-white model
     (white replaced by a Gauss-Markov term).
 

@@ -14,11 +14,10 @@ import numpy as np
 from .. import _core
 from ..result import AllanResult
 from ..terms import PARAM_KEYS, term_tuples
-from .curve import curve_args
+from .curve import NoiseModelLike, core_curve
 
 if TYPE_CHECKING:
     from .._core import LeftOutOut
-    from ..model import NoiseModel
     from .comparison import Comparison
 
 
@@ -63,12 +62,7 @@ def plan_terms(
 ) -> tuple[list[str], list[LeftOut], float]:
     """The terms of ``base`` the one-axis ``one`` has the octaves for, those left out, and its
     octave-equivalent point count."""
-    d = _core.plan_terms(
-        np.ascontiguousarray(one.tau, dtype=np.float64),
-        np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        base=list(base),
-        **curve_args(one, tau_range),
-    )
+    d = _core.plan_terms(core_curve(one, tau_range), base=list(base))
     return list(d["fit"]), _left_out(d["left_out"]), float(d["n_eff"])
 
 
@@ -87,7 +81,9 @@ def suggest_needs(comparison: Comparison) -> float | None:
     )
 
 
-def not_reached(model: NoiseModel, one: AllanResult, tau_range: tuple[float, float] | None) -> list[LeftOut]:
+def not_reached(
+    model: NoiseModelLike, one: AllanResult, tau_range: tuple[float, float] | None
+) -> list[LeftOut]:
     """Long-τ terms (flicker, rrw, ramp) of ``model`` that never dominate it over the fitted τ."""
     lo, hi = (0.0, math.inf) if tau_range is None else tau_range
     tau = np.asarray(one.tau, dtype=np.float64)

@@ -7,24 +7,21 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypeAlias
+from typing import Any, Generic, TypeAlias
 
 import numpy as np
 
 from .. import _core
 from ..result import AllanResult
 from . import explain
-from .curve import MIN_DELTA_IC, curve_args, one_axis, rank
-
-if TYPE_CHECKING:
-    from ..model import NoiseModel
+from .curve import MIN_DELTA_IC, M, NoiseModelLike, core_curve, one_axis, rank
 
 #: A :class:`allanrs.diagnose.comparison.Comparison` (typed loosely: that module imports this one).
 Comparison: TypeAlias = Any
 
 
 @dataclass(frozen=True, repr=False, eq=False)
-class Candidate:
+class Candidate(Generic[M]):
     """One candidate change of the model, refitted on the measurement.
 
     Attributes
@@ -34,7 +31,7 @@ class Candidate:
         (white replaced by a first-order low-pass of it: a Gauss-Markov term with short Tc).
     change : {"add", "refine"}
     model : NoiseModel
-        The refitted model.
+        The refitted model (of the type of the base model).
     comparison : Comparison
         Its comparison with the measurement.
     delta_ic : float
@@ -49,7 +46,7 @@ class Candidate:
 
     name: str
     change: str
-    model: NoiseModel
+    model: M
     comparison: Comparison
     delta_ic: float
     explains: tuple[float, float] | None
@@ -78,7 +75,7 @@ class Candidate:
 
 
 @dataclass(frozen=True, repr=False, eq=False)
-class Suggestion:
+class Suggestion(Generic[M]):
     """Ranked candidates (best first) and the verdict of a diagnosis.
 
     ``verdict`` is ``"nothing_missing"`` (the model is consistent and no candidate is strongly
@@ -89,7 +86,7 @@ class Suggestion:
     """
 
     base: Comparison
-    candidates: tuple[Candidate, ...]
+    candidates: tuple[Candidate[M], ...]
     verdict: str
     message: str
     hints: tuple[str, ...]
@@ -105,17 +102,17 @@ class Suggestion:
         return tuple(c.name for c in self.candidates[1:] if c.significant and top - c.delta_ic < MIN_DELTA_IC)
 
     @property
-    def best(self) -> Candidate | None:
+    def best(self) -> Candidate[M] | None:
         """The best candidate when the verdict names one (``missing`` or ``partly_explained``)."""
         return self.candidates[0] if self.verdict in ("missing", "partly_explained") else None
 
-    def __iter__(self) -> Iterator[Candidate]:
+    def __iter__(self) -> Iterator[Candidate[M]]:
         return iter(self.candidates)
 
     def __len__(self) -> int:
         return len(self.candidates)
 
-    def __getitem__(self, i: int) -> Candidate:
+    def __getitem__(self, i: int) -> Candidate[M]:
         return self.candidates[i]
 
     def summary(self) -> str:
@@ -169,8 +166,8 @@ class Suggestion:
 
 
 def term_evidence(
-    reduced: NoiseModel,
-    full: NoiseModel,
+    reduced: NoiseModelLike,
+    full: NoiseModelLike,
     result: AllanResult,
     *,
     tau_range: tuple[float, float] | None = None,
@@ -229,20 +226,15 @@ def filter_region(result: AllanResult) -> float:
     return 4.0 * float(tau[falling[0]])
 
 
-def suggest(comparison: Comparison) -> Suggestion:
+def suggest(comparison: Comparison) -> Suggestion[Any]:
     """Refit with each missing term and each refinement; rank by the information criterion.
 
     The refits, comparisons, ranking and the candidates' meanings are the Rust core's
     (``allan_core::model::diagnose::suggest``); this wraps them. See :meth:`Comparison.suggest`.
     """
-    base_model = comparison.model
+    base_model: NoiseModelLike = comparison.model
     one, tau_range = comparison.result, comparison.tau_range
-    d = _core.suggest_curve(
-        np.ascontiguousarray(one.tau, dtype=np.float64),
-        np.ascontiguousarray(one.avar_2d[:, 0], dtype=np.float64),
-        base=list(base_model.term_names),
-        **curve_args(one, tau_range),
-    )
+    d = _core.suggest_curve(core_curve(one, tau_range), base=list(base_model.term_names))
     base_refit = base_model.from_core_fit(base_model.term_names, d["base_fit"], one, tau_range)
     base_cmp = type(comparison).from_core(base_refit, one, d["base"], tau_range)
     cands = []

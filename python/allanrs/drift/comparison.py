@@ -259,12 +259,7 @@ def compare(
         return np.ascontiguousarray(getattr(m, c)), np.ascontiguousarray(m.systematic(c))
 
     r = _core.drift_compare(
-        prediction.accel_params,
-        prediction.gyro_params,
-        g=prediction.g,
-        calibration=tc,
-        accel_bias=prediction.accel_bias,
-        gyro_bias=prediction.gyro_bias,
+        prediction._model_in(),
         t=np.ascontiguousarray(m.t),
         velocity=measured("velocity"),
         position=measured("position"),

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -37,6 +37,9 @@ PARAM_KEYS = tuple(KEY_TO_TERM)
 #: Names of the drift terms in tables and figures: the noise terms' (the term registry) and the
 #: residual constant bias.
 TERM_NAMES = {**DRIFT_LABELS, "bias": "residual constant bias"}
+#: The fields of a :class:`DriftPrediction` that define its model (the keys of the dict the drift
+#: functions of ``_core`` take).
+_MODEL_FIELDS = ("accel_params", "gyro_params", "g", "calibration_s", "accel_bias", "gyro_bias")
 
 
 def _params(model: Any) -> dict[str, float]:
@@ -220,6 +223,10 @@ class DriftPrediction:
         """True when gyroscope terms are part of the prediction."""
         return bool(self.attitude_terms)
 
+    def _model_in(self) -> _core.DriftModelIn:
+        """The fields that define the model, as the drift functions of ``_core`` take them."""
+        return cast("_core.DriftModelIn", {k: getattr(self, k) for k in _MODEL_FIELDS})
+
     def at(self, t: npt.ArrayLike) -> DriftPrediction:
         """The same prediction evaluated at other times ``t`` (s)."""
         return predict(
@@ -276,16 +283,7 @@ class DriftPrediction:
     def _first_crossings(self, limits: dict[str, float], k_sigma: float) -> dict[str, float]:
         """{channel: first time k_sigma × its 1-σ error reaches the limit} (s, inf after 1e7 s):
         a dense log grid 1e-6..1e7 s, then bisection in ln t (relative precision ~3e-13), in Rust."""
-        return _core.drift_time_to(
-            self.accel_params,
-            self.gyro_params,
-            g=self.g,
-            calibration=self.calibration_s,
-            accel_bias=self.accel_bias,
-            gyro_bias=self.gyro_bias,
-            limits=limits,
-            k_sigma=k_sigma,
-        )
+        return _core.drift_time_to(self._model_in(), limits=limits, k_sigma=k_sigma)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable copy (units in the keys)."""
@@ -407,10 +405,15 @@ def predict(
     ab, gb = (float(accel_bias), float(gyro_bias))
     if not (math.isfinite(ab) and math.isfinite(gb)):
         raise AllanError(f"`accel_bias` and `gyro_bias` must be finite, got {accel_bias!r}, {gyro_bias!r}")
-    pa, pg = _params(accel_model), _params(gyro_model)
-    raw = _core.drift_channels(
-        pa, pg, np.ascontiguousarray(tt), g=gg, calibration=tc, accel_bias=ab, gyro_bias=gb
-    )
+    model: _core.DriftModelIn = {
+        "accel_params": _params(accel_model),
+        "gyro_params": _params(gyro_model),
+        "g": gg,
+        "calibration_s": tc,
+        "accel_bias": ab,
+        "gyro_bias": gb,
+    }
+    raw = _core.drift_channels(model, np.ascontiguousarray(tt))
     ch = {c: {key: var for key, var, _ in terms} for c, terms in raw.items()}
     det = {key for terms in raw.values() for key, _, is_det in terms if is_det}
     total = {c: np.sqrt(sum(ch[c].values(), np.zeros_like(tt))) for c in ch}
@@ -424,12 +427,7 @@ def predict(
         position_terms=ch["position"],
         deterministic=frozenset(det),
         bias=bias,
-        calibration_s=tc,
-        g=gg,
-        accel_params=pa,
-        gyro_params=pg,
-        accel_bias=ab,
-        gyro_bias=gb,
+        **model,
     )
 
 

@@ -156,7 +156,9 @@ class NoiseModel:
         lo, hi = _tau_bounds(tau_range)
         return _from_fit(result, 0, check_terms(terms), lo, hi, out)
 
-    def compare(self, result: AllanResult, *, tau_range: tuple[float, float] | None = None) -> Comparison:
+    def compare(
+        self, result: AllanResult, *, tau_range: tuple[float, float] | None = None
+    ) -> Comparison[NoiseModel]:
         """Compare this fitted model with ``result``: see :func:`allanrs.diagnose.compare`."""
         from ..diagnose.comparison import compare
 
