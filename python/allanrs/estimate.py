@@ -219,13 +219,14 @@ def adev(
     )
     if t is not None or is_list or gaps == "nan":
         how = {"time_base": time_base, "timing": timing}
-        return _segmented(
-            data, fs, t, dt, unit, sampling, gaps, short_tau_correction, grid, axes, units, is_list, how
+        out, f, k, squeeze, report, extra = _segmented(
+            data, fs, t, dt, unit, sampling, gaps, short_tau_correction, grid, is_list, how
         )
-    a, squeeze = _as_samples(data)
-    f = sample_rate(fs)
-    out = _core.oadev(a, f, **grid)
-    return AllanResult.from_core(out, f, a.shape[1], squeeze, grid, axes, units)
+    else:
+        a, squeeze = _as_samples(data)
+        f = sample_rate(fs)
+        out, k, report, extra = _core.oadev(a, f, **grid), a.shape[1], None, None
+    return AllanResult.from_core(out, f, k, squeeze, grid, axes, units, timing=report, extra=extra)
 
 
 def _grid_args(taus: GridName | npt.ArrayLike, n_taus: int) -> tuple[str | None, list[float] | None]:
@@ -265,12 +266,12 @@ def _segmented(
     gaps: str,
     correction: str,
     grid: dict[str, Any],
-    axes: Sequence[str] | None,
-    units: Sequence[str] | None,
     is_list: bool,
     how: dict[str, Any],
-) -> AllanResult:
-    """The segmented paths of :func:`adev`: a list of segments, NaN gaps, or timestamps."""
+) -> tuple[OadevOut, float, int, bool, TimingReport | None, dict[str, Any]]:
+    """The segmented paths of :func:`adev`: a list of segments, NaN gaps, or timestamps. Returns
+    the core's result, the rate, the axis count, whether to squeeze, the timestamp report (with
+    timestamps) and the provenance for :meth:`AllanResult.from_core`."""
     extra: dict[str, Any] = {}
     report = None
     if t is not None:
@@ -306,17 +307,7 @@ def _segmented(
         add = short_tau_correction_avar(out, report.repair, sampling, rs.time_base)
         if add is not None:
             extra["short_tau_correction"] = add
-    return AllanResult.from_core(
-        out,
-        f,
-        segs[0].shape[1],
-        squeeze,
-        grid,
-        axes,
-        units,
-        timing=report,
-        extra=extra,
-    )
+    return out, f, segs[0].shape[1], squeeze, report, extra
 
 
 def short_tau_correction_avar(
