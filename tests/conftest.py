@@ -1,4 +1,4 @@
-"""Shared test helpers: where the third-party data lives, hypothesis profiles."""
+"""Shared test helpers: where the third-party data lives, hypothesis profiles, running the CLI."""
 
 from __future__ import annotations
 
@@ -44,3 +44,16 @@ def shared_path(*parts: str) -> Path:
             "(../shared next to the checkout, or ALLANRS_SHARED)"
         )
     return p
+
+
+def cli_run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    """Run ``allanrs-cli argv`` in this process: its exit code (argparse's exits included), the
+    text it printed on stdout and on stderr."""
+    from allanrs import cli
+
+    try:
+        rc = cli.main(list(argv))
+    except SystemExit as e:  # argparse
+        rc = int(e.code or 0)
+    out, err = capsys.readouterr()
+    return rc, out, err

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import mcap_fixtures as mf
-from allanrs import cli
+from conftest import cli_run
 
 N, FS = 3000, 100.0
 HEADER = "t,gx,gy,gz,ax,ay,az"
@@ -529,15 +529,6 @@ def _cut_row(lines: list[str]) -> None:
     lines[11] = ",".join(lines[11].split(",")[:5])
 
 
-def _run(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, str, str]:
-    try:
-        rc = cli.main(argv)
-    except SystemExit as e:  # argparse
-        rc = int(e.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
 OUTPUTS = ("allan.csv", "allan.png", "result.json", "imu.yaml")
 
 
@@ -559,7 +550,7 @@ def test_bad_input(
     if argv[0] in ("analyze", "info"):
         argv.append("-q")  # no progress bar on stderr
     before = set(tmp_path.iterdir())
-    rc, out, err = _run(capsys, argv)
+    rc, out, err = cli_run(capsys, *argv)
     assert rc == code, (rc, err)
     assert err.count("\n") == 1 and err.endswith("\n"), err
     line = err.rstrip("\n")
@@ -588,13 +579,13 @@ def test_a_failure_while_writing_leaves_no_output(
 
     monkeypatch.setattr(analysis, "save_figure", boom)
     out = tmp_path / "deep" / "out"
-    rc, _, err = _run(capsys, ["analyze", "--example", "--taus", "octave", "-q", "--out", str(out)])
+    rc, _, err = cli_run(capsys, "analyze", "--example", "--taus", "octave", "-q", "--out", str(out))
     assert rc == 1 and err == "allanrs-cli: error: allan.png: No space left on device\n"
     assert not (tmp_path / "deep").exists()
     existing = tmp_path / "kept"
     existing.mkdir()
     (existing / "notes.txt").write_text("mine")
-    rc, _, _ = _run(capsys, ["analyze", "--example", "--taus", "octave", "-q", "--out", str(existing)])
+    rc, _, _ = cli_run(capsys, "analyze", "--example", "--taus", "octave", "-q", "--out", str(existing))
     assert rc == 1
     assert [p.name for p in existing.iterdir()] == ["notes.txt"]
 
@@ -603,6 +594,6 @@ def test_gz_of_a_bad_csv_says_the_same(capsys: pytest.CaptureFixture[str], tmp_p
     p = _csv_with(tmp_path, "n.csv", _plant_csv_nans)
     gz = tmp_path / "n.csv.gz"
     gz.write_bytes(gzip.compress(p.read_bytes()))
-    rc, _, err = _run(capsys, ["analyze", str(gz), "--out", str(tmp_path / "o")])
+    rc, _, err = cli_run(capsys, "analyze", str(gz), "--out", str(tmp_path / "o"))
     assert rc == 1
     assert err.endswith("n.csv.gz: 4 non-finite value(s) (NaN or inf); the first is in line 101, column az\n")

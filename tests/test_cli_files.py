@@ -13,18 +13,9 @@ import pytest
 
 import mcap_fixtures as mf
 from allanrs import cli
-from conftest import shared_dir
+from conftest import cli_run, shared_dir
 
 DATA = shared_dir() / "data"
-
-
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    try:
-        rc = cli.main(list(argv))
-    except SystemExit as e:  # argparse
-        rc = int(e.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +31,7 @@ def bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_info_mcap(capsys, bag: Path) -> None:
-    rc, out, err = run(capsys, "info", str(bag), "-q")
+    rc, out, err = cli_run(capsys, "info", str(bag), "-q")
     assert rc == 0, err
     assert "/imu/data  [sensor_msgs/msg/Imu, cdr]  20000 msgs" in out
     assert "/pose  [geometry_msgs/msg/PoseStamped, cdr]  2000 msgs" in out
@@ -48,7 +39,7 @@ def test_info_mcap(capsys, bag: Path) -> None:
 
 
 def test_analyze_mcap_writes_all_outputs(capsys, bag: Path, tmp_path: Path) -> None:
-    rc, _out, err = run(capsys, "analyze", str(bag), "--out", str(tmp_path), "-q", "--taus", "octave")
+    rc, _out, err = cli_run(capsys, "analyze", str(bag), "--out", str(tmp_path), "-q", "--taus", "octave")
     assert rc == 0, err
     for name in ("allan.png", "allan.csv", "result.json", "imu.yaml"):
         assert (tmp_path / name).stat().st_size > 0
@@ -66,8 +57,8 @@ def test_analyze_mcap_writes_all_outputs(capsys, bag: Path, tmp_path: Path) -> N
 
 
 def test_analyze_in_memory_matches_streaming(capsys, bag: Path, tmp_path: Path) -> None:
-    run(capsys, "analyze", str(bag), "--out", str(tmp_path / "s"), "-q")
-    run(capsys, "analyze", str(bag), "--out", str(tmp_path / "m"), "-q", "--in-memory")
+    cli_run(capsys, "analyze", str(bag), "--out", str(tmp_path / "s"), "-q")
+    cli_run(capsys, "analyze", str(bag), "--out", str(tmp_path / "m"), "-q", "--in-memory")
     a = np.loadtxt(tmp_path / "s" / "allan.csv", delimiter=",", skiprows=1)
     b = np.loadtxt(tmp_path / "m" / "allan.csv", delimiter=",", skiprows=1)
     # τ, m, n_pairs and the six ADEV columns are the same estimator; the CI columns differ by
@@ -80,7 +71,7 @@ def test_analyze_npz_and_csv(capsys, tmp_path: Path) -> None:
     rng = np.random.default_rng(0)
     x = rng.standard_normal((5000, 6)) * 0.01
     np.savez(tmp_path / "r.npz", t_s=np.arange(5000) / 100.0, gyro=x[:, :3], accel=x[:, 3:])
-    rc, out, err = run(capsys, "analyze", str(tmp_path / "r.npz"), "--out", str(tmp_path / "o"))
+    rc, out, err = cli_run(capsys, "analyze", str(tmp_path / "r.npz"), "--out", str(tmp_path / "o"))
     assert rc == 0, err
     assert "5000 samples at 100 Hz" in out
 
@@ -98,16 +89,16 @@ def test_analyze_npz_and_csv(capsys, tmp_path: Path) -> None:
     ],
 )
 def test_exit_codes_and_one_line_errors(capsys, argv, code, msg) -> None:
-    rc, _out, err = run(capsys, *argv)
+    rc, _out, err = cli_run(capsys, *argv)
     assert rc == code
     assert msg in err
     assert "Traceback" not in err
 
 
 def test_missing_topic_and_no_imu(capsys, bag: Path, tmp_path: Path) -> None:
-    rc, _, err = run(capsys, "analyze", str(bag), "--topic", "/nope", "--out", str(tmp_path))
+    rc, _, err = cli_run(capsys, "analyze", str(bag), "--topic", "/nope", "--out", str(tmp_path))
     assert rc == 1 and 'topic "/nope" not found' in err and err.count("\n") == 1
-    rc, _, err = run(capsys, "analyze", str(bag), "--topic", "/pose", "--out", str(tmp_path))
+    rc, _, err = cli_run(capsys, "analyze", str(bag), "--topic", "/pose", "--out", str(tmp_path))
     assert rc == 1 and "not sensor_msgs/msg/Imu" in err
 
 
@@ -118,7 +109,7 @@ def test_debug_shows_traceback(capsys) -> None:
 
 @pytest.mark.parametrize("cmd", [[], ["info"], ["analyze"]])
 def test_help_everywhere(capsys, cmd) -> None:
-    rc, out, _ = run(capsys, *cmd, "--help")
+    rc, out, _ = cli_run(capsys, *cmd, "--help")
     assert rc == 0 and "usage: allanrs-cli" in out
 
 
@@ -138,7 +129,7 @@ def test_info_on_every_conformance_file_is_clean(capsys) -> None:
     files = sorted(CONF.rglob("*.mcap"))
     assert files
     for f in files:
-        rc, _out, err = run(capsys, "info", str(f), "-q")
+        rc, _out, err = cli_run(capsys, "info", str(f), "-q")
         assert rc in (0, 1), f
         assert "Traceback" not in err
         if rc == 1:
@@ -150,15 +141,15 @@ CUBS = DATA / "cubs2_real_ros2_mcap_no_imu" / "cub_stabilize_2025_11_13.mcap"
 
 @pytest.mark.skipif(not CUBS.exists(), reason="not present")
 def test_info_and_analyze_on_real_rosbag2_without_imu(capsys, tmp_path: Path) -> None:
-    rc, out, _ = run(capsys, "info", str(CUBS), "-q")
+    rc, out, _ = cli_run(capsys, "info", str(CUBS), "-q")
     assert rc == 0
     assert "/cub1/pose  [geometry_msgs/msg/PoseStamped, cdr]  19703 msgs" in out
     assert "no sensor_msgs/msg/Imu (CDR) topic" in out
-    rc, _, err = run(capsys, "analyze", str(CUBS), "--out", str(tmp_path))
+    rc, _, err = cli_run(capsys, "analyze", str(CUBS), "--out", str(tmp_path))
     assert rc == 1 and "no sensor_msgs/msg/Imu" in err and err.count("\n") == 1
 
 
 @pytest.mark.skipif(not (DATA / "pyulog" / "sample_log_small.ulg").exists(), reason="not present")
 def test_info_ulog(capsys) -> None:
-    rc, out, _ = run(capsys, "info", str(DATA / "pyulog" / "sample_log_small.ulg"))
+    rc, out, _ = cli_run(capsys, "info", str(DATA / "pyulog" / "sample_log_small.ulg"))
     assert rc == 0 and "1298 samples" in out and re.search(r"median dt 4\.8[89]\d* ms", out)

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import allanrs as ar
-from allanrs import cli
+from conftest import cli_run
 
 N, FS = 6000, 100.0
 GYRO_FIELDS = ("gyroscope_noise_density", "gyroscope_random_walk")
@@ -37,15 +37,6 @@ def write_csv(path: Path, header: str | None, cols: list[np.ndarray]) -> Path:
     else:
         path.write_text(text)
     return path
-
-
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    try:
-        rc = cli.main(list(argv))
-    except SystemExit as e:
-        rc = int(e.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 def test_csv_without_time_column_uses_fs(tmp_path: Path, rows: np.ndarray) -> None:
@@ -113,7 +104,7 @@ def test_one_sensor_recordings_analyse_three_axes(
     assert (rec.gyro is None) == (sensor == "accel") and (rec.accel is None) == (sensor == "gyro")
     assert rec.axes == tuple(f"{sensor}_{c}" for c in "xyz")
     out = tmp_path / "out"
-    rc, text, err = run(capsys, "analyze", str(p), "--out", str(out), "-q", "--taus", "octave")
+    rc, text, err = cli_run(capsys, "analyze", str(p), "--out", str(out), "-q", "--taus", "octave")
     assert rc == 0, err
     assert f"{sensor}.csv: 3 axes, {N} samples at 100 Hz" in text
     mine, other = (GYRO_FIELDS, ACCEL_FIELDS) if sensor == "gyro" else (ACCEL_FIELDS, GYRO_FIELDS)
@@ -146,17 +137,17 @@ def test_rows_out_of_order_are_sorted_and_counted(
     rec = ar.io.read(p)
     np.testing.assert_array_equal(rec.samples, rows)
     assert rec.source["rows_out_of_order"] == 3
-    rc, text, err = run(capsys, "analyze", str(p), "--out", str(tmp_path / "o"), "-q", "--taus", "octave")
+    rc, text, err = cli_run(capsys, "analyze", str(p), "--out", str(tmp_path / "o"), "-q", "--taus", "octave")
     assert rc == 0, err
     assert "warning: 3 backward time steps in the file: the rows were sorted by time" in text
 
 
 def test_cli_csv_without_time_with_fs(capsys: pytest.CaptureFixture[str], tmp_path: Path, rows) -> None:
     p = write_csv(tmp_path / "nt.csv.gz", "gx,gy,gz,ax,ay,az", [rows[:, j] for j in range(6)])
-    rc, text, err = run(capsys, "analyze", str(p), "--fs", "100", "--out", str(tmp_path / "o"), "-q")
+    rc, text, err = cli_run(capsys, "analyze", str(p), "--fs", "100", "--out", str(tmp_path / "o"), "-q")
     assert rc == 0, err
     assert f"nt.csv.gz: 6 axes, {N} samples at 100 Hz ({N / FS:.1f} s)" in text
-    rc, text, _ = run(capsys, "info", str(p), "--fs", "100")
+    rc, text, _ = cli_run(capsys, "info", str(p), "--fs", "100")
     assert rc == 0 and "axes: gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z" in text
 
 
@@ -170,7 +161,9 @@ def test_truncated_mcap_with_allow_truncated(capsys: pytest.CaptureFixture[str],
     assert 0 < n_read < 4000
     for extra in ([], ["--in-memory"]):
         out = tmp_path / f"o{len(extra)}"
-        rc, text, err = run(capsys, "analyze", str(cut), "--allow-truncated", "--out", str(out), "-q", *extra)
+        rc, text, err = cli_run(
+            capsys, "analyze", str(cut), "--allow-truncated", "--out", str(out), "-q", *extra
+        )
         assert rc == 0 and err == "", err
         assert f"cut.mcap /imu/data: 6 axes, {n_read} samples" in text
         want = rf"^warning: file truncated \(.*\): analysed the {n_read} samples before"
@@ -213,7 +206,7 @@ def test_mcap_nan_count_over_the_whole_stream(capsys: pytest.CaptureFixture[str]
             ar.io.stream_adev(p, repair=repair)  # type: ignore[arg-type]
         assert str(e.value) == want, repair
     for extra in ([], ["--in-memory"]):
-        rc, _, err = run(capsys, "analyze", str(p), "-q", "--out", str(tmp_path / "o"), *extra)
+        rc, _, err = cli_run(capsys, "analyze", str(p), "-q", "--out", str(tmp_path / "o"), *extra)
         named = want.replace("of axis 2", "of axis 2 (gyro_z)")
         assert rc == 1 and err == f"allanrs-cli: error: {p}: {named}\n", err
         assert not (tmp_path / "o").exists()

@@ -60,16 +60,23 @@ FULL_ACCEL = {"white": 3.3e-4, "flicker": 1e-4, "rrw": 2e-5, "ramp": 2e-7}
 FULL_GYRO = {"white": 5e-5, "flicker": 1e-5, "rrw": 1e-6}
 
 
-@pytest.mark.parametrize("seed", [1, 2])
-def test_true_parameters_predict_the_measured_spread_within_20_percent(seed: int) -> None:
-    # The TRUE parameters of the synthetic recording stand in for a fitted model.
-    acc, gyr = recording(seed, 3.0, FS, FULL_ACCEL, FULL_GYRO)
+def _predicts_within_20_percent(acc, gyr, accel_model, gyro_model):
+    """Measure 30 s windows (30 s calibration) of ``acc``, ``gyr`` and predict them from the
+    models: every channel's spread agrees within 20 % from 1 s on. Returns (measurement, prediction)."""
     m = ar.drift.measure(acc, gyr, FS, window=30.0, calibration=30.0)
-    p = ar.drift.predict(FULL_ACCEL, FULL_GYRO, t=m.t)
+    p = ar.drift.predict(accel_model, gyro_model, t=m.t)
     sel = m.t >= 1.0
     for ch in ("attitude", "velocity", "position"):
         r = getattr(m, ch)[sel] / getattr(p, ch)[sel]
         assert np.all(np.abs(r - 1) < 0.2), (ch, r.min(), r.max())
+    return m, p
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_true_parameters_predict_the_measured_spread_within_20_percent(seed: int) -> None:
+    # The TRUE parameters of the synthetic recording stand in for a fitted model.
+    acc, gyr = recording(seed, 3.0, FS, FULL_ACCEL, FULL_GYRO)
+    m, p = _predicts_within_20_percent(acc, gyr, FULL_ACCEL, FULL_GYRO)
     assert ar.drift.compare(p, m).verdict == "prediction agrees with the measurement"
 
 
@@ -119,9 +126,4 @@ def test_fitted_model_predicts_the_measured_spread_within_20_percent() -> None:
     terms = ["white", "flicker", "rrw", "ramp"]
     acc_model = fit(ar.adev(acc[:, 0], FS), terms=terms)
     gyr_model = fit(ar.adev(gyr[:, 1], FS), terms=terms)
-    m = ar.drift.measure(acc, gyr, FS, window=30.0, calibration=30.0)
-    p = ar.drift.predict(acc_model, gyr_model, t=m.t)
-    sel = m.t >= 1.0
-    for ch in ("attitude", "velocity", "position"):
-        r = getattr(m, ch)[sel] / getattr(p, ch)[sel]
-        assert np.all(np.abs(r - 1) < 0.2), (ch, r.min(), r.max())
+    _predicts_within_20_percent(acc, gyr, acc_model, gyr_model)

@@ -18,8 +18,8 @@ import pytest
 
 import allanrs as ar
 import mcap_fixtures as mf
-from allanrs import cli
 from allanrs.examples import px4_like_timing
+from conftest import cli_run
 from test_timing_sim import inside_ci, truth_parts
 
 T0 = 1_700_000_000_000_000_000
@@ -181,27 +181,18 @@ def test_bad_repair_options(jit_file) -> None:
         ar.io.stream_adev(p, head=2)
 
 
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    try:
-        rc = cli.main(list(argv))
-    except SystemExit as e:
-        rc = int(e.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
 def test_cli_repair_line_streaming_and_in_memory_agree(capsys, jit_file, tmp_path: Path) -> None:
     p, _, _ = jit_file
     outs = []
     for extra in ([], ["--in-memory"]):
-        rc, out, err = run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", *extra)
+        rc, out, err = cli_run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", *extra)
         assert rc == 0, err
         line = next(x for x in out.splitlines() if x.startswith("timing:"))
         assert "intervals really vary" in line and re.search(r"onto a uniform 249\.9\d* Hz grid", line)
         assert "3 duplicates merged" in line and "1 gap split" in line and "2 segments" in line
         outs.append(out.splitlines()[0])
     assert outs[0] == outs[1]  # same samples, rate and duration either way
-    rc, out, err = run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--repair", "none")
+    rc, out, err = cli_run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--repair", "none")
     assert rc == 0, err
     assert "timing (--repair none): samples used as they are" in out
     assert "not repaired (--repair none)" in out
@@ -210,7 +201,7 @@ def test_cli_repair_line_streaming_and_in_memory_agree(capsys, jit_file, tmp_pat
 def test_cli_clean_file_says_not_resampled(capsys, tmp_path: Path) -> None:
     t, rows = mf.imu_values(20_000, seed=2, fs=200.0)
     p = mf.write_raw(tmp_path / "clean.mcap", {"/imu": (t, rows)})
-    rc, out, err = run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave")
+    rc, out, err = cli_run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave")
     assert rc == 0, err
     assert "timing: clean periodic clock" in out and "not resampled" in out
 
@@ -219,7 +210,7 @@ def test_cli_in_memory_npz_is_repaired(capsys, tmp_path: Path) -> None:
     t, rows = jittered(20_000, seed=9)
     p = tmp_path / "j.npz"
     np.savez(p, t_ns=t, gyro=rows[:, :3], accel=rows[:, 3:])
-    rc, out, err = run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave")
+    rc, out, err = cli_run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave")
     assert rc == 0, err
     assert "intervals really vary" in out
     import json
@@ -230,6 +221,6 @@ def test_cli_in_memory_npz_is_repaired(capsys, tmp_path: Path) -> None:
 
 
 def test_cli_help_documents_repair(capsys) -> None:
-    rc, out, _ = run(capsys, "analyze", "--help")
+    rc, out, _ = cli_run(capsys, "analyze", "--help")
     assert rc == 0
     assert "--repair {auto,none,resample}" in out and "index time" in out

@@ -20,6 +20,17 @@ BACK_T[4] = 0.0
 NAN_Y = Y.copy()
 NAN_Y[6] = np.nan
 
+
+def _check(**options):
+    """``ar.timing.check(T, **options)``, to call later."""
+    return lambda: ar.timing.check(T, **options)
+
+
+def _resample(t=T, **options):
+    """``ar.resample(t, Y, **options)``, to call later."""
+    return lambda: ar.resample(t, Y, **options)
+
+
 CASES = [
     # timing.check
     ("check NaN t", lambda: ar.timing.check(NAN_T), r"1 non-finite value\(s\).*index 3"),
@@ -35,68 +46,24 @@ CASES = [
     ),
     ("check 2-D t", lambda: ar.timing.check(np.zeros((3, 2))), r"`t` must be a 1-D array.*shape \(3, 2\)"),
     ("check text t", lambda: ar.timing.check(["a", "b", "c"]), "`t` must hold real numbers"),
-    (
-        "check gap_factor",
-        lambda: ar.timing.check(T, gap_factor=0.5),
-        r"`gap_factor` must be a finite number > 1.*0.5",
-    ),
-    (
-        "check burst_factor",
-        lambda: ar.timing.check(T, burst_factor=2.0),
-        r"`burst_factor` must be in \(0, 1\)",
-    ),
-    (
-        "check nominal_fs",
-        lambda: ar.timing.check(T, nominal_fs=-1.0),
-        r"`fs` must be a finite sample rate > 0 Hz",
-    ),
+    ("check gap_factor", _check(gap_factor=0.5), r"`gap_factor` must be a finite number > 1.*0.5"),
+    ("check burst_factor", _check(burst_factor=2.0), r"`burst_factor` must be in \(0, 1\)"),
+    ("check nominal_fs", _check(nominal_fs=-1.0), r"`fs` must be a finite sample rate > 0 Hz"),
     # resample
     ("resample length", lambda: ar.resample(T, Y[:9]), "one row per timestamp: got 10 timestamps and 9 rows"),
     ("resample NaN y", lambda: ar.resample(T, NAN_Y), r"1 non-finite value\(s\).*index 6 of axis 0"),
     ("resample NaN t", lambda: ar.resample(NAN_T, Y), r"timestamps `t` contain 1 non-finite"),
     ("resample 3-D", lambda: ar.resample(T, np.ones((10, 1, 1))), "must be 1-D"),
-    ("resample fs", lambda: ar.resample(T, Y, fs=0.0), r"`fs` must be a finite number > 0, got 0.0"),
-    (
-        "resample sampling",
-        lambda: ar.resample(T, Y, sampling="mean"),
-        r"`sampling` must be 'average', 'point'",
-    ),
-    (
-        "resample time_base",
-        lambda: ar.resample(T, Y, time_base="fit"),
-        r"`time_base` must be 'timestamps' or",
-    ),
-    (
-        "resample duplicates",
-        lambda: ar.resample(T, Y, duplicates="drop"),
-        r"`duplicates` must be 'merge' or 'error'",
-    ),
-    (
-        "resample order",
-        lambda: ar.resample(T, Y, out_of_order="sort"),
-        r"`out_of_order` must be 'split', 'drop'",
-    ),
-    (
-        "resample dup rejected",
-        lambda: ar.resample(DUP_T, Y, duplicates="error"),
-        "index 4.*repeats the previous",
-    ),
-    ("resample back rejected", lambda: ar.resample(BACK_T, Y, out_of_order="error"), "index 4.*earlier than"),
-    (
-        "resample dt length",
-        lambda: ar.resample(T, Y, dt=np.ones(3)),
-        "`dt` must have one interval per timestamp",
-    ),
-    (
-        "resample dt zero",
-        lambda: ar.resample(T, Y, dt=np.zeros(10)),
-        r"`dt` must be finite intervals > 0 s; dt\[0\]",
-    ),
-    (
-        "resample split_gap",
-        lambda: ar.resample(T, Y, split_gap=-1),
-        r"`split_gap` must be a finite number > 0",
-    ),
+    ("resample fs", _resample(fs=0.0), r"`fs` must be a finite number > 0, got 0.0"),
+    ("resample sampling", _resample(sampling="mean"), r"`sampling` must be 'average', 'point'"),
+    ("resample time_base", _resample(time_base="fit"), r"`time_base` must be 'timestamps' or"),
+    ("resample duplicates", _resample(duplicates="drop"), r"`duplicates` must be 'merge' or 'error'"),
+    ("resample order", _resample(out_of_order="sort"), r"`out_of_order` must be 'split', 'drop'"),
+    ("resample dup rejected", _resample(DUP_T, duplicates="error"), "index 4.*repeats the previous"),
+    ("resample back rejected", _resample(BACK_T, out_of_order="error"), "index 4.*earlier than"),
+    ("resample dt length", _resample(dt=np.ones(3)), "`dt` must have one interval per timestamp"),
+    ("resample dt zero", _resample(dt=np.zeros(10)), r"`dt` must be finite intervals > 0 s; dt\[0\]"),
+    ("resample split_gap", _resample(split_gap=-1), r"`split_gap` must be a finite number > 0"),
     # adev with gaps / segments / timestamps
     ("adev NaN without gaps", lambda: ar.adev(NAN_Y, 100.0), r"non-finite value\(s\) \(NaN or inf\)"),
     ("adev all NaN", lambda: ar.adev(np.full(10, np.nan), 100.0, gaps="nan"), "no valid samples"),
