@@ -7,8 +7,10 @@ is missing, add it, watch the error fall.
 * :mod:`~allanrs.diagnose.explain` — the plain-words meaning of each term and verdict;
 * :mod:`~allanrs.diagnose.curve` — the statistics' constants and the hand-over to the Rust core.
 
-This package sits below :mod:`allanrs.model`: it uses a model only through its attributes and
-methods, so :meth:`NoiseModel.compare` can call it.
+This package sits below :mod:`allanrs.model`: it uses a model only through the attributes and
+methods of :class:`~allanrs.diagnose.curve.NoiseModelLike` (which :class:`~allanrs.NoiseModel` has),
+so :meth:`NoiseModel.compare` can call it; :class:`Comparison`, :class:`Suggestion` and
+:class:`Candidate` carry the type of the model they were made from.
 """
 
 from .comparison import Comparison, compare
