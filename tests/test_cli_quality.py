@@ -17,17 +17,10 @@ import numpy as np
 import pytest
 
 import allanrs as ar
-from allanrs.cli import main
-from conftest import shared_path
+from conftest import cli_run, shared_path
 
 G0 = 9.80665
 OUTPUTS = ("allan.csv", "result.json", "imu.yaml")
-
-
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    rc = main(list(argv))
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 def outputs(d: Path) -> tuple[dict, str]:
@@ -75,7 +68,7 @@ def test_a_clean_record_has_no_problem_and_passes_strict(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     f = clean_csv(tmp_path / "clean.csv")
-    rc, out, err = run(capsys, "analyze", str(f), "-q", "--no-plot", "--strict", "--out", str(tmp_path / "o"))
+    rc, out, err = cli_run(capsys, "analyze", str(f), "-q", "--no-plot", "--strict", "--out", str(tmp_path / "o"))
     assert rc == 0, err
     assert err == ""
     doc, yaml = outputs(tmp_path / "o")
@@ -115,7 +108,7 @@ def test_sitl_ulog_with_a_quarter_of_its_rows_filled(
     # pyulog's count: 2028 messages on a 4 ms (250 Hz) grid spanning 2692 periods
     assert ts.size == 2028 and round((ts[-1] - ts[0]) / 4000) + 1 == 2693
     o = tmp_path / "o"
-    rc, out, err = run(capsys, "analyze", str(p), "-q", "--no-plot", "--out", str(o))
+    rc, out, err = cli_run(capsys, "analyze", str(p), "-q", "--no-plot", "--out", str(o))
     assert rc == 0, err
     doc, yaml = outputs(o)
     q = doc["quality"]
@@ -129,7 +122,7 @@ def test_sitl_ulog_with_a_quarter_of_its_rows_filled(
     check_marked(doc, yaml, err, len(q["problems"]))
     assert "665 of 2693 rows filled (24.7 %)" in out
     # --strict: the same outputs, exit 1 and a last line with the count
-    rc, _, err2 = run(capsys, "analyze", str(p), "-q", "--no-plot", "--strict", "--out", str(tmp_path / "s"))
+    rc, _, err2 = cli_run(capsys, "analyze", str(p), "-q", "--no-plot", "--strict", "--out", str(tmp_path / "s"))
     assert rc == 1
     n = len(q["problems"])
     assert err2.splitlines()[-1].startswith(f"allanrs-cli: --strict: {n} problems")
@@ -175,7 +168,7 @@ def test_adis16405_inconsistent_axes_are_marked_everywhere(
         "accel=g,gyro=deg/s",
     ]
     o = tmp_path / "o"
-    rc, out, err = run(capsys, *argv, "-q", "--no-plot", "--strict", "--out", str(o))
+    rc, out, err = cli_run(capsys, *argv, "-q", "--no-plot", "--strict", "--out", str(o))
     assert rc == 1
     doc, yaml = outputs(o)
     q = doc["quality"]
