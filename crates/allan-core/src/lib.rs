@@ -23,6 +23,8 @@
 //! * [`drift`] — dead-reckoning drift: growth laws, prediction, comparison, and [`strapdown`]
 //!   (calibrated dead-reckoning windows of a static recording) (§6).
 //! * [`still`] — is the record still: moving intervals and a unit check (§11).
+//! * [`spectrum`] — the power spectral density beside the Allan curve: Welch's estimate with
+//!   its degrees of freedom (§13).
 #![warn(missing_docs)]
 
 pub mod adev;
@@ -40,6 +42,7 @@ pub mod resample;
 pub mod series;
 pub mod short_tau;
 pub mod simulate;
+pub mod spectrum;
 pub mod still;
 pub mod sum;
 #[cfg(test)]

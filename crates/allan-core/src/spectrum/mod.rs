@@ -1,0 +1,14 @@
+//! The power spectral density of each axis, beside the Allan curve (docs/theory.md §13).
+//!
+//! * [`welch`] — Welch's averaged, windowed periodogram: one-sided density in u²/Hz, its
+//!   equivalent degrees of freedom per bin (so each estimate carries a χ² interval), computed in
+//!   one streaming pass per axis ([`welch::WelchAccumulator`]) that a file reader can feed chunk by
+//!   chunk, or over a whole array ([`welch::welch`], the axes in parallel).
+//!
+//! The model side, the PSD each noise term predicts, is [`crate::model::TermKind::psd`] (the one
+//! registry of terms), so a fitted model can be drawn and judged on the spectrum as on the Allan
+//! curve.
+
+pub mod welch;
+
+pub use welch::{Psd, WelchOptions, Window, default_nperseg, welch};
