@@ -3,12 +3,13 @@
 //! * [`welch`] — Welch's averaged, windowed periodogram: one-sided density in u²/Hz, its
 //!   equivalent degrees of freedom per bin (so each estimate carries a χ² interval), computed in
 //!   one streaming pass per axis ([`welch::WelchAccumulator`]) that a file reader can feed chunk by
-//!   chunk, or over a whole array ([`welch::welch`], the axes in parallel).
+//!   chunk, or over a whole array ([`welch::welch`], the axes in parallel);
+//! * [`model`] — the density a noise model predicts and what a Welch estimate of it expects.
 //!
-//! The model side, the PSD each noise term predicts, is [`crate::model::TermKind::psd`] (the one
-//! registry of terms), so a fitted model can be drawn and judged on the spectrum as on the Allan
-//! curve.
+//! The PSD of each noise term is [`crate::model::TermKind::psd`] (the one registry of terms), so a
+//! fitted model can be drawn and judged on the spectrum as on the Allan curve.
 
+pub mod model;
 pub mod welch;
 
 pub use welch::{Psd, WelchOptions, Window, default_nperseg, welch};
