@@ -16,6 +16,7 @@ mod registry;
 mod result;
 mod segmented;
 mod short_tau;
+mod spectrum;
 mod still;
 mod timing;
 
@@ -45,6 +46,8 @@ mod _core {
     use super::registry::{corner_frequency, param_unit, term_meaning, term_registry};
     #[pymodule_export]
     use super::short_tau::short_tau_correction;
+    #[pymodule_export]
+    use super::spectrum::{model_lines, model_psd, model_welch, welch_psd};
     #[pymodule_export]
     use super::still::still_check;
     #[pymodule_export]

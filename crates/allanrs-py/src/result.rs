@@ -18,7 +18,7 @@ pub(crate) fn intervals(out: &Oadev, confidence: Option<f64>) -> PyResult<Option
 }
 
 /// `(k, n_tau)` array from one row per axis.
-fn rows<'py, T: numpy::Element>(
+pub(crate) fn rows<'py, T: numpy::Element>(
     py: Python<'py>,
     rows: Vec<Vec<T>>,
     n_tau: usize,

@@ -15,6 +15,7 @@
 //! line; beyond them a Hann kernel has fallen below 1e-10 of its peak power. The ramp has no
 //! stationary PSD and adds nothing; the `f = 0` bin, whose segment means are removed, reads NaN.
 
+use crate::error::{AllanError, Result};
 use crate::model::{Term, TermKind};
 use crate::spectrum::welch::WelchOptions;
 
@@ -38,13 +39,24 @@ pub fn density(terms: &[Term], f: f64, tau0: f64) -> f64 {
 pub fn lines(terms: &[Term]) -> Vec<(f64, f64)> {
     terms
         .iter()
-        .filter_map(|t| t.kind.line(t.theta).map(|(f0, p)| (f0, p * t.value * t.value)))
+        .filter_map(|t| {
+            t.kind
+                .line(t.theta)
+                .map(|(f0, p)| (f0, p * t.value * t.value))
+        })
         .collect()
 }
 
 /// `E Ŝ(f_k)` of a Welch estimate with `options` at sample rate `fs` (module formula), at the
 /// bins `k fs/N`, `k = 0 … ⌊N/2⌋`.
-pub fn expected_welch(terms: &[Term], fs: f64, options: &WelchOptions) -> Vec<f64> {
+///
+/// # Errors
+/// `BadRate` if `fs` is not finite and > 0; `InvalidParameter` for bad options.
+pub fn expected_welch(terms: &[Term], fs: f64, options: &WelchOptions) -> Result<Vec<f64>> {
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(AllanError::BadRate { fs });
+    }
+    options.check()?;
     let np = options.nperseg;
     let df = fs / np as f64;
     let mut out: Vec<f64> = (0..=np / 2)
@@ -68,7 +80,7 @@ pub fn expected_welch(terms: &[Term], fs: f64, options: &WelchOptions) -> Vec<f6
             *o = if o.is_nan() { add } else { *o + add };
         }
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -110,11 +122,18 @@ mod tests {
             term(TermKind::White, sig / fs.sqrt(), 0.0),
             term(TermKind::Sinusoid, a, f0),
         ];
-        let want = expected_welch(&model, fs, &opts);
+        let want = expected_welch(&model, fs, &opts).unwrap();
         let k0 = (f0 / (fs / 1024.0)).round() as usize;
-        // The peak and its two neighbours: the line dominates, ν ≈ 740 so noise is ~ 5 %.
-        for k in k0 - 1..=k0 + 1 {
-            assert!(rel(p.density[0][k], want[k]) < 0.02, "bin {k}: {} vs {}", p.density[0][k], want[k]);
+        // The peak and its two neighbours: the line is ~1000× the floor there, so the noise
+        // (and the line × noise cross term, averaged over 389 segments) moves them well under 1 %.
+        let near = p.density[0]
+            .iter()
+            .zip(&want)
+            .enumerate()
+            .skip(k0 - 1)
+            .take(3);
+        for (k, (got, w)) in near {
+            assert!(rel(*got, *w) < 0.02, "bin {k}: {got} vs {w}");
         }
         // Far from the line only the white floor 2σ²/fs is left.
         assert!(rel(want[k0 + 100], 2.0 * sig * sig / fs) < 1e-9);

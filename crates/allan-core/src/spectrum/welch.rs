@@ -132,13 +132,16 @@ pub fn default_nperseg(n: usize) -> usize {
     1usize << (usize::BITS - 1 - cap.leading_zeros())
 }
 
+/// One row of values per axis: `[axis][k]`.
+pub type PerAxis = Vec<Vec<f64>>;
+
 /// The one-sided PSD of every axis (module formulas).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Psd {
     /// Bin frequencies `k fs / N`, Hz, `k = 0 … ⌊N/2⌋`.
     pub freq: Vec<f64>,
     /// `density[axis][k]`: Ŝ(f_k), u²/Hz.
-    pub density: Vec<Vec<f64>>,
+    pub density: PerAxis,
     /// Equivalent degrees of freedom of each bin (P&W eq. 292b; halved at 0 and Nyquist).
     pub edf: Vec<f64>,
     /// Segments averaged, `K`.
@@ -161,7 +164,7 @@ impl Psd {
     ///
     /// # Errors
     /// `InvalidParameter` if `confidence` is not in (0, 1).
-    pub fn intervals(&self, confidence: f64) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    pub fn intervals(&self, confidence: f64) -> Result<(PerAxis, PerAxis)> {
         // The interval is ν S/χ²: the factors depend only on ν, one per bin.
         let factors: Vec<(f64, f64)> = self
             .edf
@@ -195,7 +198,10 @@ pub fn equivalent_dof(options: &WelchOptions, k: usize) -> f64 {
         if lag >= options.nperseg {
             break;
         }
-        let c: f64 = (0..options.nperseg - lag).map(|t| w[t] * w[t + lag]).sum::<f64>() / norm;
+        let c: f64 = (0..options.nperseg - lag)
+            .map(|t| w[t] * w[t + lag])
+            .sum::<f64>()
+            / norm;
         denom += 2.0 * (1.0 - m as f64 / k as f64) * c * c;
     }
     2.0 * k as f64 / denom
@@ -281,7 +287,12 @@ impl WelchAccumulator {
     fn transform(&mut self) {
         let n = self.segment.len();
         let mean = crate::sum::sum(self.segment.iter().copied()) / n as f64;
-        for ((c, &x), &w) in self.spectrum.iter_mut().zip(&self.segment).zip(&self.window) {
+        for ((c, &x), &w) in self
+            .spectrum
+            .iter_mut()
+            .zip(&self.segment)
+            .zip(&self.window)
+        {
             *c = Complex64::new((x - mean) * w, 0.0);
         }
         self.fft
@@ -300,13 +311,10 @@ impl WelchAccumulator {
     /// The density estimate `Ŝ(f_k)` (u²/Hz) at sample rate `fs`.
     ///
     /// # Errors
-    /// `TooShort` if no whole segment was received.
+    /// `InvalidParameter` (`nperseg`) if no whole segment was received.
     pub fn density(&self, fs: f64) -> Result<Vec<f64>> {
         if self.n_segments == 0 {
-            return Err(AllanError::TooShort {
-                n: self.total,
-                need: self.options.nperseg,
-            });
+            return Err(too_short(self.total, self.options.nperseg));
         }
         let n = self.options.nperseg;
         let norm: f64 = self.window.iter().map(|w| w * w).sum();
@@ -323,6 +331,14 @@ impl WelchAccumulator {
     }
 }
 
+/// The error of a record shorter than one segment.
+fn too_short(n: usize, nperseg: usize) -> AllanError {
+    AllanError::InvalidParameter {
+        name: "nperseg",
+        message: format!("= {nperseg} samples is longer than the record ({n} samples per axis)"),
+    }
+}
+
 /// Samples copied from a strided axis per push (bounded memory for any layout).
 const CHUNK: usize = 1 << 16;
 
@@ -330,7 +346,7 @@ const CHUNK: usize = 1 << 16;
 ///
 /// # Errors
 /// `BadRate` if `fs` is not finite and > 0; `NonFinite` for NaN/inf samples; `InvalidParameter`
-/// for bad options or axes of unequal length; `TooShort` if an axis is shorter than `nperseg`.
+/// for bad options, axes of unequal length or an axis shorter than `nperseg`.
 pub fn welch<T: Sample>(axes: &[Series<'_, T>], fs: f64, options: &WelchOptions) -> Result<Psd> {
     if !(fs.is_finite() && fs > 0.0) {
         return Err(AllanError::BadRate { fs });
@@ -344,10 +360,7 @@ pub fn welch<T: Sample>(axes: &[Series<'_, T>], fs: f64, options: &WelchOptions)
         });
     }
     if n < options.nperseg {
-        return Err(AllanError::TooShort {
-            n,
-            need: options.nperseg,
-        });
+        return Err(too_short(n, options.nperseg));
     }
     check_finite_axes(axes)?;
     let density = axes
@@ -370,7 +383,7 @@ pub fn welch<T: Sample>(axes: &[Series<'_, T>], fs: f64, options: &WelchOptions)
 }
 
 /// The [`Psd`] of per-axis densities from `n` samples each.
-pub fn finish(density: Vec<Vec<f64>>, n: usize, fs: f64, options: &WelchOptions) -> Psd {
+pub fn finish(density: PerAxis, n: usize, fs: f64, options: &WelchOptions) -> Psd {
     let np = options.nperseg;
     let k = options.segments(n);
     let nu = equivalent_dof(options, k);
@@ -542,13 +555,27 @@ mod tests {
         let e = welch(&s, 1.0, &WelchOptions::half_overlap(4)).unwrap_err();
         assert!(e.to_string().contains("nperseg"), "{e}");
         let e = welch(&s, 1.0, &WelchOptions::half_overlap(128)).unwrap_err();
-        assert_eq!(e, AllanError::TooShort { n: 100, need: 128 });
+        assert_eq!(
+            e.to_string(),
+            "`nperseg` = 128 samples is longer than the record (100 samples per axis)"
+        );
         let e = welch(&s, 0.0, &WelchOptions::half_overlap(16)).unwrap_err();
         assert_eq!(e, AllanError::BadRate { fs: 0.0 });
         let mut y = x.clone();
         y[17] = f64::NAN;
-        let e = welch(&[Series::contiguous(&y)], 1.0, &WelchOptions::half_overlap(16));
-        assert!(matches!(e, Err(AllanError::NonFinite { count: 1, first_index: 17, .. })));
+        let e = welch(
+            &[Series::contiguous(&y)],
+            1.0,
+            &WelchOptions::half_overlap(16),
+        );
+        assert!(matches!(
+            e,
+            Err(AllanError::NonFinite {
+                count: 1,
+                first_index: 17,
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -1,0 +1,126 @@
+//! Binding of `allan_core::spectrum` (Welch PSD, the PSD a model predicts).
+
+use allan_core::Sample;
+use allan_core::spectrum::{self, Psd, WelchOptions, default_nperseg};
+use numpy::{
+    Element, IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert;
+use crate::error::PyAllanErr;
+use crate::model::{TermTuple, parse_terms};
+use crate::result::rows;
+
+/// Welch options from the Python arguments (`nperseg` None: the default for `n` samples;
+/// `noverlap` None: half a segment).
+fn options(
+    n: usize,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    window: &str,
+) -> Result<WelchOptions, PyAllanErr> {
+    let nperseg = nperseg.unwrap_or_else(|| default_nperseg(n));
+    Ok(WelchOptions {
+        nperseg,
+        noverlap: noverlap.unwrap_or(nperseg / 2),
+        window: window.parse()?,
+    })
+}
+
+/// Welch PSD of every column of a 2-D float32/float64 array, with χ² intervals at
+/// `confidence` (see `allanrs.psd`); arrays are axis-first.
+#[pyfunction]
+#[pyo3(signature = (data, fs, *, nperseg, noverlap, window, confidence))]
+pub fn welch_psd<'py>(
+    py: Python<'py>,
+    data: &Bound<'py, PyAny>,
+    fs: f64,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    window: &str,
+    confidence: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = if let Ok(a) = data.extract::<PyReadonlyArray2<'py, f64>>() {
+        run(py, &a, fs, nperseg, noverlap, window)?
+    } else {
+        let a = data.extract::<PyReadonlyArray2<'py, f32>>()?;
+        run(py, &a, fs, nperseg, noverlap, window)?
+    };
+    let (lo, hi) = py.detach(|| p.intervals(confidence)).map_err(PyAllanErr)?;
+    let n_f = p.freq.len();
+    let d = PyDict::new(py);
+    d.set_item("freq", p.freq.into_pyarray(py))?;
+    d.set_item("density", rows(py, p.density, n_f)?)?;
+    d.set_item("low", rows(py, lo, n_f)?)?;
+    d.set_item("high", rows(py, hi, n_f)?)?;
+    d.set_item("edf", p.edf.into_pyarray(py))?;
+    d.set_item("n_segments", p.n_segments)?;
+    d.set_item("n_used", p.n_used)?;
+    d.set_item("n_samples", p.n_samples)?;
+    d.set_item("fs", p.fs)?;
+    d.set_item("nperseg", p.options.nperseg)?;
+    d.set_item("noverlap", p.options.noverlap)?;
+    d.set_item("window", p.options.window.name())?;
+    d.set_item("enbw_hz", p.enbw_hz)?;
+    d.set_item("confidence", confidence)?;
+    Ok(d)
+}
+
+fn run<T: Sample + Element>(
+    py: Python<'_>,
+    arr: &PyReadonlyArray2<'_, T>,
+    fs: f64,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    window: &str,
+) -> Result<Psd, PyAllanErr> {
+    let cols = convert::columns(arr)?;
+    let opts = options(arr.shape()[0], nperseg, noverlap, window)?;
+    py.detach(|| spectrum::welch(&cols, fs, &opts))
+        .map_err(PyAllanErr)
+}
+
+/// The continuous one-sided PSD (u²/Hz) of `terms` at each frequency, for samples at `fs` Hz.
+#[pyfunction]
+pub fn model_psd<'py>(
+    py: Python<'py>,
+    terms: Vec<TermTuple>,
+    freq: PyReadonlyArray1<'py, f64>,
+    fs: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let terms = parse_terms(&terms)?;
+    let out: Vec<f64> = freq
+        .as_slice()?
+        .iter()
+        .map(|&f| spectrum::model::density(&terms, f, 1.0 / fs))
+        .collect();
+    Ok(out.into_pyarray(py))
+}
+
+/// The spectral lines `(frequency Hz, power u²)` of `terms`.
+#[pyfunction]
+pub fn model_lines(terms: Vec<TermTuple>) -> PyResult<Vec<(f64, f64)>> {
+    Ok(spectrum::model::lines(&parse_terms(&terms)?))
+}
+
+/// What a Welch estimate (`nperseg`, `noverlap`, `window` at `fs` Hz) of a record following
+/// `terms` expects at each of its bins.
+#[pyfunction]
+#[pyo3(signature = (terms, fs, *, nperseg, noverlap, window))]
+pub fn model_welch<'py>(
+    py: Python<'py>,
+    terms: Vec<TermTuple>,
+    fs: f64,
+    nperseg: usize,
+    noverlap: usize,
+    window: &str,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let terms = parse_terms(&terms)?;
+    let opts = options(0, Some(nperseg), Some(noverlap), window)?;
+    let out = py
+        .detach(|| spectrum::model::expected_welch(&terms, fs, &opts))
+        .map_err(PyAllanErr)?;
+    Ok(out.into_pyarray(py))
+}
