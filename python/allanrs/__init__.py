@@ -18,12 +18,13 @@ from typing import TYPE_CHECKING, Any
 from ._core import __version__
 
 if TYPE_CHECKING:
-    from . import analysis, diagnose, drift, examples, io, model, plot, terms, timing
+    from . import analysis, diagnose, drift, examples, io, model, plot, spectrum, terms, timing
     from .diagnose import Candidate, Comparison, Suggestion
     from .estimate import adev
     from .exceptions import AllanError
     from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff, simulate
     from .result import AllanResult
+    from .spectrum import PsdResult, psd
     from .timing import Resampled, TimingReport, resample
 
 _SUBMODULES = (
@@ -36,6 +37,7 @@ _SUBMODULES = (
     "model",
     "plot",
     "result",
+    "spectrum",
     "terms",
     "timing",
 )
@@ -47,12 +49,14 @@ _NAMES = {
     "Comparison": "diagnose",
     "NoiseModel": "model",
     "NoiseModelSet": "model",
+    "PsdResult": "spectrum",
     "Readoff": "model",
     "Resampled": "timing",
     "Suggestion": "diagnose",
     "TimingReport": "timing",
     "adev": "estimate",
     "fit": "model",
+    "psd": "spectrum",
     "readoff": "model",
     "resample": "timing",
     "simulate": "model",
@@ -65,6 +69,7 @@ __all__ = [
     "Comparison",
     "NoiseModel",
     "NoiseModelSet",
+    "PsdResult",
     "Readoff",
     "Resampled",
     "Suggestion",
@@ -79,9 +84,11 @@ __all__ = [
     "io",
     "model",
     "plot",
+    "psd",
     "readoff",
     "resample",
     "simulate",
+    "spectrum",
     "terms",
     "timing",
 ]

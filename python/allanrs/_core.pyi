@@ -55,6 +55,23 @@ class OadevOut(TypedDict):
     alpha_carried: NotRequired[list[int]]
 
 @type_check_only
+class WelchOut(TypedDict):
+    freq: _F64
+    density: _F64  # (k, n_f)
+    low: _F64
+    high: _F64
+    edf: _F64
+    n_segments: int
+    n_used: int
+    n_samples: int
+    fs: float
+    nperseg: int
+    noverlap: int
+    window: str
+    enbw_hz: float
+    confidence: float
+
+@type_check_only
 class TimingReportOut(TypedDict):
     n_samples: int
     duration_s: float
@@ -378,6 +395,27 @@ def oadev(
 ) -> OadevOut: ...
 def model_avar(
     terms: list[tuple[str, float, float]], tau: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]: ...
+def welch_psd(
+    data: npt.NDArray[np.float64] | npt.NDArray[np.float32],
+    fs: float,
+    *,
+    nperseg: int | None,
+    noverlap: int | None,
+    window: str,
+    confidence: float,
+) -> WelchOut: ...
+def model_psd(
+    terms: list[tuple[str, float, float]], freq: npt.NDArray[np.float64], fs: float
+) -> npt.NDArray[np.float64]: ...
+def model_lines(terms: list[tuple[str, float, float]]) -> list[tuple[float, float]]: ...
+def model_welch(
+    terms: list[tuple[str, float, float]],
+    fs: float,
+    *,
+    nperseg: int,
+    noverlap: int,
+    window: str,
 ) -> npt.NDArray[np.float64]: ...
 def fit_curve(
     tau: npt.NDArray[np.float64],

@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
+from ._utils.arrays import samples_array
 from ._utils.validate import sample_rate
 from .exceptions import AllanError
 from .result import AllanResult
@@ -21,28 +22,6 @@ Kind = Literal["rate", "phase"]
 Estimator = Literal["overlapping", "non-overlapping"]
 Convention = Literal["nist", "matlab"]
 GridName = Literal["octave", "decade", "log", "all"]
-
-
-def _as_samples(data: npt.ArrayLike) -> tuple[np.ndarray, bool]:
-    """(N, k) float32/float64 C- or F-contiguous view of ``data``; copies only when it must."""
-    try:
-        a = np.asarray(data)
-    except (TypeError, ValueError) as exc:
-        raise AllanError(f"`data` must be a real numeric array, could not convert it: {exc}") from exc
-    if a.dtype.kind not in "fiub":
-        raise AllanError(f"`data` must hold real numbers, got dtype {a.dtype}")
-    if a.dtype not in (np.float64, np.float32):
-        a = a.astype(np.float64)
-    if a.ndim not in (1, 2):
-        raise AllanError(f"`data` must be 1-D (N,) or 2-D (N, k), got shape {a.shape}")
-    squeeze = a.ndim == 1
-    if squeeze:
-        a = a[:, None]
-    if a.shape[0] == 0 or a.shape[1] == 0:
-        raise AllanError(f"`data` is empty (shape {a.shape}); need at least 2 samples per axis")
-    if not (a.flags.c_contiguous or a.flags.f_contiguous):
-        a = np.ascontiguousarray(a)
-    return a, squeeze
 
 
 def adev(
@@ -222,7 +201,7 @@ def adev(
         return _segmented(
             data, fs, t, dt, unit, sampling, gaps, short_tau_correction, grid, axes, units, is_list, how
         )
-    a, squeeze = _as_samples(data)
+    a, squeeze = samples_array(data)
     f = sample_rate(fs)
     out = _core.oadev(a, f, **grid)
     return AllanResult.from_core(out, f, a.shape[1], squeeze, grid, axes, units)
@@ -290,10 +269,10 @@ def _segmented(
     else:
         f = sample_rate(fs)
         if is_list:
-            pairs = [_as_samples(x) for x in data]
+            pairs = [samples_array(x) for x in data]
             segs, squeeze = [p[0] for p in pairs], pairs[0][1]
         else:
-            a, squeeze = _as_samples(data)
+            a, squeeze = samples_array(data)
             segs, extra["nan_rows"] = _nan_segments(a)
         ks = {s.shape[1] for s in segs}
         if len(ks) > 1:

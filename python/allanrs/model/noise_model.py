@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _core
+from .._utils.validate import positive
 from ..exceptions import AllanError
 from ..result import AllanResult
 from ..terms import KEY_TO_TERM, PARAM_KEYS, SYMBOLS, check_terms, param_unit, term_tuples
@@ -28,6 +29,7 @@ from . import kalibr as _kalibr
 if TYPE_CHECKING:
     from .._core import FitOut
     from ..diagnose import Comparison
+    from ..spectrum import PsdResult
 
 
 @dataclass(frozen=True, repr=False, eq=False)
@@ -187,6 +189,45 @@ class NoiseModel:
             name: _core.model_avar([tup], t).reshape(shape)
             for name, tup in zip(self.term_names, term_tuples(self.term_names, self.params), strict=True)
         }
+
+    def psd(self, freq: npt.ArrayLike, fs: float) -> npt.NDArray[np.float64]:
+        """Continuous one-sided PSD of the model at ``freq`` (Hz), in (unit)²/Hz, for samples at
+        ``fs`` Hz (which only quantization depends on); same shape as ``freq``, NaN at f ≤ 0.
+
+        Spectral lines (sinusoids) are not in it: see :meth:`lines`. White noise N reads 2N²
+        (docs/theory.md §13.3).
+
+        >>> import allanrs as ar
+        >>> m = ar.NoiseModel(["white", "gauss_markov"],
+        ...                   params={"white": 1e-3, "gauss_markov_sigma": 0.01, "gauss_markov_tau": 2.0})
+        >>> m.psd([1e-4, 100.0], fs=400.0).round(10)  # 2N² + 4σ²Tc at DC, 2N² far above the corner
+        array([8.02e-04, 2.00e-06])
+        """
+        self._require_fitted()
+        f = np.asarray(freq, dtype=np.float64)
+        flat = np.ascontiguousarray(f.ravel())
+        rate = positive("fs", fs, "a finite sample rate > 0 Hz")
+        terms = term_tuples(self.term_names, self.params)
+        return _core.model_psd(terms, flat, rate).reshape(f.shape)
+
+    def lines(self) -> list[tuple[float, float]]:
+        """The model's spectral lines: ``(frequency Hz, power (unit)²)``, a sinusoid of amplitude
+        Ω0 carrying Ω0²/2."""
+        self._require_fitted()
+        return _core.model_lines(term_tuples(self.term_names, self.params))
+
+    def expected_psd(self, spectrum: PsdResult) -> npt.NDArray[np.float64]:
+        """What the Welch estimate ``spectrum`` (:func:`allanrs.psd`) should read at each of its
+        bins if the data followed this model: the continuous PSD plus every line seen through the
+        estimate's window (docs/theory.md §13.3); (n_f,), NaN at 0 Hz."""
+        self._require_fitted()
+        return _core.model_welch(
+            term_tuples(self.term_names, self.params),
+            spectrum.fs,
+            nperseg=spectrum.nperseg,
+            noverlap=spectrum.noverlap,
+            window=spectrum.window,
+        )
 
     def kalibr(self) -> dict[str, float]:
         """Kalibr ``imu.yaml`` continuous-time values (docs/theory.md §3).

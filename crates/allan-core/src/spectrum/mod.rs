@@ -4,11 +4,14 @@
 //!   equivalent degrees of freedom per bin (so each estimate carries a χ² interval), computed in
 //!   one streaming pass per axis ([`welch::WelchAccumulator`]) that a file reader can feed chunk by
 //!   chunk, or over a whole array ([`welch::welch`], the axes in parallel);
+//! * [`lines`] — spectral lines found on the PSD, measured by least squares in the time domain,
+//!   told apart from narrowband noise by their coherence, grouped into harmonic series;
 //! * [`model`] — the density a noise model predicts and what a Welch estimate of it expects.
 //!
 //! The PSD of each noise term is [`crate::model::TermKind::psd`] (the one registry of terms), so a
 //! fitted model can be drawn and judged on the spectrum as on the Allan curve.
 
+pub mod lines;
 pub mod model;
 pub mod welch;
 

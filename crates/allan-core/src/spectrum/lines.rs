@@ -1,0 +1,608 @@
+//! Spectral lines: found on the Welch PSD, measured by least squares in the time domain, told
+//! apart from narrowband noise, grouped into harmonic series (docs/theory.md §13.4).
+//!
+//! **Candidates.** Each bin's estimate is compared with the local background `b_k`, the median
+//! of the estimates over `±BACKGROUND_BINS` bins around it (robust to the peak itself, which
+//! covers only the window's main lobe). Under the null of a smooth spectrum `Ŝ_k/b_k` is
+//! `χ²_ν/ν` (times the median-to-mean ratio of that law, which is folded in); a bin is a candidate
+//! when it is a local maximum and exceeds the `1 − p/n_bins` quantile (Bonferroni over the bins,
+//! `p` = [`LineOptions::false_alarm`] per axis).
+//!
+//! **Least squares.** For a candidate near `f_k`, the frequency is refined by maximising the
+//! periodogram of the whole record, `|Σ_t (x_t − x̄) e^{−2πift/fs}|²`, by golden section over
+//! `f_k ± 1.5 fs/N`; at `f̂` the model `x_t = c + a cos(2πf̂t/fs) + b sin(2πf̂t/fs)` is solved by
+//! least squares (the exact 3×3 normal equations), giving the amplitude `A = √(a² + b²)` and phase.
+//! With a local noise density `S` (one-sided, from the background) over a record of `T` seconds,
+//! `a` and `b` each have variance `S/T`, so `σ_A = √(S/T)`.
+//!
+//! **Line or narrowband noise.** A line is coherent over the record: the complex amplitude
+//! `z_j = a_j − i b_j` fitted at `f̂` in each of [`COHERENCE_BLOCKS`] consecutive blocks is the same
+//! in every block. The coherence `|Σ_j z_j| / Σ_j |z_j|` is 1 for a pure line and about
+//! `1/√B` for a band of noise (random phases from block to block) — but the frequency that
+//! maximises the periodogram of a noise band is the one whose phases happen to line up, so
+//! coherence alone is not enough. A line also carries the whole power of its Welch peak: the
+//! ratio of `A²/2` to the peak's excess power `Σ (Ŝ_k − b_k) fs/N` (±[`PEAK_BINS`] bins) is ≈ 1
+//! for a line and about `(1/T)/B` for a band of width `B`. A candidate is a line when its
+//! coherence, its amplitude SNR `A/σ_A` and that power ratio all pass [`LineOptions`]; otherwise
+//! it is reported as a narrowband peak.
+//!
+//! **Harmonics.** Lines whose frequencies are integer multiples `m f1` of the lowest line `f1`
+//! (within 3 σ of the frequency estimate or `fs/(4n)`) form a series; the multiples that were not
+//! candidates are measured at `m f̂1` and kept when significant. A series with only odd multiples
+//! is the signature of a square-wave-like disturbance (a heater or PWM switched on and off).
+
+use rustfft::FftPlanner;
+use rustfft::num_complex::Complex64;
+
+use crate::ci;
+use crate::error::{AllanError, Result};
+use crate::spectrum::welch::Psd;
+
+/// Bins each side of a candidate over which the background median is taken.
+pub const BACKGROUND_BINS: usize = 32;
+
+/// Bins each side of a peak whose excess power is its power (a Hann main lobe is ±2 bins).
+pub const PEAK_BINS: usize = 3;
+
+/// Consecutive blocks in which the complex amplitude is refitted for the coherence.
+pub const COHERENCE_BLOCKS: usize = 8;
+
+/// Thresholds of [`find_lines`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineOptions {
+    /// Probability per axis that a smooth spectrum gives a candidate anywhere (Bonferroni).
+    pub false_alarm: f64,
+    /// Smallest coherence of a line.
+    pub min_coherence: f64,
+    /// Smallest amplitude signal-to-noise ratio `A/σ_A` of a line.
+    pub min_snr: f64,
+    /// Smallest [`Line::power_ratio`] of a line.
+    pub min_power_ratio: f64,
+    /// Highest harmonic number searched.
+    pub max_harmonic: usize,
+}
+
+impl LineOptions {
+    /// Whether a measured peak is a line: coherent, significant, and carrying the peak's power.
+    pub fn accepts(&self, l: &Line) -> bool {
+        l.coherence >= self.min_coherence
+            && l.amplitude >= self.min_snr * l.amplitude_sigma
+            && l.power_ratio >= self.min_power_ratio
+    }
+}
+
+/// Excess power of the Welch peak at bin `k`: `Σ (Ŝ_j − b_j) df` over `|j − k| ≤ PEAK_BINS`.
+fn peak_power(d: &[f64], bg: &[f64], k: usize, df: f64) -> f64 {
+    let lo = k.saturating_sub(PEAK_BINS).max(1);
+    let hi = (k + PEAK_BINS).min(d.len() - 1);
+    (lo..=hi).map(|j| (d[j] - bg[j]).max(0.0)).sum::<f64>() * df
+}
+
+impl Default for LineOptions {
+    fn default() -> Self {
+        Self {
+            false_alarm: 0.01,
+            min_coherence: 0.8,
+            min_snr: 8.0,
+            min_power_ratio: 0.5,
+            max_harmonic: 15,
+        }
+    }
+}
+
+/// A spectral peak, measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Line {
+    /// Frequency, Hz (refined on the whole record).
+    pub freq_hz: f64,
+    /// Peak amplitude `A` of `A cos(2πft + φ)`, in the sample unit.
+    pub amplitude: f64,
+    /// One-sigma uncertainty of the amplitude, `√(S/T)`.
+    pub amplitude_sigma: f64,
+    /// Phase `φ` at the first sample, rad.
+    pub phase_rad: f64,
+    /// `|Σ z_j| / Σ |z_j|` over the blocks (1: coherent line).
+    pub coherence: f64,
+    /// Peak-to-background ratio of the Welch estimate at the candidate bin (0 for a harmonic
+    /// found by the series search).
+    pub peak_ratio: f64,
+    /// Local one-sided background density, u²/Hz.
+    pub background: f64,
+    /// The sinusoid's power `A²/2` over the peak's excess power in the Welch estimate (its
+    /// bins within ±[`PEAK_BINS`], less the background): ≈ 1 for a line, ≪ 1 for a band of
+    /// noise wider than the record's resolution `1/T` (the sinusoid then holds one `1/T` slice).
+    pub power_ratio: f64,
+    /// True for a coherent, significant line; false for a narrowband peak of noise.
+    pub is_line: bool,
+    /// Harmonic number within its series (1 for the fundamental or a lone line).
+    pub harmonic: usize,
+    /// Index (in the returned list) of the series' fundamental; its own index when `harmonic = 1`.
+    pub fundamental: usize,
+}
+
+/// The lines of one axis: its samples `x` at `fs` Hz and its Welch estimate `psd` (axis `axis`).
+///
+/// # Errors
+/// `InvalidParameter` if `x` and the estimate disagree in length or rate, or options are bad.
+pub fn find_lines(
+    x: &[f64],
+    fs: f64,
+    psd: &Psd,
+    axis: usize,
+    options: &LineOptions,
+) -> Result<Vec<Line>> {
+    if x.len() != psd.n_samples || (fs - psd.fs).abs() > 1e-12 * fs || axis >= psd.density.len() {
+        return Err(AllanError::InvalidParameter {
+            name: "psd",
+            message: format!(
+                "is not the estimate of this axis ({} samples at {fs} Hz, axis {axis}; the estimate has {} samples at {} Hz, {} axes)",
+                x.len(),
+                psd.n_samples,
+                psd.fs,
+                psd.density.len()
+            ),
+        });
+    }
+    if !(options.false_alarm > 0.0 && options.false_alarm < 1.0) {
+        return Err(AllanError::InvalidParameter {
+            name: "false_alarm",
+            message: format!(
+                "must be a probability in (0, 1), got {}",
+                options.false_alarm
+            ),
+        });
+    }
+    let d = &psd.density[axis];
+    let bg = background(d);
+    let nu = psd.edf[1.min(psd.edf.len() - 1)];
+    let n_bins = d.len().saturating_sub(2).max(1);
+    let thr = ci::chi2_quantile(1.0 - options.false_alarm / n_bins as f64, nu)?
+        / nu
+        / median_over_mean(nu)?;
+    let mean = crate::sum::sum(x.iter().copied()) / x.len() as f64;
+    let df = fs / psd.options.nperseg as f64;
+    let t_rec = x.len() as f64 / fs;
+    let coarse = Coarse::new(x, mean, fs);
+    let mut out: Vec<Line> = Vec::new();
+    let mut last_peak: Option<usize> = None;
+    for k in 2..d.len().saturating_sub(2) {
+        let r = d[k] / bg[k];
+        if !(r > thr && d[k] >= d[k - 1] && d[k] >= d[k + 1]) {
+            continue;
+        }
+        if last_peak.is_some_and(|p| k - p <= 4) {
+            continue; // the same main lobe
+        }
+        last_peak = Some(k);
+        let f = refine(
+            x,
+            mean,
+            fs,
+            &coarse,
+            (k as f64 - 1.5) * df,
+            (k as f64 + 1.5) * df,
+        );
+        let mut line = measure(x, fs, f, bg[k], t_rec);
+        line.peak_ratio = r;
+        line.power_ratio = line.amplitude.powi(2) / 2.0 / peak_power(d, &bg, k, df);
+        line.is_line = options.accepts(&line);
+        out.push(line);
+    }
+    let data = AxisData {
+        x,
+        mean,
+        fs,
+        psd,
+        axis,
+        coarse: &coarse,
+        bg: &bg,
+    };
+    group_harmonics(&data, options, &mut out);
+    Ok(out)
+}
+
+/// Median of `χ²_ν/ν`: the background median's bias against the mean.
+fn median_over_mean(nu: f64) -> Result<f64> {
+    Ok(ci::chi2_quantile(0.5, nu)? / nu)
+}
+
+/// Running median of `d` over `±BACKGROUND_BINS` bins, divided by the median-to-mean ratio of
+/// `χ²_ν/ν` is left to the caller (the threshold folds it in).
+fn background(d: &[f64]) -> Vec<f64> {
+    let n = d.len();
+    let mut buf = Vec::with_capacity(2 * BACKGROUND_BINS + 1);
+    (0..n)
+        .map(|k| {
+            let lo = k.saturating_sub(BACKGROUND_BINS).max(1);
+            let hi = (k + BACKGROUND_BINS + 1).min(n);
+            buf.clear();
+            buf.extend(
+                d[lo.min(hi - 1)..hi]
+                    .iter()
+                    .copied()
+                    .filter(|v| v.is_finite()),
+            );
+            if buf.is_empty() {
+                return f64::NAN;
+            }
+            let mid = buf.len() / 2;
+            *buf.select_nth_unstable_by(mid, f64::total_cmp).1
+        })
+        .collect()
+}
+
+/// `|Σ (x_t − x̄) e^{−2πift/fs}|²` (the whole-record periodogram, unnormalised).
+fn periodogram(x: &[f64], mean: f64, fs: f64, f: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * f / fs;
+    // The recurrence of a rotating phasor, renormalised every 1024 steps against drift.
+    let (c1, s1) = (w.cos(), -w.sin());
+    let (mut c, mut s) = (1.0_f64, 0.0_f64);
+    let (mut re, mut im) = (0.0, 0.0);
+    for (t, &v) in x.iter().enumerate() {
+        if t % 1024 == 0 {
+            let ph = -w * t as f64;
+            (c, s) = (ph.cos(), ph.sin());
+        }
+        re += (v - mean) * c;
+        im += (v - mean) * s;
+        (c, s) = (c * c1 - s * s1, c * s1 + s * c1);
+    }
+    re * re + im * im
+}
+
+/// The whole-record periodogram on a grid of spacing `fs/(2n)` (one zero-padded FFT), to start
+/// the search of a maximum in its main lobe (the record's periodogram has sidelobes every `fs/n`).
+struct Coarse {
+    power: Vec<f64>,
+    step_hz: f64,
+}
+
+impl Coarse {
+    fn new(x: &[f64], mean: f64, fs: f64) -> Self {
+        let m = 2 * x.len();
+        let mut buf: Vec<Complex64> = x.iter().map(|v| Complex64::new(v - mean, 0.0)).collect();
+        buf.resize(m, Complex64::default());
+        FftPlanner::new().plan_fft_forward(m).process(&mut buf);
+        Self {
+            power: buf[..=x.len()].iter().map(|c| c.norm_sqr()).collect(),
+            step_hz: fs / m as f64,
+        }
+    }
+
+    /// The grid frequency of the largest power in `[lo, hi]` Hz (its nearest point if empty).
+    fn argmax(&self, lo: f64, hi: f64) -> f64 {
+        let last = self.power.len() - 1;
+        let a = ((lo / self.step_hz).ceil().max(0.0) as usize).min(last);
+        let b = ((hi / self.step_hz).floor().max(0.0) as usize).clamp(a, last);
+        let k = (a..=b)
+            .max_by(|&i, &j| self.power[i].total_cmp(&self.power[j]))
+            .unwrap_or(a);
+        k as f64 * self.step_hz
+    }
+}
+
+/// The frequency in `[lo, hi]` that maximises the whole-record periodogram: the coarse grid's
+/// maximum, then golden section within one grid step of it, to 1e-4 of the record's resolution
+/// `fs/n`.
+fn refine(x: &[f64], mean: f64, fs: f64, coarse: &Coarse, lo: f64, hi: f64) -> f64 {
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let tol = 1e-4 * fs / x.len() as f64;
+    let f0 = coarse.argmax(lo, hi);
+    let (mut a, mut b) = (
+        (f0 - coarse.step_hz).max(0.0),
+        (f0 + coarse.step_hz).min(fs / 2.0),
+    );
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    let (mut fc, mut fd) = (periodogram(x, mean, fs, c), periodogram(x, mean, fs, d));
+    while b - a > tol {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = periodogram(x, mean, fs, c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = periodogram(x, mean, fs, d);
+        }
+    }
+    (a + b) / 2.0
+}
+
+/// Least-squares `(c, a, b)` of `x_t ≈ c + a cos(ωt) + b sin(ωt)` over `x` (exact normal
+/// equations), `t` counted from `t0`.
+fn sinusoid_lsq(x: &[f64], fs: f64, f: f64, t0: usize) -> (f64, f64, f64) {
+    let w = 2.0 * std::f64::consts::PI * f / fs;
+    let mut m = [[0.0f64; 3]; 3];
+    let mut r = [0.0f64; 3];
+    for (i, &v) in x.iter().enumerate() {
+        let ph = w * (t0 + i) as f64;
+        let row = [1.0, ph.cos(), ph.sin()];
+        for p in 0..3 {
+            r[p] += row[p] * v;
+            for q in 0..3 {
+                m[p][q] += row[p] * row[q];
+            }
+        }
+    }
+    let s = solve3(m, r);
+    (s[0], s[1], s[2])
+}
+
+/// Solution of the 3×3 system `m s = r` (Gaussian elimination with partial pivoting).
+fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
+    for col in 0..3 {
+        let piv = (col..3)
+            .max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))
+            .unwrap_or(col);
+        m.swap(col, piv);
+        r.swap(col, piv);
+        for row in col + 1..3 {
+            let f = m[row][col] / m[col][col];
+            let pivot_row = m[col];
+            for (v, p) in m[row].iter_mut().zip(pivot_row).skip(col) {
+                *v -= f * p;
+            }
+            r[row] -= f * r[col];
+        }
+    }
+    let mut s = [0.0; 3];
+    for i in (0..3).rev() {
+        let tail: f64 = (i + 1..3).map(|j| m[i][j] * s[j]).sum();
+        s[i] = (r[i] - tail) / m[i][i];
+    }
+    s
+}
+
+/// A line at `f`: whole-record amplitude and phase, per-block coherence, `σ_A` from the local
+/// one-sided background density `bg`.
+fn measure(x: &[f64], fs: f64, f: f64, bg: f64, t_rec: f64) -> Line {
+    let (_, a, b) = sinusoid_lsq(x, fs, f, 0);
+    let len = x.len() / COHERENCE_BLOCKS;
+    let (mut sum_re, mut sum_im, mut sum_abs) = (0.0, 0.0, 0.0);
+    for j in 0..COHERENCE_BLOCKS {
+        let (_, aj, bj) = sinusoid_lsq(&x[j * len..(j + 1) * len], fs, f, j * len);
+        sum_re += aj;
+        sum_im -= bj;
+        sum_abs += aj.hypot(bj);
+    }
+    Line {
+        freq_hz: f,
+        amplitude: a.hypot(b),
+        amplitude_sigma: (bg / t_rec).sqrt(),
+        phase_rad: (-b).atan2(a),
+        coherence: sum_re.hypot(sum_im) / sum_abs,
+        peak_ratio: 0.0,
+        background: bg,
+        power_ratio: f64::NAN,
+        is_line: false,
+        harmonic: 1,
+        fundamental: 0,
+    }
+}
+
+/// One axis with what the harmonic search needs of it.
+#[derive(Clone, Copy)]
+struct AxisData<'a> {
+    x: &'a [f64],
+    mean: f64,
+    fs: f64,
+    psd: &'a Psd,
+    axis: usize,
+    coarse: &'a Coarse,
+    bg: &'a [f64],
+}
+
+/// Group the lines of `out` into harmonic series (module docs), measuring the multiples that
+/// were not candidates; sets `harmonic` and `fundamental`; the result is sorted by frequency.
+fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line>) {
+    let AxisData {
+        x,
+        mean,
+        fs,
+        psd,
+        axis,
+        coarse,
+        bg,
+    } = *rec;
+    out.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+    for (i, l) in out.iter_mut().enumerate() {
+        l.fundamental = i;
+    }
+    let n = x.len() as f64;
+    let t_rec = n / fs;
+    let df = fs / psd.options.nperseg as f64;
+    let n_found = out.len();
+    for i in 0..n_found {
+        if !out[i].is_line || out[i].harmonic != 1 {
+            continue;
+        }
+        let f1 = out[i].freq_hz;
+        // Frequency precision of a line of amplitude SNR ρ over T: √3/(π ρ T) (Rife & Boorstyn
+        // 1974, the Cramér–Rao bound for one tone in white noise).
+        let snr = out[i].amplitude / out[i].amplitude_sigma;
+        let sig_f = 3f64.sqrt() / (std::f64::consts::PI * snr * t_rec);
+        for m in 2..=options.max_harmonic {
+            let fm = m as f64 * f1;
+            if fm >= fs / 2.0 - 2.0 * df {
+                break;
+            }
+            let tol = (3.0 * m as f64 * sig_f).max(2.0 * fs / n);
+            // A candidate already there: claimed if it is a free line, else (narrowband noise, or
+            // a line of another series) not searched again.
+            if let Some(j) = (i + 1..out.len()).find(|&j| (out[j].freq_hz - fm).abs() <= tol) {
+                if out[j].is_line && out[j].harmonic == 1 {
+                    out[j].harmonic = m;
+                    out[j].fundamental = i;
+                }
+                continue;
+            }
+            let k = ((fm / df).round() as usize).min(bg.len() - 1);
+            let f = refine(x, mean, fs, coarse, fm - tol, fm + tol);
+            let mut l = measure(x, fs, f, bg[k], t_rec);
+            l.power_ratio = l.amplitude.powi(2) / 2.0 / peak_power(&psd.density[axis], bg, k, df);
+            if options.accepts(&l) {
+                l.is_line = true;
+                l.harmonic = m;
+                l.fundamental = i;
+                out.push(l);
+            }
+        }
+    }
+    let mut order: Vec<usize> = (0..out.len()).collect();
+    order.sort_by(|&a, &b| out[a].freq_hz.total_cmp(&out[b].freq_hz));
+    let mut new_index = vec![0; out.len()];
+    for (new, &old) in order.iter().enumerate() {
+        new_index[old] = new;
+    }
+    *out = order
+        .iter()
+        .map(|&old| Line {
+            fundamental: new_index[out[old].fundamental],
+            ..out[old]
+        })
+        .collect();
+}
+
+/// `x` with the lines subtracted: `x_t − Σ A cos(2πf t/fs + φ)` over `lines` (each as measured
+/// on this record, from its first sample).
+pub fn remove_lines(x: &[f64], fs: f64, lines: &[Line]) -> Vec<f64> {
+    let mut y = x.to_vec();
+    for l in lines {
+        let w = 2.0 * std::f64::consts::PI * l.freq_hz / fs;
+        for (t, v) in y.iter_mut().enumerate() {
+            *v -= l.amplitude * (w * t as f64 + l.phase_rad).cos();
+        }
+    }
+    y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::series::Series;
+    use crate::spectrum::welch::{WelchOptions, default_nperseg, welch};
+    use crate::test_util::{rel, white};
+    use std::f64::consts::PI;
+
+    fn lines_of(x: &[f64], fs: f64) -> Vec<Line> {
+        let opts = WelchOptions::half_overlap(default_nperseg(x.len()));
+        let p = welch(&[Series::contiguous(x)], fs, &opts).unwrap();
+        find_lines(x, fs, &p, 0, &LineOptions::default()).unwrap()
+    }
+
+    #[test]
+    fn a_square_wave_is_a_line_with_odd_harmonics_of_the_fourier_amplitudes() {
+        // Independent generator: ±h square wave at f0 (Fourier: 4h/(πm), m odd) on white noise.
+        let (fs, f0, h, sig) = (100.0, 0.55, 0.02, 0.05);
+        let n = 400_000;
+        let noise = white(n, 11);
+        let x: Vec<f64> = (0..n)
+            .map(|t| {
+                let ph = (f0 * t as f64 / fs + 0.1).fract();
+                sig * noise[t] + if ph < 0.5 { h } else { -h }
+            })
+            .collect();
+        let found = lines_of(&x, fs);
+        let lines: Vec<&Line> = found.iter().filter(|l| l.is_line).collect();
+        let fund = lines.iter().position(|l| l.harmonic == 1).unwrap();
+        let f1 = lines[fund];
+        assert!((f1.freq_hz - f0).abs() < 1e-4, "{}", f1.freq_hz);
+        assert!(rel(f1.amplitude, 4.0 * h / PI) < 0.05, "{}", f1.amplitude);
+        for m in [3usize, 5, 7] {
+            let l = lines
+                .iter()
+                .find(|l| l.harmonic == m)
+                .unwrap_or_else(|| panic!("harmonic {m} missing: {found:?}"));
+            assert!(
+                rel(l.amplitude, 4.0 * h / (PI * m as f64)) < 0.10,
+                "m = {m}: {}",
+                l.amplitude
+            );
+            assert!(rel(l.freq_hz, m as f64 * f0) < 1e-4);
+        }
+        assert!(
+            lines.iter().all(|l| l.harmonic % 2 == 1),
+            "even harmonic: {lines:?}"
+        );
+        // Removing the series leaves the white floor: no line is found again.
+        let series: Vec<Line> = lines.iter().map(|l| **l).collect();
+        let rest = remove_lines(&x, fs, &series);
+        assert!(
+            lines_of(&rest, fs)
+                .iter()
+                .all(|l| !l.is_line || l.amplitude < 0.2 * h)
+        );
+    }
+
+    /// Independent generator: a resonance, AR(2) with poles at radius `r` and angle 2πf0/fs
+    /// (bandwidth ≈ (1 − r) fs/π), on white noise.
+    fn resonance(r: f64, n: usize) -> Vec<f64> {
+        let (fs, f0) = (100.0, 20.0);
+        let (a1, a2) = (2.0 * r * (2.0 * PI * f0 / fs).cos(), -r * r);
+        let e = white(n, 5);
+        let w = white(n, 6);
+        let mut x = vec![0.0; n];
+        for t in 2..n {
+            x[t] = a1 * x[t - 1] + a2 * x[t - 2] + 0.1 * (1.0 - r) * e[t];
+        }
+        x.iter().zip(&w).map(|(v, n)| v + 0.01 * n).collect()
+    }
+
+    #[test]
+    fn a_broad_resonance_is_background_not_a_peak() {
+        // r = 0.95: 1.6 Hz wide, 500 bins; the running median follows it.
+        let found = lines_of(&resonance(0.95, 300_000), 100.0);
+        assert!(found.iter().all(|l| !l.is_line), "{found:?}");
+    }
+
+    #[test]
+    fn a_narrow_resonance_is_a_peak_but_not_a_line() {
+        // r = 0.9995: 0.016 Hz wide (a few bins), correlated over ~20 s: a candidate. Its best
+        // frequency can look coherent over the 8 blocks (measured 0.88: the maximum of the
+        // periodogram picks the phases that line up), but the sinusoid holds only ~10 % of the
+        // peak's power.
+        let found = lines_of(&resonance(0.9995, 300_000), 100.0);
+        let near: Vec<&Line> = found
+            .iter()
+            .filter(|l| (l.freq_hz - 20.0).abs() < 0.1)
+            .collect();
+        assert!(!near.is_empty(), "no peak found: {found:?}");
+        assert!(
+            near.iter().all(|l| !l.is_line && l.power_ratio < 0.3),
+            "{near:?}"
+        );
+    }
+
+    #[test]
+    fn white_noise_shows_no_line_in_at_least_95_percent_of_seeds() {
+        let mut with_line = 0;
+        for seed in 0..40 {
+            let x = white(50_000, 1000 + seed);
+            if lines_of(&x, 100.0).iter().any(|l| l.is_line) {
+                with_line += 1;
+            }
+        }
+        assert!(with_line <= 2, "{with_line} of 40 seeds");
+    }
+
+    #[test]
+    fn a_mismatched_estimate_is_refused() {
+        let x = white(1000, 1);
+        let p = welch(
+            &[Series::contiguous(&x)],
+            10.0,
+            &WelchOptions::half_overlap(64),
+        )
+        .unwrap();
+        let e = find_lines(&x[..999], 10.0, &p, 0, &LineOptions::default()).unwrap_err();
+        assert!(
+            e.to_string().contains("not the estimate of this axis"),
+            "{e}"
+        );
+    }
+}
