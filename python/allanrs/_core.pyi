@@ -19,6 +19,9 @@ __all__ = [
     "mcap_read",
     "mcap_stream_oadev",
     "model_avar",
+    "model_lines",
+    "model_psd",
+    "model_welch",
     "not_reached_terms",
     "oadev",
     "param_unit",
@@ -35,6 +38,7 @@ __all__ = [
     "suggest_needs",
     "term_meaning",
     "term_registry",
+    "welch_psd",
 ]
 
 _F64 = npt.NDArray[np.float64]

@@ -69,7 +69,7 @@ class PsdResult:
     >>> x = 0.01 * np.random.default_rng(0).standard_normal(100_000)
     >>> p = ar.psd(x, fs=100.0, nperseg=1024)
     >>> p
-    PsdResult(1 axis, 513 bins 0–50 Hz, nperseg 1024 (hann, 195 segments, ν≈368), 100000 samples at 100 Hz)
+    PsdResult(1 axis, 513 bins 0–50 Hz, nperseg 1024 (hann, 194 segments, ν≈368), 100000 samples at 100 Hz)
     >>> float(np.median(p.density[1:-1]) / (2 * 0.01**2 / 100))  # white: 2σ²/fs
     0.9...
     """

@@ -200,8 +200,8 @@ class NoiseModel:
         >>> import allanrs as ar
         >>> m = ar.NoiseModel(["white", "gauss_markov"],
         ...                   params={"white": 1e-3, "gauss_markov_sigma": 0.01, "gauss_markov_tau": 2.0})
-        >>> m.psd([1e-4, 100.0], fs=400.0).round(10)  # 2N² + 4σ²Tc at DC, 2N² far above the corner
-        array([8.02e-04, 2.00e-06])
+        >>> [f"{v:.4g}" for v in m.psd([1e-4, 100.0], fs=400.0)]  # 2N² + 4σ²Tc near DC, ~2N² far above
+        ['0.000802', '2.001e-06']
         """
         self._require_fitted()
         f = np.asarray(freq, dtype=np.float64)
