@@ -68,7 +68,9 @@ def test_a_clean_record_has_no_problem_and_passes_strict(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     f = clean_csv(tmp_path / "clean.csv")
-    rc, out, err = cli_run(capsys, "analyze", str(f), "-q", "--no-plot", "--strict", "--out", str(tmp_path / "o"))
+    rc, out, err = cli_run(
+        capsys, "analyze", str(f), "-q", "--no-plot", "--strict", "--out", str(tmp_path / "o")
+    )
     assert rc == 0, err
     assert err == ""
     doc, yaml = outputs(tmp_path / "o")
@@ -122,7 +124,9 @@ def test_sitl_ulog_with_a_quarter_of_its_rows_filled(
     check_marked(doc, yaml, err, len(q["problems"]))
     assert "665 of 2693 rows filled (24.7 %)" in out
     # --strict: the same outputs, exit 1 and a last line with the count
-    rc, _, err2 = cli_run(capsys, "analyze", str(p), "-q", "--no-plot", "--strict", "--out", str(tmp_path / "s"))
+    rc, _, err2 = cli_run(
+        capsys, "analyze", str(p), "-q", "--no-plot", "--strict", "--out", str(tmp_path / "s")
+    )
     assert rc == 1
     n = len(q["problems"])
     assert err2.splitlines()[-1].startswith(f"allanrs-cli: --strict: {n} problems")
@@ -219,7 +223,7 @@ def test_still_auto_streams_the_still_interval_as_the_in_memory_path_cuts_it(
     runs = {}
     for mode in ([], ["--in-memory"]):
         o = tmp_path / f"o{len(mode)}"
-        rc, out, err = run(
+        rc, out, err = cli_run(
             capsys, "analyze", str(f), "-q", "--no-plot", "--still", "auto", "--out", str(o), *mode
         )
         assert rc == 0, err
@@ -245,7 +249,7 @@ def test_unit_warning_and_truncation_come_the_same_way_on_both_paths(
     f = push_bag(tmp_path, gravity=False)  # gravity removed by the driver: |g| ≈ 0
     errs = []
     for mode in ([], ["--in-memory"]):
-        rc, _, err = run(
+        rc, _, err = cli_run(
             capsys,
             "analyze",
             str(f),
@@ -265,7 +269,7 @@ def test_unit_warning_and_truncation_come_the_same_way_on_both_paths(
     cut = mf.truncate(push_bag(tmp_path), tmp_path / "cut.mcap", 0.6)
     msgs = []
     for mode in ([], ["--in-memory"]):
-        rc, _, err = run(
+        rc, _, err = cli_run(
             capsys, "analyze", str(cut), "-q", "--no-plot", "--out", str(tmp_path / f"t{len(mode)}"), *mode
         )
         assert rc == 1
