@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from ._utils.arrays import Squeezed
 from ._utils.units import default_axes, default_units
 from .exceptions import AllanError
 
@@ -81,10 +82,25 @@ class AllanResult:
     timing: Any = None
     extra: dict[str, Any] = field(default_factory=dict)
 
-    @property
-    def avar(self) -> FloatArray:
-        """Allan variance, shape (n,) for 1-D input or (n, k), in (input unit)²."""
-        return self.avar_2d[:, 0] if self.squeeze else self.avar_2d
+    avar = Squeezed[FloatArray](
+        "avar_2d", "Allan variance, shape (n,) for 1-D input or (n, k), in (input unit)²."
+    )
+    edf = Squeezed[FloatArray | None](
+        "edf_2d", "Equivalent χ² degrees of freedom per τ, (n,) or (n, k); None without ``confidence``."
+    )
+    ci_low = Squeezed[FloatArray | None](
+        "ci_low_2d",
+        "Lower ADEV bound at ``confidence``, (n,) or (n, k), input unit; None without ``confidence``.",
+    )
+    ci_high = Squeezed[FloatArray | None](
+        "ci_high_2d",
+        "Upper ADEV bound at ``confidence``, (n,) or (n, k), input unit; None without ``confidence``.",
+    )
+    alpha = Squeezed[IntArray | None](
+        "alpha_2d",
+        "Identified power-law noise exponent α (S ∝ f^α) per τ: +2 quantization, 0 white, -1 flicker, "
+        "-2 random walk; (n,) or (n, k); None without ``confidence``.",
+    )
 
     @property
     def adev(self) -> FloatArray:
@@ -95,32 +111,6 @@ class AllanResult:
     def adev_2d(self) -> FloatArray:
         """Allan deviation, always (n, k)."""
         return np.sqrt(self.avar_2d)
-
-    def _squeezed(self, a: np.ndarray | None) -> np.ndarray | None:
-        if a is None:
-            return None
-        return a[:, 0] if self.squeeze else a
-
-    @property
-    def edf(self) -> FloatArray | None:
-        """Equivalent χ² degrees of freedom per τ, (n,) or (n, k); None without ``confidence``."""
-        return self._squeezed(self.edf_2d)
-
-    @property
-    def ci_low(self) -> FloatArray | None:
-        """Lower ADEV bound at ``confidence``, (n,) or (n, k), input unit; None without ``confidence``."""
-        return self._squeezed(self.ci_low_2d)
-
-    @property
-    def ci_high(self) -> FloatArray | None:
-        """Upper ADEV bound at ``confidence``, (n,) or (n, k), input unit; None without ``confidence``."""
-        return self._squeezed(self.ci_high_2d)
-
-    @property
-    def alpha(self) -> IntArray | None:
-        """Identified power-law noise exponent α (S ∝ f^α) per τ: +2 quantization, 0 white,
-        -1 flicker, -2 random walk; (n,) or (n, k); None without ``confidence``."""
-        return self._squeezed(self.alpha_2d)
 
     @classmethod
     def from_core(

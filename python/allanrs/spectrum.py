@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _core
-from ._utils.arrays import samples_array
+from ._utils.arrays import Squeezed, samples_array
 from ._utils.units import default_axes, default_units
 from ._utils.validate import positive, sample_rate
 from .exceptions import AllanError
@@ -92,23 +92,13 @@ class PsdResult:
     units: tuple[str, ...]
     squeeze: bool = False
 
-    def _squeezed(self, a: FloatArray) -> FloatArray:
-        return a[:, 0] if self.squeeze else a
-
-    @property
-    def density(self) -> FloatArray:
-        """PSD, (n_f,) for 1-D input or (n_f, k), in (input unit)²/Hz."""
-        return self._squeezed(self.density_2d)
-
-    @property
-    def low(self) -> FloatArray:
-        """Lower χ² bound of the PSD at ``confidence``, like :attr:`density`."""
-        return self._squeezed(self.low_2d)
-
-    @property
-    def high(self) -> FloatArray:
-        """Upper χ² bound of the PSD at ``confidence``, like :attr:`density`."""
-        return self._squeezed(self.high_2d)
+    density = Squeezed[FloatArray](
+        "density_2d", "PSD, (n_f,) for 1-D input or (n_f, k), in (input unit)²/Hz."
+    )
+    low = Squeezed[FloatArray]("low_2d", "Lower χ² bound of the PSD at ``confidence``, like :attr:`density`.")
+    high = Squeezed[FloatArray](
+        "high_2d", "Upper χ² bound of the PSD at ``confidence``, like :attr:`density`."
+    )
 
     @property
     def asd(self) -> FloatArray:

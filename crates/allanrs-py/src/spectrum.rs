@@ -42,11 +42,11 @@ pub fn welch_psd<'py>(
     window: &str,
     confidence: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let opts = |n| options(n, nperseg, noverlap, window);
     let p = if let Ok(a) = data.extract::<PyReadonlyArray2<'py, f64>>() {
-        run(py, &a, fs, nperseg, noverlap, window)?
+        run(py, &a, fs, opts)?
     } else {
-        let a = data.extract::<PyReadonlyArray2<'py, f32>>()?;
-        run(py, &a, fs, nperseg, noverlap, window)?
+        run(py, &data.extract::<PyReadonlyArray2<'py, f32>>()?, fs, opts)?
     };
     let (lo, hi) = py.detach(|| p.intervals(confidence)).map_err(PyAllanErr)?;
     let n_f = p.freq.len();
@@ -68,16 +68,15 @@ pub fn welch_psd<'py>(
     Ok(d)
 }
 
+/// The Welch estimate of `arr` with the options `opts` gives for its length.
 fn run<T: Sample + Element>(
     py: Python<'_>,
     arr: &PyReadonlyArray2<'_, T>,
     fs: f64,
-    nperseg: Option<usize>,
-    noverlap: Option<usize>,
-    window: &str,
+    opts: impl Fn(usize) -> Result<WelchOptions, PyAllanErr>,
 ) -> Result<Psd, PyAllanErr> {
     let cols = convert::columns(arr)?;
-    let opts = options(arr.shape()[0], nperseg, noverlap, window)?;
+    let opts = opts(arr.shape()[0])?;
     py.detach(|| spectrum::welch(&cols, fs, &opts))
         .map_err(PyAllanErr)
 }

@@ -3,10 +3,19 @@ load numpy: the CLI validates its options before numpy is imported)."""
 
 from __future__ import annotations
 
+from typing import Generic, Protocol, TypeVar, overload
+
 import numpy as np
 import numpy.typing as npt
 
 from ..exceptions import AllanError
+
+A = TypeVar("A")
+
+
+class _HasSqueeze(Protocol):
+    @property
+    def squeeze(self) -> bool: ...
 
 
 def samples_array(data: npt.ArrayLike) -> tuple[np.ndarray, bool]:
@@ -30,3 +39,31 @@ def samples_array(data: npt.ArrayLike) -> tuple[np.ndarray, bool]:
     if not (a.flags.c_contiguous or a.flags.f_contiguous):
         a = np.ascontiguousarray(a)
     return a, squeeze
+
+
+class Squeezed(Generic[A]):
+    """A read-only attribute of a result holding ``k`` axes: the ``(n, k)`` array (or None) that
+    the attribute ``attr`` holds, as ``(n,)`` when the result's ``squeeze`` is true (1-D input).
+
+    >>> import numpy as np
+    >>> class R:
+    ...     squeeze = True
+    ...     x_2d = np.arange(6.0).reshape(3, 2)
+    ...     x = Squeezed[np.ndarray]("x_2d", "x per row")
+    >>> R().x
+    array([0., 2., 4.])
+    """
+
+    def __init__(self, attr: str, doc: str) -> None:
+        self.attr = attr
+        self.__doc__ = doc
+
+    @overload
+    def __get__(self, obj: None, owner: type) -> Squeezed[A]: ...
+    @overload
+    def __get__(self, obj: _HasSqueeze, owner: type) -> A: ...
+    def __get__(self, obj: _HasSqueeze | None, owner: type) -> Squeezed[A] | A:
+        if obj is None:
+            return self
+        a = getattr(obj, self.attr)
+        return a[:, 0] if a is not None and obj.squeeze else a
