@@ -39,6 +39,7 @@ __all__ = [
     "term_meaning",
     "term_registry",
     "welch_psd",
+    "white_level",
 ]
 
 _F64 = npt.NDArray[np.float64]
@@ -57,6 +58,15 @@ class OadevOut(TypedDict):
     ci_high: NotRequired[_F64]
     alpha: NotRequired[npt.NDArray[np.int64]]
     alpha_carried: NotRequired[list[int]]
+
+@type_check_only
+class WhiteLevelOut(TypedDict):
+    density: float
+    sigma: float
+    white: float
+    band_limited: list[tuple[float, float]]
+    split_tau: float
+    source: str
 
 @type_check_only
 class WelchOut(TypedDict):
@@ -400,6 +410,9 @@ def oadev(
 def model_avar(
     terms: list[tuple[str, float, float]], tau: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
+def white_level(
+    params: dict[str, float], sigmas: dict[str, float], tau_lo: float, tau_hi: float
+) -> WhiteLevelOut: ...
 def welch_psd(
     data: npt.NDArray[np.float64] | npt.NDArray[np.float32],
     fs: float,

@@ -44,7 +44,7 @@ mod _core {
     #[pymodule_export]
     use super::plot::render_figure;
     #[pymodule_export]
-    use super::registry::{corner_frequency, param_unit, term_meaning, term_registry};
+    use super::registry::{corner_frequency, param_unit, term_meaning, term_registry, white_level};
     #[pymodule_export]
     use super::short_tau::short_tau_correction;
     #[pymodule_export]

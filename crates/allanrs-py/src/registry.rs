@@ -5,9 +5,9 @@ use std::collections::HashMap;
 
 use allan_core::model::diagnose::Change;
 use allan_core::model::fit::FittedTerm;
-use allan_core::model::meaning;
 use allan_core::model::registry::{self, REGISTRY, Slot};
 use allan_core::model::{ALL_TERMS, Term};
+use allan_core::model::{density, meaning};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -107,6 +107,24 @@ fn fitted_terms(
         });
     }
     Ok(out)
+}
+
+/// The white-equivalent density of a model with `params` and `sigmas` fitted on
+/// `[tau_lo, tau_hi]` s (`allan_core::model::density`; `WhiteLevelOut` in `_core.pyi`).
+#[pyfunction]
+pub fn white_level<'py>(
+    py: Python<'py>,
+    params: HashMap<String, f64>,
+    sigmas: HashMap<String, f64>,
+    tau_lo: f64,
+    tau_hi: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let terms = fitted_terms(&params, &sigmas)?;
+    let w = density::white_level(&terms, tau_lo, tau_hi);
+    let d = PyDict::new(py);
+    put!(d, w; density, sigma, white, band_limited, split_tau);
+    d.set_item("source", w.source())?;
+    Ok(d)
 }
 
 /// Corner `fc = 1/(2π Tc)` (Hz) of a Gauss–Markov time `tc` (s) and its one-sigma uncertainty.

@@ -18,25 +18,17 @@ from .pipeline import AxisAnalysis, human_duration
 
 
 def white_density(m: NoiseModel) -> tuple[float, float, str]:
-    """White-noise density N of a model (input unit·√s), its σ and where it comes from; for
-    band-limited white (Gauss–Markov) the low-frequency level σ√(2Tc), with no σ.
+    """White-noise density N of a model (input unit·√s), its σ and where it comes from: the
+    ``white`` term and any band-limited white (short Gauss–Markov) in quadrature
+    (:meth:`allanrs.NoiseModel.white_level`).
 
     >>> import allanrs as ar
     >>> m = ar.NoiseModel(["white", "rrw"], params={"white": 2e-4, "rrw": 2e-5})
     >>> ar.analysis.white_density(m)[::2]
     (0.0002, 'white')
     """
-    p, s = m.params, m.sigmas
-    if "white" in p:
-        return p["white"], s.get("white", math.nan), "white"
-    if "gauss_markov_sigma" in p:
-        sig, tc = p["gauss_markov_sigma"], p["gauss_markov_tau"]
-        return (
-            sig * math.sqrt(2 * tc),
-            math.nan,
-            f"band-limited white (corner {1 / (2 * math.pi * tc):.3g} Hz)",
-        )
-    return 0.0, math.nan, "none"
+    w = m.white_level()
+    return w.density, w.sigma, w.source
 
 
 def kalibr_model(a: AxisAnalysis, result: AllanResult) -> tuple[NoiseModel, str]:

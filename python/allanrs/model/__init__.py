@@ -13,7 +13,7 @@ The term table (names, parameter keys, symbols, units) is :mod:`allanrs.terms`.
 from ..terms import DEFAULT_TERMS, PARAM_KEYS, SYMBOLS, TERM_NAMES, param_unit
 from . import kalibr
 from .fitting import fit
-from .noise_model import NoiseModel, NoiseModelSet
+from .noise_model import NoiseModel, NoiseModelSet, WhiteLevel
 from .read_off import Readoff, readoff
 from .simulation import simulate
 
@@ -25,6 +25,7 @@ __all__ = [
     "NoiseModel",
     "NoiseModelSet",
     "Readoff",
+    "WhiteLevel",
     "fit",
     "kalibr",
     "param_unit",

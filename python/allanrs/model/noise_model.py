@@ -32,6 +32,41 @@ if TYPE_CHECKING:
     from ..spectrum import PsdResult
 
 
+@dataclass(frozen=True)
+class WhiteLevel:
+    """The white-noise density a model carries (:meth:`NoiseModel.white_level`).
+
+    Attributes
+    ----------
+    density, sigma : float
+        N_eq = √(N² + Σ 2σ²Tc) (unit/√Hz) and its one-sigma uncertainty (first-order, the parts
+        taken as independent; NaN when a part has none).
+    white : float
+        The ``white`` term's N (0 without one).
+    band_limited : tuple of (float, float)
+        Each Gauss–Markov term counted: (Tc s, its density σ√(2Tc)).
+    split_tau_s : float
+        Gauss–Markov terms with Tc below this count as white (a tenth of the τ where the other
+        terms' ADEV is smallest).
+    source : str
+        Where the density comes from, in words (``"none"`` when the model has no white part).
+    """
+
+    density: float
+    sigma: float
+    white: float
+    band_limited: tuple[tuple[float, float], ...]
+    split_tau_s: float
+    source: str
+
+    def __repr__(self) -> str:
+        return f"WhiteLevel(N = {self.density:.4g} ± {self.sigma:.2g} from {self.source})"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers and lists."""
+        return {**self.__dict__, "band_limited": [list(b) for b in self.band_limited]}
+
+
 @dataclass(frozen=True, repr=False, eq=False)
 class NoiseModel:
     """A noise model of one axis: a list of terms and, once fitted, their parameters.
@@ -245,7 +280,31 @@ class NoiseModel:
         {'gyroscope_noise_density': 0.00017, 'gyroscope_random_walk': 2e-05}
         """
         self._require_fitted()
-        return _kalibr.values(self.unit, self.params.get("white", 0.0), self.params.get("rrw", 0.0))
+        return _kalibr.values(self.unit, self.white_level().density, self.params.get("rrw", 0.0))
+
+    def white_level(self) -> WhiteLevel:
+        """The white-noise density the model carries (unit/√Hz): its ``white`` term and any
+        Gauss–Markov term short enough to be band-limited white, in quadrature (docs/theory.md
+        §13.5). This is the N a Kalibr or VIO noise file needs; the split between short and slow
+        Gauss–Markov terms is read on the τ range the model was fitted on.
+
+        >>> import allanrs as ar
+        >>> m = ar.NoiseModel.from_params(
+        ...     {"white": 2.5e-4, "gauss_markov_sigma": 0.05, "gauss_markov_tau": 0.0027, "rrw": 1e-5})
+        >>> m.white_level()
+        WhiteLevel(N = 0.003683 ± nan from white + band-limited white (corner 58.946 Hz))
+        """
+        self._require_fitted()
+        lo, hi = self.fit_info.get("tau_range", (1e-4, 1e5))
+        out = _core.white_level(self.params, self.sigmas, float(lo), float(hi))
+        return WhiteLevel(
+            density=out["density"],
+            sigma=out["sigma"],
+            white=out["white"],
+            band_limited=tuple(out["band_limited"]),
+            split_tau_s=out["split_tau"],
+            source=out["source"],
+        )
 
     def kalibr_units(self) -> dict[str, str]:
         """Units of :meth:`kalibr`'s values."""

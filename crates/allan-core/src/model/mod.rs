@@ -1,12 +1,13 @@
 //! Noise models: IEEE 952 terms with exact AVAR(τ) ([`terms`]), their registry of names, units,
-//! spectra and meanings ([`registry`], [`meaning`]), the weighted fit ([`fit`]) and the diagnosis
-//! ([`diagnose`]).
+//! spectra and meanings ([`registry`], [`meaning`]), the weighted fit ([`fit`]), the diagnosis
+//! ([`diagnose`]) and the white density a model carries ([`density`]).
 //!
 //! $$\sigma^2_{model}(\tau) = \sum_j c_j\,\varphi_j(\tau;\theta_j)$$
 //!
 //! A model is a list of terms with parameters; fitting returns new parameters (docs/theory.md §2).
 
 pub mod covariance;
+pub mod density;
 pub mod diagnose;
 pub mod fit;
 pub mod meaning;

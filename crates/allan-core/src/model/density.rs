@@ -1,0 +1,178 @@
+//! The white-noise density a model carries below its correlated terms: the `N` a Kalibr or VIO
+//! noise file needs (docs/theory.md §13.5).
+//!
+//! An estimator that models the rate error as white noise plus a random-walk bias needs the
+//! density of everything that is white *on the time scales it propagates over*. A model may
+//! hold that density in more than one term:
+//!
+//! * `white` — `N²` (one-sided `S = 2N²`);
+//! * a Gauss–Markov term of correlation time `Tc` at most a tenth of `τ_min`, the τ where the
+//!   ADEV of the model's other (non-Gauss–Markov) terms is smallest in the fitted τ range: there
+//!   and beyond it is band-limited white (at `τ ≫ Tc` its AVAR is `2σ²Tc/τ`, the AVAR of white
+//!   noise of density `σ√(2Tc)`; its PSD is flat at `4σ²Tc` below its corner `1/(2πTc)`). A
+//!   Gauss–Markov term of longer `Tc` shapes the bias-instability region: a slow bias process,
+//!   not white, left out. (The whole model's ADEV minimum would not do: a Gauss–Markov term's
+//!   AVAR falls as `1/τ` past its bump, so with one the minimum can sit at the longest τ.)
+//!
+//! The density is `N_eq = √(N² + Σ 2σ_i²Tc_i)`, with the uncertainty propagated to first order
+//! from the terms' one-sigma values as if independent (the fit's covariance is not carried):
+//! `σ(N_eq²)² = (2Nσ_N)² + Σ (4σTc σ_σ)² + (2σ² σ_Tc)²`. Quantization, flicker, random walks,
+//! ramps and sinusoids carry no white density (quantization's rate PSD vanishes at `f → 0`).
+
+use crate::model::{FittedTerm, Term, TermKind, total_avar};
+
+/// The white-equivalent density of a model and where it comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WhiteLevel {
+    /// `N_eq`, input unit·√s (= unit/√Hz).
+    pub density: f64,
+    /// One-sigma uncertainty of `density` (NaN when a part has none).
+    pub sigma: f64,
+    /// The `white` term's share, `N` (0 without one).
+    pub white: f64,
+    /// Each Gauss–Markov term counted: `(Tc s, σ√(2Tc))`.
+    pub band_limited: Vec<(f64, f64)>,
+    /// The τ (s) below which a Gauss–Markov `Tc` counts as band-limited white (`τ_min/10`).
+    pub split_tau: f64,
+}
+
+impl WhiteLevel {
+    /// Plain words for where the density comes from (`white`, `band-limited white (corner
+    /// 58.3 Hz)`, both joined by `+`, or `none`).
+    pub fn source(&self) -> String {
+        let mut parts = Vec::new();
+        if self.white > 0.0 {
+            parts.push("white".to_string());
+        }
+        for (tc, _) in &self.band_limited {
+            let fc = 1.0 / (2.0 * std::f64::consts::PI * tc);
+            parts.push(format!("band-limited white (corner {fc:.3} Hz)"));
+        }
+        if parts.is_empty() {
+            "none".into()
+        } else {
+            parts.join(" + ")
+        }
+    }
+}
+
+/// τ (s) in `[tau_lo, tau_hi]` where the model's ADEV is smallest, on a grid of 64 points per
+/// decade (`tau_hi` when the ADEV falls all the way).
+pub fn adev_minimum_tau(terms: &[Term], tau_lo: f64, tau_hi: f64) -> f64 {
+    if !(tau_lo > 0.0 && tau_hi > tau_lo) {
+        return tau_hi;
+    }
+    let n = ((tau_hi / tau_lo).log10() * 64.0).ceil().max(1.0) as usize;
+    (0..=n)
+        .map(|i| tau_lo * (tau_hi / tau_lo).powf(i as f64 / n as f64))
+        .map(|t| (t, total_avar(terms, t)))
+        .fold((tau_hi, f64::INFINITY), |best, (t, a)| {
+            if a < best.1 { (t, a) } else { best }
+        })
+        .0
+}
+
+/// The white-equivalent density of `terms` fitted on `[tau_lo, tau_hi]` s (module formula).
+pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel {
+    let others: Vec<Term> = terms
+        .iter()
+        .map(|t| t.term)
+        .filter(|t| t.kind != TermKind::GaussMarkov)
+        .collect();
+    let split_tau = adev_minimum_tau(&others, tau_lo, tau_hi) / 10.0;
+    let (mut n2, mut var) = (0.0, 0.0);
+    let mut white = 0.0;
+    let mut band_limited = Vec::new();
+    for t in terms {
+        let (v, th) = (t.term.value, t.term.theta);
+        match t.term.kind {
+            TermKind::White if v > 0.0 => {
+                white = v;
+                n2 += v * v;
+                var += (2.0 * v * t.sigma).powi(2);
+            }
+            TermKind::GaussMarkov if v > 0.0 && th > 0.0 && th < split_tau => {
+                n2 += 2.0 * v * v * th;
+                var += (4.0 * v * th * t.sigma).powi(2) + (2.0 * v * v * t.theta_sigma).powi(2);
+                band_limited.push((th, v * (2.0 * th).sqrt()));
+            }
+            _ => {}
+        }
+    }
+    let density = n2.sqrt();
+    WhiteLevel {
+        density,
+        sigma: if density > 0.0 {
+            var.sqrt() / (2.0 * density)
+        } else {
+            f64::NAN
+        },
+        white,
+        band_limited,
+        split_tau,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_util::rel;
+
+    fn fitted(kind: TermKind, value: f64, theta: f64, sigma: f64, theta_sigma: f64) -> FittedTerm {
+        FittedTerm {
+            term: Term { kind, value, theta },
+            sigma,
+            theta_sigma,
+            at_zero: false,
+        }
+    }
+
+    #[test]
+    fn white_plus_short_gauss_markov_is_the_quadrature_sum() {
+        let (n, s, tc) = (2.5e-4, 0.05, 0.0027); // a corner near 59 Hz, like a band-limited fit
+        let terms = [
+            fitted(TermKind::White, n, 0.0, 1e-6, 0.0),
+            fitted(TermKind::GaussMarkov, s, tc, 1e-3, 1e-4),
+            fitted(TermKind::Rrw, 1e-5, 0.0, 1e-6, 0.0),
+        ];
+        let w = white_level(&terms, 0.01, 1000.0);
+        assert!(w.split_tau > 0.1, "{}", w.split_tau);
+        assert!(rel(w.density, (n * n + 2.0 * s * s * tc).sqrt()) < 1e-15);
+        assert_eq!(w.band_limited.len(), 1);
+        assert_eq!(w.source(), "white + band-limited white (corner 58.946 Hz)");
+        // the propagated σ against a central difference of N_eq in each parameter
+        let neq = |n: f64, s: f64, tc: f64| (n * n + 2.0 * s * s * tc).sqrt();
+        let h = 1e-7;
+        let d = [
+            (neq(n + h, s, tc) - neq(n - h, s, tc)) / (2.0 * h) * 1e-6,
+            (neq(n, s + h, tc) - neq(n, s - h, tc)) / (2.0 * h) * 1e-3,
+            (neq(n, s, tc + h) - neq(n, s, tc - h)) / (2.0 * h) * 1e-4,
+        ];
+        let want = d.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!(rel(w.sigma, want) < 1e-5, "{} vs {want}", w.sigma);
+    }
+
+    #[test]
+    fn a_slow_gauss_markov_is_bias_not_white() {
+        // white + rrw: ADEV minimum where N²/τ = K²τ/3, τ = √3 N/K (closed form).
+        let (n, k) = (1e-3, 1e-5);
+        let tau_min = 3f64.sqrt() * n / k;
+        let wr = [
+            fitted(TermKind::White, n, 0.0, 0.0, 0.0),
+            fitted(TermKind::Rrw, k, 0.0, 0.0, 0.0),
+        ];
+        let raw: Vec<Term> = wr.iter().map(|t| t.term).collect();
+        assert!(rel(adev_minimum_tau(&raw, 0.01, 1e4), tau_min) < 0.02);
+        for (tc, counted) in [(300.0, false), (10.0, true)] {
+            let mut terms = wr.to_vec();
+            terms.push(fitted(TermKind::GaussMarkov, 1e-4, tc, 0.0, 0.0));
+            let w = white_level(&terms, 0.01, 1e4);
+            assert!(rel(w.split_tau, tau_min / 10.0) < 0.02);
+            assert_eq!(w.band_limited.len() == 1, counted, "Tc = {tc}");
+        }
+        // No white term and no short Gauss–Markov: nothing white, said so.
+        let only = [fitted(TermKind::Flicker, 1e-4, 0.0, 0.0, 0.0)];
+        let w = white_level(&only, 0.01, 100.0);
+        assert_eq!((w.density, w.source().as_str()), (0.0, "none"));
+    }
+}
