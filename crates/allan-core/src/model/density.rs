@@ -6,13 +6,17 @@
 //! hold that density in more than one term:
 //!
 //! * `white` — `N²` (one-sided `S = 2N²`);
-//! * a Gauss–Markov term of correlation time `Tc` at most a tenth of `τ_min`, the τ where the
-//!   ADEV of the model's other (non-Gauss–Markov) terms is smallest in the fitted τ range: there
-//!   and beyond it is band-limited white (at `τ ≫ Tc` its AVAR is `2σ²Tc/τ`, the AVAR of white
-//!   noise of density `σ√(2Tc)`; its PSD is flat at `4σ²Tc` below its corner `1/(2πTc)`). A
-//!   Gauss–Markov term of longer `Tc` shapes the bias-instability region: a slow bias process,
-//!   not white, left out. (The whole model's ADEV minimum would not do: a Gauss–Markov term's
-//!   AVAR falls as `1/τ` past its bump, so with one the minimum can sit at the longest τ.)
+//! * a Gauss–Markov term of correlation time `Tc` at most a tenth of `τ_min`: there and beyond it
+//!   is band-limited white (at `τ ≫ Tc` its AVAR is `2σ²Tc/τ`, the AVAR of white noise of
+//!   density `σ√(2Tc)`; its PSD is flat at `4σ²Tc` below its corner `1/(2πTc)`). `τ_min` is the
+//!   τ in the fitted range where the ADEV is smallest once every Gauss–Markov term is replaced by
+//!   that white asymptote — where the white part meets the bias part. A Gauss–Markov term of
+//!   longer `Tc` shapes the bias-instability region: a slow bias process, not white, left out;
+//!   so is one with `Tc` over [`MAX_WHITE_TC`], which is not white on the time scale an aided
+//!   estimator propagates over.
+//!   (Neither the model's own ADEV minimum — a Gauss–Markov AVAR falls as `1/τ` past its bump,
+//!   so the minimum can sit at the longest τ — nor that of the other terms alone — without a
+//!   white term it sits at the shortest τ — would do.)
 //!
 //! The density is `N_eq = √(N² + Σ 2σ_i²Tc_i)`, with the uncertainty propagated to first order
 //! from the terms' one-sigma values as if independent (the fit's covariance is not carried):
@@ -20,6 +24,11 @@
 //! ramps and sinusoids carry no white density (quantization's rate PSD vanishes at `f → 0`).
 
 use crate::model::{FittedTerm, Term, TermKind, total_avar};
+
+/// The longest correlation time (s) of a Gauss–Markov term counted as white: it must be white
+/// (`τ ≥ 10 Tc`) by 1 s, the longest interval over which an aided estimator (a VIO filter at a
+/// camera rate ≥ 1 Hz) propagates the IMU alone; a corner `1/(2πTc)` of 1.6 Hz or more.
+pub const MAX_WHITE_TC: f64 = 0.1;
 
 /// The white-equivalent density of a model and where it comes from.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +41,8 @@ pub struct WhiteLevel {
     pub white: f64,
     /// Each Gauss–Markov term counted: `(Tc s, σ√(2Tc))`.
     pub band_limited: Vec<(f64, f64)>,
-    /// The τ (s) below which a Gauss–Markov `Tc` counts as band-limited white (`τ_min/10`).
+    /// The τ (s) below which a Gauss–Markov `Tc` counts as band-limited white
+    /// (`min(τ_min/10, MAX_WHITE_TC)`, module docs).
     pub split_tau: f64,
 }
 
@@ -74,12 +84,19 @@ pub fn adev_minimum_tau(terms: &[Term], tau_lo: f64, tau_hi: f64) -> f64 {
 
 /// The white-equivalent density of `terms` fitted on `[tau_lo, tau_hi]` s (module formula).
 pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel {
-    let others: Vec<Term> = terms
+    // Every Gauss–Markov term as the white noise it becomes at τ ≫ Tc.
+    let as_white: Vec<Term> = terms
         .iter()
-        .map(|t| t.term)
-        .filter(|t| t.kind != TermKind::GaussMarkov)
+        .map(|t| match t.term.kind {
+            TermKind::GaussMarkov => Term {
+                kind: TermKind::White,
+                value: t.term.value * (2.0 * t.term.theta.max(0.0)).sqrt(),
+                theta: 0.0,
+            },
+            _ => t.term,
+        })
         .collect();
-    let split_tau = adev_minimum_tau(&others, tau_lo, tau_hi) / 10.0;
+    let split_tau = (adev_minimum_tau(&as_white, tau_lo, tau_hi) / 10.0).min(MAX_WHITE_TC);
     let (mut n2, mut var) = (0.0, 0.0);
     let mut white = 0.0;
     let mut band_limited = Vec::new();
@@ -136,7 +153,7 @@ mod tests {
             fitted(TermKind::Rrw, 1e-5, 0.0, 1e-6, 0.0),
         ];
         let w = white_level(&terms, 0.01, 1000.0);
-        assert!(w.split_tau > 0.1, "{}", w.split_tau);
+        assert_eq!(w.split_tau, MAX_WHITE_TC);
         assert!(rel(w.density, (n * n + 2.0 * s * s * tc).sqrt()) < 1e-15);
         assert_eq!(w.band_limited.len(), 1);
         assert_eq!(w.source(), "white + band-limited white (corner 58.946 Hz)");
@@ -163,13 +180,29 @@ mod tests {
         ];
         let raw: Vec<Term> = wr.iter().map(|t| t.term).collect();
         assert!(rel(adev_minimum_tau(&raw, 0.01, 1e4), tau_min) < 0.02);
-        for (tc, counted) in [(300.0, false), (10.0, true)] {
+        assert!(rel(adev_minimum_tau(&raw, 0.01, 1.0), 1.0) < 1e-12); // falls all the way
+        let s = 1e-4;
+        for (tc, counted) in [(300.0, false), (10.0, false), (0.05, true)] {
             let mut terms = wr.to_vec();
-            terms.push(fitted(TermKind::GaussMarkov, 1e-4, tc, 0.0, 0.0));
+            terms.push(fitted(TermKind::GaussMarkov, s, tc, 0.0, 0.0));
             let w = white_level(&terms, 0.01, 1e4);
-            assert!(rel(w.split_tau, tau_min / 10.0) < 0.02);
+            // the minimum with the Gauss–Markov term as white of density σ√(2Tc)
+            let n_all = (n * n + 2.0 * s * s * tc).sqrt();
+            let split = (3f64.sqrt() * n_all / k / 10.0).min(MAX_WHITE_TC);
+            assert!(rel(w.split_tau, split) < 0.02, "{} vs {split}", w.split_tau);
             assert_eq!(w.band_limited.len() == 1, counted, "Tc = {tc}");
         }
+        // A band-limited floor with no white term (the fit of a filtered sensor): it is the N.
+        let bl = [
+            fitted(TermKind::GaussMarkov, 0.02, 0.0027, 0.0, 0.0),
+            fitted(TermKind::Flicker, 1e-4, 0.0, 0.0, 0.0),
+            fitted(TermKind::Rrw, 1e-5, 0.0, 0.0, 0.0),
+        ];
+        let w = white_level(&bl, 0.01, 1e3);
+        assert!(
+            rel(w.density, 0.02 * (2.0f64 * 0.0027).sqrt()) < 1e-15,
+            "{w:?}"
+        );
         // No white term and no short Gauss–Markov: nothing white, said so.
         let only = [fitted(TermKind::Flicker, 1e-4, 0.0, 0.0, 0.0)];
         let w = white_level(&only, 0.01, 100.0);
