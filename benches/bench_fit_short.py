@@ -56,7 +56,9 @@ def recordings() -> Iterator[tuple[str, Callable[[], ar.AllanResult] | None, str
             continue
 
         def real(path: Path = path) -> ar.AllanResult:
-            args = cli.build_parser().parse_args(["analyze", str(path), "-q"])
+            # The whole record, as the fit stage sees it with the still check off (some of these
+            # logs move at their start; the fit's cost does not depend on that).
+            args = cli.build_parser().parse_args(["analyze", str(path), "-q", "--still", "off"])
             return stages.stage_read_and_adev(args).result
 
         yield rel, real, ""

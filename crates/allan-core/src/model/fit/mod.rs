@@ -29,13 +29,21 @@
 //! their σ from the curvature of the profile χ² in ln θ. faer does the linear algebra and stays in
 //! this module.
 
-use faer::Mat;
-use rayon::prelude::*;
+mod irls;
+mod nnls;
+#[cfg(test)]
+mod reference;
+mod search;
+
+pub use nnls::nnls;
 
 use crate::ci::edf_simple;
 use crate::error::{AllanError, Result};
 use crate::model::covariance::SpectralRows;
 use crate::model::terms::{Term, TermKind};
+use irls::{Solution, irls, shapes};
+use nnls::{lstsq, weighted_design};
+use search::{initial_theta, profile_sigma, search_theta};
 
 /// An Allan variance curve to fit.
 #[derive(Debug, Clone, Copy)]
@@ -158,10 +166,6 @@ struct Points {
     /// length is known: the IRLS looks an EDF up at every point of every iteration.
     edf_table: Vec<[f64; 5]>,
 }
-
-const MAX_IRLS: usize = 30;
-const GRID: usize = 120;
-const GOLDEN_ITERS: usize = 40;
 
 /// Fit `kinds` to `curve`. `start` may give starting values of f0 / Tc (from a previous model).
 ///
@@ -385,375 +389,6 @@ pub(crate) fn density_weights(tau: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Search range of f0 (Hz) or Tc (s) for the data's τ span.
-fn theta_range(kind: TermKind, pts: &Points, fs: Option<f64>) -> (f64, f64) {
-    let (lo, hi) = (pts.tau[0], pts.tau[pts.tau.len() - 1]);
-    match kind {
-        // ADEV peak at τ = 0.371/f0.
-        TermKind::Sinusoid => {
-            let top = fs.map_or(0.75 / lo, |f| (0.75 / lo).min(f / 2.0));
-            (0.185 / hi, top)
-        }
-        // ADEV peak at τ = 1.89 Tc.
-        _ => (lo / 4.0, hi),
-    }
-}
-
-fn initial_theta(kind: TermKind, pts: &Points, start: &[Term], fs: Option<f64>) -> f64 {
-    if !kind.is_nonlinear() {
-        return 0.0;
-    }
-    if let Some(t) = start.iter().find(|t| t.kind == kind && t.theta > 0.0) {
-        return t.theta;
-    }
-    let (a, b) = theta_range(kind, pts, fs);
-    (a * b).sqrt()
-}
-
-/// Coordinate-wise grid + golden-section search of the nonlinear parameters (in ln θ).
-fn search_theta(
-    pts: &Points,
-    kinds: &[TermKind],
-    theta: &mut [f64],
-    nonlinear: &[usize],
-    fs: Option<f64>,
-) {
-    let mut best = irls(pts, kinds, theta).chi2;
-    for _round in 0..3 {
-        let before = best;
-        for &j in nonlinear {
-            let (a, b) = theta_range(kinds[j], pts, fs);
-            let (la, lb) = (a.ln(), b.ln());
-            let eval = |lt: f64, th: &mut Vec<f64>| {
-                th[j] = lt.exp();
-                irls(pts, kinds, th).chi2
-            };
-            let mut th = theta.to_vec();
-            let grid: Vec<f64> = (0..GRID)
-                .map(|i| la + (lb - la) * i as f64 / (GRID - 1) as f64)
-                .collect();
-            // The grid points are independent: evaluated in parallel (same values as in turn).
-            let vals: Vec<f64> = grid
-                .par_iter()
-                .map(|&g| {
-                    let mut t = theta.to_vec();
-                    t[j] = g.exp();
-                    irls(pts, kinds, &t).chi2
-                })
-                .collect();
-            let ib = (0..GRID)
-                .min_by(|&x, &y| vals[x].total_cmp(&vals[y]))
-                .unwrap_or(0);
-            let (mut x0, mut x1) = (grid[ib.saturating_sub(1)], grid[(ib + 1).min(GRID - 1)]);
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            let (mut c, mut d) = (x1 - g * (x1 - x0), x0 + g * (x1 - x0));
-            let (mut fc, mut fd) = (eval(c, &mut th), eval(d, &mut th));
-            for _ in 0..GOLDEN_ITERS {
-                if fc < fd {
-                    x1 = d;
-                    d = c;
-                    fd = fc;
-                    c = x1 - g * (x1 - x0);
-                    fc = eval(c, &mut th);
-                } else {
-                    x0 = c;
-                    c = d;
-                    fc = fd;
-                    d = x0 + g * (x1 - x0);
-                    fd = eval(d, &mut th);
-                }
-            }
-            let (lt, f) = if fc < fd { (c, fc) } else { (d, fd) };
-            let (lt, f) = if vals[ib] < f {
-                (grid[ib], vals[ib])
-            } else {
-                (lt, f)
-            };
-            if f < best {
-                best = f;
-                theta[j] = lt.exp();
-            }
-        }
-        if best >= before * (1.0 - 1e-9) {
-            break;
-        }
-    }
-}
-
-/// One IRLS solve at fixed nonlinear parameters.
-struct Solution {
-    coef: Vec<f64>,
-    weights: Vec<f64>,
-    chi2: f64,
-    iterations: usize,
-}
-
-fn shapes(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Vec<Vec<f64>> {
-    pts.tau
-        .iter()
-        .map(|&t| {
-            kinds
-                .iter()
-                .zip(theta)
-                .map(|(k, &th)| k.shape(t, th))
-                .collect()
-        })
-        .collect()
-}
-
-/// Local α of every term at every point (`alpha[i][j]`, for [`edf_at`]); empty when the record
-/// length is unknown (the EDF then does not depend on it).
-fn local_alphas(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Vec<Vec<i32>> {
-    if pts.edf_basis.is_none() {
-        return Vec::new();
-    }
-    pts.tau
-        .iter()
-        .map(|&t| {
-            kinds
-                .iter()
-                .zip(theta)
-                .map(|(k, &th)| k.local_alpha(t, th))
-                .collect()
-        })
-        .collect()
-}
-
-/// EDF of point `i`: that of the term dominating the model there (or white when unknown).
-fn edf_at(pts: &Points, alpha: &[Vec<i32>], phi: &[f64], coef: Option<&[f64]>, i: usize) -> f64 {
-    if pts.edf_basis.is_none() {
-        return pts.tau[0] / pts.tau[i];
-    }
-    let a = match coef {
-        None => 0,
-        Some(c) => {
-            let j = (0..phi.len())
-                .max_by(|&a, &b| (c[a] * phi[a]).total_cmp(&(c[b] * phi[b])))
-                .unwrap_or(0);
-            if c[j] * phi[j] > 0.0 { alpha[i][j] } else { 0 }
-        }
-    };
-    pts.edf_table[i][(a.clamp(-2, 2) + 2) as usize]
-}
-
-fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
-    let phi = shapes(pts, kinds, theta);
-    let alpha = local_alphas(pts, kinds, theta);
-    let n = pts.tau.len();
-    let mut var_basis = pts.avar.clone();
-    let mut coef: Option<Vec<f64>> = None;
-    let mut weights = vec![0.0; n];
-    let mut iterations = 0;
-    for it in 0..MAX_IRLS {
-        iterations = it + 1;
-        for i in 0..n {
-            let edf = edf_at(pts, &alpha, &phi[i], coef.as_deref(), i);
-            weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
-        }
-        let c = weighted_nnls(&phi, &pts.avar, &weights);
-        let model: Vec<f64> = phi
-            .iter()
-            .map(|row| row.iter().zip(&c).map(|(p, c)| p * c).sum())
-            .collect();
-        let change = model
-            .iter()
-            .zip(&var_basis)
-            .map(|(m, v)| if *m > 0.0 { (m - v).abs() / v } else { 0.0 })
-            .fold(0.0, f64::max);
-        for i in 0..n {
-            // Where the model is 0 (e.g. a sinusoid notch alone) keep the measured value as basis.
-            var_basis[i] = if model[i] > 0.0 {
-                model[i]
-            } else {
-                pts.avar[i]
-            };
-        }
-        coef = Some(c);
-        if change < 1e-7 && it > 0 {
-            break;
-        }
-    }
-    let coef = coef.unwrap_or_else(|| vec![0.0; kinds.len()]);
-    for i in 0..n {
-        let edf = edf_at(pts, &alpha, &phi[i], Some(&coef), i);
-        weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
-    }
-    let chi2 = (0..n)
-        .map(|i| {
-            let m: f64 = phi[i].iter().zip(&coef).map(|(p, c)| p * c).sum();
-            weights[i] * (pts.avar[i] - m).powi(2)
-        })
-        .sum();
-    Solution {
-        coef,
-        weights,
-        chi2,
-        iterations,
-    }
-}
-
-/// Rows `√w_i φ_ij`, columns scaled to unit norm; returns the scaled matrix, rhs and column norms.
-fn weighted_design(phi: &[Vec<f64>], y: &[f64], w: &[f64]) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
-    let p = phi.first().map_or(0, Vec::len);
-    let mut a: Vec<Vec<f64>> = phi
-        .iter()
-        .zip(w)
-        .map(|(row, &wi)| row.iter().map(|v| v * wi.sqrt()).collect())
-        .collect();
-    let b: Vec<f64> = y.iter().zip(w).map(|(v, &wi)| v * wi.sqrt()).collect();
-    let norms: Vec<f64> = (0..p)
-        .map(|j| {
-            let s = a.iter().map(|r| r[j] * r[j]).sum::<f64>().sqrt();
-            if s > 0.0 { s } else { 1.0 }
-        })
-        .collect();
-    for r in &mut a {
-        for j in 0..p {
-            r[j] /= norms[j];
-        }
-    }
-    (a, b, norms)
-}
-
-fn weighted_nnls(phi: &[Vec<f64>], y: &[f64], w: &[f64]) -> Vec<f64> {
-    let (a, b, norms) = weighted_design(phi, y, w);
-    let x = nnls(&a, &b);
-    x.iter().zip(&norms).map(|(x, n)| x / n).collect()
-}
-
-/// Least-squares solution on columns `cols` of `a` and the pseudoinverse (faer thin SVD).
-fn lstsq(a: &[Vec<f64>], b: &[f64], cols: &[usize]) -> (Vec<f64>, Mat<f64>) {
-    let mat = Mat::<f64>::from_fn(a.len(), cols.len(), |i, j| a[i][cols[j]]);
-    let pinv = match mat.thin_svd() {
-        Ok(svd) => svd.pseudoinverse(),
-        Err(_) => Mat::<f64>::zeros(cols.len(), a.len()),
-    };
-    let x = (0..cols.len())
-        .map(|j| (0..a.len()).map(|i| pinv[(j, i)] * b[i]).sum())
-        .collect();
-    (x, pinv)
-}
-
-/// Relative size of a diagonal element of R below which [`lstsq_qr`] hands over to the SVD.
-const QR_RANK_TOL: f64 = 1e-8;
-
-/// Least-squares solution on columns `cols` of `a` by Householder QR (Golub & Van Loan, Matrix Computations, section 5.3.3),
-/// the fast path of the NNLS inner solve: `O(n k²)` with no allocation beyond one `n × k` copy,
-/// against the thin SVD's pseudo-inverse ([`lstsq`], which it matches to rounding on a full-rank
-/// system). `None` when a column is (near-)dependent on the others (`|R_kk| ≤ 1e-8 max|R_jj|`):
-/// the minimum-norm solution of the SVD is then the one wanted.
-fn lstsq_qr(a: &[Vec<f64>], b: &[f64], cols: &[usize]) -> Option<Vec<f64>> {
-    let (n, k) = (a.len(), cols.len());
-    if k == 0 || n < k {
-        return None;
-    }
-    // Column-major copy of the chosen columns, and the right-hand side.
-    let mut q: Vec<f64> = cols
-        .iter()
-        .flat_map(|&j| a.iter().map(move |r| r[j]))
-        .collect();
-    let mut y = b.to_vec();
-    let mut diag = vec![0.0; k];
-    for c in 0..k {
-        let col = &mut q[c * n..(c + 1) * n];
-        let norm = col[c..].iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm == 0.0 {
-            return None;
-        }
-        let alpha = if col[c] > 0.0 { -norm } else { norm };
-        col[c] -= alpha;
-        let vnorm2 = col[c..].iter().map(|v| v * v).sum::<f64>();
-        diag[c] = alpha;
-        if vnorm2 == 0.0 {
-            continue;
-        }
-        let v: Vec<f64> = col[c..].to_vec();
-        for cc in c + 1..k {
-            let other = &mut q[cc * n..(cc + 1) * n];
-            let f = 2.0 * v.iter().zip(&other[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
-            for (o, x) in other[c..].iter_mut().zip(&v) {
-                *o -= f * x;
-            }
-        }
-        let f = 2.0 * v.iter().zip(&y[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
-        for (o, x) in y[c..].iter_mut().zip(&v) {
-            *o -= f * x;
-        }
-    }
-    let dmax = diag.iter().fold(0.0f64, |m, d| m.max(d.abs()));
-    if diag.iter().any(|d| d.abs() <= QR_RANK_TOL * dmax) {
-        return None;
-    }
-    // Back substitution R x = Qᵀb (R above the diagonal is stored in q, its diagonal in diag).
-    let mut x = vec![0.0; k];
-    for r in (0..k).rev() {
-        let s: f64 = (r + 1..k).map(|c| q[c * n + r] * x[c]).sum();
-        x[r] = (y[r] - s) / diag[r];
-    }
-    Some(x)
-}
-
-/// Lawson–Hanson non-negative least squares, `min ‖Ax − b‖, x ≥ 0` (`a` by rows; also used by
-/// [`crate::drift::compare`]).
-pub fn nnls(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
-    let (n, p) = (a.len(), a.first().map_or(0, Vec::len));
-    let mut x = vec![0.0; p];
-    let mut passive = vec![false; p];
-    let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let tol = 1e-12 * bnorm.max(f64::MIN_POSITIVE) * (n.max(p) as f64);
-    let gradient = |x: &[f64]| -> Vec<f64> {
-        let r: Vec<f64> = (0..n)
-            .map(|i| b[i] - (0..p).map(|j| a[i][j] * x[j]).sum::<f64>())
-            .collect();
-        (0..p)
-            .map(|j| (0..n).map(|i| a[i][j] * r[i]).sum())
-            .collect()
-    };
-    for _outer in 0..(3 * p + 3) {
-        let g = gradient(&x);
-        let Some(jmax) = (0..p)
-            .filter(|&j| !passive[j])
-            .max_by(|&u, &v| g[u].total_cmp(&g[v]))
-        else {
-            break;
-        };
-        if g[jmax] <= tol {
-            break;
-        }
-        passive[jmax] = true;
-        for _inner in 0..(3 * p + 3) {
-            let cols: Vec<usize> = (0..p).filter(|&j| passive[j]).collect();
-            let s = lstsq_qr(a, b, &cols).unwrap_or_else(|| lstsq(a, b, &cols).0);
-            if s.iter().all(|&v| v > 0.0) {
-                for (k, &j) in cols.iter().enumerate() {
-                    x[j] = s[k];
-                }
-                break;
-            }
-            let mut step = 1.0f64;
-            for (k, &j) in cols.iter().enumerate() {
-                if s[k] <= 0.0 {
-                    let d = x[j] - s[k];
-                    if d > 0.0 {
-                        step = step.min(x[j] / d);
-                    }
-                }
-            }
-            for (k, &j) in cols.iter().enumerate() {
-                x[j] += step * (s[k] - x[j]);
-                if x[j] <= tol * 1e-3 {
-                    x[j] = 0.0;
-                    passive[j] = false;
-                }
-            }
-            if !passive.iter().any(|&q| q) {
-                break;
-            }
-        }
-    }
-    x
-}
-
 /// Variances of the coefficients: on the active set, and for every column unconstrained.
 fn covariances(
     pts: &Points,
@@ -761,18 +396,26 @@ fn covariances(
     theta: &[f64],
     sol: &Solution,
 ) -> (Vec<f64>, Vec<f64>) {
-    let phi = shapes(pts, kinds, theta);
-    let (a, b, norms) = weighted_design(&phi, &pts.avar, &sol.weights);
-    let rho = estimate_correlation(pts, kinds, theta, sol);
     let p = kinds.len();
+    let mut phi = Vec::new();
+    shapes(pts, kinds, theta, &mut phi);
+    let (mut a, mut b, mut norms) = (Vec::new(), Vec::new(), Vec::new());
+    weighted_design(
+        &phi,
+        p,
+        &pts.avar,
+        &sol.weights,
+        (&mut a, &mut b, &mut norms),
+    );
+    let rho = estimate_correlation(pts, kinds, theta, sol);
     let diag = |cols: &[usize]| -> Vec<f64> {
         let mut out = vec![f64::INFINITY; p];
         if cols.is_empty() {
             return out;
         }
-        let (_, pinv) = lstsq(&a, &b, cols);
+        let (_, pinv) = lstsq(&a, p, &b, cols);
         for (k, &j) in cols.iter().enumerate() {
-            let row: Vec<f64> = (0..a.len()).map(|i| pinv[(k, i)]).collect();
+            let row: Vec<f64> = (0..b.len()).map(|i| pinv[(k, i)]).collect();
             let v = match &rho {
                 None => row.iter().map(|x| x * x).sum(),
                 Some(r) => sandwich(&row, r, &pts.density),
@@ -815,22 +458,6 @@ fn estimate_correlation(
 fn sandwich(row: &[f64], rho: &SpectralRows, density: &[f64]) -> f64 {
     let u: Vec<f64> = row.iter().zip(density).map(|(x, d)| x * d.sqrt()).collect();
     rho.quadratic_form(&u)
-}
-
-/// σ of θ_j from the curvature of the profile χ² in ln θ (Δχ² = 1).
-fn profile_sigma(pts: &Points, kinds: &[TermKind], theta: &[f64], j: usize, chi0: f64) -> f64 {
-    let h = 0.02f64;
-    let mut th = theta.to_vec();
-    th[j] = theta[j] * h.exp();
-    let up = irls(pts, kinds, &th).chi2;
-    th[j] = theta[j] * (-h).exp();
-    let down = irls(pts, kinds, &th).chi2;
-    let curv = (up - 2.0 * chi0 + down) / (h * h);
-    if curv > 0.0 {
-        theta[j] * (2.0 / curv).sqrt()
-    } else {
-        f64::INFINITY
-    }
 }
 
 #[cfg(test)]
@@ -911,41 +538,6 @@ mod tests {
                 assert!(worst < 1e-12, "{:?}: {worst}", got.term);
             }
         }
-    }
-
-    #[test]
-    fn qr_least_squares_matches_the_svd_and_hands_dependent_columns_over() {
-        let tau = log_taus(0.01, 100.0, 30);
-        let kinds = [
-            TermKind::Quantization,
-            TermKind::White,
-            TermKind::Flicker,
-            TermKind::Rrw,
-            TermKind::Ramp,
-        ];
-        let phi: Vec<Vec<f64>> = tau
-            .iter()
-            .map(|&t| kinds.iter().map(|k| k.shape(t, 0.0)).collect())
-            .collect();
-        let y: Vec<f64> = tau.iter().map(|t| 1e-6 / t + 1e-9 * t).collect();
-        let w: Vec<f64> = y.iter().map(|v| 1.0 / (v * v)).collect();
-        let (a, b, _) = weighted_design(&phi, &y, &w);
-        for cols in [vec![1], vec![1, 3], vec![0, 1, 2, 3, 4], vec![2, 4]] {
-            let fast = lstsq_qr(&a, &b, &cols).unwrap();
-            let (svd, _) = lstsq(&a, &b, &cols);
-            // Agreement to rounding relative to the solution's size (coefficients the data put
-            // at ~0 come out as ±1e-15 from either method).
-            let scale = svd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for (f, s) in fast.iter().zip(&svd) {
-                assert!(
-                    (f - s).abs() <= 1e-9 * scale,
-                    "{cols:?}: {fast:?} vs {svd:?}"
-                );
-            }
-        }
-        // A repeated column is dependent: the QR declines, the SVD's minimum-norm answer is used.
-        let dup: Vec<Vec<f64>> = a.iter().map(|r| vec![r[1], r[1]]).collect();
-        assert!(lstsq_qr(&dup, &b, &[0, 1]).is_none());
     }
 
     #[test]

@@ -1,0 +1,308 @@
+//! The linear kernel of the fit: Lawson–Hanson non-negative least squares on a weighted,
+//! column-normalised design, with a Householder-QR inner solve and the SVD for dependent columns.
+//!
+//! $$\min_{x \ge 0} \lVert A x - b \rVert_2,\qquad A_{ij} = \sqrt{w_i}\,\varphi_{ij}/\lVert\sqrt{w}\,\varphi_{\cdot j}\rVert,
+//!   \quad b_i = \sqrt{w_i}\,y_i$$
+//!
+//! (docs/theory.md §2.6; Lawson & Hanson, Solving Least Squares Problems, ch. 23.) Matrices are
+//! row-major slices (`a[i * p + j]`, `n` rows of `p` columns). [`NnlsWork`] keeps every buffer of
+//! the solve, so the IRLS loop, which solves thousands of these small systems per fit, does not
+//! allocate.
+
+use faer::Mat;
+
+/// Relative size of a diagonal element of R below which [`NnlsWork`]'s QR hands over to the SVD.
+const QR_RANK_TOL: f64 = 1e-8;
+
+/// Lawson–Hanson non-negative least squares, `min ‖Ax − b‖, x ≥ 0` (`a` by rows; also used by
+/// [`crate::drift::compare`]).
+pub fn nnls(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+    let p = a.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = a.iter().flatten().copied().collect();
+    let mut work = NnlsWork::default();
+    work.solve(&flat, a.len(), p, b).to_vec()
+}
+
+/// Rows `√w_i φ_ij` of the row-major `phi` (`p` columns), columns scaled to unit norm, into `a`;
+/// the rhs `√w_i y_i` into `b` and the column norms into `norms`.
+pub(super) fn weighted_design(
+    phi: &[f64],
+    p: usize,
+    y: &[f64],
+    w: &[f64],
+    (a, b, norms): (&mut Vec<f64>, &mut Vec<f64>, &mut Vec<f64>),
+) {
+    a.clear();
+    b.clear();
+    norms.clear();
+    for (i, &wi) in w.iter().enumerate() {
+        a.extend(phi[i * p..(i + 1) * p].iter().map(|v| v * wi.sqrt()));
+        b.push(y[i] * wi.sqrt());
+    }
+    let n = w.len();
+    norms.extend((0..p).map(|j| {
+        let s = (0..n)
+            .map(|i| a[i * p + j] * a[i * p + j])
+            .sum::<f64>()
+            .sqrt();
+        if s > 0.0 { s } else { 1.0 }
+    }));
+    for row in a.chunks_exact_mut(p.max(1)) {
+        for (v, s) in row.iter_mut().zip(norms.iter()) {
+            *v /= s;
+        }
+    }
+}
+
+/// Least-squares solution on columns `cols` of the row-major `a` (`p` columns) and the
+/// pseudoinverse (faer thin SVD).
+pub(super) fn lstsq(a: &[f64], p: usize, b: &[f64], cols: &[usize]) -> (Vec<f64>, Mat<f64>) {
+    let n = b.len();
+    let mat = Mat::<f64>::from_fn(n, cols.len(), |i, j| a[i * p + cols[j]]);
+    let pinv = match mat.thin_svd() {
+        Ok(svd) => svd.pseudoinverse(),
+        Err(_) => Mat::<f64>::zeros(cols.len(), n),
+    };
+    let x = (0..cols.len())
+        .map(|j| (0..n).map(|i| pinv[(j, i)] * b[i]).sum())
+        .collect();
+    (x, pinv)
+}
+
+/// The buffers of one NNLS solve, reused from one solve to the next.
+#[derive(Debug, Default, Clone)]
+pub(super) struct NnlsWork {
+    x: Vec<f64>,
+    passive: Vec<bool>,
+    resid: Vec<f64>,
+    grad: Vec<f64>,
+    cols: Vec<usize>,
+    /// The passive columns, column-major, reduced in place to R (above the diagonal) and the
+    /// Householder vectors (on and below it).
+    q: Vec<f64>,
+    /// The rhs, reduced in place to `Qᵀb`.
+    qtb: Vec<f64>,
+    diag: Vec<f64>,
+    sol: Vec<f64>,
+}
+
+impl NnlsWork {
+    /// Lawson–Hanson NNLS of the row-major `a` (`n × p`) and `b`; the solution, `p` values.
+    pub(super) fn solve(&mut self, a: &[f64], n: usize, p: usize, b: &[f64]) -> &[f64] {
+        self.x.clear();
+        self.x.resize(p, 0.0);
+        self.passive.clear();
+        self.passive.resize(p, false);
+        let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let tol = 1e-12 * bnorm.max(f64::MIN_POSITIVE) * (n.max(p) as f64);
+        for _outer in 0..(3 * p + 3) {
+            self.gradient(a, n, p, b);
+            let g = &self.grad;
+            let Some(jmax) = (0..p)
+                .filter(|&j| !self.passive[j])
+                .max_by(|&u, &v| g[u].total_cmp(&g[v]))
+            else {
+                break;
+            };
+            if g[jmax] <= tol {
+                break;
+            }
+            self.passive[jmax] = true;
+            for _inner in 0..(3 * p + 3) {
+                self.cols.clear();
+                self.cols.extend((0..p).filter(|&j| self.passive[j]));
+                if !self.qr_solve(a, n, p, b) {
+                    self.sol = lstsq(a, p, b, &self.cols).0;
+                }
+                let (x, s, cols) = (&mut self.x, &self.sol, &self.cols);
+                if s.iter().all(|&v| v > 0.0) {
+                    for (k, &j) in cols.iter().enumerate() {
+                        x[j] = s[k];
+                    }
+                    break;
+                }
+                let mut step = 1.0f64;
+                for (k, &j) in cols.iter().enumerate() {
+                    if s[k] <= 0.0 {
+                        let d = x[j] - s[k];
+                        if d > 0.0 {
+                            step = step.min(x[j] / d);
+                        }
+                    }
+                }
+                for (k, &j) in cols.iter().enumerate() {
+                    x[j] += step * (s[k] - x[j]);
+                    if x[j] <= tol * 1e-3 {
+                        x[j] = 0.0;
+                        self.passive[j] = false;
+                    }
+                }
+                if !self.passive.iter().any(|&q| q) {
+                    break;
+                }
+            }
+        }
+        &self.x
+    }
+
+    /// `Aᵀ(b − A x)` into `grad`.
+    fn gradient(&mut self, a: &[f64], n: usize, p: usize, b: &[f64]) {
+        let x = &self.x;
+        self.resid.clear();
+        self.resid
+            .extend((0..n).map(|i| b[i] - (0..p).map(|j| a[i * p + j] * x[j]).sum::<f64>()));
+        let r = &self.resid;
+        self.grad.clear();
+        self.grad
+            .extend((0..p).map(|j| (0..n).map(|i| a[i * p + j] * r[i]).sum::<f64>()));
+    }
+
+    /// Least-squares solution on the columns `cols` of `a` into `sol` by Householder QR (Golub &
+    /// Van Loan, Matrix Computations, section 5.3.3), `O(n k²)`: it matches the SVD's
+    /// pseudo-inverse ([`lstsq`]) to rounding on a full-rank system. `false` when a column is
+    /// (near-)dependent on the others (`|R_kk| ≤ 1e-8 max|R_jj|`): the minimum-norm solution of
+    /// the SVD is then the one wanted.
+    fn qr_solve(&mut self, a: &[f64], n: usize, p: usize, b: &[f64]) -> bool {
+        let k = self.cols.len();
+        if k == 0 || n < k {
+            return false;
+        }
+        self.q.clear();
+        for &j in &self.cols {
+            self.q.extend((0..n).map(|i| a[i * p + j]));
+        }
+        self.qtb.clear();
+        self.qtb.extend_from_slice(b);
+        self.diag.clear();
+        self.diag.resize(k, 0.0);
+        let y = &mut self.qtb;
+        for c in 0..k {
+            let (done, rest) = self.q.split_at_mut((c + 1) * n);
+            let col = &mut done[c * n..];
+            let norm = col[c..].iter().map(|v| v * v).sum::<f64>().sqrt();
+            if norm == 0.0 {
+                return false;
+            }
+            let alpha = if col[c] > 0.0 { -norm } else { norm };
+            col[c] -= alpha;
+            let vnorm2 = col[c..].iter().map(|v| v * v).sum::<f64>();
+            self.diag[c] = alpha;
+            if vnorm2 == 0.0 {
+                continue;
+            }
+            let v = &col[c..];
+            for other in rest.chunks_exact_mut(n) {
+                let f = 2.0 * v.iter().zip(&other[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
+                for (o, x) in other[c..].iter_mut().zip(v) {
+                    *o -= f * x;
+                }
+            }
+            let f = 2.0 * v.iter().zip(&y[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
+            for (o, x) in y[c..].iter_mut().zip(v) {
+                *o -= f * x;
+            }
+        }
+        let dmax = self.diag.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+        if self.diag.iter().any(|d| d.abs() <= QR_RANK_TOL * dmax) {
+            return false;
+        }
+        // Back substitution R x = Qᵀb (R above the diagonal is stored in q, its diagonal in diag).
+        self.sol.clear();
+        self.sol.resize(k, 0.0);
+        for r in (0..k).rev() {
+            let s: f64 = (r + 1..k).map(|c| self.q[c * n + r] * self.sol[c]).sum();
+            self.sol[r] = (y[r] - s) / self.diag[r];
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::fit::reference;
+    use crate::model::terms::TermKind;
+
+    fn log_taus(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+            .collect()
+    }
+
+    /// The weighted, normalised design of the five linear terms on 30 τ (row-major), and its rhs.
+    fn design() -> (Vec<f64>, Vec<f64>) {
+        let tau = log_taus(0.01, 100.0, 30);
+        let kinds = [
+            TermKind::Quantization,
+            TermKind::White,
+            TermKind::Flicker,
+            TermKind::Rrw,
+            TermKind::Ramp,
+        ];
+        let phi: Vec<f64> = tau
+            .iter()
+            .flat_map(|&t| kinds.iter().map(move |k| k.shape(t, 0.0)))
+            .collect();
+        let y: Vec<f64> = tau.iter().map(|t| 1e-6 / t + 1e-9 * t).collect();
+        let w: Vec<f64> = y.iter().map(|v| 1.0 / (v * v)).collect();
+        let (mut a, mut b, mut norms) = (Vec::new(), Vec::new(), Vec::new());
+        weighted_design(&phi, 5, &y, &w, (&mut a, &mut b, &mut norms));
+        (a, b)
+    }
+
+    fn rows(a: &[f64], p: usize) -> Vec<Vec<f64>> {
+        a.chunks(p).map(<[f64]>::to_vec).collect()
+    }
+
+    #[test]
+    fn qr_least_squares_matches_the_svd_and_hands_dependent_columns_over() {
+        let (a, b) = design();
+        let mut w = NnlsWork::default();
+        for cols in [vec![1], vec![1, 3], vec![0, 1, 2, 3, 4], vec![2, 4]] {
+            w.cols = cols.clone();
+            assert!(w.qr_solve(&a, b.len(), 5, &b));
+            let (svd, _) = lstsq(&a, 5, &b, &cols);
+            // Agreement to rounding relative to the solution's size (coefficients the data put
+            // at ~0 come out as ±1e-15 from either method).
+            let scale = svd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (f, s) in w.sol.iter().zip(&svd) {
+                assert!(
+                    (f - s).abs() <= 1e-9 * scale,
+                    "{cols:?}: {:?} vs {svd:?}",
+                    w.sol
+                );
+            }
+        }
+        // A repeated column is dependent: the QR declines, the SVD's minimum-norm answer is used.
+        let dup: Vec<f64> = a.chunks(5).flat_map(|r| [r[1], r[1]]).collect();
+        w.cols = vec![0, 1];
+        assert!(!w.qr_solve(&dup, b.len(), 2, &b));
+    }
+
+    #[test]
+    fn the_reused_buffers_give_the_straightforward_solution_bit_for_bit() {
+        let (a, b) = design();
+        let mut w = NnlsWork::default();
+        // Every subset of columns (a dependent pair among them), one workspace for all of them,
+        // against the allocating reference.
+        for mask in 1u32..32 {
+            let cols: Vec<usize> = (0..5).filter(|j| mask & (1 << j) != 0).collect();
+            let mut sub: Vec<f64> = a
+                .chunks(5)
+                .flat_map(|r| cols.iter().map(|&j| r[j]))
+                .collect();
+            let k = cols.len();
+            if k >= 2 {
+                for r in sub.chunks_mut(k) {
+                    r[k - 1] = r[0]; // a repeated column: the SVD path
+                }
+            }
+            for rhs in [b.clone(), b.iter().map(|v| -v).collect()] {
+                let fast = w.solve(&sub, rhs.len(), k, &rhs).to_vec();
+                let slow = reference::nnls(&rows(&sub, k), &rhs);
+                assert_eq!(fast, slow, "{cols:?}");
+                assert_eq!(nnls(&rows(&sub, k), &rhs), slow);
+            }
+        }
+    }
+}

@@ -1,0 +1,451 @@
+//! The fit's kernels written straightforwardly, allocating as they go: the IRLS solve, its
+//! NNLS, and the search of f0 / Tc that searches every coordinate in every round. The fast ones
+//! ([`super::irls`], [`super::nnls`], [`super::search`]) reuse their buffers and skip searches
+//! that would repeat themselves; the tests below check that they give these results bit for bit.
+
+use faer::Mat;
+
+use super::Points;
+use super::search::theta_range;
+use crate::model::terms::TermKind;
+
+const MAX_IRLS: usize = 30;
+const GRID: usize = 120;
+const GOLDEN_ITERS: usize = 40;
+
+/// Coordinate-wise grid + golden-section search of the nonlinear parameters (in ln θ).
+pub(super) fn search_theta(
+    pts: &Points,
+    kinds: &[TermKind],
+    theta: &mut [f64],
+    nonlinear: &[usize],
+    fs: Option<f64>,
+) {
+    let mut best = irls(pts, kinds, theta).chi2;
+    for _round in 0..3 {
+        let before = best;
+        for &j in nonlinear {
+            let (a, b) = theta_range(kinds[j], pts, fs);
+            let (la, lb) = (a.ln(), b.ln());
+            let eval = |lt: f64, th: &mut Vec<f64>| {
+                th[j] = lt.exp();
+                irls(pts, kinds, th).chi2
+            };
+            let mut th = theta.to_vec();
+            let grid: Vec<f64> = (0..GRID)
+                .map(|i| la + (lb - la) * i as f64 / (GRID - 1) as f64)
+                .collect();
+            let vals: Vec<f64> = grid
+                .iter()
+                .map(|&g| {
+                    let mut t = theta.to_vec();
+                    t[j] = g.exp();
+                    irls(pts, kinds, &t).chi2
+                })
+                .collect();
+            let ib = (0..GRID)
+                .min_by(|&x, &y| vals[x].total_cmp(&vals[y]))
+                .unwrap_or(0);
+            let (mut x0, mut x1) = (grid[ib.saturating_sub(1)], grid[(ib + 1).min(GRID - 1)]);
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            let (mut c, mut d) = (x1 - g * (x1 - x0), x0 + g * (x1 - x0));
+            let (mut fc, mut fd) = (eval(c, &mut th), eval(d, &mut th));
+            for _ in 0..GOLDEN_ITERS {
+                if fc < fd {
+                    x1 = d;
+                    d = c;
+                    fd = fc;
+                    c = x1 - g * (x1 - x0);
+                    fc = eval(c, &mut th);
+                } else {
+                    x0 = c;
+                    c = d;
+                    fc = fd;
+                    d = x0 + g * (x1 - x0);
+                    fd = eval(d, &mut th);
+                }
+            }
+            let (lt, f) = if fc < fd { (c, fc) } else { (d, fd) };
+            let (lt, f) = if vals[ib] < f {
+                (grid[ib], vals[ib])
+            } else {
+                (lt, f)
+            };
+            if f < best {
+                best = f;
+                theta[j] = lt.exp();
+            }
+        }
+        if best >= before * (1.0 - 1e-9) {
+            break;
+        }
+    }
+}
+
+/// One IRLS solve at fixed nonlinear parameters.
+pub(super) struct Solution {
+    pub(super) coef: Vec<f64>,
+    pub(super) weights: Vec<f64>,
+    pub(super) chi2: f64,
+    pub(super) iterations: usize,
+}
+
+fn shapes(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Vec<Vec<f64>> {
+    pts.tau
+        .iter()
+        .map(|&t| {
+            kinds
+                .iter()
+                .zip(theta)
+                .map(|(k, &th)| k.shape(t, th))
+                .collect()
+        })
+        .collect()
+}
+
+/// Local α of every term at every point (`alpha[i][j]`, for [`edf_at`]); empty when the record
+/// length is unknown (the EDF then does not depend on it).
+fn local_alphas(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Vec<Vec<i32>> {
+    if pts.edf_basis.is_none() {
+        return Vec::new();
+    }
+    pts.tau
+        .iter()
+        .map(|&t| {
+            kinds
+                .iter()
+                .zip(theta)
+                .map(|(k, &th)| k.local_alpha(t, th))
+                .collect()
+        })
+        .collect()
+}
+
+/// EDF of point `i`: that of the term dominating the model there (or white when unknown).
+fn edf_at(pts: &Points, alpha: &[Vec<i32>], phi: &[f64], coef: Option<&[f64]>, i: usize) -> f64 {
+    if pts.edf_basis.is_none() {
+        return pts.tau[0] / pts.tau[i];
+    }
+    let a = match coef {
+        None => 0,
+        Some(c) => {
+            let j = (0..phi.len())
+                .max_by(|&a, &b| (c[a] * phi[a]).total_cmp(&(c[b] * phi[b])))
+                .unwrap_or(0);
+            if c[j] * phi[j] > 0.0 { alpha[i][j] } else { 0 }
+        }
+    };
+    pts.edf_table[i][(a.clamp(-2, 2) + 2) as usize]
+}
+
+pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
+    let phi = shapes(pts, kinds, theta);
+    let alpha = local_alphas(pts, kinds, theta);
+    let n = pts.tau.len();
+    let mut var_basis = pts.avar.clone();
+    let mut coef: Option<Vec<f64>> = None;
+    let mut weights = vec![0.0; n];
+    let mut iterations = 0;
+    for it in 0..MAX_IRLS {
+        iterations = it + 1;
+        for i in 0..n {
+            let edf = edf_at(pts, &alpha, &phi[i], coef.as_deref(), i);
+            weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
+        }
+        let c = weighted_nnls(&phi, &pts.avar, &weights);
+        let model: Vec<f64> = phi
+            .iter()
+            .map(|row| row.iter().zip(&c).map(|(p, c)| p * c).sum())
+            .collect();
+        let change = model
+            .iter()
+            .zip(&var_basis)
+            .map(|(m, v)| if *m > 0.0 { (m - v).abs() / v } else { 0.0 })
+            .fold(0.0, f64::max);
+        for i in 0..n {
+            // Where the model is 0 (e.g. a sinusoid notch alone) keep the measured value as basis.
+            var_basis[i] = if model[i] > 0.0 {
+                model[i]
+            } else {
+                pts.avar[i]
+            };
+        }
+        coef = Some(c);
+        if change < 1e-7 && it > 0 {
+            break;
+        }
+    }
+    let coef = coef.unwrap_or_else(|| vec![0.0; kinds.len()]);
+    for i in 0..n {
+        let edf = edf_at(pts, &alpha, &phi[i], Some(&coef), i);
+        weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
+    }
+    let chi2 = (0..n)
+        .map(|i| {
+            let m: f64 = phi[i].iter().zip(&coef).map(|(p, c)| p * c).sum();
+            weights[i] * (pts.avar[i] - m).powi(2)
+        })
+        .sum();
+    Solution {
+        coef,
+        weights,
+        chi2,
+        iterations,
+    }
+}
+
+/// Rows `√w_i φ_ij`, columns scaled to unit norm; returns the scaled matrix, rhs and column norms.
+fn weighted_design(phi: &[Vec<f64>], y: &[f64], w: &[f64]) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
+    let p = phi.first().map_or(0, Vec::len);
+    let mut a: Vec<Vec<f64>> = phi
+        .iter()
+        .zip(w)
+        .map(|(row, &wi)| row.iter().map(|v| v * wi.sqrt()).collect())
+        .collect();
+    let b: Vec<f64> = y.iter().zip(w).map(|(v, &wi)| v * wi.sqrt()).collect();
+    let norms: Vec<f64> = (0..p)
+        .map(|j| {
+            let s = a.iter().map(|r| r[j] * r[j]).sum::<f64>().sqrt();
+            if s > 0.0 { s } else { 1.0 }
+        })
+        .collect();
+    for r in &mut a {
+        for j in 0..p {
+            r[j] /= norms[j];
+        }
+    }
+    (a, b, norms)
+}
+
+fn weighted_nnls(phi: &[Vec<f64>], y: &[f64], w: &[f64]) -> Vec<f64> {
+    let (a, b, norms) = weighted_design(phi, y, w);
+    let x = nnls(&a, &b);
+    x.iter().zip(&norms).map(|(x, n)| x / n).collect()
+}
+
+/// Least-squares solution on columns `cols` of `a` and the pseudoinverse (faer thin SVD).
+fn lstsq(a: &[Vec<f64>], b: &[f64], cols: &[usize]) -> (Vec<f64>, Mat<f64>) {
+    let mat = Mat::<f64>::from_fn(a.len(), cols.len(), |i, j| a[i][cols[j]]);
+    let pinv = match mat.thin_svd() {
+        Ok(svd) => svd.pseudoinverse(),
+        Err(_) => Mat::<f64>::zeros(cols.len(), a.len()),
+    };
+    let x = (0..cols.len())
+        .map(|j| (0..a.len()).map(|i| pinv[(j, i)] * b[i]).sum())
+        .collect();
+    (x, pinv)
+}
+
+/// Relative size of a diagonal element of R below which [`lstsq_qr`] hands over to the SVD.
+const QR_RANK_TOL: f64 = 1e-8;
+
+/// Least-squares solution on columns `cols` of `a` by Householder QR (Golub & Van Loan, Matrix Computations, section 5.3.3),
+/// the fast path of the NNLS inner solve: `O(n k²)` with no allocation beyond one `n × k` copy,
+/// against the thin SVD's pseudo-inverse ([`lstsq`], which it matches to rounding on a full-rank
+/// system). `None` when a column is (near-)dependent on the others (`|R_kk| ≤ 1e-8 max|R_jj|`):
+/// the minimum-norm solution of the SVD is then the one wanted.
+fn lstsq_qr(a: &[Vec<f64>], b: &[f64], cols: &[usize]) -> Option<Vec<f64>> {
+    let (n, k) = (a.len(), cols.len());
+    if k == 0 || n < k {
+        return None;
+    }
+    // Column-major copy of the chosen columns, and the right-hand side.
+    let mut q: Vec<f64> = cols
+        .iter()
+        .flat_map(|&j| a.iter().map(move |r| r[j]))
+        .collect();
+    let mut y = b.to_vec();
+    let mut diag = vec![0.0; k];
+    for c in 0..k {
+        let col = &mut q[c * n..(c + 1) * n];
+        let norm = col[c..].iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            return None;
+        }
+        let alpha = if col[c] > 0.0 { -norm } else { norm };
+        col[c] -= alpha;
+        let vnorm2 = col[c..].iter().map(|v| v * v).sum::<f64>();
+        diag[c] = alpha;
+        if vnorm2 == 0.0 {
+            continue;
+        }
+        let v: Vec<f64> = col[c..].to_vec();
+        for cc in c + 1..k {
+            let other = &mut q[cc * n..(cc + 1) * n];
+            let f = 2.0 * v.iter().zip(&other[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
+            for (o, x) in other[c..].iter_mut().zip(&v) {
+                *o -= f * x;
+            }
+        }
+        let f = 2.0 * v.iter().zip(&y[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
+        for (o, x) in y[c..].iter_mut().zip(&v) {
+            *o -= f * x;
+        }
+    }
+    let dmax = diag.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    if diag.iter().any(|d| d.abs() <= QR_RANK_TOL * dmax) {
+        return None;
+    }
+    // Back substitution R x = Qᵀb (R above the diagonal is stored in q, its diagonal in diag).
+    let mut x = vec![0.0; k];
+    for r in (0..k).rev() {
+        let s: f64 = (r + 1..k).map(|c| q[c * n + r] * x[c]).sum();
+        x[r] = (y[r] - s) / diag[r];
+    }
+    Some(x)
+}
+
+/// Lawson–Hanson non-negative least squares, `min ‖Ax − b‖, x ≥ 0` (`a` by rows).
+pub(super) fn nnls(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+    let (n, p) = (a.len(), a.first().map_or(0, Vec::len));
+    let mut x = vec![0.0; p];
+    let mut passive = vec![false; p];
+    let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let tol = 1e-12 * bnorm.max(f64::MIN_POSITIVE) * (n.max(p) as f64);
+    let gradient = |x: &[f64]| -> Vec<f64> {
+        let r: Vec<f64> = (0..n)
+            .map(|i| b[i] - (0..p).map(|j| a[i][j] * x[j]).sum::<f64>())
+            .collect();
+        (0..p)
+            .map(|j| (0..n).map(|i| a[i][j] * r[i]).sum())
+            .collect()
+    };
+    for _outer in 0..(3 * p + 3) {
+        let g = gradient(&x);
+        let Some(jmax) = (0..p)
+            .filter(|&j| !passive[j])
+            .max_by(|&u, &v| g[u].total_cmp(&g[v]))
+        else {
+            break;
+        };
+        if g[jmax] <= tol {
+            break;
+        }
+        passive[jmax] = true;
+        for _inner in 0..(3 * p + 3) {
+            let cols: Vec<usize> = (0..p).filter(|&j| passive[j]).collect();
+            let s = lstsq_qr(a, b, &cols).unwrap_or_else(|| lstsq(a, b, &cols).0);
+            if s.iter().all(|&v| v > 0.0) {
+                for (k, &j) in cols.iter().enumerate() {
+                    x[j] = s[k];
+                }
+                break;
+            }
+            let mut step = 1.0f64;
+            for (k, &j) in cols.iter().enumerate() {
+                if s[k] <= 0.0 {
+                    let d = x[j] - s[k];
+                    if d > 0.0 {
+                        step = step.min(x[j] / d);
+                    }
+                }
+            }
+            for (k, &j) in cols.iter().enumerate() {
+                x[j] += step * (s[k] - x[j]);
+                if x[j] <= tol * 1e-3 {
+                    x[j] = 0.0;
+                    passive[j] = false;
+                }
+            }
+            if !passive.iter().any(|&q| q) {
+                break;
+            }
+        }
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Curve, FitOptions, irls, points, search};
+    use crate::model::terms::{Term, TermKind, total_avar};
+    use crate::test_util::term;
+
+    /// Curves on a log grid: the exact AVAR of `truth` times a fixed pseudo-random factor in
+    /// [1 − noise, 1 + noise] (a small LCG: the same numbers on every platform).
+    fn curve_of(truth: &[Term], n: usize, noise: f64, seed: u64) -> (Vec<f64>, Vec<f64>) {
+        let tau: Vec<f64> = (0..n)
+            .map(|i| 0.01 * (200.0f64 / 0.01).powf(i as f64 / (n - 1) as f64))
+            .collect();
+        let mut state = seed;
+        let avar = tau
+            .iter()
+            .map(|&t| {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+                total_avar(truth, t) * (1.0 + noise * (2.0 * u - 1.0))
+            })
+            .collect();
+        (tau, avar)
+    }
+
+    type Case = (Vec<Term>, Vec<TermKind>, Option<usize>);
+
+    fn cases() -> Vec<Case> {
+        use TermKind::*;
+        let linear = vec![
+            term(White, 1e-3, 0.0),
+            term(Flicker, 2e-5, 0.0),
+            term(Rrw, 2e-6, 0.0),
+        ];
+        let with = |extra: Term| [linear.clone(), vec![extra]].concat();
+        let base = vec![White, Flicker, Rrw];
+        let plus = |k: &[TermKind]| [base.clone(), k.to_vec()].concat();
+        vec![
+            (linear.clone(), plus(&[Quantization, Ramp]), Some(60_000)),
+            (linear.clone(), base.clone(), None),
+            (
+                with(term(Sinusoid, 3e-3, 2.0)),
+                plus(&[Sinusoid]),
+                Some(6_000),
+            ),
+            (
+                with(term(Sinusoid, 3e-3, 2.0)),
+                plus(&[Sinusoid, GaussMarkov]),
+                Some(60_000),
+            ),
+            (
+                with(term(GaussMarkov, 5e-4, 3.0)),
+                plus(&[GaussMarkov]),
+                None,
+            ),
+            (
+                with(term(GaussMarkov, 5e-4, 3.0)),
+                vec![GaussMarkov, Flicker, Rrw, Sinusoid],
+                Some(60_000),
+            ),
+        ]
+    }
+
+    #[test]
+    fn the_fast_irls_and_search_give_the_straightforward_results_bit_for_bit() {
+        for (ci, (truth, kinds, l)) in cases().iter().enumerate() {
+            for (noise, seed) in [(0.0, 1), (0.3, 7), (0.8, 11)] {
+                let (tau, avar) = curve_of(truth, 60, noise, seed);
+                let curve = Curve::new(&tau, &avar, *l, Some(100.0));
+                let (pts, _, _) = points(&curve, &FitOptions::default()).unwrap();
+                let nonlinear: Vec<usize> = (0..kinds.len())
+                    .filter(|&j| kinds[j].is_nonlinear())
+                    .collect();
+                let start: Vec<f64> = kinds
+                    .iter()
+                    .map(|&k| search::initial_theta(k, &pts, &[], curve.fs))
+                    .collect();
+                let (mut fast, mut slow) = (start.clone(), start.clone());
+                search::search_theta(&pts, kinds, &mut fast, &nonlinear, curve.fs);
+                super::search_theta(&pts, kinds, &mut slow, &nonlinear, curve.fs);
+                assert_eq!(fast, slow, "case {ci}, noise {noise}");
+                for th in [&start, &fast] {
+                    let (f, s) = (irls::irls(&pts, kinds, th), super::irls(&pts, kinds, th));
+                    assert_eq!(
+                        (&f.coef, &f.weights, f.chi2, f.iterations),
+                        (&s.coef, &s.weights, s.chi2, s.iterations),
+                        "case {ci}, noise {noise}, θ {th:?}"
+                    );
+                }
+            }
+        }
+    }
+}
