@@ -1,13 +1,14 @@
 //! The weighted model fit ([`allan_core::model::fit`]) on a 50-point exact curve, log-spaced
 //! from 0.01 s to 1000 s: the linear IEEE 952 terms, and a model with the nonlinear sinusoid
-//! and Gauss-Markov terms.
+//! and Gauss-Markov terms; and the diagnosis ([`allan_core::model::diagnose::suggest`]) on a
+//! short record's curve.
 //!
 //! `cargo bench -p allan-core --bench fit` (see `benches/README.md`).
 
 use std::hint::black_box;
 use std::time::Duration;
 
-use allan_core::model::{Curve, FitOptions, Term, TermKind, fit, total_avar};
+use allan_core::model::{Curve, FitOptions, Term, TermKind, diagnose, fit, total_avar};
 use criterion::{Criterion, SamplingMode};
 
 fn term(kind: TermKind, value: f64, theta: f64) -> Term {
@@ -51,6 +52,38 @@ fn fits(c: &mut Criterion) {
     g.finish();
 }
 
+/// `model::diagnose::suggest` of white + flicker + RRW on a short record's curve (60 s at 100 Hz,
+/// 40 log-spaced τ from 0.01 s to 15 s) that has a sinusoid: every candidate is refitted, the
+/// sinusoid, Gauss-Markov and band-limited-white ones with their search of f0 / Tc.
+fn suggests(c: &mut Criterion) {
+    use TermKind::*;
+    let (fs, l) = (100.0, 6_000);
+    let tau: Vec<f64> = (0..40)
+        .map(|i| 0.01 * (15.0f64 / 0.01).powf(i as f64 / 39.0))
+        .collect();
+    let truth = [
+        term(White, 1e-3, 0.0),
+        term(Flicker, 2e-5, 0.0),
+        term(Rrw, 2e-6, 0.0),
+        term(Sinusoid, 3e-3, 2.0),
+    ];
+    let avar: Vec<f64> = tau.iter().map(|&t| total_avar(&truth, t)).collect();
+    let curve = Curve::new(&tau, &avar, Some(l), Some(fs));
+    let mut g = c.benchmark_group("suggest/short_curve");
+    g.sampling_mode(SamplingMode::Flat);
+    g.bench_function("white_flicker_rrw_with_a_sinusoid", |b| {
+        b.iter(|| {
+            diagnose::suggest(
+                black_box(&curve),
+                &[White, Flicker, Rrw],
+                &FitOptions::default(),
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
 fn main() {
     let mut c = Criterion::default()
         .sample_size(10)
@@ -58,5 +91,6 @@ fn main() {
         .measurement_time(Duration::from_secs(3))
         .configure_from_args();
     fits(&mut c);
+    suggests(&mut c);
     c.final_summary();
 }

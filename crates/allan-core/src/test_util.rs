@@ -21,6 +21,13 @@ pub(crate) fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
 }
 
+/// `n` log-spaced values from `lo` to `hi` (both included).
+pub(crate) fn log_taus(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
 /// Knuth's MMIX 64-bit LCG: a dependency-free, seeded uniform stream.
 pub(crate) struct Lcg(u64);
 

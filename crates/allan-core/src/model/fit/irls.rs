@@ -52,7 +52,13 @@ pub(super) struct IrlsWork {
 /// EDF of point `i` (shapes `phi`, local α `alpha`, both of that point): that of the term
 /// dominating the model there (white before there is a model), or `τ_0/τ_i` when the record
 /// length is unknown.
-fn edf_at(pts: &Points, alpha: &[i32], phi: &[f64], coef: Option<&[f64]>, i: usize) -> f64 {
+pub(super) fn edf_at(
+    pts: &Points,
+    alpha: &[i32],
+    phi: &[f64],
+    coef: Option<&[f64]>,
+    i: usize,
+) -> f64 {
     if pts.edf_basis.is_none() {
         return pts.tau[0] / pts.tau[i];
     }

@@ -464,13 +464,7 @@ fn sandwich(row: &[f64], rho: &SpectralRows, density: &[f64]) -> f64 {
 mod tests {
     use super::*;
     use crate::model::terms::total_avar;
-    use crate::test_util::term;
-
-    fn log_taus(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-        (0..n)
-            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-            .collect()
-    }
+    use crate::test_util::{log_taus, term};
 
     fn noiseless(terms: &[Term], tau: &[f64]) -> Vec<f64> {
         tau.iter().map(|&t| total_avar(terms, t)).collect()

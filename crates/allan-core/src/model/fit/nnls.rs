@@ -69,6 +69,40 @@ pub(super) fn lstsq(a: &[f64], p: usize, b: &[f64], cols: &[usize]) -> (Vec<f64>
     (x, pinv)
 }
 
+/// Lawson–Hanson's step from `x` towards the least-squares solution `s` on the passive columns
+/// `cols` when `s` has a coefficient ≤ 0: the longest step that keeps every coefficient ≥ 0; the
+/// coefficients it brings to (about) 0 leave the passive set.
+pub(super) fn step_back(x: &mut [f64], s: &[f64], cols: &[usize], passive: &mut [bool], tol: f64) {
+    let mut step = 1.0f64;
+    for (k, &j) in cols.iter().enumerate() {
+        if s[k] <= 0.0 {
+            let d = x[j] - s[k];
+            if d > 0.0 {
+                step = step.min(x[j] / d);
+            }
+        }
+    }
+    for (k, &j) in cols.iter().enumerate() {
+        x[j] += step * (s[k] - x[j]);
+        if x[j] <= tol * 1e-3 {
+            x[j] = 0.0;
+            passive[j] = false;
+        }
+    }
+}
+
+/// The Householder reflector that maps `col` onto its first axis, in place: `col − α e₁` with
+/// `α = −sign(col₀) ‖col‖`; `(α, ‖col − α e₁‖²)`, or `None` for a zero column.
+pub(super) fn reflector(col: &mut [f64]) -> Option<(f64, f64)> {
+    let norm = col.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if norm == 0.0 {
+        return None;
+    }
+    let alpha = if col[0] > 0.0 { -norm } else { norm };
+    col[0] -= alpha;
+    Some((alpha, col.iter().map(|v| v * v).sum::<f64>()))
+}
+
 /// The buffers of one NNLS solve, reused from one solve to the next.
 #[derive(Debug, Default, Clone)]
 pub(super) struct NnlsWork {
@@ -121,22 +155,7 @@ impl NnlsWork {
                     }
                     break;
                 }
-                let mut step = 1.0f64;
-                for (k, &j) in cols.iter().enumerate() {
-                    if s[k] <= 0.0 {
-                        let d = x[j] - s[k];
-                        if d > 0.0 {
-                            step = step.min(x[j] / d);
-                        }
-                    }
-                }
-                for (k, &j) in cols.iter().enumerate() {
-                    x[j] += step * (s[k] - x[j]);
-                    if x[j] <= tol * 1e-3 {
-                        x[j] = 0.0;
-                        self.passive[j] = false;
-                    }
-                }
+                step_back(x, s, cols, &mut self.passive, tol);
                 if !self.passive.iter().any(|&q| q) {
                     break;
                 }
@@ -179,13 +198,9 @@ impl NnlsWork {
         for c in 0..k {
             let (done, rest) = self.q.split_at_mut((c + 1) * n);
             let col = &mut done[c * n..];
-            let norm = col[c..].iter().map(|v| v * v).sum::<f64>().sqrt();
-            if norm == 0.0 {
+            let Some((alpha, vnorm2)) = reflector(&mut col[c..]) else {
                 return false;
-            }
-            let alpha = if col[c] > 0.0 { -norm } else { norm };
-            col[c] -= alpha;
-            let vnorm2 = col[c..].iter().map(|v| v * v).sum::<f64>();
+            };
             self.diag[c] = alpha;
             if vnorm2 == 0.0 {
                 continue;
@@ -222,12 +237,7 @@ mod tests {
     use super::*;
     use crate::model::fit::reference;
     use crate::model::terms::TermKind;
-
-    fn log_taus(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-        (0..n)
-            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-            .collect()
-    }
+    use crate::test_util::log_taus;
 
     /// The weighted, normalised design of the five linear terms on 30 τ (row-major), and its rhs.
     fn design() -> (Vec<f64>, Vec<f64>) {

@@ -6,71 +6,36 @@
 use faer::Mat;
 
 use super::Points;
-use super::search::theta_range;
+use super::irls::edf_at;
+use super::nnls::{reflector, step_back};
+use super::search::{log_grid, refine, theta_range};
 use crate::model::terms::TermKind;
 
 const MAX_IRLS: usize = 30;
-const GRID: usize = 120;
-const GOLDEN_ITERS: usize = 40;
 
-/// Coordinate-wise grid + golden-section search of the nonlinear parameters (in ln θ).
+/// Coordinate-wise grid + golden-section search of the nonlinear parameters (in ln θ), every
+/// coordinate in every round.
 pub(super) fn search_theta(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &mut [f64],
+    start: &[f64],
     nonlinear: &[usize],
     fs: Option<f64>,
-) {
-    let mut best = irls(pts, kinds, theta).chi2;
+) -> Vec<f64> {
+    let mut theta = start.to_vec();
+    let mut best = irls(pts, kinds, &theta).chi2;
     for _round in 0..3 {
         let before = best;
         for &j in nonlinear {
             let (a, b) = theta_range(kinds[j], pts, fs);
-            let (la, lb) = (a.ln(), b.ln());
-            let eval = |lt: f64, th: &mut Vec<f64>| {
-                th[j] = lt.exp();
-                irls(pts, kinds, th).chi2
-            };
+            let grid = log_grid(a, b);
             let mut th = theta.to_vec();
-            let grid: Vec<f64> = (0..GRID)
-                .map(|i| la + (lb - la) * i as f64 / (GRID - 1) as f64)
-                .collect();
-            let vals: Vec<f64> = grid
-                .iter()
-                .map(|&g| {
-                    let mut t = theta.to_vec();
-                    t[j] = g.exp();
-                    irls(pts, kinds, &t).chi2
-                })
-                .collect();
-            let ib = (0..GRID)
-                .min_by(|&x, &y| vals[x].total_cmp(&vals[y]))
-                .unwrap_or(0);
-            let (mut x0, mut x1) = (grid[ib.saturating_sub(1)], grid[(ib + 1).min(GRID - 1)]);
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            let (mut c, mut d) = (x1 - g * (x1 - x0), x0 + g * (x1 - x0));
-            let (mut fc, mut fd) = (eval(c, &mut th), eval(d, &mut th));
-            for _ in 0..GOLDEN_ITERS {
-                if fc < fd {
-                    x1 = d;
-                    d = c;
-                    fd = fc;
-                    c = x1 - g * (x1 - x0);
-                    fc = eval(c, &mut th);
-                } else {
-                    x0 = c;
-                    c = d;
-                    fc = fd;
-                    d = x0 + g * (x1 - x0);
-                    fd = eval(d, &mut th);
-                }
-            }
-            let (lt, f) = if fc < fd { (c, fc) } else { (d, fd) };
-            let (lt, f) = if vals[ib] < f {
-                (grid[ib], vals[ib])
-            } else {
-                (lt, f)
+            let mut eval = |lt: f64| {
+                th[j] = lt.exp();
+                irls(pts, kinds, &th).chi2
             };
+            let vals: Vec<f64> = grid.iter().map(|&g| eval(g)).collect();
+            let (lt, f) = refine(&grid, &vals, eval);
             if f < best {
                 best = f;
                 theta[j] = lt.exp();
@@ -80,6 +45,7 @@ pub(super) fn search_theta(
             break;
         }
     }
+    theta
 }
 
 /// One IRLS solve at fixed nonlinear parameters.
@@ -90,57 +56,32 @@ pub(super) struct Solution {
     pub(super) iterations: usize,
 }
 
-fn shapes(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Vec<Vec<f64>> {
+/// `f(kind, τ_i, θ_j)` of every term at every point, `[i][j]`.
+fn table<T>(
+    pts: &Points,
+    kinds: &[TermKind],
+    theta: &[f64],
+    f: impl Fn(TermKind, f64, f64) -> T,
+) -> Vec<Vec<T>> {
     pts.tau
         .iter()
         .map(|&t| {
             kinds
                 .iter()
                 .zip(theta)
-                .map(|(k, &th)| k.shape(t, th))
+                .map(|(&k, &th)| f(k, t, th))
                 .collect()
         })
         .collect()
-}
-
-/// Local α of every term at every point (`alpha[i][j]`, for [`edf_at`]); empty when the record
-/// length is unknown (the EDF then does not depend on it).
-fn local_alphas(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Vec<Vec<i32>> {
-    if pts.edf_basis.is_none() {
-        return Vec::new();
-    }
-    pts.tau
-        .iter()
-        .map(|&t| {
-            kinds
-                .iter()
-                .zip(theta)
-                .map(|(k, &th)| k.local_alpha(t, th))
-                .collect()
-        })
-        .collect()
-}
-
-/// EDF of point `i`: that of the term dominating the model there (or white when unknown).
-fn edf_at(pts: &Points, alpha: &[Vec<i32>], phi: &[f64], coef: Option<&[f64]>, i: usize) -> f64 {
-    if pts.edf_basis.is_none() {
-        return pts.tau[0] / pts.tau[i];
-    }
-    let a = match coef {
-        None => 0,
-        Some(c) => {
-            let j = (0..phi.len())
-                .max_by(|&a, &b| (c[a] * phi[a]).total_cmp(&(c[b] * phi[b])))
-                .unwrap_or(0);
-            if c[j] * phi[j] > 0.0 { alpha[i][j] } else { 0 }
-        }
-    };
-    pts.edf_table[i][(a.clamp(-2, 2) + 2) as usize]
 }
 
 pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
-    let phi = shapes(pts, kinds, theta);
-    let alpha = local_alphas(pts, kinds, theta);
+    let phi = table(pts, kinds, theta, TermKind::shape);
+    // Local α (empty when the record length is unknown: the EDF then does not depend on it).
+    let alpha = match pts.edf_basis {
+        Some(_) => table(pts, kinds, theta, TermKind::local_alpha),
+        None => vec![Vec::new(); pts.tau.len()],
+    };
     let n = pts.tau.len();
     let mut var_basis = pts.avar.clone();
     let mut coef: Option<Vec<f64>> = None;
@@ -149,7 +90,7 @@ pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution 
     for it in 0..MAX_IRLS {
         iterations = it + 1;
         for i in 0..n {
-            let edf = edf_at(pts, &alpha, &phi[i], coef.as_deref(), i);
+            let edf = edf_at(pts, &alpha[i], &phi[i], coef.as_deref(), i);
             weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
         }
         let c = weighted_nnls(&phi, &pts.avar, &weights);
@@ -177,7 +118,7 @@ pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution 
     }
     let coef = coef.unwrap_or_else(|| vec![0.0; kinds.len()]);
     for i in 0..n {
-        let edf = edf_at(pts, &alpha, &phi[i], Some(&coef), i);
+        let edf = edf_at(pts, &alpha[i], &phi[i], Some(&coef), i);
         weights[i] = pts.density[i] * edf / (2.0 * var_basis[i] * var_basis[i]);
     }
     let chi2 = (0..n)
@@ -258,13 +199,7 @@ fn lstsq_qr(a: &[Vec<f64>], b: &[f64], cols: &[usize]) -> Option<Vec<f64>> {
     let mut diag = vec![0.0; k];
     for c in 0..k {
         let col = &mut q[c * n..(c + 1) * n];
-        let norm = col[c..].iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm == 0.0 {
-            return None;
-        }
-        let alpha = if col[c] > 0.0 { -norm } else { norm };
-        col[c] -= alpha;
-        let vnorm2 = col[c..].iter().map(|v| v * v).sum::<f64>();
+        let (alpha, vnorm2) = reflector(&mut col[c..])?;
         diag[c] = alpha;
         if vnorm2 == 0.0 {
             continue;
@@ -331,22 +266,7 @@ pub(super) fn nnls(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
                 }
                 break;
             }
-            let mut step = 1.0f64;
-            for (k, &j) in cols.iter().enumerate() {
-                if s[k] <= 0.0 {
-                    let d = x[j] - s[k];
-                    if d > 0.0 {
-                        step = step.min(x[j] / d);
-                    }
-                }
-            }
-            for (k, &j) in cols.iter().enumerate() {
-                x[j] += step * (s[k] - x[j]);
-                if x[j] <= tol * 1e-3 {
-                    x[j] = 0.0;
-                    passive[j] = false;
-                }
-            }
+            step_back(&mut x, &s, &cols, &mut passive, tol);
             if !passive.iter().any(|&q| q) {
                 break;
             }
@@ -359,24 +279,16 @@ pub(super) fn nnls(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
 mod tests {
     use super::super::{Curve, FitOptions, irls, points, search};
     use crate::model::terms::{Term, TermKind, total_avar};
-    use crate::test_util::term;
+    use crate::test_util::{Lcg, log_taus, term};
 
     /// Curves on a log grid: the exact AVAR of `truth` times a fixed pseudo-random factor in
-    /// [1 − noise, 1 + noise] (a small LCG: the same numbers on every platform).
+    /// [1 − noise, 1 + noise).
     fn curve_of(truth: &[Term], n: usize, noise: f64, seed: u64) -> (Vec<f64>, Vec<f64>) {
-        let tau: Vec<f64> = (0..n)
-            .map(|i| 0.01 * (200.0f64 / 0.01).powf(i as f64 / (n - 1) as f64))
-            .collect();
-        let mut state = seed;
+        let tau = log_taus(0.01, 200.0, n);
+        let mut u = Lcg::new(seed);
         let avar = tau
             .iter()
-            .map(|&t| {
-                state = state
-                    .wrapping_mul(6_364_136_223_846_793_005)
-                    .wrapping_add(1_442_695_040_888_963_407);
-                let u = (state >> 11) as f64 / (1u64 << 53) as f64;
-                total_avar(truth, t) * (1.0 + noise * (2.0 * u - 1.0))
-            })
+            .map(|&t| total_avar(truth, t) * (1.0 + 2.0 * noise * u.centred()))
             .collect();
         (tau, avar)
     }
@@ -433,9 +345,9 @@ mod tests {
                     .iter()
                     .map(|&k| search::initial_theta(k, &pts, &[], curve.fs))
                     .collect();
-                let (mut fast, mut slow) = (start.clone(), start.clone());
+                let mut fast = start.clone();
                 search::search_theta(&pts, kinds, &mut fast, &nonlinear, curve.fs);
-                super::search_theta(&pts, kinds, &mut slow, &nonlinear, curve.fs);
+                let slow = super::search_theta(&pts, kinds, &start, &nonlinear, curve.fs);
                 assert_eq!(fast, slow, "case {ci}, noise {noise}");
                 for th in [&start, &fast] {
                     let (f, s) = (irls::irls(&pts, kinds, th), super::irls(&pts, kinds, th));

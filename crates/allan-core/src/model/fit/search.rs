@@ -87,15 +87,7 @@ fn search_one(
     work: &mut IrlsWork,
 ) -> (f64, f64) {
     let (a, b) = theta_range(kinds[j], pts, fs);
-    let (la, lb) = (a.ln(), b.ln());
-    let mut th = theta.to_vec();
-    let mut eval = |lt: f64| {
-        th[j] = lt.exp();
-        irls_chi2(pts, kinds, &th, work)
-    };
-    let grid: Vec<f64> = (0..GRID)
-        .map(|i| la + (lb - la) * i as f64 / (GRID - 1) as f64)
-        .collect();
+    let grid = log_grid(a, b);
     // The grid points are independent: evaluated in parallel (same values as in turn).
     let vals: Vec<f64> = grid
         .par_iter()
@@ -107,10 +99,29 @@ fn search_one(
             },
         )
         .collect();
-    let ib = (0..GRID)
+    let mut th = theta.to_vec();
+    refine(&grid, &vals, |lt| {
+        th[j] = lt.exp();
+        irls_chi2(pts, kinds, &th, work)
+    })
+}
+
+/// [`GRID`] points evenly spaced in `ln θ` from `ln a` to `ln b`.
+pub(super) fn log_grid(a: f64, b: f64) -> Vec<f64> {
+    let (la, lb) = (a.ln(), b.ln());
+    (0..GRID)
+        .map(|i| la + (lb - la) * i as f64 / (GRID - 1) as f64)
+        .collect()
+}
+
+/// Golden-section refinement of the grid's best point between its neighbours: `(ln θ, χ²)` of
+/// the best of the refined point and the grid point (`eval(ln θ)` is the χ²).
+pub(super) fn refine(grid: &[f64], vals: &[f64], mut eval: impl FnMut(f64) -> f64) -> (f64, f64) {
+    let last = grid.len() - 1;
+    let ib = (0..grid.len())
         .min_by(|&x, &y| vals[x].total_cmp(&vals[y]))
         .unwrap_or(0);
-    let (mut x0, mut x1) = (grid[ib.saturating_sub(1)], grid[(ib + 1).min(GRID - 1)]);
+    let (mut x0, mut x1) = (grid[ib.saturating_sub(1)], grid[(ib + 1).min(last)]);
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (x1 - g * (x1 - x0), x0 + g * (x1 - x0));
     let (mut fc, mut fd) = (eval(c), eval(d));
