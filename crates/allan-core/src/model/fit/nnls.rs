@@ -39,14 +39,17 @@ pub(super) fn weighted_design(
         a.extend(phi[i * p..(i + 1) * p].iter().map(|v| v * wi.sqrt()));
         b.push(y[i] * wi.sqrt());
     }
-    let n = w.len();
-    norms.extend((0..p).map(|j| {
-        let s = (0..n)
-            .map(|i| a[i * p + j] * a[i * p + j])
-            .sum::<f64>()
-            .sqrt();
-        if s > 0.0 { s } else { 1.0 }
-    }));
+    // `Σ_i a_ij²` row by row, each in the order of `Iterator::sum` (from −0.0, i ascending).
+    norms.resize(p, -0.0);
+    for row in a.chunks_exact(p.max(1)) {
+        for (s, v) in norms.iter_mut().zip(row) {
+            *s += v * v;
+        }
+    }
+    for s in norms.iter_mut() {
+        let r = s.sqrt();
+        *s = if r > 0.0 { r } else { 1.0 };
+    }
     for row in a.chunks_exact_mut(p.max(1)) {
         for (v, s) in row.iter_mut().zip(norms.iter()) {
             *v /= s;
@@ -103,6 +106,17 @@ pub(super) fn reflector(col: &mut [f64]) -> Option<(f64, f64)> {
     Some((alpha, col.iter().map(|v| v * v).sum::<f64>()))
 }
 
+/// Apply the Householder reflection `I − 2 v vᵀ/‖v‖²` to `x` (`‖v‖² = vnorm2`; none when 0).
+pub(super) fn reflect(v: &[f64], vnorm2: f64, x: &mut [f64]) {
+    if vnorm2 == 0.0 {
+        return;
+    }
+    let f = 2.0 * v.iter().zip(&*x).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
+    for (o, x) in x.iter_mut().zip(v) {
+        *o -= f * x;
+    }
+}
+
 /// The buffers of one NNLS solve, reused from one solve to the next.
 #[derive(Debug, Default, Clone)]
 pub(super) struct NnlsWork {
@@ -116,7 +130,13 @@ pub(super) struct NnlsWork {
     q: Vec<f64>,
     /// The rhs, reduced in place to `Qᵀb`.
     qtb: Vec<f64>,
+    /// `R_cc` (the reflectors' α).
     diag: Vec<f64>,
+    /// `‖v_c‖²` of each reflector (0: the column needed none).
+    vnorm2: Vec<f64>,
+    /// The columns `q` holds, and how many of their reflectors are complete.
+    qr_cols: Vec<usize>,
+    qr_done: usize,
     sol: Vec<f64>,
 }
 
@@ -127,6 +147,8 @@ impl NnlsWork {
         self.x.resize(p, 0.0);
         self.passive.clear();
         self.passive.resize(p, false);
+        self.qr_cols.clear();
+        self.qr_done = 0;
         let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
         let tol = 1e-12 * bnorm.max(f64::MIN_POSITIVE) * (n.max(p) as f64);
         for _outer in 0..(3 * p + 3) {
@@ -170,10 +192,15 @@ impl NnlsWork {
         self.resid.clear();
         self.resid
             .extend((0..n).map(|i| b[i] - (0..p).map(|j| a[i * p + j] * x[j]).sum::<f64>()));
-        let r = &self.resid;
+        // `Σ_i a_ij r_i` for every j at once, row by row: each sum in the order of `Iterator::sum`
+        // (from −0.0, i ascending), so the same value, with the p sums interleaved.
         self.grad.clear();
-        self.grad
-            .extend((0..p).map(|j| (0..n).map(|i| a[i * p + j] * r[i]).sum::<f64>()));
+        self.grad.resize(p, -0.0);
+        for (row, r) in a.chunks_exact(p.max(1)).zip(&self.resid) {
+            for (g, v) in self.grad.iter_mut().zip(row) {
+                *g += v * r;
+            }
+        }
     }
 
     /// Least-squares solution on the columns `cols` of `a` into `sol` by Householder QR (Golub &
@@ -181,41 +208,56 @@ impl NnlsWork {
     /// pseudo-inverse ([`lstsq`]) to rounding on a full-rank system. `false` when a column is
     /// (near-)dependent on the others (`|R_kk| ≤ 1e-8 max|R_jj|`): the minimum-norm solution of
     /// the SVD is then the one wanted.
+    ///
+    /// Column `c` of the reduction depends only on columns `0..=c`, and each later column takes
+    /// the reflectors in order: the reflectors of the longest prefix `cols` shares with the last
+    /// solve of this NNLS (a column added after the others, the usual case) are kept, and only
+    /// the new columns are reduced, with the same operations in the same order as from scratch.
     fn qr_solve(&mut self, a: &[f64], n: usize, p: usize, b: &[f64]) -> bool {
         let k = self.cols.len();
         if k == 0 || n < k {
             return false;
         }
-        self.q.clear();
-        for &j in &self.cols {
+        let keep = (self.qr_cols.iter().zip(&self.cols))
+            .take_while(|(u, v)| u == v)
+            .count()
+            .min(self.qr_done);
+        self.q.truncate(keep * n);
+        self.diag.truncate(keep);
+        self.vnorm2.truncate(keep);
+        for &j in &self.cols[keep..] {
+            let start = self.q.len();
             self.q.extend((0..n).map(|i| a[i * p + j]));
+            let (done, new) = self.q.split_at_mut(start);
+            for c in 0..keep {
+                reflect(&done[c * n + c..(c + 1) * n], self.vnorm2[c], &mut new[c..]);
+            }
         }
         self.qtb.clear();
         self.qtb.extend_from_slice(b);
-        self.diag.clear();
-        self.diag.resize(k, 0.0);
-        let y = &mut self.qtb;
-        for c in 0..k {
+        for c in 0..keep {
+            reflect(
+                &self.q[c * n + c..(c + 1) * n],
+                self.vnorm2[c],
+                &mut self.qtb[c..],
+            );
+        }
+        self.qr_cols.clone_from(&self.cols);
+        self.qr_done = keep;
+        for c in keep..k {
             let (done, rest) = self.q.split_at_mut((c + 1) * n);
             let col = &mut done[c * n..];
             let Some((alpha, vnorm2)) = reflector(&mut col[c..]) else {
                 return false;
             };
-            self.diag[c] = alpha;
-            if vnorm2 == 0.0 {
-                continue;
-            }
+            self.diag.push(alpha);
+            self.vnorm2.push(vnorm2);
             let v = &col[c..];
             for other in rest.chunks_exact_mut(n) {
-                let f = 2.0 * v.iter().zip(&other[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
-                for (o, x) in other[c..].iter_mut().zip(v) {
-                    *o -= f * x;
-                }
+                reflect(v, vnorm2, &mut other[c..]);
             }
-            let f = 2.0 * v.iter().zip(&y[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
-            for (o, x) in y[c..].iter_mut().zip(v) {
-                *o -= f * x;
-            }
+            reflect(v, vnorm2, &mut self.qtb[c..]);
+            self.qr_done = c + 1;
         }
         let dmax = self.diag.iter().fold(0.0f64, |m, d| m.max(d.abs()));
         if self.diag.iter().any(|d| d.abs() <= QR_RANK_TOL * dmax) {
@@ -226,7 +268,7 @@ impl NnlsWork {
         self.sol.resize(k, 0.0);
         for r in (0..k).rev() {
             let s: f64 = (r + 1..k).map(|c| self.q[c * n + r] * self.sol[c]).sum();
-            self.sol[r] = (y[r] - s) / self.diag[r];
+            self.sol[r] = (self.qtb[r] - s) / self.diag[r];
         }
         true
     }

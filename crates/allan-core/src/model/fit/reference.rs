@@ -7,7 +7,7 @@ use faer::Mat;
 
 use super::Points;
 use super::irls::edf_at;
-use super::nnls::{reflector, step_back};
+use super::nnls::{reflect, reflector, step_back};
 use super::search::{log_grid, refine, theta_range};
 use crate::model::terms::TermKind;
 
@@ -206,16 +206,9 @@ fn lstsq_qr(a: &[Vec<f64>], b: &[f64], cols: &[usize]) -> Option<Vec<f64>> {
         }
         let v: Vec<f64> = col[c..].to_vec();
         for cc in c + 1..k {
-            let other = &mut q[cc * n..(cc + 1) * n];
-            let f = 2.0 * v.iter().zip(&other[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
-            for (o, x) in other[c..].iter_mut().zip(&v) {
-                *o -= f * x;
-            }
+            reflect(&v, vnorm2, &mut q[cc * n + c..(cc + 1) * n]);
         }
-        let f = 2.0 * v.iter().zip(&y[c..]).map(|(x, y)| x * y).sum::<f64>() / vnorm2;
-        for (o, x) in y[c..].iter_mut().zip(&v) {
-            *o -= f * x;
-        }
+        reflect(&v, vnorm2, &mut y[c..]);
     }
     let dmax = diag.iter().fold(0.0f64, |m, d| m.max(d.abs()));
     if diag.iter().any(|d| d.abs() <= QR_RANK_TOL * dmax) {
