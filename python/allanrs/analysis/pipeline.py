@@ -171,7 +171,8 @@ def _analyze_axis(
         best = sug.best
         if best is None or not best.significant:
             break
-        model, final_cmp = best.model, best.comparison
+        # suggest builds each candidate's comparison with the base's own class: a Comparison
+        model, final_cmp = best.model, cast("Comparison[NoiseModel]", best.comparison)
         added.append(best.name)
     if adapt:
         left = left + not_reached(model, res, rng)

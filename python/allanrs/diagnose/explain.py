@@ -5,15 +5,10 @@ each candidate term with its fitted values comes with the suggestion from the Ru
 from __future__ import annotations
 
 import math
-from typing import Any, TypeAlias
+from collections.abc import Sequence
 
 from .. import _core
-from .curve import MisfitRange, NoiseModelLike
-
-#: A :class:`allanrs.diagnose.comparison.Comparison` (typed loosely: that module imports this one).
-Comparison: TypeAlias = Any
-#: A :class:`allanrs.diagnose.suggestion.Candidate` (typed loosely: that module imports this one).
-Candidate: TypeAlias = Any
+from .curve import CandidateLike, ComparisonLike, MisfitRange, NoiseModelLike
 
 
 def corner_frequency(model: NoiseModelLike) -> tuple[float, float]:
@@ -35,7 +30,7 @@ def span_text(r: MisfitRange) -> str:
     return f"τ = {r.tau_lo:.3g}–{r.tau_hi:.3g} s ({r.side})"
 
 
-def hints(base: Comparison) -> list[str]:
+def hints(base: ComparisonLike) -> list[str]:
     out = []
     sig = base.significant_ranges
     tau0 = 1.0 / base.result.fs
@@ -52,7 +47,7 @@ def hints(base: Comparison) -> list[str]:
     return out
 
 
-def message(verdict: str, base: Comparison, cands: list[Candidate]) -> str:
+def message(verdict: str, base: ComparisonLike, cands: Sequence[CandidateLike]) -> str:
     if verdict == "nothing_missing":
         return "nothing significant is missing: the model agrees with the measurement within its uncertainty"
     shown = base.significant_ranges or base.ranges

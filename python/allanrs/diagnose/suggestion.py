@@ -7,17 +7,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any, Generic, TypeAlias
+from typing import Any, Generic
 
 import numpy as np
 
 from .. import _core
 from ..result import AllanResult
 from . import explain
-from .curve import MIN_DELTA_IC, M, NoiseModelLike, core_curve, one_axis, rank
-
-#: A :class:`allanrs.diagnose.comparison.Comparison` (typed loosely: that module imports this one).
-Comparison: TypeAlias = Any
+from .curve import MIN_DELTA_IC, ComparisonLike, M, NoiseModelLike, core_curve, one_axis, rank
 
 
 @dataclass(frozen=True, repr=False, eq=False)
@@ -47,7 +44,7 @@ class Candidate(Generic[M]):
     name: str
     change: str
     model: M
-    comparison: Comparison
+    comparison: ComparisonLike
     delta_ic: float
     explains: tuple[float, float] | None
     significant: bool
@@ -85,7 +82,7 @@ class Suggestion(Generic[M]):
     ``message`` says it in plain words; ``hints`` adds advice (e.g. check timestamps).
     """
 
-    base: Comparison
+    base: ComparisonLike
     candidates: tuple[Candidate[M], ...]
     verdict: str
     message: str
@@ -226,7 +223,7 @@ def filter_region(result: AllanResult) -> float:
     return 4.0 * float(tau[falling[0]])
 
 
-def suggest(comparison: Comparison) -> Suggestion[Any]:
+def suggest(comparison: ComparisonLike) -> Suggestion[Any]:
     """Refit with each missing term and each refinement; rank by the information criterion.
 
     The refits, comparisons, ranking and the candidates' meanings are the Rust core's
