@@ -64,6 +64,8 @@ class TimingReportOut(TypedDict):
     fit_rate_hz: float
     clock_drift_ppm: float
     fit_residual_rms_s: float
+    mean_rate_hz: float
+    mean_rate_residual_rms_s: float
     dt_mean_s: float
     dt_std_s: float
     rel_jitter: float
@@ -74,6 +76,9 @@ class TimingReportOut(TypedDict):
     dt_quantiles_s: list[float]
     quantiles_exact: bool
     gap_threshold_s: float
+    long_dt_mean_s: float
+    long_dt_offgrid: float
+    n_waits: int
     n_gaps: int
     longest_gap_s: float
     missing_time_s: float

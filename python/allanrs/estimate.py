@@ -302,7 +302,7 @@ def _segmented(
         raise AllanError("`data` has no valid samples (every row is a gap)")
     segs = [np.ascontiguousarray(s, dtype=np.float64) for s in segs]
     out = _core.oadev(segs, f, **grid)
-    if report is not None and correction == "white":
+    if report is not None and correction == "white" and rs.time_base != "mean_rate":
         add = short_tau_correction_avar(out, report.repair, sampling, rs.time_base)
         if add is not None:
             extra["short_tau_correction"] = add

@@ -31,7 +31,7 @@ from .exceptions import AllanError
 
 Unit = Literal["s", "ms", "us", "ns"]
 SamplingKind = Literal["average", "point", "delta"]
-TimeBaseChoice = Literal["auto", "timestamps", "index"]
+TimeBaseChoice = Literal["auto", "timestamps", "index", "mean_rate"]
 
 _UNITS = ("s", "ms", "us", "ns")
 
@@ -158,7 +158,7 @@ class TimingReport:
     fit_period_s, fit_rate_hz : float
         Mean sampling period from a least-squares line of t against the gap-corrected sample
         index (each positive interval advances the index by max(1, round(dt/median))), and its
-        inverse.
+        inverse; for buffered stamps the plain-index line (``1 / mean_rate_hz``).
     clock_drift_ppm : float
         ``(1/nominal_fs) / fit_period - 1`` in ppm against the declared ``nominal_fs`` (positive:
         the samples come faster than declared); NaN when ``nominal_fs`` is not given (the median
@@ -166,6 +166,9 @@ class TimingReport:
     fit_residual_rms_s : float
         RMS of the timestamps about that line, s (grows like a random walk when the intervals
         really vary; stays near the stamp noise for a hardware clock with noisy stamps).
+    mean_rate_hz, mean_rate_residual_rms_s : float
+        Inverse slope of the least-squares line of t against the plain sample index (every stamp
+        one sample, no gap correction), and the RMS of the stamps about it (s).
     dt_mean_s, dt_std_s, rel_jitter : float
         Mean and standard deviation (ddof=1) of the regular intervals 0 < dt <= gap threshold,
         and ``dt_std_s / median_dt_s``.
@@ -179,7 +182,14 @@ class TimingReport:
         ``quantiles_exact`` (up to 2^20 intervals), else from a uniform-stride subsample.
     gap_threshold_s, n_gaps, longest_gap_s, missing_time_s, missing_samples
         Intervals longer than ``gap_factor · median`` are gaps; their number, the longest, the
-        total missing time ``Σ(dt - median)`` and missing samples ``Σ(round(dt/median) - 1)``.
+        total missing time ``Σ(dt - median)`` and missing samples ``Σ(round(dt/median) - 1)``
+        (all 0 for buffered stamps: their waits lose no sample).
+    long_dt_mean_s, long_dt_offgrid : float
+        Over the intervals above the gap threshold (gaps or waits): their mean (s) and their mean
+        distance ``|dt/median - round(dt/median)|`` from whole multiples of the median (near 0 for
+        samples lost from a hardware clock); NaN without any.
+    n_waits : int
+        Buffered stamps only: the waits between buffer reads (intervals above the gap threshold).
     n_burst_intervals, n_bursts, longest_burst_samples : int
         Intervals shorter than ``burst_factor · median``, runs of them, and the samples in the
         longest run.
@@ -190,12 +200,16 @@ class TimingReport:
     defects : tuple of str
         Found, most severe first: ``out_of_order``, ``duplicates``, ``gaps``, ``bursts``, and one
         of ``timestamp_jitter`` / ``interval_variation`` unless the intervals are uniform
-        (relative jitter <= 1e-3).
-    time_base : {"uniform", "index", "resample"}
+        (relative jitter <= 1e-3); or ``buffered_stamps`` alone (see ``time_base``).
+    time_base : {"uniform", "index", "resample", "mean_rate"}
         Recommended time base (docs/theory.md §5.3 step 4): ``uniform`` — use the samples as they
         are; ``index`` — hardware-uniform samples with noisy stamps (lag-1 autocorrelation
         < -0.25): index time at ``fit_rate_hz``, do not resample; ``resample`` — the intervals
-        really vary: integrate and resample.
+        really vary: integrate and resample; ``mean_rate`` — host-arrival stamps of a uniform
+        clock read in bursts (docs/theory.md §5.4: median dt <= 0.4 of the mean period,
+        >= 20 waits, ``mean_rate_residual_rms_s`` <= half the mean wait, waits off the median's
+        grid by >= 0.1 on average, no duplicate or backward stamp): the samples as they are at
+        ``mean_rate_hz``.
     repair : ResampleReport or None
         What :func:`resample` did, when the report comes from it.
     """
@@ -208,6 +222,8 @@ class TimingReport:
     fit_rate_hz: float
     clock_drift_ppm: float
     fit_residual_rms_s: float
+    mean_rate_hz: float
+    mean_rate_residual_rms_s: float
     dt_mean_s: float
     dt_std_s: float
     rel_jitter: float
@@ -218,6 +234,9 @@ class TimingReport:
     dt_quantiles_s: tuple[float, ...]
     quantiles_exact: bool
     gap_threshold_s: float
+    long_dt_mean_s: float
+    long_dt_offgrid: float
+    n_waits: int
     n_gaps: int
     longest_gap_s: float
     missing_time_s: float
@@ -267,12 +286,23 @@ class TimingReport:
         q = dict(zip(self.dt_quantile_levels, self.dt_quantiles_s, strict=True))
         drift = self.clock_drift_ppm
         drift_s = f"{drift:+.1f} ppm" if math.isfinite(drift) else "n/a (no nominal_fs)"
+        if self.time_base == "mean_rate":
+            rate = (
+                f"  rate     mean {self.mean_rate_hz:.6g} Hz (every stamp one sample), clock drift "
+                f"{drift_s}, residual rms {_fmt_s(self.mean_rate_residual_rms_s)}; buffered: "
+                f"median dt {_fmt_s(self.median_dt_s)} in bursts, {self.n_waits} waits of "
+                f"{_fmt_s(self.long_dt_mean_s)} mean (no sample lost)"
+            )
+        else:
+            rate = (
+                f"  rate     nominal {self.nominal_rate_hz:.6g} Hz (median dt {_fmt_s(self.median_dt_s)}), "
+                f"fitted {self.fit_rate_hz:.6g} Hz, clock drift {drift_s}, "
+                f"residual rms {_fmt_s(self.fit_residual_rms_s)}"
+            )
         lines = [
             f"TimingReport({self.n_samples} samples over {self.duration_s:.6g} s; "
             f"time base: {self.time_base}; defects: {', '.join(self.defects) or 'none'})",
-            f"  rate     nominal {self.nominal_rate_hz:.6g} Hz (median dt {_fmt_s(self.median_dt_s)}), "
-            f"fitted {self.fit_rate_hz:.6g} Hz, clock drift {drift_s}, "
-            f"residual rms {_fmt_s(self.fit_residual_rms_s)}",
+            rate,
             f"  jitter   std {_fmt_s(self.dt_std_s)} ({100 * self.rel_jitter:.3g} %), lag-1 r "
             f"{self.dt_lag1_autocorr:+.2f}, dt min {_fmt_s(self.dt_min_s)} / 1 % {_fmt_s(q[0.01])} / "
             f"99 % {_fmt_s(q[0.99])} / max {_fmt_s(self.dt_max_s)}",
@@ -373,8 +403,8 @@ class Resampled:
         contiguous in time: never difference across a start.
     sampling : str
         What the input samples were (``"average"``, ``"point"`` or ``"delta"``).
-    time_base : {"timestamps", "index"}
-        Which times placed the samples.
+    time_base : {"timestamps", "index", "mean_rate"}
+        Which times placed the samples (``mean_rate``: none — every row one sample at ``fs``).
     timing : TimingReport
         The check of the input timestamps, with ``repair`` = what was done.
     """
@@ -446,11 +476,14 @@ def resample(
         ``accelerometer_integral_dt``, ``delta_angle_dt``): sample k then covers
         ``[t[k] - dt[k], t[k]]``. A long interval that the sample itself integrated over is then
         not a gap, and increments keep their own interval after a gap. Ignored for points.
-    time_base : {"auto", "timestamps", "index"}
+    time_base : {"auto", "timestamps", "index", "mean_rate"}
         ``"timestamps"``: place samples at their stamps (real interval variation);
         ``"index"``: at ``t[0] + k_i / fit_rate`` with the gap-corrected index ``k_i`` (hardware
-        clock, noisy stamps). ``"auto"`` follows ``check(t).time_base`` (``"resample"`` →
-        timestamps, ``"index"`` or ``"uniform"`` → index).
+        clock, noisy stamps); ``"mean_rate"``: every row is one sample at ``fs`` (default the
+        plain-index rate ``timing.mean_rate_hz``), nothing interpolated, filled or merged
+        (buffered stamps of a uniform clock; increments are divided by the period).
+        ``"auto"`` follows ``check(t).time_base`` (``"resample"`` → timestamps, ``"mean_rate"``
+        → mean_rate, ``"index"`` or ``"uniform"`` → index).
     split_gap : float, optional
         Missing stretches longer than this (s) split the record into segments; shorter ones are
         filled with the local mean rate (an exponential average over ~16 samples). Default: 4
@@ -536,9 +569,12 @@ def resample(
     report = check(a, unit, nominal_fs=nominal_fs, gap_factor=gap_factor) if timing is None else timing
     input_dt = report.fit_period_s
     if time_base == "auto":
-        base = "timestamps" if report.time_base == "resample" else "index"
+        base = {"resample": "timestamps", "mean_rate": "mean_rate"}.get(report.time_base, "index")
     else:
         base = time_base
+    if base == "mean_rate":
+        out_fs = report.mean_rate_hz if fs is None else positive("fs", fs)
+        return _at_mean_rate(y2, squeeze, out_fs, sampling, report)
     out_fs = report.fit_rate_hz if fs is None else positive("fs", fs)
     gap = 4.0 * input_dt if split_gap is None else positive("split_gap", split_gap)
     d = _core.resample(
@@ -567,6 +603,44 @@ def resample(
     )
 
 
+def _at_mean_rate(y2: np.ndarray, squeeze: bool, fs: float, sampling: str, report: TimingReport) -> Resampled:
+    """Every row one sample at ``fs`` (the ``"mean_rate"`` time base of :func:`resample`)."""
+    if sampling not in ("average", "point", "delta"):
+        raise AllanError(f"`sampling` must be 'average', 'point' or 'delta', got {sampling!r}")
+    bad = np.flatnonzero(~np.isfinite(y2).all(axis=1))
+    if bad.size:
+        raise AllanError(f"`samples` holds NaN or inf in {bad.size} rows (first at row {bad[0]})")
+    values = y2 * fs if sampling == "delta" else y2
+    n, k = y2.shape
+    repeated = int(np.count_nonzero((y2[1:] == y2[:-1]).all(axis=1)))
+    rep = ResampleReport(
+        n_in=n,
+        n_out=n,
+        n_segments=1,
+        duplicates_dropped=0,
+        duplicates_merged=0,
+        out_of_order_dropped=0,
+        out_of_order_splits=0,
+        gaps_filled=0,
+        filled_time_s=0.0,
+        gaps_split=0,
+        split_time_s=0.0,
+        discarded_time_s=0.0,
+        increments_replaced=0,
+        repeated_payloads=repeated,
+        bridge_var_s=0.0,
+        white_psd=(math.nan,) * k,
+    )
+    return Resampled(
+        samples=values[:, 0] if squeeze else values,
+        fs=fs,
+        segment_starts=np.zeros(1, dtype=np.int64),
+        sampling=sampling,
+        time_base="mean_rate",
+        timing=replace(report, repair=rep),
+    )
+
+
 RepairMode = Literal["auto", "none", "resample"]
 
 
@@ -578,9 +652,10 @@ def repair_action(mode: RepairMode, report: TimingReport) -> str:
     ``"none"`` for ``mode="none"`` or a clean periodic clock (no defect): the samples are used
     as they are; ``"resample"`` for ``mode="resample"`` or real interval variation
     (``time_base == "resample"``): integrate, interpolate at uniform times, difference;
-    ``"index"`` otherwise (timestamp jitter on a uniform clock, or a uniform clock with gaps,
-    duplicates or bursts): each sample in its own cell at the fitted period, gaps filled or
-    split, duplicates merged.
+    ``"mean_rate"`` for buffered stamps (``time_base == "mean_rate"``): every row one sample at
+    the mean rate of the plain-index line; ``"index"`` otherwise (timestamp jitter on a uniform
+    clock, or a uniform clock with gaps, duplicates or bursts): each sample in its own cell at
+    the fitted period, gaps filled or split, duplicates merged.
 
     Examples
     --------

@@ -152,7 +152,7 @@ mod tests {
             TimeBase::ALL,
             TimeBase::name,
             "time_base",
-            "must be 'uniform', 'index' or 'resample'",
+            "must be 'uniform', 'index', 'resample' or 'mean_rate'",
         );
         round_trip(
             TimeSource::ALL,

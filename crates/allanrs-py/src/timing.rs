@@ -76,6 +76,8 @@ pub(crate) fn report_dict<'py>(py: Python<'py>, r: &TimingReport) -> PyResult<Bo
     d.set_item("fit_rate_hz", r.fit_rate_hz)?;
     d.set_item("clock_drift_ppm", r.clock_drift_ppm)?;
     d.set_item("fit_residual_rms_s", r.fit_residual_rms_s)?;
+    d.set_item("mean_rate_hz", r.mean_rate_hz)?;
+    d.set_item("mean_rate_residual_rms_s", r.mean_rate_residual_rms_s)?;
     d.set_item("dt_mean_s", r.dt_mean_s)?;
     d.set_item("dt_std_s", r.dt_std_s)?;
     d.set_item("rel_jitter", r.rel_jitter)?;
@@ -86,6 +88,9 @@ pub(crate) fn report_dict<'py>(py: Python<'py>, r: &TimingReport) -> PyResult<Bo
     d.set_item("dt_quantiles_s", r.dt_quantiles_s.clone())?;
     d.set_item("quantiles_exact", r.quantiles_exact)?;
     d.set_item("gap_threshold_s", r.gap_threshold_s)?;
+    d.set_item("long_dt_mean_s", r.long_dt_mean_s)?;
+    d.set_item("long_dt_offgrid", r.long_dt_offgrid)?;
+    d.set_item("n_waits", r.n_waits)?;
     d.set_item("n_gaps", r.n_gaps)?;
     d.set_item("longest_gap_s", r.longest_gap_s)?;
     d.set_item("missing_time_s", r.missing_time_s)?;

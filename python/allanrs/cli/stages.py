@@ -234,7 +234,8 @@ def stage_repair_adev(rec: aio.ImuRecording, a: Analysis, mode: str, name: str, 
     kw: dict[str, Any] = {"taus": name, "n_taus": n_taus, "axes": rec.axes, "units": rec.axis_units}
     if action == "none":
         return adev(rec.samples, rec.fs, **kw)
-    base: timing.TimeBaseChoice = "index" if action == "index" else "timestamps"
+    bases: dict[str, timing.TimeBaseChoice] = {"index": "index", "mean_rate": "mean_rate"}
+    base = bases.get(action, "timestamps")
     res = adev(rec.samples, t=rec.t_ns, unit="ns", time_base=base, timing=a.timing, **kw)
     a.timing = res.timing
     return res
@@ -260,6 +261,8 @@ def repair_line(a: Analysis) -> str | None:
             "not resampled"
         )
     rep = t.repair
+    if r["action"] == "mean_rate":
+        return f"timing: {buffered_text(t, a.result.fs)}"
     what = (
         f"intervals really vary ({jit}): integrated, interpolated onto a uniform "
         f"{a.result.fs:.6g} Hz grid and differenced"
@@ -278,6 +281,21 @@ def repair_line(a: Analysis) -> str | None:
     if "short_tau_correction" in a.result.extra:
         parts.append("short-τ interpolation bias added back")
     return f"timing: {what}; " + ", ".join(parts)
+
+
+def buffered_text(t: timing.TimingReport, fs: float) -> str:
+    """What the repair of buffered stamps did (docs/theory.md §5.4), for the timing line."""
+    drift = t.clock_drift_ppm
+    drift_s = (
+        f"clock drift {drift:+.1f} ppm" if math.isfinite(drift) else "clock drift n/a (no declared rate)"
+    )
+    return (
+        f"buffered stamps of a uniform clock (bursts {1e3 * t.median_dt_s:.3g} ms apart, "
+        f"{_plural(t.n_waits, 'wait')} of {1e3 * t.long_dt_mean_s:.3g} ms mean, residual "
+        f"{1e3 * t.mean_rate_residual_rms_s:.3g} ms rms about the uniform clock): index time at the "
+        f"mean rate {fs:.6g} Hz, {drift_s}; {_plural(t.n_samples, 'sample')} used as they are, none "
+        "lost, nothing interpolated"
+    )
 
 
 def stage_fit(a: Analysis, terms: str) -> None:

@@ -9,9 +9,14 @@
 //!   b = S_{xy}/S_{xx},$$
 //!
 //! and the lag-1 correlation $r_1$ of consecutive regular intervals needs one product per
-//! interval (see [`Lag1`]).
+//! interval (see [`Lag1`]). The plain-index line $t_i - i\tilde\Delta = a + b\,i$ (every stamp
+//! one sample) is fitted the same way; its index is exact in every chunk, so it merges without
+//! a shift. Its slope and residual RMS decide the buffered-stamps class (§5.4).
 
-use super::{CheckOptions, Defect, TIMESTAMP_NOISE_R1, TimeBase, TimingReport, UNIFORM_REL_JITTER};
+use super::{
+    BUFFERED_MEDIAN_RATIO, BUFFERED_MIN_WAITS, BUFFERED_OFFGRID, BUFFERED_RMS_PER_WAIT,
+    CheckOptions, Defect, TIMESTAMP_NOISE_R1, TimeBase, TimingReport, UNIFORM_REL_JITTER,
+};
 
 /// Runs of short (burst) intervals, mergeable across chunks.
 #[derive(Debug, Clone, Copy, Default)]
@@ -120,7 +125,13 @@ pub(super) struct Pass {
     /// Gap-corrected index at the chunk's start (an estimate after the first chunk).
     pub(super) k0: f64,
     pub(super) k: f64,
+    /// Line of the stamps against their plain index (every stamp one sample).
+    pub(super) plain: BlockFit,
+    /// Plain index of the last stamp (exact in every chunk).
+    pub(super) i: f64,
     n_gaps: usize,
+    /// `Σ |Δ/median − round(Δ/median)|` over the gaps.
+    offgrid: f64,
     longest_gap: f64,
     missing_time: f64,
     missing_samples: u64,
@@ -147,7 +158,10 @@ impl Pass {
             fit: BlockFit::default(),
             k0: 0.0,
             k: 0.0,
+            plain: BlockFit::default(),
+            i: 0.0,
             n_gaps: 0,
+            offgrid: 0.0,
             longest_gap: 0.0,
             missing_time: 0.0,
             missing_samples: 0,
@@ -178,6 +192,8 @@ impl Pass {
     #[inline(always)]
     pub(super) fn add(&mut self, dt: f64, t_rel: f64) {
         self.dt_max = self.dt_max.max(dt);
+        self.i += 1.0;
+        self.plain.add(self.i, t_rel - self.i * self.median);
         self.bursts.add(dt > 0.0 && dt < self.burst_thr);
         if dt < 0.0 {
             self.n_ooo += 1;
@@ -218,7 +234,10 @@ impl Pass {
     /// A gap interval: it advances the index by `round(Δ/median) ≥ 1` steps.
     #[inline(never)]
     fn add_gap(&mut self, dt: f64, t_rel: f64) {
-        let steps = (dt / self.median).round_ties_even().max(1.0);
+        let q = dt / self.median;
+        let nearest = q.round_ties_even();
+        let steps = nearest.max(1.0);
+        self.offgrid += (q - nearest).abs();
         self.k += steps;
         self.fit.add(self.k, t_rel - self.k * self.median);
         self.n_gaps += 1;
@@ -244,7 +263,11 @@ impl Pass {
         self.fit.flush();
         self.fit.total.merge(&fit);
         self.k = o.k + shift;
+        self.plain.flush();
+        self.plain.total.merge(&o.plain.finish());
+        self.i = o.i;
         self.n_gaps += o.n_gaps;
+        self.offgrid += o.offgrid;
         self.longest_gap = self.longest_gap.max(o.longest_gap);
         self.missing_time += o.missing_time;
         self.missing_samples += o.missing_samples;
@@ -267,6 +290,24 @@ impl Pass {
         }
     }
 
+    /// The plain-index line and the long intervals: `(line, mean long interval, off-grid
+    /// distance, buffered?)` by the rule of docs/theory.md §5.4.
+    fn buffered(&self) -> (LineFit, f64, f64, bool) {
+        let plain = self.plain.finish();
+        let (n_long, median) = (self.n_gaps as f64, self.median);
+        // Σ over gaps of (Δ − median) is the missing time
+        let long_mean = self.missing_time / n_long + median;
+        let offgrid = self.offgrid / n_long;
+        let mean_period = median + plain.slope();
+        let is = self.n_dup == 0
+            && self.n_ooo == 0
+            && self.n_gaps >= BUFFERED_MIN_WAITS
+            && median <= BUFFERED_MEDIAN_RATIO * mean_period
+            && plain.residual_rms() <= BUFFERED_RMS_PER_WAIT * long_mean
+            && offgrid >= BUFFERED_OFFGRID;
+        (plain, long_mean, offgrid, is)
+    }
+
     pub(super) fn finish(
         self,
         n: usize,
@@ -275,8 +316,9 @@ impl Pass {
         exact: bool,
         opts: &CheckOptions,
     ) -> TimingReport {
+        let (plain, long_mean, offgrid, buffered) = self.buffered();
+        let mean_period = self.median + plain.slope();
         let fit = self.fit.finish();
-        let period = self.median + fit.slope();
         let nominal_dt = opts.nominal_fs.map_or(f64::NAN, |fs| 1.0 / fs);
         let regular = self.regular();
         let dt_std = regular.std_x();
@@ -290,16 +332,37 @@ impl Pass {
             (self.n_gaps > 0, Defect::Gaps),
             (b.n_runs > 0, Defect::Bursts),
         ];
-        defects.extend(flags.iter().filter(|f| f.0).map(|f| f.1));
-        // NaN jitter (fewer than 2 regular intervals) counts as uniform: nothing to repair
-        let time_base = if rel_jitter.is_nan() || rel_jitter <= UNIFORM_REL_JITTER {
-            TimeBase::Uniform
-        } else if r1 < TIMESTAMP_NOISE_R1 {
-            defects.push(Defect::TimestampJitter);
-            TimeBase::Index
+        let (period, residual_rms) = if buffered {
+            (mean_period, plain.residual_rms())
         } else {
-            defects.push(Defect::IntervalVariation);
-            TimeBase::Resample
+            (self.median + fit.slope(), fit.residual_rms())
+        };
+        // NaN jitter (fewer than 2 regular intervals) counts as uniform: nothing to repair
+        let time_base = if buffered {
+            // the waits are the buffer's, not lost samples; the short intervals are its transfers
+            defects.push(Defect::BufferedStamps);
+            TimeBase::MeanRate
+        } else {
+            defects.extend(flags.iter().filter(|f| f.0).map(|f| f.1));
+            if rel_jitter.is_nan() || rel_jitter <= UNIFORM_REL_JITTER {
+                TimeBase::Uniform
+            } else if r1 < TIMESTAMP_NOISE_R1 {
+                defects.push(Defect::TimestampJitter);
+                TimeBase::Index
+            } else {
+                defects.push(Defect::IntervalVariation);
+                TimeBase::Resample
+            }
+        };
+        let gaps = if buffered {
+            (0, 0.0, 0.0, 0)
+        } else {
+            (
+                self.n_gaps,
+                self.longest_gap,
+                self.missing_time,
+                self.missing_samples,
+            )
         };
         TimingReport {
             n_samples: n,
@@ -309,7 +372,9 @@ impl Pass {
             fit_period_s: period,
             fit_rate_hz: 1.0 / period,
             clock_drift_ppm: (nominal_dt / period - 1.0) * 1e6,
-            fit_residual_rms_s: fit.residual_rms(),
+            fit_residual_rms_s: residual_rms,
+            mean_rate_hz: 1.0 / mean_period,
+            mean_rate_residual_rms_s: plain.residual_rms(),
             dt_mean_s: self.median + regular.mean_x(),
             dt_std_s: dt_std,
             rel_jitter,
@@ -319,10 +384,13 @@ impl Pass {
             dt_quantiles_s: quantiles,
             quantiles_exact: exact,
             gap_threshold_s: self.gap_thr,
-            n_gaps: self.n_gaps,
-            longest_gap_s: self.longest_gap,
-            missing_time_s: self.missing_time,
-            missing_samples: self.missing_samples,
+            long_dt_mean_s: long_mean,
+            long_dt_offgrid: offgrid,
+            n_waits: if buffered { self.n_gaps } else { 0 },
+            n_gaps: gaps.0,
+            longest_gap_s: gaps.1,
+            missing_time_s: gaps.2,
+            missing_samples: gaps.3,
             n_burst_intervals: b.n_intervals,
             n_bursts: b.n_runs,
             longest_burst_samples: if b.longest > 0 { b.longest + 1 } else { 0 },

@@ -221,8 +221,10 @@ fn chunk_pass<S: Stamp>(t: &[S], lo: usize, hi: usize, median: f64, opts: &Check
     let mut pass = Pass::new(median, opts);
     if lo == 0 {
         pass.fit.add(0.0, 0.0);
+        pass.plain.add(0.0, 0.0);
         pass.finite = t[0].is_finite_stamp();
     } else {
+        pass.i = lo as f64;
         pass.start_after(t[lo].seconds_since(t[lo - 1], scale));
         pass.k = (t[lo].seconds_since(t[0], scale) / median).round_ties_even();
         pass.k0 = pass.k;

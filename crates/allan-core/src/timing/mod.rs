@@ -22,6 +22,21 @@
 //! *interval variation*, integrate and resample. Gaps, bursts, duplicates and out-of-order
 //! samples are flagged on top.
 //!
+//! Buffered stamps (§5.4): host-arrival stamps of a uniform clock read in bursts (a FIFO
+//! drained every few tens of ms) have a median interval $\tilde\Delta$ that is the bus
+//! transfer time and "gaps" that are the waits between reads. With the plain-index line
+//! $t_i = a + i\,\hat P$ (every stamp one sample, no gap correction), its residual RMS
+//! $s_P$, and over the $L$ intervals above the gap threshold their mean $\bar W$ and mean
+//! distance from the $\tilde\Delta$ grid $\phi = \overline{|\Delta/\tilde\Delta -
+//! \operatorname{round}(\Delta/\tilde\Delta)|}$, the record is *buffered stamps* when
+//! $\tilde\Delta \le$ [`BUFFERED_MEDIAN_RATIO`]$\,\hat P$ (most intervals far shorter than
+//! the mean period), $L \ge$ [`BUFFERED_MIN_WAITS`], $s_P \le$
+//! [`BUFFERED_RMS_PER_WAIT`]$\,\bar W$ (no long-term phase drift: lost samples would
+//! random-walk away from the line) and $\phi \ge$ [`BUFFERED_OFFGRID`] (waits are not
+//! whole multiples of a hardware period, as dropped samples would be), with no duplicate or
+//! backward stamp. The time base is then the plain-index line: the samples as they are at
+//! $1/\hat P$ ([`TimeBase::MeanRate`]); the waits are not gaps.
+//!
 //! Cost: one strided pass for the median and quantiles (exact up to [`QUANTILE_SAMPLE`]
 //! intervals, from a uniform-stride subsample above; selection of the needed ranks, not a
 //! sort), then one streaming pass in parallel chunks (merged exactly, up to the order of the
@@ -34,6 +49,8 @@
 //! (the repair decision and the streaming repair stage of the MCAP reader).
 
 mod accumulators;
+#[cfg(test)]
+mod buffered_tests;
 mod check;
 pub mod repair;
 mod stream;
@@ -53,6 +70,18 @@ pub const UNIFORM_REL_JITTER: f64 = 1e-3;
 
 /// Lag-1 interval autocorrelation below which the jitter is timestamp noise.
 pub const TIMESTAMP_NOISE_R1: f64 = -0.25;
+
+/// Buffered stamps: the median interval is at most this fraction of the mean period.
+pub const BUFFERED_MEDIAN_RATIO: f64 = 0.4;
+
+/// Buffered stamps: fewest waits (intervals above the gap threshold, one per buffer read).
+pub const BUFFERED_MIN_WAITS: usize = 20;
+
+/// Buffered stamps: largest RMS of the stamps about the plain-index line, in mean waits.
+pub const BUFFERED_RMS_PER_WAIT: f64 = 0.5;
+
+/// Buffered stamps: smallest mean distance of the waits from whole multiples of the median.
+pub const BUFFERED_OFFGRID: f64 = 0.1;
 
 /// A timestamp type: `f64` (any unit) or `i64` integer counts (ns, µs, ...).
 pub trait Stamp: Copy + Send + Sync + PartialOrd {
@@ -132,6 +161,8 @@ pub enum Defect {
     TimestampJitter,
     /// The sampling intervals themselves vary.
     IntervalVariation,
+    /// Host-arrival stamps of a uniform clock read in bursts (bursts, then waits; no phase drift).
+    BufferedStamps,
 }
 
 impl Defect {
@@ -144,6 +175,7 @@ impl Defect {
             Defect::Bursts => "bursts",
             Defect::TimestampJitter => "timestamp_jitter",
             Defect::IntervalVariation => "interval_variation",
+            Defect::BufferedStamps => "buffered_stamps",
         }
     }
 }
@@ -157,6 +189,9 @@ pub enum TimeBase {
     Index,
     /// Real interval variation: integrate, interpolate the integral on a uniform grid, difference.
     Resample,
+    /// Buffered stamps of a uniform clock: every stamp one sample, the samples as they are at the
+    /// rate of the plain-index line (`mean_rate_hz`), no gap correction, no resampling.
+    MeanRate,
 }
 
 impl TimeBase {
@@ -166,11 +201,12 @@ impl TimeBase {
             TimeBase::Uniform => "uniform",
             TimeBase::Index => "index",
             TimeBase::Resample => "resample",
+            TimeBase::MeanRate => "mean_rate",
         }
     }
 }
 
-crate::named_enum!(TimeBase, "time_base", [Uniform, Index, Resample]);
+crate::named_enum!(TimeBase, "time_base", [Uniform, Index, Resample, MeanRate]);
 
 /// Options of [`check()`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -207,7 +243,8 @@ pub struct TimingReport {
     pub median_dt_s: f64,
     /// `1 / median_dt_s`, Hz.
     pub nominal_rate_hz: f64,
-    /// Slope of the line `t` vs gap-corrected index, s (mean sampling period).
+    /// Slope of the line `t` vs gap-corrected index, s (mean sampling period); for buffered
+    /// stamps the slope of the plain-index line (`1 / mean_rate_hz`).
     pub fit_period_s: f64,
     /// `1 / fit_period_s`, Hz.
     pub fit_rate_hz: f64,
@@ -215,6 +252,10 @@ pub struct TimingReport {
     pub clock_drift_ppm: f64,
     /// RMS of the timestamps about the fitted line, s.
     pub fit_residual_rms_s: f64,
+    /// Inverse slope of the plain-index line `t_i = a + i·P` (every stamp one sample), Hz.
+    pub mean_rate_hz: f64,
+    /// RMS of the timestamps about the plain-index line, s.
+    pub mean_rate_residual_rms_s: f64,
     /// Mean of the regular intervals (`0 < Δ ≤ gap threshold`), s.
     pub dt_mean_s: f64,
     /// Standard deviation of the regular intervals, s.
@@ -233,7 +274,15 @@ pub struct TimingReport {
     pub quantiles_exact: bool,
     /// Gap threshold, s.
     pub gap_threshold_s: f64,
-    /// Number of gaps.
+    /// Mean of the intervals above the gap threshold (gaps or waits), s; NaN without any.
+    pub long_dt_mean_s: f64,
+    /// Mean `|Δ/median − round(Δ/median)|` over those intervals (0 for lost samples of a
+    /// hardware clock, about 1/4 for waits unrelated to the median); NaN without any.
+    pub long_dt_offgrid: f64,
+    /// Waits between buffer reads (the intervals above the gap threshold of buffered stamps; 0
+    /// in the other classes).
+    pub n_waits: usize,
+    /// Number of gaps (0 for buffered stamps: their waits lose no sample).
     pub n_gaps: usize,
     /// Longest gap interval, s (0 without gaps).
     pub longest_gap_s: f64,

@@ -14,7 +14,8 @@
 //! * the decision ([`decide`], docs/theory.md §5.3 step 4): a clean periodic clock (no defect) is
 //!   not resampled; hardware-uniform samples with noisy stamps (and a uniform clock with gaps
 //!   or duplicates) go on index time; real interval variation, bursts or skew is resampled on
-//!   the timestamps;
+//!   the timestamps; buffered stamps (a uniform clock read in bursts, §5.4) pass through
+//!   as they are at the head's mean rate (the plain-index line);
 //! * the gap threshold `1.5 h` (a gap lost samples) and the split threshold `4 h` (a longer
 //!   stretch ends the segment; shorter ones are filled with the local mean rate), the defaults
 //!   of `allanrs.resample`.
@@ -90,6 +91,9 @@ pub enum RepairAction {
     Index,
     /// Integrate, interpolate at uniform times, difference (real interval variation).
     Resample,
+    /// Samples used as they are at the mean rate of the plain-index line (buffered stamps of a
+    /// uniform clock, docs/theory.md §5.4): every stamp one sample, no gap filled.
+    MeanRate,
 }
 
 impl RepairAction {
@@ -99,13 +103,15 @@ impl RepairAction {
             Self::None => "none",
             Self::Index => "index",
             Self::Resample => "resample",
+            Self::MeanRate => "mean_rate",
         }
     }
 }
 
 /// The decision of [`RepairMode::Auto`] from the check of the head (docs/theory.md §5.3 step 4):
 /// no defect → [`RepairAction::None`]; recommended time base `resample` (interval variation,
-/// the only class where the intervals really vary) → [`RepairAction::Resample`]; otherwise
+/// the only class where the intervals really vary) → [`RepairAction::Resample`]; buffered
+/// stamps (time base `mean_rate`) → [`RepairAction::MeanRate`]; otherwise
 /// (timestamp jitter on a uniform clock, or a uniform clock with gaps, duplicates, bursts or
 /// backward steps) → [`RepairAction::Index`].
 pub fn decide(mode: RepairMode, head: &TimingReport) -> RepairAction {
@@ -121,6 +127,7 @@ pub fn decide_on(mode: RepairMode, has_defects: bool, time_base: TimeBase) -> Re
         RepairMode::Auto if !has_defects => RepairAction::None,
         RepairMode::Auto => match time_base {
             TimeBase::Resample => RepairAction::Resample,
+            TimeBase::MeanRate => RepairAction::MeanRate,
             TimeBase::Index | TimeBase::Uniform => RepairAction::Index,
         },
     }
@@ -164,7 +171,7 @@ pub struct RepairSummary {
     pub rate_discrepancy_ppm: f64,
     /// Backward steps inside decoded chunks, put right by sorting the chunk.
     pub sorted_in_chunk: usize,
-    /// What the resampler did (`None` for [`RepairAction::None`]).
+    /// What the resampler did (`None` for [`RepairAction::None`] and [`RepairAction::MeanRate`]).
     pub resample: Option<ResampleReport>,
 }
 
@@ -258,7 +265,7 @@ impl RepairStage {
         check.extend(&self.head_t);
         let period = head.fit_period_s;
         let resampler = match action {
-            RepairAction::None => None,
+            RepairAction::None | RepairAction::MeanRate => None,
             RepairAction::Index | RepairAction::Resample => {
                 let time_base = if action == RepairAction::Index {
                     ResampleTimeBase::Index
@@ -423,7 +430,12 @@ impl ChunkStage for RepairStage {
 
     fn output_rate_hz(&self) -> Option<f64> {
         let s = self.summary.as_ref()?;
-        (s.action != RepairAction::None).then_some(s.head.fit_rate_hz)
+        match s.action {
+            RepairAction::None => None,
+            // rows untouched: their rate is the mean rate of every stamp, known at the end
+            RepairAction::MeanRate => Some(s.full.mean_rate_hz),
+            RepairAction::Index | RepairAction::Resample => Some(s.head.fit_rate_hz),
+        }
     }
 }
 

@@ -44,7 +44,9 @@ impl<S: Stamp> StreamCheck<S> {
         let scale = self.opts.unit.scale();
         for &v in t {
             if self.first.is_none() {
-                self.pass.fit.add(0.0, 0.0); // the first stamp is point (0, 0) of the line fit
+                // the first stamp is point (0, 0) of both line fits
+                self.pass.fit.add(0.0, 0.0);
+                self.pass.plain.add(0.0, 0.0);
             }
             let first = *self.first.get_or_insert(v);
             if let Some(prev) = self.last {
