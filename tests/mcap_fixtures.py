@@ -15,14 +15,7 @@ from mcap.writer import CompressionType, IndexType, Writer
 
 MAGIC = b"\x89MCAP0\r\n"
 SEP = "=" * 80
-IMU_MSGDEF = f"""std_msgs/Header header
-geometry_msgs/Quaternion orientation
-float64[9] orientation_covariance
-geometry_msgs/Vector3 angular_velocity
-float64[9] angular_velocity_covariance
-geometry_msgs/Vector3 linear_acceleration
-float64[9] linear_acceleration_covariance
-{SEP}
+HEADER_MSGDEF = f"""{SEP}
 MSG: std_msgs/Header
 builtin_interfaces/Time stamp
 string frame_id
@@ -30,7 +23,15 @@ string frame_id
 MSG: builtin_interfaces/Time
 int32 sec
 uint32 nanosec
-{SEP}
+"""
+IMU_MSGDEF = f"""std_msgs/Header header
+geometry_msgs/Quaternion orientation
+float64[9] orientation_covariance
+geometry_msgs/Vector3 angular_velocity
+float64[9] angular_velocity_covariance
+geometry_msgs/Vector3 linear_acceleration
+float64[9] linear_acceleration_covariance
+{HEADER_MSGDEF}{SEP}
 MSG: geometry_msgs/Quaternion
 float64 x 0
 float64 y 0
@@ -75,6 +76,57 @@ def cdr_imu(
     d[13:16] = [float(v) for v in row[:3]]
     d[25:28] = [float(v) for v in row[3:]]
     return head + body + struct.pack(f"{e}37d", *d)
+
+
+TEMPERATURE_MSGDEF = f"""std_msgs/Header header
+float64 temperature
+float64 variance
+{HEADER_MSGDEF}"""
+
+
+def cdr_temperature(t_ns: int, celsius: float, frame_id: str = "imu_link", big_endian: bool = False) -> bytes:
+    """Plain-CDR sensor_msgs/msg/Temperature packed with struct: header, temperature, variance."""
+    e = ">" if big_endian else "<"
+    head = b"\x00\x00\x00\x00" if big_endian else b"\x00\x01\x00\x00"
+    sec, nsec = divmod(int(t_ns), 1_000_000_000)
+    fid = frame_id.encode() + b"\x00"
+    body = struct.pack(f"{e}iII", sec, nsec, len(fid)) + fid
+    body += b"\x00" * (-len(body) % 8)
+    return head + body + struct.pack(f"{e}2d", float(celsius), 0.01)
+
+
+def write_with_temperature(
+    path: Path,
+    imu: dict[str, tuple[np.ndarray, np.ndarray]],
+    temps: dict[str, tuple[np.ndarray, np.ndarray]],
+    *,
+    chunk_size: int = 64 * 1024,
+    big_endian: bool = False,
+) -> Path:
+    """IMU topics and sensor_msgs/msg/Temperature topics, messages interleaved by time."""
+    with open(path, "wb") as f:
+        w = Writer(f, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        w.start(profile="ros2", library="allanrs-tests")
+        sid = w.register_schema(name="sensor_msgs/msg/Imu", encoding="ros2msg", data=IMU_MSGDEF.encode())
+        tid = w.register_schema(
+            name="sensor_msgs/msg/Temperature", encoding="ros2msg", data=TEMPERATURE_MSGDEF.encode()
+        )
+        msgs = []
+        for name, (t, rows) in imu.items():
+            ch = w.register_channel(topic=name, message_encoding="cdr", schema_id=sid)
+            msgs += [
+                (int(t[i]), ch, cdr_imu(int(t[i]), rows[i], big_endian=big_endian)) for i in range(t.size)
+            ]
+        for name, (t, v) in temps.items():
+            ch = w.register_channel(topic=name, message_encoding="cdr", schema_id=tid)
+            msgs += [
+                (int(t[i]), ch, cdr_temperature(int(t[i]), v[i], big_endian=big_endian))
+                for i in range(t.size)
+            ]
+        for seq, (t, ch, data) in enumerate(sorted(msgs, key=lambda m: m[0])):
+            w.add_message(channel_id=ch, log_time=t + 500, publish_time=t, data=data, sequence=seq)
+        w.finish()
+    return path
 
 
 def write_ros2(

@@ -18,9 +18,9 @@ import pytest
 
 import allanrs as ar
 import mcap_fixtures as mf
-from allanrs import cli
 from allanrs.examples import px4_like_timing
 from allanrs.io.ulog import read_ulog_imu
+from test_stream_repair import run
 
 FS = 99.3
 T0_NS = 1_700_000_000_000_000_000
@@ -126,15 +126,6 @@ def test_stream_classifies_and_repairs_the_same(burst, tmp_path: Path) -> None:
     np.testing.assert_allclose(s.adev_2d, truth.adev_2d, rtol=1e-9)
 
 
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    try:
-        rc = cli.main(list(argv))
-    except SystemExit as e:
-        rc = int(e.code or 0)
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
 def test_cli_timing_line_names_the_class_rate_and_drift(burst, capsys, tmp_path: Path) -> None:
     t, x = burst
     t_ns = T0_NS + np.rint(t * 1e9).astype(np.int64)
@@ -192,5 +183,5 @@ def test_null_real_ulogs_are_not_buffered(shared, name: str) -> None:
     for t in (imu.t_gyro_us, imu.t_accel_us):
         r = ar.timing.check(t, "us")
         assert "buffered_stamps" not in r.defects and r.time_base != "mean_rate" and r.n_waits == 0
-        # what keeps them out: the median is the sample period (ratio near 1, rule: <= 0.4)
+        # what keeps them out: the median is about the sample period (rule: <= 0.7 of it)
         assert r.median_dt_s > 0.7 / r.mean_rate_hz

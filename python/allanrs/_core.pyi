@@ -7,6 +7,7 @@ import numpy.typing as npt
 __all__ = [
     "AllanError",
     "__version__",
+    "channel_onto_samples",
     "check_timing",
     "chi2_quantile",
     "corner_frequency",
@@ -18,6 +19,7 @@ __all__ = [
     "mcap_catalog",
     "mcap_read",
     "mcap_stream_oadev",
+    "mcap_temperature",
     "model_avar",
     "not_reached_terms",
     "oadev",
@@ -55,6 +57,21 @@ class OadevOut(TypedDict):
     alpha_carried: NotRequired[list[int]]
 
 @type_check_only
+class OnSamplesOut(TypedDict):
+    values: _F64
+    n_before: int
+    n_after: int
+    n_skipped: int
+    n_used: int
+
+@type_check_only
+class TemperatureOut(TypedDict):
+    topic: str | None
+    t_ns: NotRequired[npt.NDArray[np.int64]]
+    celsius: NotRequired[_F64]
+    problem: NotRequired[str]
+
+@type_check_only
 class TimingReportOut(TypedDict):
     n_samples: int
     duration_s: float
@@ -76,6 +93,7 @@ class TimingReportOut(TypedDict):
     dt_quantiles_s: list[float]
     quantiles_exact: bool
     gap_threshold_s: float
+    dt_grid_s: float
     long_dt_mean_s: float
     long_dt_offgrid: float
     n_waits: int
@@ -421,6 +439,10 @@ def resample(
     duplicates: str,
     out_of_order: str,
 ) -> ResampleOut: ...
+def mcap_temperature(path: str, *, imu_topic: str, time: str) -> TemperatureOut | None: ...
+def channel_onto_samples(
+    stamps_ns: npt.NDArray[np.int64], values: _F64, t_ns: npt.NDArray[np.int64]
+) -> OnSamplesOut: ...
 def mcap_catalog(path: str) -> CatalogOut: ...
 @overload
 def mcap_read(

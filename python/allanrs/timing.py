@@ -184,10 +184,13 @@ class TimingReport:
         Intervals longer than ``gap_factor · median`` are gaps; their number, the longest, the
         total missing time ``Σ(dt - median)`` and missing samples ``Σ(round(dt/median) - 1)``
         (all 0 for buffered stamps: their waits lose no sample).
+    dt_grid_s : float
+        Mean of the regular intervals (all up to 2^20, else of the quantile subsample), s: the grid
+        the long intervals are measured against.
     long_dt_mean_s, long_dt_offgrid : float
         Over the intervals above the gap threshold (gaps or waits): their mean (s) and their mean
-        distance ``|dt/median - round(dt/median)|`` from whole multiples of the median (near 0 for
-        samples lost from a hardware clock); NaN without any.
+        distance ``|dt/dt_grid - round(dt/dt_grid)|`` from whole multiples of the grid (near 0 for
+        samples lost from a hardware clock, about 1/4 for waits unrelated to it); NaN without any.
     n_waits : int
         Buffered stamps only: the waits between buffer reads (intervals above the gap threshold).
     n_burst_intervals, n_bursts, longest_burst_samples : int
@@ -206,9 +209,9 @@ class TimingReport:
         are; ``index`` — hardware-uniform samples with noisy stamps (lag-1 autocorrelation
         < -0.25): index time at ``fit_rate_hz``, do not resample; ``resample`` — the intervals
         really vary: integrate and resample; ``mean_rate`` — host-arrival stamps of a uniform
-        clock read in bursts (docs/theory.md §5.4: median dt <= 0.4 of the mean period,
+        clock read in bursts (docs/theory.md §5.4: median dt <= 0.7 of the mean period,
         >= 20 waits, ``mean_rate_residual_rms_s`` <= half the mean wait, waits off the median's
-        grid by >= 0.1 on average, no duplicate or backward stamp): the samples as they are at
+        grid by >= 0.15 on average, no duplicate or backward stamp): the samples as they are at
         ``mean_rate_hz``.
     repair : ResampleReport or None
         What :func:`resample` did, when the report comes from it.
@@ -234,6 +237,7 @@ class TimingReport:
     dt_quantiles_s: tuple[float, ...]
     quantiles_exact: bool
     gap_threshold_s: float
+    dt_grid_s: float
     long_dt_mean_s: float
     long_dt_offgrid: float
     n_waits: int

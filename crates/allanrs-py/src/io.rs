@@ -9,6 +9,7 @@ use std::sync::atomic::Ordering::Relaxed;
 use std::sync::mpsc::RecvTimeoutError;
 use std::time::Duration;
 
+use allan_core::io::channel;
 use allan_core::io::mcap::{self, Catalog, Control, TimeSource};
 use allan_core::io::{SampleWindow, StampStats, StreamOptions, stream_mcap_oadev};
 use allan_core::timing::TimeBase;
@@ -16,7 +17,7 @@ use allan_core::timing::repair::{
     RepairMode, RepairOptions, RepairStage, RepairSummary, decide_on,
 };
 use allan_core::{AllanError as CoreError, Result as CoreResult};
-use numpy::IntoPyArray;
+use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -200,8 +201,81 @@ pub fn mcap_read<'py>(
     Ok(d)
 }
 
-/// What a timing repair does (`"none"`, `"index"`, `"resample"`) for `mode`, given whether the
-/// check found a defect and its recommended `time_base` (`"uniform"`, `"index"`, `"resample"`):
+/// The `sensor_msgs/msg/Temperature` topic matched to the IMU topic `imu_topic` of `path`
+/// (`allan_core::io::mcap::select_temperature`): `None` when the file has none; else a dict with
+/// `topic` and `t_ns` (int64), `celsius` (float64) sorted by time, or `topic = None` and
+/// `problem` (why none was chosen).
+#[pyfunction]
+#[pyo3(signature = (path, *, imu_topic, time))]
+pub fn mcap_temperature<'py>(
+    py: Python<'py>,
+    path: &str,
+    imu_topic: &str,
+    time: &str,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let time: TimeSource = time.parse().map_err(PyAllanErr)?;
+    let c = catalog(py, path)?;
+    let d = PyDict::new(py);
+    let (topic, ids) = match mcap::select_temperature(&c, imu_topic) {
+        Ok(None) => return Ok(None),
+        Ok(Some(x)) => x,
+        Err(problem) => {
+            d.set_item("topic", py.None())?;
+            d.set_item("problem", problem)?;
+            return Ok(Some(d));
+        }
+    };
+    let ctl = Control::default();
+    let series = run(py, &ctl, None, |ctl| {
+        mcap::read_temperature(&c, &ids, &topic, time, ctl)
+    })?;
+    d.set_item("topic", series.topic)?;
+    d.set_item("t_ns", series.t_ns.into_pyarray(py))?;
+    d.set_item("celsius", series.celsius.into_pyarray(py))?;
+    Ok(Some(d))
+}
+
+/// The data of a 1-D array (Python passes `np.ascontiguousarray`).
+fn contiguous<'a, T: numpy::Element>(
+    a: &'a PyReadonlyArray1<'_, T>,
+    name: &'static str,
+) -> Result<&'a [T], PyAllanErr> {
+    a.as_slice().map_err(|_| {
+        PyAllanErr(CoreError::InvalidParameter {
+            name,
+            message: "must be contiguous (internal: call np.ascontiguousarray)".into(),
+        })
+    })
+}
+
+/// A slow channel `(stamps_ns, values)` interpolated linearly onto `t_ns`
+/// (`allan_core::io::channel::onto_samples`): `values` (NaN outside the channel's span),
+/// `n_before`, `n_after`, `n_skipped`, `n_used`.
+#[pyfunction]
+pub fn channel_onto_samples<'py>(
+    py: Python<'py>,
+    stamps_ns: PyReadonlyArray1<'py, i64>,
+    values: PyReadonlyArray1<'py, f64>,
+    t_ns: PyReadonlyArray1<'py, i64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = contiguous(&stamps_ns, "stamps_ns")?;
+    let v = contiguous(&values, "values")?;
+    let t = contiguous(&t_ns, "t_ns")?;
+    let r = py
+        .detach(|| channel::onto_samples(s, v, t))
+        .map_err(PyAllanErr)?;
+    let d = PyDict::new(py);
+    d.set_item("values", r.values.into_pyarray(py))?;
+    d.set_item("n_before", r.n_before)?;
+    d.set_item("n_after", r.n_after)?;
+    d.set_item("n_skipped", r.n_skipped)?;
+    d.set_item("n_used", r.n_used)?;
+    Ok(d)
+}
+
+/// What a timing repair does (`"none"`, `"index"`, `"resample"`, `"mean_rate"`) for `mode`, given whether the
+/// check found a defect and its recommended `time_base` (`"uniform"`, `"index"`, `"resample"`,
+/// `"mean_rate"`):
 /// the rule of the streaming reader (`allan_core::timing::repair::decide`).
 #[pyfunction]
 pub fn repair_action(mode: &str, has_defects: bool, time_base: &str) -> PyResult<&'static str> {

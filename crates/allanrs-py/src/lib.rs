@@ -34,7 +34,10 @@ mod _core {
     #[pymodule_export]
     use super::error::AllanError;
     #[pymodule_export]
-    use super::io::{mcap_catalog, mcap_read, mcap_stream_oadev, repair_action};
+    use super::io::{
+        channel_onto_samples, mcap_catalog, mcap_read, mcap_stream_oadev, mcap_temperature,
+        repair_action,
+    };
     #[pymodule_export]
     use super::model::{fit_curve, model_avar, simulate};
     #[pymodule_export]

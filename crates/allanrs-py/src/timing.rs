@@ -88,6 +88,7 @@ pub(crate) fn report_dict<'py>(py: Python<'py>, r: &TimingReport) -> PyResult<Bo
     d.set_item("dt_quantiles_s", r.dt_quantiles_s.clone())?;
     d.set_item("quantiles_exact", r.quantiles_exact)?;
     d.set_item("gap_threshold_s", r.gap_threshold_s)?;
+    d.set_item("dt_grid_s", r.dt_grid_s)?;
     d.set_item("long_dt_mean_s", r.long_dt_mean_s)?;
     d.set_item("long_dt_offgrid", r.long_dt_offgrid)?;
     d.set_item("n_waits", r.n_waits)?;

@@ -410,6 +410,9 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     topic = f" {a.source['topic']}" if a.source.get("topic") else ""
     dur = res.n_samples / res.fs
     print(f"{what}{topic}: {res.n_axes} axes, {res.n_samples} samples at {res.fs:.6g} Hz ({dur:.1f} s)")
+    temp = aio.temperature_line(a.source)
+    if temp:
+        print(temp)
     for line in (still_line(a), repair_line(a)):
         if line:
             print(line)
@@ -521,6 +524,9 @@ def info(args: argparse.Namespace) -> int:
         print(f"{path}: {rec.source.get('format')} {rec.source.get('topic') or ''}".rstrip())
         print(f"  axes: {', '.join(rec.axes)}")
         print(f"  timing: {_fmt_stamps(aio.stamp_summary(rec.t_ns))}")
+        temp = aio.temperature_line(rec.source)
+        if temp:
+            print(f"  {temp}")
         src = [msg for _, msg in quality.source_messages(rec.source, rec.n)]
         for w in [*src, *notes]:
             print(f"  warning: {w}")

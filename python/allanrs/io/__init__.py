@@ -6,7 +6,8 @@
   Rust pass, the samples never reaching Python (``stream``; ``early`` starts that pass before
   numpy is imported, for the command line);
 * :func:`still_check` — is the recording still (moving intervals, unit check; ``still``);
-* :func:`catalog` — channels, chunking and truncation of an MCAP file.
+* :func:`catalog` — channels, chunking and truncation of an MCAP file;
+* :func:`attach_temperature` — a temperature channel onto the sample times (``temperature``).
 
 The names are imported on first use (PEP 562), so ``allanrs.io.early`` loads without numpy.
 """
@@ -23,6 +24,7 @@ if TYPE_CHECKING:
     from .recording import ImuRecording
     from .still import StillCheck, still_check
     from .stream import stream_adev, stream_result
+    from .temperature import attach_temperature, temperature_line
 
 #: public name → the module of this package that defines it
 _NAMES = {
@@ -36,11 +38,14 @@ _NAMES = {
     "stream_result": "stream",
     "StillCheck": "still",
     "still_check": "still",
+    "attach_temperature": "temperature",
+    "temperature_line": "temperature",
 }
 
 __all__ = [
     "ImuRecording",
     "StillCheck",
+    "attach_temperature",
     "catalog",
     "check_recording_file",
     "file_format",
@@ -49,6 +54,7 @@ __all__ = [
     "still_check",
     "stream_adev",
     "stream_result",
+    "temperature_line",
 ]
 
 

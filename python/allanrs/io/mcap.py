@@ -1,8 +1,10 @@
-"""MCAP (ROS 2 ``sensor_msgs/msg/Imu`` in CDR): catalogue and in-memory read, both in Rust."""
+"""MCAP (ROS 2 ``sensor_msgs/msg/Imu`` in CDR): catalogue and in-memory read, both in Rust; the
+matched ``sensor_msgs/msg/Temperature`` topic, if any, gives the recording's temperature."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -12,6 +14,7 @@ from .. import _core
 from .._utils.progress import ProgressCallback
 from .files import check_recording_file
 from .recording import ImuRecording
+from .temperature import attach_temperature, mcap_temperature
 
 if TYPE_CHECKING:
     from .._core import CatalogOut
@@ -44,12 +47,18 @@ def read_mcap(
     data = out["data"]
     cat = out["catalog"]
     warn_truncated(cat)
-    return ImuRecording(
+    rec = ImuRecording(
         t_ns=out["t_ns"],
         gyro=np.ascontiguousarray(data[:, :3]),
         accel=np.ascontiguousarray(data[:, 3:]),
         source=mcap_source(path, out, time),
     )
+    info, raw = mcap_temperature(str(path), out["topic"], time)
+    if raw is not None:
+        return attach_temperature(rec, raw["t_ns"], raw["celsius"], raw["topic"])
+    if info is not None:
+        return replace(rec, source={**rec.source, "temperature": info})
+    return rec
 
 
 def mcap_source(path: str | Path, out: Mapping[str, Any], time: str) -> dict[str, Any]:

@@ -27,7 +27,14 @@ class ImuRecording:
     units : dict
         ``{"t_ns": "ns", "gyro": "rad/s", "accel": "m/s^2"}``.
     source : dict
-        Provenance: ``path``, ``format``, ``topic``, ``time_source`` and format-specific notes.
+        Provenance: ``path``, ``format``, ``topic``, ``time_source`` and format-specific notes;
+        ``source["temperature"]`` says where :attr:`temperature` came from (see
+        :func:`allanrs.io.temperature.attach_temperature`).
+    temperature : (N,) ndarray of float64 or None
+        Sensor temperature in °C at each sample time, interpolated linearly from the temperature
+        channel's own stamps (PX4 logs it at ~1 Hz); NaN for samples outside the channel's time
+        span (counted in ``source["temperature"]["n_outside_span"]``, not extrapolated); None
+        when the source has no temperature.
     """
 
     t_ns: npt.NDArray[np.int64]
@@ -35,6 +42,7 @@ class ImuRecording:
     accel: npt.NDArray[np.float64] | None
     units: dict[str, str] = field(default_factory=lambda: {"t_ns": "ns", "gyro": "rad/s", "accel": "m/s^2"})
     source: dict[str, Any] = field(default_factory=dict)
+    temperature: npt.NDArray[np.float64] | None = None
 
     @property
     def n(self) -> int:

@@ -278,5 +278,6 @@ def still_part(rec: ImuRecording, chk: StillCheck) -> ImuRecording:
         t_ns=rec.t_ns[keep],
         gyro=None if rec.gyro is None else rec.gyro[keep],
         accel=None if rec.accel is None else rec.accel[keep],
+        temperature=None if rec.temperature is None else rec.temperature[keep],
         source={**rec.source, "still_interval": [a, b]},
     )

@@ -15,6 +15,7 @@ from ..result import AllanResult
 from ..timing import RepairMode, ResampleReport, SamplingKind, TimingReport
 from .early import stream_arguments
 from .mcap import TimeSource, mcap_source, warn_truncated
+from .temperature import mcap_temperature
 
 if TYPE_CHECKING:
     from .._core import StreamOut
@@ -142,8 +143,12 @@ def stream_result(
     rep: dict[str, Any] = {k: v for k, v in repair.items() if k != "resample"}
     rep["head"] = TimingReport.from_core(repair["head"])
     report = replace(TimingReport.from_core(out["timing"]), repair=rs_report)
+    src = mcap_source(path, out, time)
+    temp, _ = mcap_temperature(str(path), out["topic"], time)
+    if temp is not None:
+        src["temperature"] = temp
     extra: dict[str, Any] = {
-        "source": mcap_source(path, out, time),
+        "source": src,
         "stamps": out["stamps"],
         "repair": rep,
         "state_bytes": int(out["state_bytes"]),

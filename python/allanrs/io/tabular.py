@@ -4,6 +4,11 @@ A recording has gyro and/or accelerometer columns (three axes each) and either s
 a sample rate ``fs`` (then sample ``i`` is at ``i / fs``). Nothing is dropped or filled: a NaN or
 inf, a non-numeric field or a short row is an error naming how many there are and where the
 first is; rows out of time order are sorted and counted (``source["rows_out_of_order"]``).
+
+Temperature (°C): a CSV column named ``temperature`` or ``temp`` (``_c``/``_degc`` suffixes or a
+``[°C]``/``[degC]``/``[C]`` unit allowed), an NPZ array ``temperature`` (N,): per row, NaN for a
+row without a reading (the channel is interpolated from the rows that have one,
+:func:`allanrs.io.temperature.attach_temperature`).
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from .._utils.units import IMU_AXES
 from ..exceptions import AllanError
 from .columns import ROLES, parse_columns
 from .recording import ImuRecording
+from .temperature import attach_temperature
 
 _TIME_NAMES = (
     "t",
@@ -41,6 +47,8 @@ _TIME_NAMES = (
     "header.stamp",
     "field.header.stamp",
 )
+_TEMP_NAMES = ("temperature", "temp", "temperature_c", "temp_c", "temperature_degc", "temp_degc")
+_CELSIUS = ("", "c", "°c", "degc", "deg_c", "deg c", "celsius")
 _XYZ, _012 = ("x", "y", "z"), ("0", "1", "2")
 _PATTERNS = {
     "gyro": [
@@ -142,6 +150,22 @@ def _detect(path: Path, raw: list[str]) -> list[int | None]:
         )
     none3: list[int | None] = [None, None, None]
     return [t_idx, *found.get("gyro", none3), *found.get("accel", none3)]
+
+
+def _temperature_column(path: Path, raw: list[str], has_header: bool, used: list[int]) -> int | None:
+    """The index of the temperature column (by header name), or None."""
+    if not has_header:
+        return None
+    for i, h in enumerate(raw):
+        name, unit = _norm(h)
+        if name in _TEMP_NAMES and i not in used:
+            if unit not in _CELSIUS:
+                raise AllanError(
+                    f"{path}: the temperature column {h.strip()!r} is in {unit!r}; only °C is read "
+                    "(rename or convert the column)"
+                )
+            return i
+    return None
 
 
 def _resolve(path: Path, spec: list[str | int | None], raw: list[str], has_header: bool) -> list[int | None]:
@@ -252,7 +276,10 @@ def read_csv(path: Path, columns: str | Sequence[str | int | None] | None, fs: f
         pick = _detect(path, raw)
     skip = 1 if has_header else 0
     used = [i for i in pick if i is not None]
-    arr = _load(path, used, skip, len(raw))
+    t_col = _temperature_column(path, raw, has_header, used)
+    arr = _load(path, used + ([] if t_col is None else [t_col]), skip, len(raw))
+    temp = None if t_col is None else arr[:, -1]
+    arr = arr[:, : len(used)]
     if arr.shape[0] < 2:
         what = "no data rows" if arr.shape[0] == 0 else "only 1 data row"
         raise AllanError(f"{path}: {what} after the header; a recording needs at least 2")
@@ -281,7 +308,9 @@ def read_csv(path: Path, columns: str | Sequence[str | int | None] | None, fs: f
         np.column_stack([cols[i] for i in part if i is not None]) if part[0] is not None else None
         for part in (pick[1:4], pick[4:7])
     )
-    return _recording(t_ns, gyro, accel, src)
+    if temp is None or t_col is None:
+        return _recording(t_ns, gyro, accel, src)
+    return _recording(t_ns, gyro, accel, src, (temp, raw[t_col].strip()))
 
 
 def _time_column_ns(path: Path, col: int, skip: int, scale: float, t: np.ndarray) -> np.ndarray:
@@ -305,18 +334,28 @@ def _times_from_rate(path: Path, n: int, fs: float | None, why: str) -> np.ndarr
 
 
 def _recording(
-    t_ns: np.ndarray, gyro: np.ndarray | None, accel: np.ndarray | None, src: dict[str, Any]
+    t_ns: np.ndarray,
+    gyro: np.ndarray | None,
+    accel: np.ndarray | None,
+    src: dict[str, Any],
+    temperature: tuple[np.ndarray, str] | None = None,
 ) -> ImuRecording:
-    """Sorted by time; the rows that were out of order are counted."""
+    """Sorted by time; the rows that were out of order are counted. ``temperature``: a per-row
+    channel and its name."""
     d = np.diff(t_ns)
     back = int(np.count_nonzero(d < 0))
+    temp = None if temperature is None else temperature[0]
     if back:
         order = np.argsort(t_ns, kind="stable")
         src["rows_out_of_order"] = back
         t_ns = t_ns[order]
         gyro = None if gyro is None else gyro[order]
         accel = None if accel is None else accel[order]
-    return ImuRecording(t_ns=t_ns, gyro=gyro, accel=accel, source=src)
+        temp = None if temp is None else temp[order]
+    rec = ImuRecording(t_ns=t_ns, gyro=gyro, accel=accel, source=src)
+    if temperature is None or temp is None:
+        return rec
+    return attach_temperature(rec, t_ns, temp, temperature[1])
 
 
 def _npz_times(path: Path, obj: Any, keys: set[str], n: int, fs: float | None) -> np.ndarray:
@@ -334,6 +373,18 @@ def _npz_times(path: Path, obj: Any, keys: set[str], n: int, fs: float | None) -
                 return np.rint(t * scale).astype(np.int64)
             return t.astype(np.int64) * int(scale)
     return _times_from_rate(path, n, fs, "has no 't_ns' or 't_s' array")
+
+
+def _npz_temperature(path: Path, obj: Any, keys: set[str], n: int) -> np.ndarray | None:
+    if "temperature" not in keys:
+        return None
+    a = np.asarray(obj["temperature"])
+    if a.dtype.kind not in "iuf" or a.shape != (n,):
+        raise AllanError(
+            f"{path}: 'temperature' must be a numeric (N,) array of °C, one per sample ({n}), "
+            f"got {a.dtype} {a.shape}"
+        )
+    return a.astype(np.float64)
 
 
 def _xyz(path: Path, obj: Any, key: str) -> np.ndarray:
@@ -363,6 +414,7 @@ def read_npy(path: Path, fs: float | None) -> ImuRecording:
             if gyro is not None and accel is not None and gyro.shape != accel.shape:
                 raise AllanError(f"{path}: 'gyro' {gyro.shape} and 'accel' {accel.shape} differ in length")
             t_ns = _npz_times(path, obj, keys, n, fs)
+            temp = _npz_temperature(path, obj, keys, n)
         if t_ns.shape != (n,):
             raise AllanError(f"{path}: {n} samples but {t_ns.shape[0]} times")
         names = [
@@ -372,7 +424,7 @@ def read_npy(path: Path, fs: float | None) -> ImuRecording:
         err = _non_finite(path, vals, names, _row, "row")
         if err is not None:
             raise err
-        return _recording(t_ns, gyro, accel, src)
+        return _recording(t_ns, gyro, accel, src, None if temp is None else (temp, "temperature"))
     a = np.asarray(obj)
     if a.dtype.kind not in "iuf" or a.ndim != 2 or a.shape[1] not in (6, 7):
         raise AllanError(

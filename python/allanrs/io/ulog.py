@@ -10,6 +10,13 @@ Topics (PX4 uORB message definitions):
   float in seconds in old logs, an integer in µs in newer ones; both are returned in seconds.
 * ``sensor_gyro`` / ``sensor_accel`` (instance = ``multi_id``) — ``x, y, z`` at
   ``timestamp_sample`` [µs] (``timestamp`` if absent): the latest filtered sample (a point value).
+* temperature [°C]: ``sensor_gyro`` / ``sensor_accel`` carry ``temperature`` in each row;
+  ``vehicle_imu_status`` has ``temperature_gyro`` / ``temperature_accel`` at ``timestamp``. PX4
+  logs these topics at ~1 Hz by default. ``sensor_combined`` has none: its recording takes, of the
+  same instance, the first usable of ``sensor_gyro.temperature``,
+  ``vehicle_imu_status.temperature_gyro``, ``sensor_accel.temperature``,
+  ``vehicle_imu_status.temperature_accel`` (NaN-only or all-zero channels — SITL — are not
+  usable), interpolated onto the sample times (:func:`allanrs.io.temperature.attach_temperature`).
 
 :func:`read_ulog_imu` gives both series with their own clocks (:class:`UlogImu`);
 :func:`read_ulog` the :class:`ImuRecording` that :func:`allanrs.io.read` returns.
@@ -17,7 +24,7 @@ Topics (PX4 uORB message definitions):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -25,6 +32,7 @@ import numpy as np
 
 from ..exceptions import AllanError
 from .recording import ImuRecording
+from .temperature import attach_temperature, channel_problem
 
 RELATIVE_TIMESTAMP_INVALID = 2**31 - 1
 MAGIC = b"ULog\x01\x12\x35"
@@ -88,10 +96,17 @@ def _open(path: Path, names: list[str]) -> Any:
             raise AllanError(f"{path}: not a readable ULog file ({exc})") from exc
 
 
-def _dataset(ulog: Any, name: str, instance: int, path: Path) -> dict[str, np.ndarray]:
+def _find(ulog: Any, name: str, instance: int) -> dict[str, np.ndarray] | None:
     for d in ulog.data_list:
         if d.name == name and d.multi_id == instance:
             return dict(d.data)
+    return None
+
+
+def _dataset(ulog: Any, name: str, instance: int, path: Path) -> dict[str, np.ndarray]:
+    d = _find(ulog, name, instance)
+    if d is not None:
+        return d
     have = sorted({f"{d.name}:{d.multi_id}" for d in ulog.data_list})
     raise AllanError(
         f"{path}: no topic {name!r} instance {instance} in the log ({name}:{instance} not found; "
@@ -179,6 +194,34 @@ def read_ulog_imu(path: str | Path, topic: Topic = "sensor_combined", instance: 
     )
 
 
+#: Temperature channels for ``sensor_combined``, in order of preference: (topic, field).
+TEMPERATURE_CHANNELS = (
+    ("sensor_gyro", "temperature"),
+    ("vehicle_imu_status", "temperature_gyro"),
+    ("sensor_accel", "temperature"),
+    ("vehicle_imu_status", "temperature_accel"),
+)
+
+
+def _temperature(rec: ImuRecording, ulog: Any, name: str, instance: int) -> ImuRecording:
+    """``rec`` with the temperature channel of ``name:instance`` (see the module docs)."""
+    own = [(name, "temperature")] if name in ("sensor_gyro", "sensor_accel") else TEMPERATURE_CHANNELS
+    first_problem = None
+    for topic, key in own:
+        d = _find(ulog, topic, instance)
+        if d is None or key not in d:
+            continue
+        label = f"{topic}:{instance}.{key}"
+        why = channel_problem(d[key])
+        if why is None:
+            return attach_temperature(rec, _stamp(d)[0] * 1000, d[key], label)
+        first_problem = first_problem or (label, why)
+    if first_problem is None:
+        return rec
+    label, why = first_problem
+    return replace(rec, source={**rec.source, "temperature": {"from": label, "absent": why}})
+
+
 def read_ulog(path: Path, topic: str | None) -> ImuRecording:
     """The :class:`ImuRecording` of one ULog topic (see :func:`allanrs.io.read`).
 
@@ -192,7 +235,8 @@ def read_ulog(path: Path, topic: str | None) -> ImuRecording:
         raise AllanError(
             f"`topic` for ULog must be sensor_combined, sensor_gyro[:i] or sensor_accel[:i], got {topic!r}"
         )
-    d = _dataset(_open(path, [name]), name, instance, path)
+    ulog = _open(path, sorted({name, *(t for t, _ in TEMPERATURE_CHANNELS)}))
+    d = _dataset(ulog, name, instance, path)
     src: dict[str, Any] = {"path": str(path), "format": "ulog", "topic": f"{name}:{instance}"}
     gyro = accel = None
     if name == "sensor_combined":
@@ -211,9 +255,10 @@ def read_ulog(path: Path, topic: str | None) -> ImuRecording:
         gyro, accel = (xyz, None) if name == "sensor_gyro" else (None, xyz)
         src["time_source"] = key
     order = np.argsort(t_us, kind="stable")
-    return ImuRecording(
+    rec = ImuRecording(
         t_ns=t_us[order] * 1000,
         gyro=None if gyro is None else gyro[order],
         accel=None if accel is None else accel[order],
         source=src,
     )
+    return _temperature(rec, ulog, name, instance)

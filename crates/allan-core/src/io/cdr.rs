@@ -1,4 +1,5 @@
-//! ROS 2 `sensor_msgs/msg/Imu` in plain CDR (XCDR1), little or big endian.
+//! ROS 2 `sensor_msgs/msg/Imu` and `sensor_msgs/msg/Temperature` in plain CDR (XCDR1), little
+//! or big endian.
 //!
 //! $$\text{payload} = \underbrace{\texttt{00 0e oo oo}}_{\text{encapsulation}}\;\|\;
 //!   \text{sec}_{i32}\;\text{nsec}_{u32}\;L_{u32}\;\text{frame\_id}[L]\;\text{pad}_{A}\;
@@ -54,12 +55,9 @@ pub fn byte_order(buf: &[u8]) -> Result<bool> {
     }
 }
 
-/// Decode a `sensor_msgs/msg/Imu` CDR payload (encapsulation header included).
-///
-/// # Errors
-/// `Cdr` naming what is wrong (encapsulation, truncation with needed/received sizes,
-/// unterminated `frame_id`, out-of-range `nanosec`, trailing bytes).
-pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
+/// The `std_msgs/Header` at the start of a CDR payload: `(little endian, stamp ns, offset of
+/// the first float64 after it in the body)`; `what` names the message in errors.
+fn header(buf: &[u8], what: &str) -> Result<(bool, i64, usize)> {
     let le = byte_order(buf)?;
     let body = &buf[4..];
     let u32_at = |o: usize| -> Result<u32> {
@@ -68,7 +66,7 @@ pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
             .and_then(|s| s.try_into().ok())
             .ok_or_else(|| {
                 err(format!(
-                    "truncated: {} byte(s), the Imu header needs at least 16",
+                    "truncated: {} byte(s), the {what} header needs at least 16",
                     buf.len()
                 ))
             })?;
@@ -83,7 +81,7 @@ pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
     let len = u32_at(8)? as usize;
     if nsec >= 1_000_000_000 {
         return Err(err(format!(
-            "header.stamp.nanosec = {nsec} is not below 1e9 (not an Imu message?)"
+            "header.stamp.nanosec = {nsec} is not below 1e9 (not an {what} message?)"
         )));
     }
     let str_end = 12usize
@@ -100,23 +98,30 @@ pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
             "frame_id of length {len} is not NUL-terminated (not plain CDR?)"
         )));
     }
-    let a = (str_end + 7) & !7;
-    let end = a + 8 * BODY_DOUBLES;
+    let stamp = i64::from(sec) * 1_000_000_000 + i64::from(nsec);
+    Ok((le, stamp, (str_end + 7) & !7))
+}
+
+/// The `n` float64 from offset `a` of the body, after checking the payload ends there (at
+/// most 7 padding bytes after); `what` names the message in errors.
+fn doubles<const N: usize>(buf: &[u8], le: bool, a: usize, what: &str) -> Result<[f64; N]> {
+    let body = &buf[4..];
+    let end = a + 8 * N;
     if body.len() < end {
         return Err(err(format!(
-            "truncated: an Imu with a {len}-byte frame_id needs {} bytes, got {}",
+            "truncated: this {what} needs {} bytes, got {}",
             end + 4,
             buf.len()
         )));
     }
     if body.len() - end > 7 {
         return Err(err(format!(
-            "{} bytes after the end of the Imu message ({} expected): not a sensor_msgs/msg/Imu layout",
+            "{} bytes after the end of the {what} message ({} expected): not a {what} layout",
             body.len() - end,
             end + 4
         )));
     }
-    let f = |i: usize| {
+    Ok(std::array::from_fn(|i| {
         let mut s = [0u8; 8];
         s.copy_from_slice(&body[a + 8 * i..a + 8 * i + 8]);
         if le {
@@ -124,17 +129,70 @@ pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
         } else {
             f64::from_be_bytes(s)
         }
-    };
+    }))
+}
+
+/// Decode a `sensor_msgs/msg/Imu` CDR payload (encapsulation header included).
+///
+/// # Errors
+/// `Cdr` naming what is wrong (encapsulation, truncation with needed/received sizes,
+/// unterminated `frame_id`, out-of-range `nanosec`, trailing bytes).
+pub fn decode_imu(buf: &[u8]) -> Result<ImuMessage> {
+    let (le, stamp_ns, a) = header(buf, "Imu")?;
+    let d: [f64; BODY_DOUBLES] = doubles(buf, le, a, "sensor_msgs/msg/Imu")?;
     Ok(ImuMessage {
-        stamp_ns: i64::from(sec) * 1_000_000_000 + i64::from(nsec),
-        gyro: [f(13), f(14), f(15)],
-        accel: [f(25), f(26), f(27)],
+        stamp_ns,
+        gyro: [d[13], d[14], d[15]],
+        accel: [d[25], d[26], d[27]],
     })
 }
 
-/// Encode an Imu message as plain CDR (orientation w = 1, covariances 0): the inverse of
-/// [`decode_imu`], for fixtures and round-trip tests.
-pub fn encode_imu(m: &ImuMessage, frame_id: &str, little_endian: bool) -> Vec<u8> {
+/// Schema names accepted as `sensor_msgs/msg/Temperature`.
+pub const TEMPERATURE_SCHEMA_NAMES: [&str; 2] =
+    ["sensor_msgs/msg/Temperature", "sensor_msgs/Temperature"];
+
+/// One decoded `sensor_msgs/msg/Temperature`: header, `float64 temperature` (°C),
+/// `float64 variance` (docs/theory.md §12.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TemperatureMessage {
+    /// `header.stamp` in nanoseconds.
+    pub stamp_ns: i64,
+    /// Temperature, °C.
+    pub temperature: f64,
+    /// Its variance, °C² (0: unknown).
+    pub variance: f64,
+}
+
+/// Decode a `sensor_msgs/msg/Temperature` CDR payload (encapsulation header included): the
+/// header as in [`decode_imu`], then two float64 aligned to 8.
+///
+/// # Errors
+/// `Cdr` as [`decode_imu`].
+pub fn decode_temperature(buf: &[u8]) -> Result<TemperatureMessage> {
+    let (le, stamp_ns, a) = header(buf, "Temperature")?;
+    let [temperature, variance] = doubles(buf, le, a, "sensor_msgs/msg/Temperature")?;
+    Ok(TemperatureMessage {
+        stamp_ns,
+        temperature,
+        variance,
+    })
+}
+
+/// Encode a Temperature message as plain CDR: the inverse of [`decode_temperature`].
+pub fn encode_temperature(m: &TemperatureMessage, frame_id: &str, little_endian: bool) -> Vec<u8> {
+    let mut b = encode_header(m.stamp_ns, frame_id, little_endian);
+    for v in [m.temperature, m.variance] {
+        b.extend(if little_endian {
+            v.to_le_bytes()
+        } else {
+            v.to_be_bytes()
+        });
+    }
+    b
+}
+
+/// Encapsulation, `std_msgs/Header` and the padding to the first float64.
+fn encode_header(stamp_ns: i64, frame_id: &str, little_endian: bool) -> Vec<u8> {
     let mut b: Vec<u8> = vec![0, u8::from(little_endian), 0, 0];
     let put32 = |b: &mut Vec<u8>, v: u32| {
         b.extend(if little_endian {
@@ -143,8 +201,8 @@ pub fn encode_imu(m: &ImuMessage, frame_id: &str, little_endian: bool) -> Vec<u8
             v.to_be_bytes()
         })
     };
-    let sec = m.stamp_ns.div_euclid(1_000_000_000);
-    let nsec = m.stamp_ns.rem_euclid(1_000_000_000);
+    let sec = stamp_ns.div_euclid(1_000_000_000);
+    let nsec = stamp_ns.rem_euclid(1_000_000_000);
     put32(&mut b, sec as i32 as u32);
     put32(&mut b, nsec as u32);
     put32(&mut b, frame_id.len() as u32 + 1);
@@ -153,6 +211,13 @@ pub fn encode_imu(m: &ImuMessage, frame_id: &str, little_endian: bool) -> Vec<u8
     while (b.len() - 4) % 8 != 0 {
         b.push(0);
     }
+    b
+}
+
+/// Encode an Imu message as plain CDR (orientation w = 1, covariances 0): the inverse of
+/// [`decode_imu`], for fixtures and round-trip tests.
+pub fn encode_imu(m: &ImuMessage, frame_id: &str, little_endian: bool) -> Vec<u8> {
+    let mut b = encode_header(m.stamp_ns, frame_id, little_endian);
     let mut d = [0.0f64; BODY_DOUBLES];
     d[3] = 1.0;
     d[13..16].copy_from_slice(&m.gyro);
@@ -242,6 +307,41 @@ mod tests {
         let mut ns = good;
         ns[8..12].copy_from_slice(&1_000_000_000u32.to_le_bytes());
         assert!(decode_imu(&ns).unwrap_err().to_string().contains("nanosec"));
+    }
+
+    /// Independent fixture: `sensor_msgs/msg/Temperature` with frame_id "imu" at 42.5 °C,
+    /// variance 0.01, built byte by byte (docs/theory.md §12.3).
+    #[test]
+    fn handmade_temperature_both_byte_orders() {
+        let mut b = vec![0u8, 1, 0, 0];
+        b.extend(12i32.to_le_bytes());
+        b.extend(250_000_000u32.to_le_bytes());
+        b.extend(4u32.to_le_bytes());
+        b.extend(b"imu\0");
+        // 12 + 4 = 16: already aligned to 8
+        b.extend(42.5f64.to_le_bytes());
+        b.extend(0.01f64.to_le_bytes());
+        assert_eq!(b.len(), 36);
+        let m = decode_temperature(&b).unwrap();
+        assert_eq!(
+            m,
+            TemperatureMessage {
+                stamp_ns: 12_250_000_000,
+                temperature: 42.5,
+                variance: 0.01
+            }
+        );
+        assert_eq!(encode_temperature(&m, "imu", true), b);
+        let be = encode_temperature(&m, "imu_link", false);
+        assert_eq!(decode_temperature(&be).unwrap(), m);
+        // an Imu payload is no Temperature (trailing bytes), a short one is truncated
+        let imu = handmade_le();
+        let e = decode_temperature(&imu).unwrap_err().to_string();
+        assert!(e.contains("bytes after the end"), "{e}");
+        let e = decode_temperature(&b[..30]).unwrap_err().to_string();
+        assert!(e.contains("truncated"), "{e}");
+        let e = decode_imu(&b).unwrap_err().to_string();
+        assert!(e.contains("truncated"), "{e}");
     }
 
     proptest! {

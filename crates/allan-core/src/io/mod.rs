@@ -7,6 +7,7 @@
 //! * [`cdr`] — ROS 2 `sensor_msgs/msg/Imu` CDR decoder (docs/theory.md §12.2);
 //! * [`mcap`] — catalog, topic selection, parallel chunk decoding (docs/theory.md §12.1);
 //! * [`stamps`] — constant-memory statistics of the sample times;
+//! * [`channel`] — a slow channel (temperature) interpolated onto the sample times;
 //! * [`crate::timing::repair`] — timing check and repair (resampling, gap segments) as a
 //!   [`ChunkStage`];
 //! * [`stream_mcap_oadev`] — the whole pass for the CLI: bounded memory (see [`crate::adev::stream`]).
@@ -18,6 +19,7 @@
 //! ([`ChunkStage::segment_starts`]) and at which rate its rows are ([`ChunkStage::output_rate_hz`]).
 
 pub mod cdr;
+pub mod channel;
 pub mod mcap;
 pub mod stamps;
 

@@ -108,9 +108,25 @@ impl Lag1 {
     }
 }
 
+/// The scales a pass measures against, fixed before it starts.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Scales {
+    /// Median positive interval (gap and burst thresholds, gap-corrected index).
+    pub(super) median: f64,
+    /// Mean regular interval (the grid of the long intervals).
+    pub(super) grid: f64,
+    /// A mean-period estimate, `duration / (n − 1)` (the plain-index line is fitted to the small
+    /// deviation from it, so its residual keeps full precision).
+    pub(super) period: f64,
+}
+
 /// Streaming state of the main pass (one chunk of intervals).
 pub(super) struct Pass {
     median: f64,
+    /// Grid the long intervals are measured against (mean regular interval of the sample).
+    grid: f64,
+    /// Reference slope of the plain-index line (its fit is of the small `t_i − i·period`).
+    period: f64,
     gap_thr: f64,
     burst_thr: f64,
     dt_min: f64,
@@ -130,7 +146,7 @@ pub(super) struct Pass {
     /// Plain index of the last stamp (exact in every chunk).
     pub(super) i: f64,
     n_gaps: usize,
-    /// `Σ |Δ/median − round(Δ/median)|` over the gaps.
+    /// `Σ |Δ/grid − round(Δ/grid)|` over the gaps.
     offgrid: f64,
     longest_gap: f64,
     missing_time: f64,
@@ -143,9 +159,16 @@ pub(super) struct Pass {
 }
 
 impl Pass {
-    pub(super) fn new(median: f64, opts: &CheckOptions) -> Self {
+    pub(super) fn new(s: Scales, opts: &CheckOptions) -> Self {
+        let Scales {
+            median,
+            grid,
+            period,
+        } = s;
         Self {
             median,
+            grid,
+            period,
             gap_thr: opts.gap_factor * median,
             burst_thr: opts.burst_factor * median,
             dt_min: f64::INFINITY,
@@ -193,7 +216,7 @@ impl Pass {
     pub(super) fn add(&mut self, dt: f64, t_rel: f64) {
         self.dt_max = self.dt_max.max(dt);
         self.i += 1.0;
-        self.plain.add(self.i, t_rel - self.i * self.median);
+        self.plain.add(self.i, t_rel - self.i * self.period);
         self.bursts.add(dt > 0.0 && dt < self.burst_thr);
         if dt < 0.0 {
             self.n_ooo += 1;
@@ -234,10 +257,9 @@ impl Pass {
     /// A gap interval: it advances the index by `round(Δ/median) ≥ 1` steps.
     #[inline(never)]
     fn add_gap(&mut self, dt: f64, t_rel: f64) {
-        let q = dt / self.median;
-        let nearest = q.round_ties_even();
-        let steps = nearest.max(1.0);
-        self.offgrid += (q - nearest).abs();
+        let steps = (dt / self.median).round_ties_even().max(1.0);
+        let q = dt / self.grid;
+        self.offgrid += (q - q.round_ties_even()).abs();
         self.k += steps;
         self.fit.add(self.k, t_rel - self.k * self.median);
         self.n_gaps += 1;
@@ -298,7 +320,7 @@ impl Pass {
         // Σ over gaps of (Δ − median) is the missing time
         let long_mean = self.missing_time / n_long + median;
         let offgrid = self.offgrid / n_long;
-        let mean_period = median + plain.slope();
+        let mean_period = self.period + plain.slope();
         let is = self.n_dup == 0
             && self.n_ooo == 0
             && self.n_gaps >= BUFFERED_MIN_WAITS
@@ -317,7 +339,7 @@ impl Pass {
         opts: &CheckOptions,
     ) -> TimingReport {
         let (plain, long_mean, offgrid, buffered) = self.buffered();
-        let mean_period = self.median + plain.slope();
+        let mean_period = self.period + plain.slope();
         let fit = self.fit.finish();
         let nominal_dt = opts.nominal_fs.map_or(f64::NAN, |fs| 1.0 / fs);
         let regular = self.regular();
@@ -384,6 +406,7 @@ impl Pass {
             dt_quantiles_s: quantiles,
             quantiles_exact: exact,
             gap_threshold_s: self.gap_thr,
+            dt_grid_s: self.grid,
             long_dt_mean_s: long_mean,
             long_dt_offgrid: offgrid,
             n_waits: if buffered { self.n_gaps } else { 0 },

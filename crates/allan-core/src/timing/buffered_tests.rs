@@ -167,6 +167,18 @@ fn lost_samples_jitter_and_noise_are_not_buffered_stamps() {
     // the same with ±5 % stamp noise: still whole periods to within the noise
     let t = kept(30_000, 0.1, 21, |k, _| k % 10 < 3);
     not_buffered(&t, "3 of 10, noisy");
+    // the same with independent ±8 % intervals (the waits spread by √8 of that)
+    let mut lcg = Lcg::new(25);
+    let mut t = Vec::new();
+    let mut at = 0.0;
+    for k in 0..30_000 {
+        at += 0.01 * (1.0 + 0.16 * lcg.centred());
+        if k % 10 < 3 {
+            t.push(at);
+        }
+    }
+    let r = not_buffered(&t, "3 of 10, jittered");
+    assert!(r.long_dt_offgrid > 0.05 && r.long_dt_offgrid < 0.15);
     // one long dropout in a clean clock; noisy stamps; independent ±8 % intervals
     let t = kept(20_000, 0.0, 22, |k, _| !(5_000..9_000).contains(&k));
     not_buffered(&t, "dropout");

@@ -10,7 +10,7 @@
 //!
 //! from all positive intervals up to [`QUANTILE_SAMPLE`], from a uniform-stride subsample above.
 
-use super::accumulators::Pass;
+use super::accumulators::{Pass, Scales};
 use super::{CheckOptions, QUANTILE_LEVELS, QUANTILE_SAMPLE, Stamp, TimingReport};
 use crate::error::{AllanError, Result};
 
@@ -31,7 +31,12 @@ pub fn check<S: Stamp>(t: &[S], opts: &CheckOptions) -> Result<TimingReport> {
         validate_stamps(t)?;
         return Err(no_increase(t, scale));
     };
-    let pass = main_pass(t, median, opts);
+    let scales = Scales {
+        median,
+        grid: regular_mean(&sample, opts.gap_factor * median),
+        period: t[t.len() - 1].seconds_since(t[0], scale) / (t.len() - 1) as f64,
+    };
+    let pass = main_pass(t, scales, opts);
     if !pass.finite {
         // the pass saw a NaN/inf stamp: report it exactly as the upfront check would
         validate_stamps(t)?;
@@ -42,6 +47,16 @@ pub fn check<S: Stamp>(t: &[S], opts: &CheckOptions) -> Result<TimingReport> {
         .map(|&q| quantile(&sample, q).unwrap_or(f64::NAN))
         .collect();
     Ok(pass.finish(t.len(), duration, quantiles, exact, opts))
+}
+
+/// Mean of the regular intervals `0 < Δ ≤ gap threshold` of the quantile sample: the grid the
+/// long intervals are measured against (docs/theory.md §5.4); NaN without any.
+fn regular_mean(sample: &[f64], gap_thr: f64) -> f64 {
+    let (n, sum) = sample
+        .iter()
+        .filter(|&&d| d <= gap_thr)
+        .fold((0usize, 0.0), |(n, s), &d| (n + 1, s + d));
+    sum / n as f64
 }
 
 fn validate_options(opts: &CheckOptions) -> Result<()> {
@@ -195,7 +210,7 @@ const MIN_CHUNK: usize = 1 << 18;
 /// burst starts across a boundary count once; its gap-corrected index starts at the estimate
 /// $\operatorname{round}((t_{lo} - t_0)/\tilde\Delta)$ and the merge shifts its line fit by
 /// the true offset (centred co-moments do not change under a shift).
-fn main_pass<S: Stamp>(t: &[S], median: f64, opts: &CheckOptions) -> Pass {
+fn main_pass<S: Stamp>(t: &[S], scales: Scales, opts: &CheckOptions) -> Pass {
     use rayon::prelude::*;
     let n_dt = t.len() - 1;
     let chunks = (4 * rayon::current_num_threads())
@@ -204,10 +219,10 @@ fn main_pass<S: Stamp>(t: &[S], median: f64, opts: &CheckOptions) -> Pass {
     let size = n_dt.div_ceil(chunks);
     let parts: Vec<Pass> = (0..chunks)
         .into_par_iter()
-        .map(|c| chunk_pass(t, c * size, ((c + 1) * size).min(n_dt), median, opts))
+        .map(|c| chunk_pass(t, c * size, ((c + 1) * size).min(n_dt), scales, opts))
         .collect();
     let mut it = parts.into_iter();
-    let mut pass = it.next().unwrap_or_else(|| Pass::new(median, opts));
+    let mut pass = it.next().unwrap_or_else(|| Pass::new(scales, opts));
     for p in it {
         pass.absorb(p);
     }
@@ -216,9 +231,9 @@ fn main_pass<S: Stamp>(t: &[S], median: f64, opts: &CheckOptions) -> Pass {
 }
 
 /// Intervals `lo..hi` (`dt_i = t[i+1] − t[i]`).
-fn chunk_pass<S: Stamp>(t: &[S], lo: usize, hi: usize, median: f64, opts: &CheckOptions) -> Pass {
+fn chunk_pass<S: Stamp>(t: &[S], lo: usize, hi: usize, s: Scales, opts: &CheckOptions) -> Pass {
     let scale = opts.unit.scale();
-    let mut pass = Pass::new(median, opts);
+    let mut pass = Pass::new(s, opts);
     if lo == 0 {
         pass.fit.add(0.0, 0.0);
         pass.plain.add(0.0, 0.0);
@@ -226,7 +241,7 @@ fn chunk_pass<S: Stamp>(t: &[S], lo: usize, hi: usize, median: f64, opts: &Check
     } else {
         pass.i = lo as f64;
         pass.start_after(t[lo].seconds_since(t[lo - 1], scale));
-        pass.k = (t[lo].seconds_since(t[0], scale) / median).round_ties_even();
+        pass.k = (t[lo].seconds_since(t[0], scale) / s.median).round_ties_even();
         pass.k0 = pass.k;
     }
     let mut finite = pass.finite;

@@ -27,8 +27,9 @@
 //! transfer time and "gaps" that are the waits between reads. With the plain-index line
 //! $t_i = a + i\,\hat P$ (every stamp one sample, no gap correction), its residual RMS
 //! $s_P$, and over the $L$ intervals above the gap threshold their mean $\bar W$ and mean
-//! distance from the $\tilde\Delta$ grid $\phi = \overline{|\Delta/\tilde\Delta -
-//! \operatorname{round}(\Delta/\tilde\Delta)|}$, the record is *buffered stamps* when
+//! distance from the grid of the mean regular interval $\bar d$,
+//! $\phi = \overline{|\Delta/\bar d - \operatorname{round}(\Delta/\bar d)|}$, the record is
+//! *buffered stamps* when
 //! $\tilde\Delta \le$ [`BUFFERED_MEDIAN_RATIO`]$\,\hat P$ (most intervals far shorter than
 //! the mean period), $L \ge$ [`BUFFERED_MIN_WAITS`], $s_P \le$
 //! [`BUFFERED_RMS_PER_WAIT`]$\,\bar W$ (no long-term phase drift: lost samples would
@@ -72,7 +73,7 @@ pub const UNIFORM_REL_JITTER: f64 = 1e-3;
 pub const TIMESTAMP_NOISE_R1: f64 = -0.25;
 
 /// Buffered stamps: the median interval is at most this fraction of the mean period.
-pub const BUFFERED_MEDIAN_RATIO: f64 = 0.4;
+pub const BUFFERED_MEDIAN_RATIO: f64 = 0.7;
 
 /// Buffered stamps: fewest waits (intervals above the gap threshold, one per buffer read).
 pub const BUFFERED_MIN_WAITS: usize = 20;
@@ -81,7 +82,7 @@ pub const BUFFERED_MIN_WAITS: usize = 20;
 pub const BUFFERED_RMS_PER_WAIT: f64 = 0.5;
 
 /// Buffered stamps: smallest mean distance of the waits from whole multiples of the median.
-pub const BUFFERED_OFFGRID: f64 = 0.1;
+pub const BUFFERED_OFFGRID: f64 = 0.15;
 
 /// A timestamp type: `f64` (any unit) or `i64` integer counts (ns, µs, ...).
 pub trait Stamp: Copy + Send + Sync + PartialOrd {
@@ -274,10 +275,13 @@ pub struct TimingReport {
     pub quantiles_exact: bool,
     /// Gap threshold, s.
     pub gap_threshold_s: f64,
+    /// Mean of the regular intervals of the quantile sample (all of them up to
+    /// [`QUANTILE_SAMPLE`]), s: the grid of `long_dt_offgrid`.
+    pub dt_grid_s: f64,
     /// Mean of the intervals above the gap threshold (gaps or waits), s; NaN without any.
     pub long_dt_mean_s: f64,
-    /// Mean `|Δ/median − round(Δ/median)|` over those intervals (0 for lost samples of a
-    /// hardware clock, about 1/4 for waits unrelated to the median); NaN without any.
+    /// Mean `|Δ/dt_grid − round(Δ/dt_grid)|` over those intervals (about 0 for lost samples of
+    /// a hardware clock, about 1/4 for waits unrelated to the grid); NaN without any.
     pub long_dt_offgrid: f64,
     /// Waits between buffer reads (the intervals above the gap threshold of buffered stamps; 0
     /// in the other classes).

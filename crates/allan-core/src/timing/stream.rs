@@ -1,11 +1,12 @@
 //! [`StreamCheck`]: the timing check over a stream of stamps in constant memory.
 //!
 //! The median interval $\tilde\Delta$ (gap threshold $g\tilde\Delta$, gap-corrected index
-//! $k_i$ of the clock line) and the quantiles come from a head of the record; every interval
+//! $k_i$ of the clock line), the grid of the long intervals (`dt_grid_s`) and the quantiles come
+//! from a head of the record; every interval
 //! $\Delta_i = t_{i+1} - t_i$ of the whole stream then goes through the pass of
 //! [`check()`].
 
-use super::accumulators::Pass;
+use super::accumulators::{Pass, Scales};
 use super::{CheckOptions, Stamp, TimingReport};
 
 #[cfg(doc)]
@@ -29,7 +30,14 @@ impl<S: Stamp> StreamCheck<S> {
     /// A pass using the median and quantiles of `head` (the check of the first stamps).
     pub fn from_head(head: &TimingReport, opts: &CheckOptions) -> Self {
         Self {
-            pass: Pass::new(head.median_dt_s, opts),
+            pass: Pass::new(
+                Scales {
+                    median: head.median_dt_s,
+                    grid: head.dt_grid_s,
+                    period: head.duration_s / head.n_samples.saturating_sub(1) as f64,
+                },
+                opts,
+            ),
             opts: *opts,
             quantiles: head.dt_quantiles_s.clone(),
             exact: head.quantiles_exact,

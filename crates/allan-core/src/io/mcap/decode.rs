@@ -17,14 +17,17 @@ use super::{Block, Catalog, Control, ImuBatch, TimeSource, catalog, message_coun
 use crate::error::{AllanError, Result};
 use crate::io::cdr;
 
-fn decode_block(
+/// Every message of channels `ids` in `block`, decoded by `decode` (header stamp and value)
+/// and timed by `time`, handed to `push` in file order.
+pub(super) fn for_each_message<T>(
     src: &Src,
     block: &Block,
     ids: &BTreeSet<u16>,
     time: TimeSource,
     topic: &str,
-) -> Result<ImuBatch> {
-    let mut out = ImuBatch::default();
+    decode: impl Fn(&[u8]) -> Result<(i64, T)>,
+    push: &mut dyn FnMut(i64, T),
+) -> Result<()> {
     guarded(src, block, || {
         for_each_record(src, block, &mut |rec| {
             if let Rec::Msg {
@@ -35,26 +38,43 @@ fn decode_block(
             } = rec
                 && ids.contains(&channel_id)
             {
-                let m = cdr::decode_imu(data).map_err(|e| {
+                let (stamp, value) = decode(data).map_err(|e| {
                     src.fmt(format!(
                         "message {sequence} (log time {log_time} ns) on {topic}: {e}"
                     ))
                 })?;
                 let t = match time {
-                    TimeSource::Header => m.stamp_ns,
+                    TimeSource::Header => stamp,
                     TimeSource::Log => i64::try_from(log_time).map_err(|_| {
                         src.fmt(format!(
                             "log time {log_time} ns does not fit a signed 64-bit integer"
                         ))
                     })?,
                 };
-                out.t_ns.push(t);
-                out.rows.push([
-                    m.gyro[0], m.gyro[1], m.gyro[2], m.accel[0], m.accel[1], m.accel[2],
-                ]);
+                push(t, value);
             }
             Ok(())
         })
+    })
+}
+
+fn decode_block(
+    src: &Src,
+    block: &Block,
+    ids: &BTreeSet<u16>,
+    time: TimeSource,
+    topic: &str,
+) -> Result<ImuBatch> {
+    let mut out = ImuBatch::default();
+    let decode = |data: &[u8]| {
+        let m = cdr::decode_imu(data)?;
+        let [gx, gy, gz] = m.gyro;
+        let [ax, ay, az] = m.accel;
+        Ok((m.stamp_ns, [gx, gy, gz, ax, ay, az]))
+    };
+    for_each_message(src, block, ids, time, topic, decode, &mut |t, row| {
+        out.t_ns.push(t);
+        out.rows.push(row);
     })?;
     Ok(out)
 }

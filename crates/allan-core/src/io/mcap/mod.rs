@@ -23,21 +23,24 @@
 //! Files: the catalog and reader types here; `file` (positioned reads, record framing and
 //! validation, chunk decompression, the records of a block); `catalog` ([`catalog`] from the
 //! summary or a linear scan, topic selection); `decode` (parallel decoding in file order:
-//! [`stream_imu`], [`read_imu`], [`fuzz_read`]).
+//! [`stream_imu`], [`read_imu`], [`fuzz_read`]); `temperature` (the `sensor_msgs/msg/Temperature`
+//! topic of an IMU: [`select_temperature`], [`read_temperature`]).
 
 mod catalog;
 mod decode;
 mod file;
+mod temperature;
 #[cfg(test)]
 mod tests;
 
 pub use catalog::{catalog, message_count, select_imu};
 pub use decode::{fuzz_read, read_imu, stream_imu};
+pub use temperature::{TemperatureSeries, read_temperature, select_temperature};
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::atomic::{AtomicBool, AtomicU64};
 
-use super::cdr::IMU_SCHEMA_NAMES;
+use super::cdr::{IMU_SCHEMA_NAMES, TEMPERATURE_SCHEMA_NAMES};
 
 /// MCAP magic bytes.
 pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
@@ -77,6 +80,12 @@ impl ChannelInfo {
     /// True for `sensor_msgs/msg/Imu` in CDR.
     pub fn is_imu(&self) -> bool {
         IMU_SCHEMA_NAMES.contains(&self.schema_name.as_str()) && self.message_encoding == "cdr"
+    }
+
+    /// True for `sensor_msgs/msg/Temperature` in CDR.
+    pub fn is_temperature(&self) -> bool {
+        TEMPERATURE_SCHEMA_NAMES.contains(&self.schema_name.as_str())
+            && self.message_encoding == "cdr"
     }
 }
 
