@@ -7,6 +7,7 @@ import numpy.typing as npt
 __all__ = [
     "AllanError",
     "__version__",
+    "channel_onto_samples",
     "check_timing",
     "chi2_quantile",
     "corner_frequency",
@@ -18,6 +19,7 @@ __all__ = [
     "mcap_catalog",
     "mcap_read",
     "mcap_stream_oadev",
+    "mcap_temperature",
     "model_avar",
     "model_lines",
     "model_psd",
@@ -84,6 +86,20 @@ class WelchOut(TypedDict):
     window: str
     enbw_hz: float
     confidence: float
+@type_check_only
+class OnSamplesOut(TypedDict):
+    values: _F64
+    n_before: int
+    n_after: int
+    n_skipped: int
+    n_used: int
+
+@type_check_only
+class TemperatureOut(TypedDict):
+    topic: str | None
+    t_ns: NotRequired[npt.NDArray[np.int64]]
+    celsius: NotRequired[_F64]
+    problem: NotRequired[str]
 
 @type_check_only
 class TimingReportOut(TypedDict):
@@ -95,6 +111,8 @@ class TimingReportOut(TypedDict):
     fit_rate_hz: float
     clock_drift_ppm: float
     fit_residual_rms_s: float
+    mean_rate_hz: float
+    mean_rate_residual_rms_s: float
     dt_mean_s: float
     dt_std_s: float
     rel_jitter: float
@@ -105,6 +123,10 @@ class TimingReportOut(TypedDict):
     dt_quantiles_s: list[float]
     quantiles_exact: bool
     gap_threshold_s: float
+    dt_grid_s: float
+    long_dt_mean_s: float
+    long_dt_offgrid: float
+    n_waits: int
     n_gaps: int
     longest_gap_s: float
     missing_time_s: float
@@ -471,6 +493,10 @@ def resample(
     duplicates: str,
     out_of_order: str,
 ) -> ResampleOut: ...
+def mcap_temperature(path: str, *, imu_topic: str, time: str) -> TemperatureOut | None: ...
+def channel_onto_samples(
+    stamps_ns: npt.NDArray[np.int64], values: _F64, t_ns: npt.NDArray[np.int64]
+) -> OnSamplesOut: ...
 def mcap_catalog(path: str) -> CatalogOut: ...
 @overload
 def mcap_read(
