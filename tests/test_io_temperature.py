@@ -16,7 +16,7 @@ import pytest
 
 import allanrs as ar
 import mcap_fixtures as mf
-from test_stream_repair import run
+from conftest import cli_run
 
 T0 = 1_700_000_000_000_000_000
 
@@ -179,20 +179,20 @@ def test_cli_read_summary_shows_the_temperature(tmp_path: Path, capsys) -> None:
     t, rows, s, v = imu_and_temps(8000)
     p = mf.write_with_temperature(tmp_path / "t.mcap", {"/imu/data": (t, rows)}, {"/imu/temperature": (s, v)})
     for extra in ([], ["--in-memory"]):
-        rc, out, err = run(
+        rc, out, err = cli_run(
             capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave", *extra
         )
         assert rc == 0, err
         line = next(x for x in out.splitlines() if x.startswith("temperature:"))
         assert line.startswith("temperature: 31.2–44.8 °C from /imu/temperature (19 readings at 1 Hz"), line
     assert "4399 samples outside its span left NaN" in line  # in memory: the count is known
-    rc, out, err = run(capsys, "info", str(tmp_path / "t.mcap"))
+    rc, out, err = cli_run(capsys, "info", str(tmp_path / "t.mcap"))
     assert rc == 0, err
 
 
 def test_cli_ulog_summary_line(shared, tmp_path: Path, capsys) -> None:
     p = shared / "data" / "pyulog/sample_log_small.ulg"
-    rc, out, err = run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave")
+    rc, out, err = cli_run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave")
     assert rc == 0, err
     line = next(x for x in out.splitlines() if x.startswith("temperature:"))
     print(line)

@@ -20,7 +20,7 @@ import allanrs as ar
 import mcap_fixtures as mf
 from allanrs.examples import px4_like_timing
 from allanrs.io.ulog import read_ulog_imu
-from test_stream_repair import run
+from conftest import cli_run
 
 FS = 99.3
 T0_NS = 1_700_000_000_000_000_000
@@ -131,7 +131,7 @@ def test_cli_timing_line_names_the_class_rate_and_drift(burst, capsys, tmp_path:
     t_ns = T0_NS + np.rint(t * 1e9).astype(np.int64)
     p = tmp_path / "fifo.npz"
     np.savez(p, t_ns=t_ns, gyro=x[:, :3], accel=x[:, 3:])
-    rc, out, err = run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave")
+    rc, out, err = cli_run(capsys, "analyze", str(p), "--out", str(tmp_path), "-q", "--taus", "octave")
     assert rc == 0, err
     line = next(x for x in out.splitlines() if x.startswith("timing:"))
     print(line)
