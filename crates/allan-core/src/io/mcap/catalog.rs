@@ -445,12 +445,7 @@ pub fn select_imu(cat: &Catalog, topic: Option<&str>) -> Result<(String, BTreeSe
         }
         return Ok((t.to_string(), ids));
     }
-    let topics: BTreeSet<&str> = cat
-        .channels
-        .iter()
-        .filter(|c| c.is_imu())
-        .map(|c| c.topic.as_str())
-        .collect();
+    let topics = cat.topics_where(ChannelInfo::is_imu);
     match topics.len() {
         0 => Err(no(format!(
             "no sensor_msgs/msg/Imu (CDR) topic in the file; {}",
@@ -458,12 +453,7 @@ pub fn select_imu(cat: &Catalog, topic: Option<&str>) -> Result<(String, BTreeSe
         ))),
         1 => {
             let t = topics.into_iter().next().unwrap_or_default().to_string();
-            let ids = cat
-                .channels
-                .iter()
-                .filter(|c| c.is_imu() && c.topic == t)
-                .map(|c| c.id)
-                .collect();
+            let ids = cat.ids_where(&t, ChannelInfo::is_imu);
             Ok((t, ids))
         }
         _ => Err(AllanError::InvalidParameter {

@@ -144,6 +144,26 @@ pub struct Catalog {
     blocks: Vec<Block>,
 }
 
+impl Catalog {
+    /// The topics of the channels `kind` accepts (e.g. [`ChannelInfo::is_imu`]), sorted.
+    pub fn topics_where(&self, kind: impl Fn(&ChannelInfo) -> bool) -> BTreeSet<&str> {
+        self.channels
+            .iter()
+            .filter(|c| kind(c))
+            .map(|c| c.topic.as_str())
+            .collect()
+    }
+
+    /// The ids of the channels on `topic` that `kind` accepts.
+    pub fn ids_where(&self, topic: &str, kind: impl Fn(&ChannelInfo) -> bool) -> BTreeSet<u16> {
+        self.channels
+            .iter()
+            .filter(|c| kind(c) && c.topic == topic)
+            .map(|c| c.id)
+            .collect()
+    }
+}
+
 /// Progress and cancellation shared with a caller on another thread.
 #[derive(Debug, Default)]
 pub struct Control {

@@ -11,7 +11,7 @@ use std::collections::BTreeSet;
 use rayon::prelude::*;
 
 use super::file::open;
-use super::{Catalog, Control, TimeSource};
+use super::{Catalog, ChannelInfo, Control, TimeSource};
 use crate::error::Result;
 use crate::io::cdr;
 
@@ -41,12 +41,7 @@ pub fn select_temperature(
     cat: &Catalog,
     imu_topic: &str,
 ) -> std::result::Result<Option<(String, BTreeSet<u16>)>, String> {
-    let topics: BTreeSet<&str> = cat
-        .channels
-        .iter()
-        .filter(|c| c.is_temperature())
-        .map(|c| c.topic.as_str())
-        .collect();
+    let topics = cat.topics_where(ChannelInfo::is_temperature);
     if topics.is_empty() {
         return Ok(None);
     }
@@ -67,13 +62,10 @@ pub fn select_temperature(
             ));
         }
     };
-    let ids = cat
-        .channels
-        .iter()
-        .filter(|c| c.is_temperature() && c.topic == pick)
-        .map(|c| c.id)
-        .collect();
-    Ok(Some((pick.to_string(), ids)))
+    Ok(Some((
+        pick.to_string(),
+        cat.ids_where(pick, ChannelInfo::is_temperature),
+    )))
 }
 
 /// All readings of the Temperature channels `ids`, sorted by time (stable).
