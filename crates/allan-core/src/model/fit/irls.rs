@@ -9,11 +9,15 @@
 //! outer search of f0 / Tc runs a few hundred solves per fit.
 
 use super::Points;
-use super::nnls::{NnlsWork, weighted_design};
+use super::nnls::{GramNnls, NnlsWork, weighted_design};
 use crate::model::terms::TermKind;
 
 /// IRLS iterations at most (at least one is needed: the last model is that of the last solve).
 const MAX_IRLS: usize = 30;
+
+/// `alpha` of a nonlinear term not computed yet: its local α (three shape evaluations and two
+/// logarithms) is needed only where the term dominates the model, and is computed there once.
+const ALPHA_UNSET: i32 = i32::MIN;
 
 /// One IRLS solve at fixed nonlinear parameters.
 pub(super) struct Solution {
@@ -36,69 +40,129 @@ pub(super) fn shapes(pts: &Points, kinds: &[TermKind], theta: &[f64], out: &mut 
 pub(super) struct IrlsWork {
     /// `φ_ij`, row-major.
     phi: Vec<f64>,
-    /// Local α of every term at every point (row-major, for [`edf_at`]); empty when the record
+    /// Local α of every term at every point (row-major); empty when the record
     /// length is unknown (the EDF then does not depend on it).
     alpha: Vec<i32>,
     var_basis: Vec<f64>,
     weights: Vec<f64>,
     model: Vec<f64>,
+    /// EDF of each point from the last model's dominating term (when the record length is known).
+    edf: Vec<f64>,
     coef: Vec<f64>,
     design: Vec<f64>,
     rhs: Vec<f64>,
     norms: Vec<f64>,
     nnls: NnlsWork,
-}
-
-/// EDF of point `i` (shapes `phi`, local α `alpha`, both of that point): that of the term
-/// dominating the model there (white before there is a model), or `τ_0/τ_i` when the record
-/// length is unknown.
-pub(super) fn edf_at(
-    pts: &Points,
-    alpha: &[i32],
-    phi: &[f64],
-    coef: Option<&[f64]>,
-    i: usize,
-) -> f64 {
-    if pts.edf_basis.is_none() {
-        return pts.tau[0] / pts.tau[i];
-    }
-    let a = match coef {
-        None => 0,
-        Some(c) => {
-            let j = (0..phi.len())
-                .max_by(|&a, &b| (c[a] * phi[a]).total_cmp(&(c[b] * phi[b])))
-                .unwrap_or(0);
-            if c[j] * phi[j] > 0.0 { alpha[j] } else { 0 }
-        }
-    };
-    pts.edf_table[i][(a.clamp(-2, 2) + 2) as usize]
+    gram: GramNnls,
+    /// The terms `phi` and `alpha` hold, and the first τ of their points (see `set_shapes`).
+    phi_kinds: Vec<TermKind>,
+    phi_tau0: Option<f64>,
 }
 
 impl IrlsWork {
-    /// `w_i = d_i ν_i / (2 v_i²)` at every point, `ν_i` from the model `coef` (or white).
-    fn set_weights(&mut self, pts: &Points, p: usize, coef: Option<&[f64]>) {
+    /// `φ_ij` and the local α of every term at every point. The linear terms' columns do not
+    /// depend on θ: when the last solve had the same terms on the same points they are kept and
+    /// only the nonlinear terms' columns are recomputed (the same values).
+    fn set_shapes(&mut self, pts: &Points, kinds: &[TermKind], theta: &[f64]) {
+        let (n, p) = (pts.tau.len(), kinds.len());
+        let known = pts.edf_basis.is_some();
+        let alpha_len = if known { n * p } else { 0 };
+        let same = self.phi_kinds == kinds
+            && self.phi.len() == n * p
+            && self.alpha.len() == alpha_len
+            && self.phi_tau0 == pts.tau.first().copied();
+        if !same {
+            shapes(pts, kinds, theta, &mut self.phi);
+            self.alpha.clear();
+            if known {
+                for &t in &pts.tau {
+                    self.alpha.extend(kinds.iter().zip(theta).map(|(k, &th)| {
+                        if k.is_nonlinear() {
+                            ALPHA_UNSET
+                        } else {
+                            k.local_alpha(t, th)
+                        }
+                    }));
+                }
+            }
+            self.phi_kinds.clear();
+            self.phi_kinds.extend_from_slice(kinds);
+            self.phi_tau0 = pts.tau.first().copied();
+            return;
+        }
+        for (j, (k, &th)) in kinds.iter().zip(theta).enumerate() {
+            if !k.is_nonlinear() {
+                continue;
+            }
+            for (i, &t) in pts.tau.iter().enumerate() {
+                self.phi[i * p + j] = k.shape(t, th);
+                if known {
+                    self.alpha[i * p + j] = ALPHA_UNSET;
+                }
+            }
+        }
+    }
+
+    /// `w_i = d_i ν_i / (2 v_i²)` at every point, `ν_i` that of the term dominating the last
+    /// model ([`Self::update_model`]), or white's before there is one (`first`).
+    fn set_weights(&mut self, pts: &Points, first: bool) {
         let known = pts.edf_basis.is_some();
         for i in 0..pts.tau.len() {
-            let alpha = if known {
-                &self.alpha[i * p..(i + 1) * p]
+            let edf = if !known {
+                pts.tau[0] / pts.tau[i]
+            } else if first {
+                pts.edf_table[i][2]
             } else {
-                &[][..]
+                self.edf[i]
             };
-            let edf = edf_at(pts, alpha, &self.phi[i * p..(i + 1) * p], coef, i);
             let v = self.var_basis[i];
             self.weights[i] = pts.density[i] * edf / (2.0 * v * v);
         }
     }
 
-    /// `Σ_j φ_ij c_j` at every point into `model`.
-    fn set_model(&mut self, p: usize) {
-        let c = &self.coef;
+    /// One pass over the points after a solve: the model `Σ_j φ_ij c_j` into `model`, the EDF of
+    /// the term dominating it at each point into `edf` (as `reference::edf_at`), the largest relative
+    /// change of the model against `var_basis`, and the model as the next `var_basis` (the
+    /// measured value where the model is 0, e.g. a sinusoid notch alone). Returns the change.
+    fn update_model(&mut self, pts: &Points, kinds: &[TermKind], theta: &[f64]) -> f64 {
+        let p = kinds.len();
+        let known = pts.edf_basis.is_some();
         self.model.clear();
-        self.model.extend(
-            self.phi
-                .chunks_exact(p)
-                .map(|row| row.iter().zip(c).map(|(p, c)| p * c).sum::<f64>()),
-        );
+        self.edf.clear();
+        let mut change = 0.0f64;
+        for (i, row) in self.phi.chunks_exact(p).enumerate() {
+            // `Iterator::sum`'s order (from −0.0); the last of equal maxima, as `Iterator::max_by`.
+            let (mut m, mut j, mut best) = (-0.0f64, 0, f64::NEG_INFINITY);
+            for (k, (ph, c)) in row.iter().zip(&self.coef).enumerate() {
+                let v = ph * c;
+                m += v;
+                if v >= best {
+                    (j, best) = (k, v);
+                }
+            }
+            if known {
+                let a = if best > 0.0 {
+                    let a = &mut self.alpha[i * p + j];
+                    if *a == ALPHA_UNSET {
+                        *a = kinds[j].local_alpha(pts.tau[i], theta[j]);
+                    }
+                    *a
+                } else {
+                    0
+                };
+                self.edf
+                    .push(pts.edf_table[i][(a.clamp(-2, 2) + 2) as usize]);
+            }
+            self.model.push(m);
+            let v = &mut self.var_basis[i];
+            if m > 0.0 {
+                change = change.max((m - *v).abs() / *v);
+                *v = m;
+            } else {
+                *v = pts.avar[i];
+            }
+        }
+        change
     }
 
     /// Solve at `theta`; χ² `Σ w_i r_i²` with the final weights, and the iterations taken.
@@ -109,59 +173,38 @@ impl IrlsWork {
         theta: &[f64],
     ) -> (f64, usize) {
         let (n, p) = (pts.tau.len(), kinds.len());
-        shapes(pts, kinds, theta, &mut self.phi);
-        self.alpha.clear();
-        if pts.edf_basis.is_some() {
-            for &t in &pts.tau {
-                self.alpha
-                    .extend(kinds.iter().zip(theta).map(|(k, &th)| k.local_alpha(t, th)));
-            }
-        }
+        self.set_shapes(pts, kinds, theta);
         self.var_basis.clear();
         self.var_basis.extend_from_slice(&pts.avar);
         self.weights.clear();
         self.weights.resize(n, 0.0);
-        let mut have_coef = false;
         let mut iterations = 0;
         for it in 0..MAX_IRLS {
             iterations = it + 1;
-            let coef = std::mem::take(&mut self.coef);
-            self.set_weights(pts, p, have_coef.then_some(&coef[..]));
-            self.coef = coef;
-            weighted_design(
-                &self.phi,
-                p,
-                &pts.avar,
-                &self.weights,
-                (&mut self.design, &mut self.rhs, &mut self.norms),
-            );
-            let x = self.nnls.solve(&self.design, n, p, &self.rhs);
+            self.set_weights(pts, it == 0);
+            self.gram.build(&self.phi, p, &pts.avar, &self.weights);
             self.coef.clear();
-            self.coef
-                .extend(x.iter().zip(&self.norms).map(|(x, s)| x / s));
-            have_coef = true;
-            self.set_model(p);
-            let change = self
-                .model
-                .iter()
-                .zip(&self.var_basis)
-                .map(|(m, v)| if *m > 0.0 { (m - v).abs() / v } else { 0.0 })
-                .fold(0.0, f64::max);
-            for i in 0..n {
-                // Where the model is 0 (e.g. a sinusoid notch alone) keep the measured value as basis.
-                self.var_basis[i] = if self.model[i] > 0.0 {
-                    self.model[i]
-                } else {
-                    pts.avar[i]
-                };
+            if self.gram.solve(n, p) {
+                self.coef
+                    .extend(self.gram.x.iter().zip(&self.gram.norms).map(|(x, s)| x / s));
+            } else {
+                weighted_design(
+                    &self.phi,
+                    p,
+                    &pts.avar,
+                    &self.weights,
+                    (&mut self.design, &mut self.rhs, &mut self.norms),
+                );
+                let x = self.nnls.solve(&self.design, n, p, &self.rhs);
+                self.coef
+                    .extend(x.iter().zip(&self.norms).map(|(x, s)| x / s));
             }
+            let change = self.update_model(pts, kinds, theta);
             if change < 1e-7 && it > 0 {
                 break;
             }
         }
-        let coef = std::mem::take(&mut self.coef);
-        self.set_weights(pts, p, Some(&coef));
-        self.coef = coef;
+        self.set_weights(pts, false);
         let chi2 = (0..n)
             .map(|i| self.weights[i] * (pts.avar[i] - self.model[i]).powi(2))
             .sum();

@@ -117,6 +117,240 @@ pub(super) fn reflect(v: &[f64], vnorm2: f64, x: &mut [f64]) {
     }
 }
 
+/// Smallest Cholesky pivot of the normalised Gram matrix (`R_kk²` of the QR of the normalised
+/// columns) the normal-equations solve accepts; below it [`GramNnls::solve`] declines and the
+/// QR ([`NnlsWork`]) decides. The solution error of the normal equations is about
+/// `ε · cond(A)²`; with every pivot above 1e-6 it stays near `ε · p / 1e-6 ≈ 1e-9` relative.
+const GRAM_PIVOT_TOL: f64 = 1e-6;
+
+/// Lawson–Hanson NNLS on the normal equations of the weighted, column-normalised design:
+///
+/// $$\min_{x\ge 0}\ \tfrac12 x^\top G x - h^\top x,\qquad G = A^\top A,\quad h = A^\top b$$
+///
+/// (`A`, `b` as in [`weighted_design`]). Its gradient `h − G x` is `Aᵀ(b − A x)`, so the steps,
+/// the tolerance and the solution are those of [`NnlsWork::solve`]; building `G` and `h` costs
+/// `n p (p + 1)/2` and everything after it depends on `p` alone, where the QR form pays
+/// `O(n p)` at every step. The passive set of the previous solve is the starting guess (the IRLS
+/// solves a sequence of nearly equal problems); the solution does not depend on it — with `G`
+/// positive definite the NNLS minimum is unique — only the number of steps does.
+#[derive(Debug, Default, Clone)]
+pub(super) struct GramNnls {
+    /// `G`, row-major `p × p`.
+    g: Vec<f64>,
+    h: Vec<f64>,
+    /// Column norms `‖√w φ_·j‖` (1 for a zero column).
+    pub(super) norms: Vec<f64>,
+    bnorm2: f64,
+    passive: Vec<bool>,
+    /// The solution of the last [`Self::solve`].
+    pub(super) x: Vec<f64>,
+    z: Vec<f64>,
+    grad: Vec<f64>,
+    cols: Vec<usize>,
+    /// Cholesky factor of `G` on `cols`, row-major `k × k` (lower triangle).
+    l: Vec<f64>,
+}
+
+/// `Σ_i w_i φ_ij φ_ik` (lower triangle of `g`, row-major `p × p`), `Σ_i w_i φ_ij y_i` into `h`;
+/// returns `Σ_i w_i y_i²`. `P` columns known at compile time: the per-point loops unroll.
+fn accumulate<const P: usize>(
+    phi: &[f64],
+    y: &[f64],
+    w: &[f64],
+    g: &mut [f64],
+    h: &mut [f64],
+) -> f64 {
+    let mut gl = [[0.0f64; P]; P];
+    let mut hl = [0.0f64; P];
+    let mut bnorm2 = 0.0;
+    for (row, (&wi, &yi)) in phi.chunks_exact(P).zip(w.iter().zip(y)) {
+        let row: &[f64; P] = row.try_into().expect("rows of P columns");
+        bnorm2 += wi * yi * yi;
+        for j in 0..P {
+            let wj = wi * row[j];
+            hl[j] += wj * yi;
+            for k in 0..=j {
+                gl[j][k] += wj * row[k];
+            }
+        }
+    }
+    for j in 0..P {
+        h[j] = hl[j];
+        g[j * P..=j * P + j].copy_from_slice(&gl[j][..=j]);
+    }
+    bnorm2
+}
+
+/// [`accumulate`] for any number of columns.
+fn accumulate_any(
+    phi: &[f64],
+    p: usize,
+    y: &[f64],
+    w: &[f64],
+    g: &mut [f64],
+    h: &mut [f64],
+) -> f64 {
+    let mut bnorm2 = 0.0;
+    for (row, (&wi, &yi)) in phi.chunks_exact(p.max(1)).zip(w.iter().zip(y)) {
+        bnorm2 += wi * yi * yi;
+        for (j, (&rj, hj)) in row.iter().zip(h.iter_mut()).enumerate() {
+            let wj = wi * rj;
+            *hj += wj * yi;
+            for (gk, &rk) in g[j * p..=j * p + j].iter_mut().zip(row) {
+                *gk += wj * rk;
+            }
+        }
+    }
+    bnorm2
+}
+
+impl GramNnls {
+    /// `G`, `h` and the column norms of the design `√w_i φ_ij / ‖·‖` with rhs `√w_i y_i`.
+    pub(super) fn build(&mut self, phi: &[f64], p: usize, y: &[f64], w: &[f64]) {
+        self.g.clear();
+        self.g.resize(p * p, 0.0);
+        self.h.clear();
+        self.h.resize(p, 0.0);
+        let (g, h) = (&mut self.g[..], &mut self.h[..]);
+        self.bnorm2 = match p {
+            1 => accumulate::<1>(phi, y, w, g, h),
+            2 => accumulate::<2>(phi, y, w, g, h),
+            3 => accumulate::<3>(phi, y, w, g, h),
+            4 => accumulate::<4>(phi, y, w, g, h),
+            5 => accumulate::<5>(phi, y, w, g, h),
+            6 => accumulate::<6>(phi, y, w, g, h),
+            7 => accumulate::<7>(phi, y, w, g, h),
+            8 => accumulate::<8>(phi, y, w, g, h),
+            _ => accumulate_any(phi, p, y, w, g, h),
+        };
+        self.norms.clear();
+        self.norms.extend((0..p).map(|j| {
+            let r = self.g[j * p + j].sqrt();
+            if r > 0.0 { r } else { 1.0 }
+        }));
+        for j in 0..p {
+            self.h[j] /= self.norms[j];
+            for k in 0..=j {
+                let v = self.g[j * p + k] / (self.norms[j] * self.norms[k]);
+                self.g[j * p + k] = v;
+                self.g[k * p + j] = v;
+            }
+        }
+    }
+
+    /// Solve into [`Self::x`] (normalised coordinates: divide by [`Self::norms`]); `false` when
+    /// a passive set is too close to dependent for the normal equations or the steps do not
+    /// settle (the caller then solves by QR).
+    pub(super) fn solve(&mut self, n: usize, p: usize) -> bool {
+        if self.passive.len() != p {
+            self.passive.clear();
+            self.passive.resize(p, false);
+        }
+        self.x.clear();
+        self.x.resize(p, 0.0);
+        let tol = 1e-12 * self.bnorm2.sqrt().max(f64::MIN_POSITIVE) * (n.max(p) as f64);
+        // The previous passive set, less the columns its least squares puts at ≤ 0.
+        for _ in 0..=p {
+            self.cols.clear();
+            self.cols.extend((0..p).filter(|&j| self.passive[j]));
+            if self.cols.is_empty() {
+                break;
+            }
+            if !self.cholesky_solve(p) {
+                return false;
+            }
+            if self.z.iter().all(|&v| v > 0.0) {
+                for (k, &j) in self.cols.iter().enumerate() {
+                    self.x[j] = self.z[k];
+                }
+                break;
+            }
+            for (k, &j) in self.cols.iter().enumerate() {
+                if self.z[k] <= 0.0 {
+                    self.passive[j] = false;
+                }
+            }
+        }
+        for _outer in 0..(3 * p + 3) {
+            self.grad.clear();
+            self.grad.extend(
+                (0..p).map(|j| {
+                    self.h[j] - (0..p).map(|k| self.g[j * p + k] * self.x[k]).sum::<f64>()
+                }),
+            );
+            let g = &self.grad;
+            let Some(jmax) = (0..p)
+                .filter(|&j| !self.passive[j])
+                .max_by(|&u, &v| g[u].total_cmp(&g[v]))
+            else {
+                return true;
+            };
+            if g[jmax] <= tol {
+                return true;
+            }
+            self.passive[jmax] = true;
+            let mut settled = false;
+            for _inner in 0..(3 * p + 3) {
+                self.cols.clear();
+                self.cols.extend((0..p).filter(|&j| self.passive[j]));
+                if !self.cholesky_solve(p) {
+                    return false;
+                }
+                if self.z.iter().all(|&v| v > 0.0) {
+                    for (k, &j) in self.cols.iter().enumerate() {
+                        self.x[j] = self.z[k];
+                    }
+                    settled = true;
+                    break;
+                }
+                step_back(&mut self.x, &self.z, &self.cols, &mut self.passive, tol);
+                if !self.passive.iter().any(|&q| q) {
+                    settled = true;
+                    break;
+                }
+            }
+            if !settled {
+                return false;
+            }
+        }
+        false
+    }
+
+    /// `G_cc z = h_c` by Cholesky into `z`; `false` when a pivot is ≤ [`GRAM_PIVOT_TOL`].
+    fn cholesky_solve(&mut self, p: usize) -> bool {
+        let k = self.cols.len();
+        self.l.clear();
+        self.l.resize(k * k, 0.0);
+        for r in 0..k {
+            for c in 0..=r {
+                let mut v = self.g[self.cols[r] * p + self.cols[c]];
+                for m in 0..c {
+                    v -= self.l[r * k + m] * self.l[c * k + m];
+                }
+                if r == c {
+                    if v <= GRAM_PIVOT_TOL {
+                        return false;
+                    }
+                    self.l[r * k + r] = v.sqrt();
+                } else {
+                    self.l[r * k + c] = v / self.l[c * k + c];
+                }
+            }
+        }
+        self.z.clear();
+        self.z.extend(self.cols.iter().map(|&j| self.h[j]));
+        for r in 0..k {
+            let s: f64 = (0..r).map(|m| self.l[r * k + m] * self.z[m]).sum();
+            self.z[r] = (self.z[r] - s) / self.l[r * k + r];
+        }
+        for r in (0..k).rev() {
+            let s: f64 = (r + 1..k).map(|m| self.l[m * k + r] * self.z[m]).sum();
+            self.z[r] = (self.z[r] - s) / self.l[r * k + r];
+        }
+        true
+    }
+}
+
 /// The buffers of one NNLS solve, reused from one solve to the next.
 #[derive(Debug, Default, Clone)]
 pub(super) struct NnlsWork {
@@ -355,6 +589,85 @@ mod tests {
                 assert_eq!(fast, slow, "{cols:?}");
                 assert_eq!(nnls(&rows(&sub, k), &rhs), slow);
             }
+        }
+    }
+
+    #[test]
+    fn the_normal_equations_give_the_qr_solution_and_decline_dependent_columns() {
+        let tau = log_taus(0.01, 100.0, 30);
+        let kinds = [
+            TermKind::Quantization,
+            TermKind::White,
+            TermKind::Flicker,
+            TermKind::Rrw,
+            TermKind::Ramp,
+        ];
+        let phi: Vec<f64> = tau
+            .iter()
+            .flat_map(|&t| kinds.iter().map(move |k| k.shape(t, 0.0)))
+            .collect();
+        let mut gram = GramNnls::default();
+        let mut qr = NnlsWork::default();
+        let mut n_solved = 0;
+        // Data that put some terms at 0 and some not, weighted several ways; one workspace for
+        // all of them (the passive set of each solve starts the next).
+        for (yi, y) in [
+            tau.iter()
+                .map(|t| 1e-6 / t + 1e-9 * t)
+                .collect::<Vec<f64>>(),
+            tau.iter()
+                .map(|t| 1e-6 / t - 1e-8 + 3e-10 * t * t)
+                .collect(),
+            tau.iter()
+                .map(|t| 2e-4 / (t * t) + 1e-6 / t + 1e-7)
+                .collect(),
+        ]
+        .iter()
+        .enumerate()
+        {
+            for wpow in [2.0, 1.0, 0.0] {
+                let w: Vec<f64> = y.iter().map(|v| 1.0 / v.abs().powf(wpow)).collect();
+                let (mut a, mut b, mut norms) = (Vec::new(), Vec::new(), Vec::new());
+                weighted_design(&phi, 5, y, &w, (&mut a, &mut b, &mut norms));
+                let want: Vec<f64> = qr
+                    .solve(&a, b.len(), 5, &b)
+                    .iter()
+                    .zip(&norms)
+                    .map(|(x, s)| x / s)
+                    .collect();
+                gram.build(&phi, 5, y, &w);
+                if !gram.solve(b.len(), 5) {
+                    continue; // declined: the caller uses the QR
+                }
+                n_solved += 1;
+                let got: Vec<f64> = gram.x.iter().zip(&gram.norms).map(|(x, s)| x / s).collect();
+                let scale = want
+                    .iter()
+                    .zip(&norms)
+                    .fold(0.0f64, |m, (v, s)| m.max((v * s).abs()));
+                for ((g, q), s) in got.iter().zip(&want).zip(&norms) {
+                    assert!(
+                        ((g - q) * s).abs() <= 1e-8 * scale,
+                        "data {yi}, w ∝ y^-{wpow}: {got:?} vs {want:?}"
+                    );
+                }
+            }
+        }
+        assert!(n_solved >= 6, "the normal equations solved {n_solved} of 9");
+        // A repeated column (G singular) and one 1e-4 away from it: the pivot check declines both
+        // passive sets; the pair without a repeat is solved.
+        let y: Vec<f64> = tau.iter().map(|t| 1e-6 / t + 1e-9 * t).collect();
+        let w: Vec<f64> = y.iter().map(|v| 1.0 / (v * v)).collect();
+        let near: Vec<f64> = phi
+            .chunks(5)
+            .zip(&tau)
+            .flat_map(|(r, t)| [r[1], r[1], r[1] * (1.0 + 1e-4 * t.ln()), r[3]])
+            .collect();
+        let mut fresh = GramNnls::default();
+        fresh.build(&near, 4, &y, &w);
+        for (cols, ok) in [(vec![0, 1], false), (vec![0, 2], false), (vec![0, 3], true)] {
+            fresh.cols = cols.clone();
+            assert_eq!(fresh.cholesky_solve(4), ok, "{cols:?}");
         }
     }
 }

@@ -1,12 +1,15 @@
 //! The fit's kernels written straightforwardly, allocating as they go: the IRLS solve, its
 //! NNLS, and the search of f0 / Tc that searches every coordinate in every round. The fast ones
-//! ([`super::irls`], [`super::nnls`], [`super::search`]) reuse their buffers and skip searches
-//! that would repeat themselves; the tests below check that they give these results bit for bit.
+//! ([`super::irls`], [`super::nnls`], [`super::search`]) reuse their buffers, keep the linear
+//! terms' shapes from one solve to the next, compute a nonlinear term's local α only where it
+//! dominates, solve the normal equations of the NNLS (the QR here) and skip searches that would
+//! repeat themselves. The tests below check that they give these results: the same iterations,
+//! coefficients and χ² to the normal equations' rounding (≤ 1e-8 relative, see
+//! `nnls::GRAM_PIVOT_TOL`), the same θ to the golden-section bracket.
 
 use faer::Mat;
 
 use super::Points;
-use super::irls::edf_at;
 use super::nnls::{reflect, reflector, step_back};
 use super::search::{log_grid, refine, theta_range};
 use crate::model::terms::TermKind;
@@ -46,6 +49,30 @@ pub(super) fn search_theta(
         }
     }
     theta
+}
+
+/// EDF of point `i` (shapes `phi`, local α `alpha`, both of that point): that of the term
+/// dominating the model there (white before there is a model), or `τ_0/τ_i` when the record
+/// length is unknown.
+fn edf_at(pts: &Points, alpha: &[i32], phi: &[f64], coef: Option<&[f64]>, i: usize) -> f64 {
+    if pts.edf_basis.is_none() {
+        return pts.tau[0] / pts.tau[i];
+    }
+    let a = match coef {
+        None => 0,
+        Some(c) => {
+            // The last of equal maxima, as `Iterator::max_by` (the products are finite, ≥ 0).
+            let (mut j, mut best) = (0, f64::NEG_INFINITY);
+            for (k, (ck, pk)) in c.iter().zip(phi).enumerate() {
+                let v = ck * pk;
+                if v >= best {
+                    (j, best) = (k, v);
+                }
+            }
+            if c[j] * phi[j] > 0.0 { alpha[j] } else { 0 }
+        }
+    };
+    pts.edf_table[i][(a.clamp(-2, 2) + 2) as usize]
 }
 
 /// One IRLS solve at fixed nonlinear parameters.
@@ -324,8 +351,14 @@ mod tests {
         ]
     }
 
+    /// `|a − b| ≤ tol · max(|a|, |b|, floor)`.
+    fn close(a: f64, b: f64, tol: f64, floor: f64) -> bool {
+        (a - b).abs() <= tol * a.abs().max(b.abs()).max(floor)
+    }
+
     #[test]
-    fn the_fast_irls_and_search_give_the_straightforward_results_bit_for_bit() {
+    fn the_fast_irls_and_search_give_the_straightforward_results() {
+        let mut n_theta = 0;
         for (ci, (truth, kinds, l)) in cases().iter().enumerate() {
             for (noise, seed) in [(0.0, 1), (0.3, 7), (0.8, 11)] {
                 let (tau, avar) = curve_of(truth, 60, noise, seed);
@@ -341,16 +374,43 @@ mod tests {
                 let mut fast = start.clone();
                 search::search_theta(&pts, kinds, &mut fast, &nonlinear, curve.fs);
                 let slow = super::search_theta(&pts, kinds, &start, &nonlinear, curve.fs);
-                assert_eq!(fast, slow, "case {ci}, noise {noise}");
-                for th in [&start, &fast] {
-                    let (f, s) = (irls::irls(&pts, kinds, th), super::irls(&pts, kinds, th));
-                    assert_eq!(
-                        (&f.coef, &f.weights, f.chi2, f.iterations),
-                        (&s.coef, &s.weights, s.chi2, s.iterations),
-                        "case {ci}, noise {noise}, θ {th:?}"
+                for (f, s) in fast.iter().zip(&slow) {
+                    // The golden section stops at a bracket 1e-5 wide in ln θ.
+                    assert!(
+                        close(*f, *s, 2e-5, 0.0),
+                        "case {ci}, noise {noise}: θ {fast:?} vs {slow:?}"
                     );
+                }
+                n_theta += nonlinear.len();
+                for th in [&start, &fast, &slow] {
+                    let (f, s) = (irls::irls(&pts, kinds, th), super::irls(&pts, kinds, th));
+                    let what = format!("case {ci}, noise {noise}, θ {th:?}");
+                    assert_eq!(f.iterations, s.iterations, "{what}");
+                    // χ² is dimensionless (Σ of ~ n terms of order 1): an exact curve's is rounding.
+                    assert!(
+                        close(f.chi2, s.chi2, 1e-8, 1e-12),
+                        "{what}: χ² {} vs {}",
+                        f.chi2,
+                        s.chi2
+                    );
+                    let cmax = s.coef.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+                    for (a, b) in f.coef.iter().zip(&s.coef) {
+                        assert!(
+                            close(*a, *b, 1e-8, cmax),
+                            "{what}: {:?} vs {:?}",
+                            f.coef,
+                            s.coef
+                        );
+                    }
+                    for (a, b) in f.weights.iter().zip(&s.weights) {
+                        assert!(close(*a, *b, 1e-8, 0.0), "{what}: weights");
+                    }
                 }
             }
         }
+        assert!(
+            n_theta >= 15,
+            "the cases search {n_theta} nonlinear parameters"
+        );
     }
 }

@@ -16,7 +16,11 @@ use super::irls::{IrlsWork, irls_chi2};
 use crate::model::terms::{Term, TermKind};
 
 const GRID: usize = 120;
+/// Golden-section steps at most; it stops sooner once the bracket is [`GOLDEN_TOL`] wide.
 const GOLDEN_ITERS: usize = 40;
+/// Width of the golden-section bracket in ln θ at which it stops (θ to 1e-5 relative, far
+/// below any σ of f0 or Tc the data can give).
+const GOLDEN_TOL: f64 = 1e-5;
 
 /// Search range of f0 (Hz) or Tc (s) for the data's τ span.
 pub(super) fn theta_range(kind: TermKind, pts: &Points, fs: Option<f64>) -> (f64, f64) {
@@ -126,6 +130,9 @@ pub(super) fn refine(grid: &[f64], vals: &[f64], mut eval: impl FnMut(f64) -> f6
     let (mut c, mut d) = (x1 - g * (x1 - x0), x0 + g * (x1 - x0));
     let (mut fc, mut fd) = (eval(c), eval(d));
     for _ in 0..GOLDEN_ITERS {
+        if x1 - x0 < GOLDEN_TOL {
+            break;
+        }
         if fc < fd {
             x1 = d;
             d = c;
