@@ -515,8 +515,8 @@ mod tests {
     use crate::model::terms::TermKind;
     use crate::test_util::log_taus;
 
-    /// The weighted, normalised design of the five linear terms on 30 τ (row-major), and its rhs.
-    fn design() -> (Vec<f64>, Vec<f64>) {
+    /// 30 τ and the shapes of the five linear terms there (row-major).
+    fn linear_shapes() -> (Vec<f64>, Vec<f64>) {
         let tau = log_taus(0.01, 100.0, 30);
         let kinds = [
             TermKind::Quantization,
@@ -529,6 +529,12 @@ mod tests {
             .iter()
             .flat_map(|&t| kinds.iter().map(move |k| k.shape(t, 0.0)))
             .collect();
+        (tau, phi)
+    }
+
+    /// The weighted, normalised design of the five linear terms on 30 τ (row-major), and its rhs.
+    fn design() -> (Vec<f64>, Vec<f64>) {
+        let (tau, phi) = linear_shapes();
         let y: Vec<f64> = tau.iter().map(|t| 1e-6 / t + 1e-9 * t).collect();
         let w: Vec<f64> = y.iter().map(|v| 1.0 / (v * v)).collect();
         let (mut a, mut b, mut norms) = (Vec::new(), Vec::new(), Vec::new());
@@ -594,18 +600,7 @@ mod tests {
 
     #[test]
     fn the_normal_equations_give_the_qr_solution_and_decline_dependent_columns() {
-        let tau = log_taus(0.01, 100.0, 30);
-        let kinds = [
-            TermKind::Quantization,
-            TermKind::White,
-            TermKind::Flicker,
-            TermKind::Rrw,
-            TermKind::Ramp,
-        ];
-        let phi: Vec<f64> = tau
-            .iter()
-            .flat_map(|&t| kinds.iter().map(move |k| k.shape(t, 0.0)))
-            .collect();
+        let (tau, phi) = linear_shapes();
         let mut gram = GramNnls::default();
         let mut qr = NnlsWork::default();
         let mut n_solved = 0;
