@@ -98,7 +98,9 @@ def _npz(d: Path, name: str, **arrays: np.ndarray) -> Path:
     return d / name
 
 
-Case = tuple[str, Callable[[Path], list[str]], int, str]
+# argv: the command line split on spaces, or a function of the case's folder that builds the
+# input file(s) and returns the argv.
+Case = tuple[str, str | Callable[[Path], list[str]], int, str]
 
 CASES: list[Case] = [
     # --- the sample rate: checked when the options are parsed -----------------------------
@@ -108,72 +110,52 @@ CASES: list[Case] = [
         2,
         r"--fs: must be a finite sample rate > 0 Hz, got '-5'",
     ),
-    (
-        "fs-zero",
-        lambda d: ["analyze", "x.npy", "--fs", "0"],
-        2,
-        r"--fs: must be a finite sample rate > 0 Hz, got '0'",
-    ),
-    ("fs-nan", lambda d: ["analyze", "x.npy", "--fs", "nan"], 2, r"--fs: must be .* got 'nan'"),
-    ("fs-inf", lambda d: ["analyze", "x.npy", "--fs", "inf"], 2, r"--fs: must be .* got 'inf'"),
-    ("fs-minus-inf", lambda d: ["analyze", "x.npy", "--fs=-inf"], 2, r"--fs: must be .* got '-inf'"),
-    ("fs-text", lambda d: ["analyze", "x.npy", "--fs", "fast"], 2, r"--fs: must be .* got 'fast'"),
-    ("fs-on-info", lambda d: ["info", "x.npy", "--fs", "-1"], 2, r"--fs: must be .* got '-1'"),
+    ("fs-zero", "analyze x.npy --fs 0", 2, r"--fs: must be a finite sample rate > 0 Hz, got '0'"),
+    ("fs-nan", "analyze x.npy --fs nan", 2, r"--fs: must be .* got 'nan'"),
+    ("fs-inf", "analyze x.npy --fs inf", 2, r"--fs: must be .* got 'inf'"),
+    ("fs-minus-inf", "analyze x.npy --fs=-inf", 2, r"--fs: must be .* got '-inf'"),
+    ("fs-text", "analyze x.npy --fs fast", 2, r"--fs: must be .* got 'fast'"),
+    ("fs-on-info", "info x.npy --fs -1", 2, r"--fs: must be .* got '-1'"),
     # --- other options ---------------------------------------------------------------------
-    ("taus-zero", lambda d: ["analyze", "--example", "--taus", "log:0"], 2, r"--taus log:N needs N >= 1"),
-    ("taus-unknown", lambda d: ["analyze", "--example", "--taus", "weekly"], 2, r"--taus must be log\[:N\]"),
-    (
-        "time-choice",
-        lambda d: ["analyze", "--example", "--time", "wall"],
-        2,
-        r"argument --time: invalid choice: 'wall'",
-    ),
-    ("repair-choice", lambda d: ["analyze", "--example", "--repair", "magic"], 2, r"invalid choice: 'magic'"),
+    ("taus-zero", "analyze --example --taus log:0", 2, r"--taus log:N needs N >= 1"),
+    ("taus-unknown", "analyze --example --taus weekly", 2, r"--taus must be log\[:N\]"),
+    ("time-choice", "analyze --example --time wall", 2, r"argument --time: invalid choice: 'wall'"),
+    ("repair-choice", "analyze --example --repair magic", 2, r"invalid choice: 'magic'"),
     (
         "terms-unknown",
-        lambda d: ["analyze", "--example", "--terms", "white,pink"],
+        "analyze --example --terms white,pink",
         2,
         r"--terms: must name terms among .*got 'pink'",
     ),
     (
         "terms-repeated",
-        lambda d: ["analyze", "--example", "--terms", "white,white"],
+        "analyze --example --terms white,white",
         2,
         r"must not repeat a term, got 'white' twice",
     ),
     (
         "columns-count",
-        lambda d: ["analyze", "x.csv", "--columns", "t,gx,gy"],
+        "analyze x.csv --columns t,gx,gy",
         2,
         r"--columns: must name 7 columns .* got 3: t,gx,gy",
     ),
     (
         "columns-half-sensor",
-        lambda d: ["analyze", "x.csv", "--columns", "t,gx,none,gz,ax,ay,az"],
+        "analyze x.csv --columns t,gx,none,gz,ax,ay,az",
         2,
         r"the gyro needs all three axes or none",
     ),
     (
         "columns-no-sensor",
-        lambda d: ["analyze", "x.csv", "--columns", "t,none,none,none,-,-,-"],
+        "analyze x.csv --columns t,none,none,none,-,-,-",
         2,
         r"name the gyro or the accel columns",
     ),
-    ("no-file", lambda d: ["analyze"], 2, r"give either a FILE or --example"),
-    ("file-and-example", lambda d: ["analyze", "x.npy", "--example"], 2, r"give either a FILE or --example"),
-    (
-        "fs-with-example",
-        lambda d: ["analyze", "--example", "--fs", "100"],
-        2,
-        r"--fs, --columns and --topic are for a FILE",
-    ),
-    ("unknown-command", lambda d: ["frobnicate"], 2, r"invalid choice: 'frobnicate'"),
-    (
-        "unknown-option",
-        lambda d: ["analyze", "--example", "--colour"],
-        2,
-        r"unrecognized arguments: --colour",
-    ),
+    ("no-file", "analyze", 2, r"give either a FILE or --example"),
+    ("file-and-example", "analyze x.npy --example", 2, r"give either a FILE or --example"),
+    ("fs-with-example", "analyze --example --fs 100", 2, r"--fs, --columns and --topic are for a FILE"),
+    ("unknown-command", "frobnicate", 2, r"invalid choice: 'frobnicate'"),
+    ("unknown-option", "analyze --example --colour", 2, r"unrecognized arguments: --colour"),
     (
         "fs-with-mcap",
         lambda d: ["analyze", str(_bag(d)), "--fs", "200"],
@@ -538,12 +520,12 @@ def test_bad_input(
     tmp_path: Path,
     monkeypatch: pytest.MonkeyPatch,
     name: str,
-    build: Callable[[Path], list[str]],
+    build: str | Callable[[Path], list[str]],
     code: int,
     pattern: str,
 ) -> None:
     monkeypatch.chdir(tmp_path)  # relative names (x.npy) resolve here; nothing else is read
-    argv = build(tmp_path)
+    argv = build.split() if isinstance(build, str) else build(tmp_path)
     out_dir = tmp_path / "out"
     if argv[0] == "analyze" and "--out" not in argv:
         argv += ["--out", str(out_dir)]
