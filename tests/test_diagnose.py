@@ -50,7 +50,9 @@ def _case(hidden: str | None, seed: int):
 @pytest.mark.parametrize("hidden", list(HIDDEN))
 def test_hidden_effect_is_named_first_and_the_refit_covers_truth(hidden: str, seed: int) -> None:
     truth, res, base = _case(hidden, seed)
-    sug = base.compare(res).suggest()
+    # The simulated quantization is white noise on the integrated output (docs/theory.md §8.1):
+    # these samples are an integrated output's, the only kind where quantization is a candidate.
+    sug = base.compare(res).suggest(increments=hidden == "quantization")
     assert sug.candidates[0].name == hidden, sug
     assert sug.verdict == "missing", sug
     better = base.add(hidden).fit(res)
@@ -62,6 +64,19 @@ def test_hidden_effect_is_named_first_and_the_refit_covers_truth(hidden: str, se
         assert z < COVER_SIGMAS, (
             f"{key}: fitted {value:.4g} ± {better.sigmas[key]:.2g}, truth {truth[key]:.4g}"
         )
+
+
+def test_quantization_is_never_proposed_for_rate_samples() -> None:
+    # The same τ⁻² excess on samples declared as a rate output: quantization is not a candidate
+    # (a rate output's rounding is white noise on the rate); a phase (angle) result allows it.
+    _truth, res, base = _case("quantization", 0)
+    names = [c.name for c in base.compare(res).suggest().candidates]
+    assert "quantization" not in names and names, names
+    assert "quantization" in [c.name for c in base.compare(res).suggest(increments=True).candidates]
+    phase = np.cumsum(ar.simulate({"white": 1e-3, "rrw": 1e-5}, fs=FS, duration=600.0, seed=3)) / FS
+    pres = ar.adev(phase, FS, kind="phase", taus="log", n_taus=30)
+    pnames = [c.name for c in ar.fit(pres, terms=["white", "rrw"]).compare(pres).suggest().candidates]
+    assert "quantization" in pnames, pnames
 
 
 def test_null_case_invents_an_effect_in_at_most_10_percent_of_seeds() -> None:
@@ -274,3 +289,22 @@ def test_a_vibration_line_at_the_shortest_tau_is_diagnosed_not_cut():
     assert a.tau_range is None
     assert "sinusoid" in a.added and a.final_comparison.consistent, a.summary()
     assert a.final.params["sinusoid_frequency"] == pytest.approx(20.0, rel=1e-3)
+
+
+def test_cli_adds_quantization_only_with_increments(tmp_path, capsys) -> None:
+    from conftest import cli_run
+
+    x = ar.simulate({**BASE_TRUTH, **HIDDEN["quantization"]}, fs=FS, duration=DURATION, seed=2, axes=6)
+    x[:, 5] += 9.80665  # a still accelerometer reads gravity
+    np.save(tmp_path / "q.npy", x)
+    added = {}
+    for flag in ([], ["--increments"]):
+        out = tmp_path / ("incr" if flag else "rate")
+        rc, _out, err = cli_run(
+            capsys, "analyze", str(tmp_path / "q.npy"), "--fs", "100", "--out", str(out), "-q", *flag
+        )
+        assert rc == 0, err
+        doc = json.loads((out / "result.json").read_text())
+        added[bool(flag)] = [a["added"] for a in doc["comparison"]]
+    assert all("quantization" not in a for a in added[False]), added
+    assert all("quantization" in a for a in added[True]), added

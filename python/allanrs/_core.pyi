@@ -86,6 +86,7 @@ class WelchOut(TypedDict):
     window: str
     enbw_hz: float
     confidence: float
+
 @type_check_only
 class OnSamplesOut(TypedDict):
     values: _F64
@@ -595,7 +596,13 @@ def drift_compare(
     max_terms: int,
     band: tuple[float, float],
 ) -> DriftCompareOut: ...
-def suggest_curve(curve: CurveIn, *, base: list[str]) -> SuggestOut: ...
+def suggest_curve(
+    curve: CurveIn,
+    *,
+    base: list[str],
+    increments: bool = False,
+    base_terms: list[tuple[str, float, float]] | None = None,
+) -> SuggestOut: ...
 
 @type_check_only
 class LeftOutOut(TypedDict):

@@ -79,6 +79,7 @@ fn suggests(c: &mut Criterion) {
                 black_box(&curve),
                 &[White, Flicker, Rrw],
                 &FitOptions::default(),
+                &diagnose::SuggestOptions::default(),
             )
             .unwrap()
         })

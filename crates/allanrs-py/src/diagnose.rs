@@ -129,14 +129,27 @@ fn put_ranking(py: Python<'_>, d: &Bound<'_, PyDict>, ranking: &diagnose::Rankin
 
 /// Refit `base` (term names) on one curve, refit every candidate change, compare and rank them
 /// (`allan_core::model::diagnose::suggest`; see `allanrs.Comparison.suggest`). Each candidate
-/// comes with its fit, its comparison and its meaning in words.
+/// comes with its fit, its comparison and its meaning in words. `increments`: the samples are an
+/// integrated output's (quantization is then a candidate). `base_terms`: the base as fitted,
+/// `(name, value, theta)` in the order of `base` — its f0 / Tc are kept, not searched again.
 #[pyfunction]
-#[pyo3(signature = (curve, *, base))]
-pub fn suggest_curve<'py>(py: Python<'py>, curve: CurveIn<'py>, base: Vec<String>) -> DictOut<'py> {
+#[pyo3(signature = (curve, *, base, increments = false, base_terms = None))]
+pub fn suggest_curve<'py>(
+    py: Python<'py>,
+    curve: CurveIn<'py>,
+    base: Vec<String>,
+    increments: bool,
+    base_terms: Option<Vec<TermTuple>>,
+) -> DictOut<'py> {
     let kinds = parse_kinds(&base)?;
+    let kept = base_terms.as_deref().map(parse_terms).transpose()?;
     let (curve, opts) = curve.parts()?;
+    let how = diagnose::SuggestOptions {
+        increments,
+        base_terms: kept.as_deref(),
+    };
     let s = py
-        .detach(|| diagnose::suggest(&curve, &kinds, &opts))
+        .detach(|| diagnose::suggest(&curve, &kinds, &opts, &how))
         .map_err(PyAllanErr)?;
     let fs = curve.fs.unwrap_or(f64::NAN);
     let d = PyDict::new(py);

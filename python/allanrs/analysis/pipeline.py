@@ -103,6 +103,7 @@ def analyze_axes(
     terms: Sequence[str] | None = None,
     *,
     max_additions: int = 2,
+    increments: bool | None = None,
 ) -> list[AxisAnalysis]:
     """Fit ``terms`` to every axis, then let the diagnosis add what is missing.
 
@@ -120,6 +121,9 @@ def analyze_axes(
     max_additions : int
         Largest number of terms added per axis. A term (or the band-limited-white refinement)
         is added only when :meth:`Comparison.suggest` finds it significant.
+    increments : bool, optional
+        The samples are an integrated output's (see :meth:`Comparison.suggest`): only then may
+        the diagnosis add quantization. Default: from ``result.kind``.
 
     Returns
     -------
@@ -133,11 +137,11 @@ def analyze_axes(
     out = []
     for name in result.axes:
         res = result.axis(name)
-        a = _analyze_axis(res, base, int(max_additions), None, adapt)
+        a = _analyze_axis(res, base, int(max_additions), None, adapt, increments)
         if not a.final_comparison.consistent:
             lo = filter_region(res)
             if lo > res.tau[0]:  # unexplained and rising at its start: fit past the filter
-                a = _analyze_axis(res, base, int(max_additions), (lo, math.inf), adapt)
+                a = _analyze_axis(res, base, int(max_additions), (lo, math.inf), adapt, increments)
         out.append(a)
     return out
 
@@ -148,6 +152,7 @@ def _analyze_axis(
     max_additions: int,
     rng: tuple[float, float] | None,
     adapt: bool,
+    increments: bool | None = None,
 ) -> AxisAnalysis:
     """fit → compare → (suggest → add) up to ``max_additions`` times, on one axis and τ range.
 
@@ -166,7 +171,7 @@ def _analyze_axis(
         needs = suggest_needs(final_cmp) if adapt else None
         if needs is not None:  # too few octaves to judge a candidate: keep the fitted verdict
             break
-        sug = final_cmp.suggest()
+        sug = final_cmp.suggest(increments=increments)
         steps.append(sug)
         best = sug.best
         if best is None or not best.significant:

@@ -153,6 +153,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="noise terms to fit: auto or e.g. white,flicker,rrw (needs the fit stage)",
     )
     a.add_argument(
+        "--increments",
+        action="store_true",
+        help="the samples are an integrated output (delta angle / delta velocity per interval, as "
+        "rates): the diagnosis may then add angle/velocity quantization, which it never proposes "
+        "for a sensor's rate output",
+    )
+    a.add_argument(
         "--allow-truncated",
         action="store_true",
         help="analyse the complete messages of a truncated MCAP file (default: a truncated file is an error)",

@@ -298,11 +298,12 @@ def buffered_text(t: timing.TimingReport, fs: float) -> str:
     )
 
 
-def stage_fit(a: Analysis, terms: str) -> None:
-    """Per axis: fit, compare with the measurement, and (``--terms auto``) add what is missing."""
+def stage_fit(a: Analysis, terms: str, increments: bool = False) -> None:
+    """Per axis: fit, compare with the measurement, and (``--terms auto``) add what is missing
+    (quantization only for an integrated output's samples, ``--increments``)."""
     try:
         if terms == "auto":
-            a.axes = analysis.analyze_axes(a.result)
+            a.axes = analysis.analyze_axes(a.result, increments=increments)
         else:
             chosen = [t.strip() for t in terms.split(",") if t.strip()]
             a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
@@ -462,7 +463,7 @@ def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:
             if early is not None:  # the pass began before the imports: time it from its start
                 started[0] = early.started
         with clock.stage("fit, compare, suggest, kalibr"):
-            stage_fit(a, args.terms)
+            stage_fit(a, args.terms, args.increments)
             stage_kalibr(a)
     stage_quality(a, caught)
     late: list[str] = []  # warnings while writing or printing: after the files, so on stderr only

@@ -101,8 +101,20 @@ class Comparison(Generic[M]):
         """The misfit ranges beyond the family-wise threshold."""
         return tuple(r for r in self.ranges if r.significant)
 
-    def suggest(self) -> Suggestion[M]:
+    def suggest(self, *, increments: bool | None = None) -> Suggestion[M]:
         """Refit with each missing term (and refinements), rank by an information criterion.
+
+        The base model keeps its nonlinear parameters (f0, Tc) and has its linear coefficients
+        refitted on this comparison's curve; each candidate searches f0 / Tc afresh from there.
+
+        Parameters
+        ----------
+        increments : bool, optional
+            The samples are an integrated output — angle or velocity, or its increments
+            (Δθ/Δt, Δv/Δt) — whose rounding is the quantization term ``3Q²/τ²``. Only then is
+            ``quantization`` a candidate: a rate output's rounding is white noise on the rate,
+            already the white term. Default: true for a result of phase (angle) samples
+            (``kind="phase"``), false for rate samples.
 
         Returns
         -------
@@ -123,7 +135,7 @@ class Comparison(Generic[M]):
         >>> sug.verdict, sug.best.term
         ('missing', 'ramp')
         """
-        return suggest(self)
+        return suggest(self, increments)
 
     @classmethod
     def from_core(

@@ -13,8 +13,9 @@ import numpy as np
 
 from .. import _core
 from ..result import AllanResult
+from ..terms import PARAM_KEYS
 from . import explain
-from .curve import MIN_DELTA_IC, ComparisonLike, M, NoiseModelLike, core_curve, one_axis, rank
+from .curve import MIN_DELTA_IC, ComparisonLike, M, NoiseModelLike, core_curve, model_spec, one_axis, rank
 
 
 @dataclass(frozen=True, repr=False, eq=False)
@@ -223,7 +224,7 @@ def filter_region(result: AllanResult) -> float:
     return 4.0 * float(tau[falling[0]])
 
 
-def suggest(comparison: ComparisonLike) -> Suggestion[Any]:
+def suggest(comparison: ComparisonLike, increments: bool | None = None) -> Suggestion[Any]:
     """Refit with each missing term and each refinement; rank by the information criterion.
 
     The refits, comparisons, ranking and the candidates' meanings are the Rust core's
@@ -231,7 +232,19 @@ def suggest(comparison: ComparisonLike) -> Suggestion[Any]:
     """
     base_model: NoiseModelLike = comparison.model
     one, tau_range = comparison.result, comparison.tau_range
-    d = _core.suggest_curve(core_curve(one, tau_range), base=list(base_model.term_names))
+    if increments is None:
+        increments = one.kind == "phase"
+    # The base as it is: its f0 / Tc kept, only its linear coefficients refitted on this curve
+    # (the same fit, without its search again, when it was fitted here); searched afresh when a
+    # model gives no f0 / Tc.
+    spec = model_spec(base_model)[0]
+    kept = all(th > 0 for name, _v, th in spec if len(PARAM_KEYS[name]) > 1)
+    d = _core.suggest_curve(
+        core_curve(one, tau_range),
+        base=list(base_model.term_names),
+        increments=bool(increments),
+        base_terms=spec if kept else None,
+    )
     base_refit = base_model.from_core_fit(base_model.term_names, d["base_fit"], one, tau_range)
     base_cmp = type(comparison).from_core(base_refit, one, d["base"], tau_range)
     cands = []

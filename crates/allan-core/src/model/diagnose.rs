@@ -34,7 +34,7 @@ use statrs::function::gamma::{digamma, gamma_ur};
 
 use crate::ci::edf_simple;
 use crate::error::{AllanError, Result};
-use crate::model::fit::{Curve, Fit, FitOptions, density_weights, fit};
+use crate::model::fit::{Curve, Fit, FitOptions, density_weights, fit, fit_at};
 use crate::model::terms::{Term, TermKind};
 
 /// |r| above which a point counts as outside its uncertainty (≈ 95 % two-sided).
@@ -391,10 +391,18 @@ impl std::str::FromStr for Change {
 
 /// Every change that makes sense for `base`: each absent term, and band-limited white when the
 /// model has white noise and no Gauss–Markov term.
-pub fn changes(base: &[TermKind]) -> Vec<Change> {
+///
+/// Quantization is proposed only when `increments` is true: the samples are an integrated output
+/// (an angle or velocity, or its increments Δθ/Δt, Δv/Δt), whose rounding is white noise on the
+/// integral — the `3Q²/τ²` law (IEEE 952 Annex C). The rounding of a sensor's *rate* output is
+/// white noise on the rate itself, which the white term already describes; on rate samples a
+/// `τ⁻²` excess at the shortest τ is a filter or timestamp effect, and naming it "angle
+/// quantization" would be a wrong physical reading (docs/theory.md §2.6).
+pub fn changes(base: &[TermKind], increments: bool) -> Vec<Change> {
     let mut out: Vec<Change> = crate::model::terms::ALL_TERMS
         .into_iter()
         .filter(|k| !base.contains(k))
+        .filter(|&k| increments || k != TermKind::Quantization)
         .map(Change::Add)
         .collect();
     if base.contains(&TermKind::White) && !base.contains(&TermKind::GaussMarkov) {
@@ -521,9 +529,20 @@ fn terms_of(f: &Fit) -> Vec<Term> {
     f.terms.iter().map(|t| t.term).collect()
 }
 
+/// How [`suggest`] treats the base model and which candidates it proposes.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SuggestOptions<'a> {
+    /// The samples are an integrated output's: quantization is a candidate (see [`changes`]).
+    pub increments: bool,
+    /// The base model as fitted (its kinds in the order of `base`): its f0 / Tc are kept and only
+    /// its linear coefficients refitted ([`fit_at`]) — the same fit, without repeating its search,
+    /// when it was fitted on this curve. `None`: the base is refitted from scratch.
+    pub base_terms: Option<&'a [Term]>,
+}
+
 /// Refit `base` and every candidate of [`changes`] on `curve`, compare each, rank them.
 ///
-/// The base is refitted from scratch; every candidate's search of f0 / Tc starts from the
+/// The base is refitted from scratch (or at the f0 / Tc of [`SuggestOptions::base_terms`]); every candidate's search of f0 / Tc starts from the
 /// refitted base's values of the terms it keeps (band-limited white included: it keeps the
 /// base's sinusoid, if any, and its new Gauss–Markov term starts from the default). A candidate
 /// whose fit or comparison fails is counted in `n_failed`.
@@ -531,8 +550,25 @@ fn terms_of(f: &Fit) -> Vec<Term> {
 /// # Errors
 /// `InvalidParameter` when there are too few near-independent points (octaves) to judge a
 /// candidate with two more parameters, plus the errors of [`fit`] and [`compare`].
-pub fn suggest(curve: &Curve<'_>, base: &[TermKind], opts: &FitOptions) -> Result<Suggestion> {
-    let base_fit = fit(curve, base, opts, &[])?;
+pub fn suggest(
+    curve: &Curve<'_>,
+    base: &[TermKind],
+    opts: &FitOptions,
+    how: &SuggestOptions<'_>,
+) -> Result<Suggestion> {
+    let base_fit = match how.base_terms {
+        None => fit(curve, base, opts, &[])?,
+        Some(terms) => {
+            if terms.len() != base.len() || terms.iter().zip(base).any(|(t, k)| t.kind != *k) {
+                return Err(bad(
+                    "base_terms",
+                    "must be the terms of `base`, in its order".into(),
+                ));
+            }
+            fit_at(curve, terms, opts)?
+        }
+    };
+    let increments = how.increments;
     let base_cmp = compare(curve, &terms_of(&base_fit), base_fit.n_params, opts)?;
     let need = base_fit.n_params as f64 + crate::model::resolve::SUGGEST_EXTRA;
     if base_cmp.n_eff < need {
@@ -555,7 +591,7 @@ pub fn suggest(curve: &Curve<'_>, base: &[TermKind], opts: &FitOptions) -> Resul
     let mut candidates = Vec::new();
     let mut n_failed = 0;
     // The candidates are independent: fitted in parallel, kept in the order of `changes`.
-    let got: Vec<(Change, Result<(Fit, Comparison)>)> = changes(base)
+    let got: Vec<(Change, Result<(Fit, Comparison)>)> = changes(base, increments)
         .into_par_iter()
         .map(|change| {
             let kinds = change.apply(base);
@@ -654,6 +690,7 @@ mod tests {
             &curve,
             &[TermKind::White, TermKind::Rrw],
             &FitOptions::default(),
+            &SuggestOptions::default(),
         )
         .unwrap();
         assert!(!s.base.consistent);
@@ -684,11 +721,62 @@ mod tests {
         )
         .unwrap();
         assert!(c0.ranges.iter().any(|r| r.sign == -1 && r.tau_lo == tau[0]));
-        let s = suggest(&curve, &base, &FitOptions::default()).unwrap();
+        let s = suggest(
+            &curve,
+            &base,
+            &FitOptions::default(),
+            &SuggestOptions::default(),
+        )
+        .unwrap();
         let best = &s.candidates[s.ranking.ranked[0].index];
         assert_eq!(best.change, Change::BandLimitedWhite);
         let gm = best.fit.terms[0];
         assert!((gm.term.theta / tc - 1.0).abs() < 1e-3, "{gm:?}");
+    }
+
+    #[test]
+    fn a_base_given_as_fitted_is_the_same_base_fit_and_the_same_candidates() {
+        let (fs, l) = (100.0, 360_000);
+        let truth = [
+            t(TermKind::White, 1e-3, 0.0),
+            t(TermKind::Rrw, 1e-6, 0.0),
+            t(TermKind::Sinusoid, 2e-3, 0.7),
+            t(TermKind::Ramp, 2e-6, 0.0),
+        ];
+        let (tau, avar) = exact(&truth, fs, l);
+        let curve = curve_of(&tau, &avar, fs, l);
+        let base = [TermKind::White, TermKind::Rrw, TermKind::Sinusoid];
+        let o = FitOptions::default();
+        let fresh = suggest(&curve, &base, &o, &SuggestOptions::default()).unwrap();
+        let fitted = terms_of(&fit(&curve, &base, &o, &[]).unwrap());
+        let how = SuggestOptions {
+            base_terms: Some(&fitted),
+            ..SuggestOptions::default()
+        };
+        let kept = suggest(&curve, &base, &o, &how).unwrap();
+        assert_eq!(kept.base_fit, fresh.base_fit);
+        assert_eq!(kept.candidates, fresh.candidates);
+        // Terms that are not the base's are refused.
+        let wrong = SuggestOptions {
+            base_terms: Some(&fitted[..2]),
+            ..SuggestOptions::default()
+        };
+        assert!(suggest(&curve, &base, &o, &wrong).is_err());
+    }
+
+    #[test]
+    fn quantization_is_a_candidate_for_increments_only() {
+        let base = [TermKind::White, TermKind::Flicker, TermKind::Rrw];
+        let q = Change::Add(TermKind::Quantization);
+        assert!(!changes(&base, false).contains(&q));
+        assert!(changes(&base, true).contains(&q));
+        // Every other change is offered either way.
+        let rate: Vec<Change> = changes(&base, false);
+        let incr: Vec<Change> = changes(&base, true)
+            .into_iter()
+            .filter(|c| *c != q)
+            .collect();
+        assert_eq!(rate, incr);
     }
 
     #[test]
@@ -732,7 +820,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("white = -1"), "{e}");
-        let e = suggest(&ok, &[TermKind::White], &o)
+        let e = suggest(&ok, &[TermKind::White], &o, &SuggestOptions::default())
             .unwrap_err()
             .to_string();
         assert!(e.contains("octave(s)"), "{e}");

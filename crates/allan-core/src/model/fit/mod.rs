@@ -178,6 +178,71 @@ pub fn fit(
     opts: &FitOptions,
     start: &[Term],
 ) -> Result<Fit> {
+    let (pts, n_nonfinite, n_outside, n_params) = prepare(curve, kinds, opts)?;
+    let mut theta: Vec<f64> = kinds
+        .iter()
+        .map(|&k| initial_theta(k, &pts, start, curve.fs))
+        .collect();
+    let nonlinear: Vec<usize> = (0..kinds.len())
+        .filter(|&j| kinds[j].is_nonlinear())
+        .collect();
+    if !nonlinear.is_empty() {
+        search_theta(&pts, kinds, &mut theta, &nonlinear, curve.fs);
+    }
+    Ok(finish(
+        &pts,
+        kinds,
+        &theta,
+        (n_nonfinite, n_outside, n_params),
+    ))
+}
+
+/// The fit of `terms`' kinds to `curve` with their f0 / Tc kept at the values of `terms` (only
+/// the linear coefficients are fitted; the uncertainties are those of [`fit`] at that point).
+/// At the θ a [`fit`] of the same curve found, it is that fit, without repeating its search.
+///
+/// # Errors
+/// As [`fit`], and `InvalidParameter` for a nonlinear term whose θ is not finite and > 0.
+pub fn fit_at(curve: &Curve<'_>, terms: &[Term], opts: &FitOptions) -> Result<Fit> {
+    let kinds: Vec<TermKind> = terms.iter().map(|t| t.kind).collect();
+    let (pts, n_nonfinite, n_outside, n_params) = prepare(curve, &kinds, opts)?;
+    let mut theta = Vec::with_capacity(terms.len());
+    for t in terms {
+        if !t.kind.is_nonlinear() {
+            theta.push(0.0);
+        } else if t.theta.is_finite() && t.theta > 0.0 {
+            theta.push(t.theta);
+        } else {
+            return Err(bad(
+                "terms",
+                format!(
+                    "the {} term needs a finite {} > 0 to be kept, got {}",
+                    t.kind.name(),
+                    if t.kind == TermKind::Sinusoid {
+                        "f0"
+                    } else {
+                        "Tc"
+                    },
+                    t.theta
+                ),
+            ));
+        }
+    }
+    Ok(finish(
+        &pts,
+        &kinds,
+        &theta,
+        (n_nonfinite, n_outside, n_params),
+    ))
+}
+
+/// The usable points of `curve` for `kinds`, the points skipped (non-finite, outside the τ
+/// range) and the parameter count, after checking there are enough points.
+fn prepare(
+    curve: &Curve<'_>,
+    kinds: &[TermKind],
+    opts: &FitOptions,
+) -> Result<(Points, usize, usize, usize)> {
     check_kinds(kinds)?;
     let (pts, n_nonfinite, n_outside) = points(curve, opts)?;
     let n_params: usize = kinds.iter().map(|k| k.n_params()).sum();
@@ -196,17 +261,17 @@ pub fn fit(
             ),
         ));
     }
-    let mut theta: Vec<f64> = kinds
-        .iter()
-        .map(|&k| initial_theta(k, &pts, start, curve.fs))
-        .collect();
-    let nonlinear: Vec<usize> = (0..kinds.len())
-        .filter(|&j| kinds[j].is_nonlinear())
-        .collect();
-    if !nonlinear.is_empty() {
-        search_theta(&pts, kinds, &mut theta, &nonlinear, curve.fs);
-    }
-    let sol = irls(&pts, kinds, &theta);
+    Ok((pts, n_nonfinite, n_outside, n_params))
+}
+
+/// The final IRLS solve at `theta`, the covariances and the fitted terms.
+fn finish(
+    pts: &Points,
+    kinds: &[TermKind],
+    theta: &[f64],
+    (n_nonfinite, n_outside, n_params): (usize, usize, usize),
+) -> Fit {
+    let sol = irls(pts, kinds, theta);
     let edf_known = pts.edf_basis.is_some();
     let n_eff: f64 = pts.density.iter().sum();
     let inflation = pts.tau.len() as f64 / n_eff;
@@ -217,7 +282,7 @@ pub fn fit(
         (sol.chi2 / dof_eff).max(f64::MIN_POSITIVE)
     };
     let var_scale = scale;
-    let (cov_active, cov_full) = covariances(&pts, kinds, &theta, &sol);
+    let (cov_active, cov_full) = covariances(pts, kinds, theta, &sol);
     let mut terms = Vec::with_capacity(kinds.len());
     for (j, &kind) in kinds.iter().enumerate() {
         let c = sol.coef[j];
@@ -228,7 +293,7 @@ pub fn fit(
             (cov_active[j] * var_scale).max(0.0).sqrt() / (2.0 * c.sqrt())
         };
         let theta_sigma = if kind.is_nonlinear() && !at_zero {
-            profile_sigma(&pts, kinds, &theta, j, sol.chi2) * var_scale.sqrt()
+            profile_sigma(pts, kinds, theta, j, sol.chi2) * var_scale.sqrt()
         } else {
             0.0
         };
@@ -244,7 +309,7 @@ pub fn fit(
             at_zero,
         });
     }
-    Ok(Fit {
+    Fit {
         terms,
         chi2: sol.chi2,
         n_used: pts.tau.len(),
@@ -256,7 +321,7 @@ pub fn fit(
         n_eff,
         scale,
         iterations: sol.iterations,
-    })
+    }
 }
 
 fn bad(name: &'static str, message: String) -> AllanError {
