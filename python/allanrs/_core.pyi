@@ -14,6 +14,7 @@ __all__ = [
     "drift_channels",
     "drift_compare",
     "drift_time_to",
+    "find_lines",
     "fit_curve",
     "mcap_catalog",
     "mcap_read",
@@ -26,7 +27,9 @@ __all__ = [
     "oadev",
     "param_unit",
     "plan_terms",
+    "psd_bands",
     "rank_curve",
+    "remove_lines",
     "render_figure",
     "repair_action",
     "resample",
@@ -74,6 +77,29 @@ class WelchOut(TypedDict):
     window: str
     enbw_hz: float
     confidence: float
+
+@type_check_only
+class LineOut(TypedDict):
+    freq_hz: float
+    amplitude: float
+    amplitude_sigma: float
+    phase_rad: float
+    coherence: float
+    peak_ratio: float
+    background: float
+    power_ratio: float
+    is_line: bool
+    harmonic: int
+    fundamental: int
+
+@type_check_only
+class BandsOut(TypedDict):
+    freq: _F64
+    density: _F64  # (k, n_bands)
+    low: _F64
+    high: _F64
+    edf: _F64
+    n_bins: _U64
 
 @type_check_only
 class TimingReportOut(TypedDict):
@@ -409,6 +435,34 @@ def welch_psd(
     window: str,
     confidence: float,
 ) -> WelchOut: ...
+def find_lines(
+    x: npt.NDArray[np.float64],
+    fs: float,
+    density: npt.NDArray[np.float64],
+    *,
+    nperseg: int,
+    noverlap: int,
+    window: str,
+    false_alarm: float,
+    min_coherence: float,
+    min_snr: float,
+    min_power_ratio: float,
+    max_harmonic: int,
+) -> list[LineOut]: ...
+def remove_lines(
+    x: npt.NDArray[np.float64], fs: float, lines: list[tuple[float, float, float]]
+) -> npt.NDArray[np.float64]: ...
+def psd_bands(
+    density: npt.NDArray[np.float64],
+    n_samples: int,
+    fs: float,
+    *,
+    nperseg: int,
+    noverlap: int,
+    window: str,
+    per_decade: int,
+    confidence: float,
+) -> BandsOut: ...
 def model_psd(
     terms: list[tuple[str, float, float]], freq: npt.NDArray[np.float64], fs: float
 ) -> npt.NDArray[np.float64]: ...

@@ -9,6 +9,7 @@ error bars (docs/theory.md §13); a noise model predicts its own with
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -263,3 +264,218 @@ def psd(
         units=units_t,
         squeeze=squeeze,
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# spectral lines
+
+
+@dataclass(frozen=True)
+class SpectralLine:
+    """A peak of one axis's spectrum, measured in the time domain (docs/theory.md §13.4).
+
+    Attributes
+    ----------
+    freq_hz : float
+        Frequency, Hz (refined on the whole record).
+    amplitude, amplitude_sigma : float
+        Peak amplitude ``A`` of ``A cos(2πft + φ)`` and its one-sigma uncertainty, in the
+        sample unit.
+    phase_rad : float
+        Phase ``φ`` at the first sample, rad.
+    coherence : float
+        ``|Σ z_j| / Σ |z_j|`` of the complex amplitudes fitted in 8 consecutive blocks: 1 for a
+        line, about 0.35 for a band of noise.
+    power_ratio : float
+        The sinusoid's power ``A²/2`` over the excess power of its Welch peak: about 1 for a
+        line, much less for a band of noise wider than the record's resolution.
+    peak_ratio : float
+        Peak-to-background ratio of the Welch estimate (0 for a harmonic found by the series
+        search).
+    background : float
+        Local one-sided noise density under the peak, unit²/Hz.
+    is_line : bool
+        True for a coherent, significant line; False for a narrowband peak of noise.
+    harmonic : int
+        Harmonic number within its series (1 for a fundamental or a lone line).
+    fundamental : int
+        Index, in the tuple :func:`find_lines` returned, of the series' fundamental (its own
+        index when ``harmonic == 1``).
+    unit : str
+        Sample unit ("" when unknown).
+    """
+
+    freq_hz: float
+    amplitude: float
+    amplitude_sigma: float
+    phase_rad: float
+    coherence: float
+    power_ratio: float
+    peak_ratio: float
+    background: float
+    is_line: bool
+    harmonic: int
+    fundamental: int
+    unit: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers (JSON-ready)."""
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+    def __repr__(self) -> str:
+        what = "line" if self.is_line else "narrowband peak"
+        h = f", harmonic {self.harmonic}" if self.harmonic > 1 else ""
+        u = f" {self.unit}" if self.unit else ""
+        return (
+            f"SpectralLine({self.freq_hz:.4f} Hz, A = {self.amplitude:.3g} ± {self.amplitude_sigma:.2g}{u}, "
+            f"{what}{h}, coherence {self.coherence:.2f}, power ratio {self.power_ratio:.2f})"
+        )
+
+
+def _column(data: npt.ArrayLike, axis: int) -> FloatArray:
+    a, _ = samples_array(data)
+    if not 0 <= axis < a.shape[1]:
+        raise AllanError(f"axis index {axis} is out of range for {a.shape[1]} axes")
+    return np.ascontiguousarray(a[:, axis], dtype=np.float64)
+
+
+def find_lines(
+    data: npt.ArrayLike,
+    fs: float,
+    psd: PsdResult | None = None,
+    *,
+    axis: int = 0,
+    unit: str | None = None,
+    false_alarm: float = 0.01,
+    min_coherence: float = 0.8,
+    min_snr: float = 8.0,
+    min_power_ratio: float = 0.5,
+    max_harmonic: int = 15,
+) -> tuple[SpectralLine, ...]:
+    """The spectral lines (and narrowband peaks) of one axis, sorted by frequency.
+
+    Candidates are the bins of the Welch estimate that stand above the local background
+    (a running median) beyond the ``1 − false_alarm/n_bins`` χ² quantile; each is measured by
+    least squares on the whole record, and called a line only when it is coherent over the
+    record (``coherence ≥ min_coherence``), significant (``A ≥ min_snr σ_A``) and carries the
+    peak's power (``power_ratio ≥ min_power_ratio``); otherwise it is a narrowband peak of noise
+    (a resonance, a band of vibration). Lines at integer multiples of a line form a series; the
+    missing multiples up to ``max_harmonic`` are measured and kept when they pass
+    (docs/theory.md §13.4).
+
+    Parameters
+    ----------
+    data : array_like, shape (N,) or (N, k)
+        Rate samples, uniformly spaced.
+    fs : float
+        Sample rate, Hz.
+    psd : PsdResult, optional
+        The Welch estimate of ``data`` (:func:`psd`); computed with its defaults when omitted.
+    axis : int
+        Column of ``data`` (and of ``psd``) to search.
+    unit : str, optional
+        Sample unit for the descriptions (default: that of ``psd``, else "").
+    false_alarm, min_coherence, min_snr, min_power_ratio, max_harmonic
+        Thresholds, as above.
+
+    Returns
+    -------
+    tuple of SpectralLine
+
+    Examples
+    --------
+    A ±0.02 square wave at 0.55 Hz on white noise: a line of amplitude 4h/π with odd harmonics.
+
+    >>> import numpy as np, allanrs as ar
+    >>> fs, n = 100.0, 400_000
+    >>> t = np.arange(n) / fs
+    >>> x = 0.02 * np.sign(np.sin(2 * np.pi * 0.55 * t)) + 0.05 * np.random.default_rng(1).standard_normal(n)
+    >>> lines = ar.spectrum.find_lines(x, fs, unit="m/s^2")
+    >>> [(round(l.freq_hz, 3), l.harmonic) for l in lines if l.is_line][:4]
+    [(0.55, 1), (1.65, 3), (2.75, 5), (3.85, 7)]
+    >>> print(ar.spectrum.describe_lines(lines)[0])
+    line at 0.550 Hz, amplitude 2.55e-02 m/s^2, odd harmonics 3, 5, 7, 9, ...: a square-wave-like periodic disturbance (a heater or PWM switching)
+    """
+    f = sample_rate(fs)
+    x = _column(data, int(axis))
+    if psd is None:
+        psd = globals()["psd"](x, f)
+        col = 0
+    else:
+        if not isinstance(psd, PsdResult):
+            raise AllanError(f"`psd` must be a PsdResult (allanrs.psd), got {type(psd).__name__}")
+        col = psd.axis(int(axis))
+    u = unit if unit is not None else (psd.units[col] if col < len(psd.units) else "")
+    for name, v, lo in (("min_coherence", min_coherence, 0.0), ("min_snr", min_snr, 0.0)):
+        if not (isinstance(v, int | float) and math.isfinite(v) and v >= lo):
+            raise AllanError(f"`{name}` must be a number >= {lo}, got {v!r}")
+    found = _core.find_lines(
+        x,
+        f,
+        np.ascontiguousarray(psd.density_2d[:, col]),
+        nperseg=psd.nperseg,
+        noverlap=psd.noverlap,
+        window=psd.window,
+        false_alarm=float(false_alarm),
+        min_coherence=float(min_coherence),
+        min_snr=float(min_snr),
+        min_power_ratio=float(min_power_ratio),
+        max_harmonic=int(max_harmonic),
+    )
+    return tuple(
+        SpectralLine(
+            freq_hz=float(d["freq_hz"]),
+            amplitude=float(d["amplitude"]),
+            amplitude_sigma=float(d["amplitude_sigma"]),
+            phase_rad=float(d["phase_rad"]),
+            coherence=float(d["coherence"]),
+            power_ratio=float(d["power_ratio"]),
+            peak_ratio=float(d["peak_ratio"]),
+            background=float(d["background"]),
+            is_line=bool(d["is_line"]),
+            harmonic=int(d["harmonic"]),
+            fundamental=int(d["fundamental"]),
+            unit=u,
+        )
+        for d in found
+    )
+
+
+def remove_lines(data: npt.ArrayLike, fs: float, lines: Sequence[SpectralLine], *, axis: int = 0) -> FloatArray:
+    """Column ``axis`` of ``data`` with the sinusoids of ``lines`` subtracted (each as
+    :func:`find_lines` measured it on this record, phase from its first sample)."""
+    f = sample_rate(fs)
+    x = _column(data, int(axis))
+    return _core.remove_lines(x, f, [(ln.freq_hz, ln.amplitude, ln.phase_rad) for ln in lines])
+
+
+def _series_meaning(harmonics: Sequence[int]) -> str:
+    if not harmonics:
+        return "a sinusoidal disturbance (a vibration, a rotor, electrical pickup)"
+    if all(m % 2 == 1 for m in harmonics):
+        return "a square-wave-like periodic disturbance (a heater or PWM switching)"
+    return "a periodic, non-sinusoidal disturbance (rotating machinery, a pump or a fan)"
+
+
+def describe_lines(lines: Sequence[SpectralLine], *, max_listed: int = 4) -> tuple[str, ...]:
+    """One sentence per series of lines and per narrowband peak of :func:`find_lines`, by
+    frequency (the first ``max_listed`` harmonic numbers are named, then "...")."""
+    out = []
+    for i, ln in enumerate(lines):
+        if not ln.is_line:
+            out.append(
+                f"narrowband peak at {ln.freq_hz:.4g} Hz (not a coherent line: coherence "
+                f"{ln.coherence:.2f}, the sinusoid holds {100 * ln.power_ratio:.0f} % of the peak's power)"
+            )
+            continue
+        if ln.harmonic != 1 or ln.fundamental != i:
+            continue
+        hs = sorted(h.harmonic for h in lines if h.is_line and h.harmonic > 1 and h.fundamental == i)
+        u = f" {ln.unit}" if ln.unit else ""
+        text = f"line at {ln.freq_hz:.3f} Hz, amplitude {ln.amplitude:.3g}{u}"
+        if hs:
+            odd = "odd " if all(m % 2 == 1 for m in hs) else ""
+            named = ", ".join(str(m) for m in hs[:max_listed]) + (", ..." if len(hs) > max_listed else "")
+            text += f", {odd}harmonic{'s' if len(hs) > 1 else ''} {named}"
+        out.append(f"{text}: {_series_meaning(hs)}")
+    return tuple(out)

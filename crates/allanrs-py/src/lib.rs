@@ -48,7 +48,9 @@ mod _core {
     #[pymodule_export]
     use super::short_tau::short_tau_correction;
     #[pymodule_export]
-    use super::spectrum::{model_lines, model_psd, model_welch, welch_psd};
+    use super::spectrum::{
+        find_lines, model_lines, model_psd, model_welch, psd_bands, remove_lines, welch_psd,
+    };
     #[pymodule_export]
     use super::still::still_check;
     #[pymodule_export]

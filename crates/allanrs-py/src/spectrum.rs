@@ -1,6 +1,8 @@
-//! Binding of `allan_core::spectrum` (Welch PSD, the PSD a model predicts).
+//! Binding of `allan_core::spectrum` (Welch PSD, log bands, spectral lines, the PSD a model
+//! predicts).
 
 use allan_core::Sample;
+use allan_core::spectrum::lines::{self, Line, LineOptions};
 use allan_core::spectrum::{self, Psd, WelchOptions, default_nperseg};
 use numpy::{
     Element, IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -9,6 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert;
+use crate::dict::put;
 use crate::error::PyAllanErr;
 use crate::model::{TermTuple, parse_terms};
 use crate::result::rows;
@@ -123,4 +126,140 @@ pub fn model_welch<'py>(
         .detach(|| spectrum::model::expected_welch(&terms, fs, &opts))
         .map_err(PyAllanErr)?;
     Ok(out.into_pyarray(py))
+}
+
+/// A [`Psd`] of per-axis densities computed by [`welch_psd`] from `n` samples (its settings,
+/// degrees of freedom and frequencies follow from them).
+fn rebuilt(
+    density: Vec<Vec<f64>>,
+    n: usize,
+    fs: f64,
+    nperseg: usize,
+    noverlap: usize,
+    window: &str,
+) -> Result<Psd, PyAllanErr> {
+    let opts = options(n, Some(nperseg), Some(noverlap), window)?;
+    opts.check()?;
+    Ok(spectrum::welch::finish(density, n, fs, &opts))
+}
+
+/// The spectral lines of one axis `x` (float64) from its Welch density (see
+/// `allanrs.spectrum.find_lines`), as dicts of `allan_core::spectrum::lines::Line`'s fields.
+#[pyfunction]
+#[pyo3(signature = (x, fs, density, *, nperseg, noverlap, window, false_alarm, min_coherence, min_snr, min_power_ratio, max_harmonic))]
+#[allow(clippy::too_many_arguments)]
+pub fn find_lines<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray1<'py, f64>,
+    fs: f64,
+    density: PyReadonlyArray1<'py, f64>,
+    nperseg: usize,
+    noverlap: usize,
+    window: &str,
+    false_alarm: f64,
+    min_coherence: f64,
+    min_snr: f64,
+    min_power_ratio: f64,
+    max_harmonic: usize,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let xs = x.as_slice()?;
+    let psd = rebuilt(
+        vec![density.as_slice()?.to_vec()],
+        xs.len(),
+        fs,
+        nperseg,
+        noverlap,
+        window,
+    )?;
+    let opts = LineOptions {
+        false_alarm,
+        min_coherence,
+        min_snr,
+        min_power_ratio,
+        max_harmonic,
+    };
+    let found = py
+        .detach(|| lines::find_lines(xs, fs, &psd, 0, &opts))
+        .map_err(PyAllanErr)?;
+    found
+        .iter()
+        .map(|l| {
+            let d = PyDict::new(py);
+            put!(d, l; freq_hz, amplitude, amplitude_sigma, phase_rad, coherence, peak_ratio, background, power_ratio, is_line, harmonic, fundamental);
+            Ok(d)
+        })
+        .collect()
+}
+
+/// `x` (float64) with the sinusoids `(freq_hz, amplitude, phase_rad)` subtracted.
+#[pyfunction]
+pub fn remove_lines<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray1<'py, f64>,
+    fs: f64,
+    lines: Vec<(f64, f64, f64)>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let xs = x.as_slice()?;
+    let ls: Vec<Line> = lines
+        .iter()
+        .map(|&(freq_hz, amplitude, phase_rad)| Line {
+            freq_hz,
+            amplitude,
+            amplitude_sigma: f64::NAN,
+            phase_rad,
+            coherence: f64::NAN,
+            peak_ratio: f64::NAN,
+            background: f64::NAN,
+            power_ratio: f64::NAN,
+            is_line: true,
+            harmonic: 1,
+            fundamental: 0,
+        })
+        .collect();
+    let out = py.detach(|| lines::remove_lines(xs, fs, &ls));
+    Ok(out.into_pyarray(py))
+}
+
+/// A Welch estimate `density` (`(k, n_f)`, from `n_samples` per axis) averaged over log bands,
+/// `per_decade` per decade, with χ² intervals at `confidence`.
+#[pyfunction]
+#[pyo3(signature = (density, n_samples, fs, *, nperseg, noverlap, window, per_decade, confidence))]
+#[allow(clippy::too_many_arguments)]
+pub fn psd_bands<'py>(
+    py: Python<'py>,
+    density: PyReadonlyArray2<'py, f64>,
+    n_samples: usize,
+    fs: f64,
+    nperseg: usize,
+    noverlap: usize,
+    window: &str,
+    per_decade: usize,
+    confidence: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let v = density.as_array();
+    let per_axis: Vec<Vec<f64>> = v.rows().into_iter().map(|r| r.to_vec()).collect();
+    if v.shape()[1] != nperseg / 2 + 1 {
+        return Err(PyAllanErr(allan_core::AllanError::InvalidParameter {
+            name: "density",
+            message: format!(
+                "has {} bins; nperseg = {nperseg} gives {}",
+                v.shape()[1],
+                nperseg / 2 + 1
+            ),
+        })
+        .into());
+    }
+    let psd = rebuilt(per_axis, n_samples, fs, nperseg, noverlap, window)?;
+    let b = py
+        .detach(|| spectrum::bands::log_bands(&psd, per_decade, confidence))
+        .map_err(PyAllanErr)?;
+    let n_b = b.freq.len();
+    let d = PyDict::new(py);
+    d.set_item("freq", b.freq.into_pyarray(py))?;
+    d.set_item("density", rows(py, b.density, n_b)?)?;
+    d.set_item("low", rows(py, b.low, n_b)?)?;
+    d.set_item("high", rows(py, b.high, n_b)?)?;
+    d.set_item("edf", b.edf.into_pyarray(py))?;
+    d.set_item("n_bins", b.n_bins.into_pyarray(py))?;
+    Ok(d)
 }

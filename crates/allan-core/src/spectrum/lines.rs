@@ -27,8 +27,9 @@
 //! it is reported as a narrowband peak.
 //!
 //! **Harmonics.** Lines whose frequencies are integer multiples `m f1` of the lowest line `f1`
-//! (within 3 σ of the frequency estimate or `fs/(4n)`) form a series; the multiples that were not
-//! candidates are measured at `m f̂1` and kept when significant. A series with only odd multiples
+//! (within 3 σ of the frequency estimate or `2 fs/n`) form a series, at any multiple below
+//! Nyquist; the multiples up to [`LineOptions::max_harmonic`] that were not candidates are
+//! measured at `m f̂1` and kept when they pass as lines. A series with only odd multiples
 //! is the signature of a square-wave-like disturbance (a heater or PWM switched on and off).
 
 use rustfft::FftPlanner;
@@ -58,7 +59,8 @@ pub struct LineOptions {
     pub min_snr: f64,
     /// Smallest [`Line::power_ratio`] of a line.
     pub min_power_ratio: f64,
-    /// Highest harmonic number searched.
+    /// Highest harmonic number searched where no candidate was found (a candidate at any
+    /// multiple below Nyquist joins the series).
     pub max_harmonic: usize,
 }
 
@@ -426,7 +428,7 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
         // 1974, the Cramér–Rao bound for one tone in white noise).
         let snr = out[i].amplitude / out[i].amplitude_sigma;
         let sig_f = 3f64.sqrt() / (std::f64::consts::PI * snr * t_rec);
-        for m in 2..=options.max_harmonic {
+        for m in 2.. {
             let fm = m as f64 * f1;
             if fm >= fs / 2.0 - 2.0 * df {
                 break;
@@ -440,6 +442,9 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
                     out[j].fundamental = i;
                 }
                 continue;
+            }
+            if m > options.max_harmonic {
+                continue; // candidates are claimed at any multiple, missing ones searched to here
             }
             let k = ((fm / df).round() as usize).min(bg.len() - 1);
             let f = refine(x, mean, fs, coarse, fm - tol, fm + tol);
@@ -528,6 +533,17 @@ mod tests {
         assert!(
             lines.iter().all(|l| l.harmonic % 2 == 1),
             "even harmonic: {lines:?}"
+        );
+        // Harmonics past `max_harmonic` (here 17 … 27, still well above the noise) join the
+        // series instead of standing as lines of their own.
+        assert!(
+            lines.iter().any(|l| l.harmonic > 15),
+            "no harmonic past 15: {lines:?}"
+        );
+        assert_eq!(
+            lines.iter().filter(|l| l.harmonic == 1).count(),
+            1,
+            "{lines:?}"
         );
         // Removing the series leaves the white floor: no line is found again.
         let series: Vec<Line> = lines.iter().map(|l| **l).collect();
