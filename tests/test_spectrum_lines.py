@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import shared_path
 
 import allanrs as ar
 from allanrs.spectrum import SpectralLine, describe_lines, find_lines, remove_lines
+from conftest import shared_path
 
 FS = 100.0
 
@@ -113,21 +113,20 @@ def _adis(k: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("k", [2, 3, 5])
-def test_adis16405_accel_line_has_odd_harmonics(k: int) -> None:
+def test_adis16405_accel_line_is_found_and_wanders(k: int) -> None:
+    # Its frequency moves by a few mHz over the 2.8 h (fitted per 1000 s block: 0.5650-0.5688 Hz
+    # on imu2), so it is steady only within blocks: a wandering line, not narrowband noise.
     a = _adis(k)[:, 3:] * 9.80665
-    found = 0
+    found = []
     for j in range(3):
         lines = find_lines(a[:, j], FS, unit="m/s^2")
-        fund = [ln for ln in lines if ln.is_line and ln.harmonic == 1 and 0.4 < ln.freq_hz < 0.6]
-        if not fund:
-            continue
-        found += 1
-        f1 = fund[0]
-        i = lines.index(f1)
-        hs = sorted(ln.harmonic for ln in lines if ln.is_line and ln.fundamental == i and ln.harmonic > 1)
-        assert hs and all(m % 2 == 1 for m in hs), (j, lines)
-        assert f1.peak_ratio > 30
-    assert found >= 1
+        text = describe_lines(lines)
+        for ln in lines:
+            if ln.is_line and ln.harmonic == 1 and 0.4 < ln.freq_hz < 0.6:
+                found.append(ln)
+                assert ln.peak_ratio > 30 and 0 < ln.drift_hz < 5e-3, ln
+                assert any(t.startswith(f"line at {ln.freq_hz:.3f} Hz (its frequency wanders") for t in text)
+    assert found
 
 
 @pytest.mark.parametrize("k", [2, 3, 5])

@@ -294,8 +294,14 @@ class SpectralLine:
         search).
     background : float
         Local one-sided noise density under the peak, unit²/Hz.
+    drift_hz : float
+        For a line whose frequency wanders, the spread (std) of its frequency over 8 blocks, Hz:
+        it is steady within each block and carries the peak's power there, but not over the
+        whole record (``power_ratio`` is then that of the blocks). 0 for a steady line, NaN
+        for a narrowband peak.
     is_line : bool
-        True for a coherent, significant line; False for a narrowband peak of noise.
+        True for a coherent, significant line (steady or wandering); False for a narrowband
+        peak of noise.
     harmonic : int
         Harmonic number within its series (1 for a fundamental or a lone line).
     fundamental : int
@@ -313,6 +319,7 @@ class SpectralLine:
     power_ratio: float
     peak_ratio: float
     background: float
+    drift_hz: float
     is_line: bool
     harmonic: int
     fundamental: int
@@ -324,6 +331,8 @@ class SpectralLine:
 
     def __repr__(self) -> str:
         what = "line" if self.is_line else "narrowband peak"
+        if self.is_line and self.drift_hz > 0:
+            what = f"line wandering ±{1e3 * self.drift_hz:.2g} mHz"
         h = f", harmonic {self.harmonic}" if self.harmonic > 1 else ""
         u = f" {self.unit}" if self.unit else ""
         return (
@@ -393,8 +402,11 @@ def find_lines(
     >>> lines = ar.spectrum.find_lines(x, fs, unit="m/s^2")
     >>> [(round(l.freq_hz, 3), l.harmonic) for l in lines if l.is_line][:4]
     [(0.55, 1), (1.65, 3), (2.75, 5), (3.85, 7)]
-    >>> print(ar.spectrum.describe_lines(lines)[0])
-    line at 0.550 Hz, amplitude 2.55e-02 m/s^2, odd harmonics 3, 5, 7, 9, ...: a square-wave-like periodic disturbance (a heater or PWM switching)
+    >>> text = ar.spectrum.describe_lines(lines)[0]
+    >>> text.split(": ")[0]
+    'line at 0.550 Hz, amplitude 0.0255 m/s^2, odd harmonics 3, 5, 7, 9, ...'
+    >>> text.split(": ")[1]
+    'a square-wave-like periodic disturbance (a heater or PWM switching)'
     """
     f = sample_rate(fs)
     x = _column(data, int(axis))
@@ -405,6 +417,11 @@ def find_lines(
         if not isinstance(psd, PsdResult):
             raise AllanError(f"`psd` must be a PsdResult (allanrs.psd), got {type(psd).__name__}")
         col = psd.axis(int(axis))
+        if psd.n_samples != x.size or abs(psd.fs - f) > 1e-12 * f:
+            raise AllanError(
+                f"`psd` is not the estimate of this axis ({x.size} samples at {f:g} Hz; the estimate "
+                f"has {psd.n_samples} samples at {psd.fs:g} Hz)"
+            )
     u = unit if unit is not None else (psd.units[col] if col < len(psd.units) else "")
     for name, v, lo in (("min_coherence", min_coherence, 0.0), ("min_snr", min_snr, 0.0)):
         if not (isinstance(v, int | float) and math.isfinite(v) and v >= lo):
@@ -432,6 +449,7 @@ def find_lines(
             power_ratio=float(d["power_ratio"]),
             peak_ratio=float(d["peak_ratio"]),
             background=float(d["background"]),
+            drift_hz=float(d["drift_hz"]),
             is_line=bool(d["is_line"]),
             harmonic=int(d["harmonic"]),
             fundamental=int(d["fundamental"]),
@@ -441,7 +459,9 @@ def find_lines(
     )
 
 
-def remove_lines(data: npt.ArrayLike, fs: float, lines: Sequence[SpectralLine], *, axis: int = 0) -> FloatArray:
+def remove_lines(
+    data: npt.ArrayLike, fs: float, lines: Sequence[SpectralLine], *, axis: int = 0
+) -> FloatArray:
     """Column ``axis`` of ``data`` with the sinusoids of ``lines`` subtracted (each as
     :func:`find_lines` measured it on this record, phase from its first sample)."""
     f = sample_rate(fs)
@@ -457,22 +477,32 @@ def _series_meaning(harmonics: Sequence[int]) -> str:
     return "a periodic, non-sinusoidal disturbance (rotating machinery, a pump or a fan)"
 
 
+def _not_a_line(ln: SpectralLine) -> str:
+    """Why a narrowband peak is not a line, in words."""
+    if ln.coherence >= 0.8 and ln.power_ratio >= 0.5:
+        return f"too weak to call a line: amplitude {ln.amplitude / ln.amplitude_sigma:.1f} σ"
+    return (
+        f"not a coherent line: coherence {ln.coherence:.2f}, the sinusoid holds "
+        f"{100 * ln.power_ratio:.0f} % of the peak's power"
+    )
+
+
 def describe_lines(lines: Sequence[SpectralLine], *, max_listed: int = 4) -> tuple[str, ...]:
     """One sentence per series of lines and per narrowband peak of :func:`find_lines`, by
     frequency (the first ``max_listed`` harmonic numbers are named, then "...")."""
     out = []
     for i, ln in enumerate(lines):
         if not ln.is_line:
-            out.append(
-                f"narrowband peak at {ln.freq_hz:.4g} Hz (not a coherent line: coherence "
-                f"{ln.coherence:.2f}, the sinusoid holds {100 * ln.power_ratio:.0f} % of the peak's power)"
-            )
+            out.append(f"narrowband peak at {ln.freq_hz:.4g} Hz ({_not_a_line(ln)})")
             continue
         if ln.harmonic != 1 or ln.fundamental != i:
             continue
         hs = sorted(h.harmonic for h in lines if h.is_line and h.harmonic > 1 and h.fundamental == i)
         u = f" {ln.unit}" if ln.unit else ""
-        text = f"line at {ln.freq_hz:.3f} Hz, amplitude {ln.amplitude:.3g}{u}"
+        text = f"line at {ln.freq_hz:.3f} Hz"
+        if ln.drift_hz > 0:
+            text += f" (its frequency wanders by ±{1e3 * ln.drift_hz:.2g} mHz)"
+        text += f", amplitude {ln.amplitude:.3g}{u}"
         if hs:
             odd = "odd " if all(m % 2 == 1 for m in hs) else ""
             named = ", ".join(str(m) for m in hs[:max_listed]) + (", ..." if len(hs) > max_listed else "")

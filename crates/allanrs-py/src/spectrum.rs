@@ -185,7 +185,7 @@ pub fn find_lines<'py>(
         .iter()
         .map(|l| {
             let d = PyDict::new(py);
-            put!(d, l; freq_hz, amplitude, amplitude_sigma, phase_rad, coherence, peak_ratio, background, power_ratio, is_line, harmonic, fundamental);
+            put!(d, l; freq_hz, amplitude, amplitude_sigma, phase_rad, coherence, peak_ratio, background, power_ratio, drift_hz, is_line, harmonic, fundamental);
             Ok(d)
         })
         .collect()
@@ -211,6 +211,7 @@ pub fn remove_lines<'py>(
             peak_ratio: f64::NAN,
             background: f64::NAN,
             power_ratio: f64::NAN,
+            drift_hz: f64::NAN,
             is_line: true,
             harmonic: 1,
             fundamental: 0,

@@ -6,6 +6,8 @@ This is what ``allanrs-cli analyze`` runs; it composes :func:`allanrs.fit`,
 * :mod:`~allanrs.analysis.pipeline` — :func:`analyze_axes` → :class:`AxisAnalysis` per axis;
 * :mod:`~allanrs.analysis.kalibr_rule` — :func:`kalibr`, the Kalibr values of a recording;
 * :mod:`~allanrs.analysis.report_figure` — :func:`figure` / :func:`save_figure` (native PNG);
+* :mod:`~allanrs.analysis.spectra` — :func:`~allanrs.analysis.spectra.spectra`, the PSD, its log
+  bands and the lines of every axis;
 * :mod:`~allanrs.analysis.quality` — :func:`assess`, the metrics and problems of a run;
 * :mod:`~allanrs.analysis.outputs` — ``allan.csv``, ``result.json``, ``imu.yaml``.
 
@@ -17,6 +19,7 @@ This is what ``allanrs-cli analyze`` runs; it composes :func:`allanrs.fit`,
 (['ramp'], True)
 """
 
+from . import spectra
 from .kalibr_rule import kalibr, kalibr_model, white_density
 from .pipeline import BASE_TERMS, AxisAnalysis, analyze_axes, human_duration
 from .quality import Problem, Quality, assess
@@ -34,5 +37,6 @@ __all__ = [
     "kalibr",
     "kalibr_model",
     "save_figure",
+    "spectra",
     "white_density",
 ]

@@ -38,6 +38,7 @@ class Analysis:
     warnings: list[str] = field(default_factory=list)
     still: dict[str, Any] | None = None  # the still check (docs/theory.md §11), None when skipped
     quality: Quality | None = None  # metrics and problems (:func:`allanrs.analysis.quality.assess`)
+    spectra: Any = None  # :class:`allanrs.analysis.spectra.Spectra`, None when not computed
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -77,7 +78,7 @@ def _jsonable(x: Any) -> Any:
 
 def write_json(a: Analysis, path: Path) -> None:
     """result.json: source, timing, ADEV (with units), Kalibr values, model, comparison, warnings,
-    still check, quality (metrics and problems)."""
+    still check, quality (metrics and problems), PSD (log bands, settings, lines per axis)."""
     doc = {
         "schema_version": SCHEMA_VERSION,
         "allanrs_version": __version__,
@@ -89,6 +90,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "warnings": a.warnings,
         "still": a.still,
         "quality": a.quality,
+        "psd": a.spectra,
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 

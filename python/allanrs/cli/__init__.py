@@ -173,6 +173,11 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--no-plot", action="store_true", help="do not draw allan.png (the other outputs are written)"
     )
+    a.add_argument(
+        "--no-psd",
+        action="store_true",
+        help="do not compute the power spectral density and spectral lines (result.json's psd is null)",
+    )
     a.add_argument("--timings", action="store_true", help="print the wall time of each stage")
     a.add_argument(
         "--strict",

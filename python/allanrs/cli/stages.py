@@ -58,7 +58,9 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             "truth": ex.truth,
             "duration_s": ex.samples.shape[0] / ex.fs,
         }
-        return Analysis(result=res, source=src)
+        a = Analysis(result=res, source=src)
+        a.spectra = stage_spectra(args, ex.samples, ex.fs, res)
+        return a
     path = Path(args.file)
     mode = getattr(args, "still", "off")
     if early is not None:
@@ -97,7 +99,16 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         a = stage_timing(rec)
         a.still = still
         a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
+        a.spectra = stage_spectra(args, rec.samples, rec.fs, a.result)
     return a
+
+
+def stage_spectra(args: argparse.Namespace, samples: Any, fs: float, res: AllanResult) -> Any:
+    """The PSD, its log bands and the lines of every axis, from the array the ADEV was
+    computed from (None with ``--no-psd``)."""
+    if getattr(args, "no_psd", False):
+        return None
+    return analysis.spectra.spectra(samples, fs, res.axes, res.units)
 
 
 @contextmanager
@@ -413,6 +424,9 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     print("noise model per axis (fit → compare → what is missing → refit):")
     for x in a.axes:
         print("  " + x.summary().replace("\n", "\n  "))
+    for ax, sentences in (a.spectra.line_summary() if a.spectra is not None else {}).items():
+        for text in sentences:
+            print(f"lines {ax}: {text}")
     line = drift_budget(a.axes)
     if line:
         print(line)

@@ -26,6 +26,15 @@
 //! coherence, its amplitude SNR `A/σ_A` and that power ratio all pass [`LineOptions`]; otherwise
 //! it is reported as a narrowband peak.
 //!
+//! **A wandering line.** A periodic disturbance whose frequency drifts by more than `1/T` over
+//! the record (a thermostat's cycle) fails both tests on the whole record, yet within each of
+//! the blocks it is a steady sinusoid: a candidate that fails is followed block by block — the
+//! frequency maximising the block's periodogram within the peak (±[`PEAK_BINS`] bins), the
+//! sinusoid's power there less its noise bias `S/T_b` — and is a line when that mean power holds
+//! the peak's power (`≥ min_power_ratio`) with an amplitude SNR over `√(S/T_b)` of at least
+//! `min_snr`; [`Line::drift_hz`] is the spread of the block frequencies. A band of noise wider
+//! than the blocks' resolution `B/T` still holds only a `(B/T)/width` share of its power.
+//!
 //! **Harmonics.** Lines whose frequencies are integer multiples `m f1` of the lowest line `f1`
 //! (within 3 σ of the frequency estimate or `2 fs/n`) form a series, at any multiple below
 //! Nyquist; the multiples up to [`LineOptions::max_harmonic`] that were not candidates are
@@ -114,7 +123,12 @@ pub struct Line {
     /// bins within ±[`PEAK_BINS`], less the background): ≈ 1 for a line, ≪ 1 for a band of
     /// noise wider than the record's resolution `1/T` (the sinusoid then holds one `1/T` slice).
     pub power_ratio: f64,
-    /// True for a coherent, significant line; false for a narrowband peak of noise.
+    /// Spread (standard deviation) of the frequency fitted in each of the
+    /// [`COHERENCE_BLOCKS`] blocks, Hz, for a line whose frequency wanders (0 for a line coherent
+    /// over the whole record, NaN when not measured).
+    pub drift_hz: f64,
+    /// True for a coherent, significant line (steady, or wandering: `drift_hz > 0`); false for a
+    /// narrowband peak of noise.
     pub is_line: bool,
     /// Harmonic number within its series (1 for the fundamental or a lone line).
     pub harmonic: usize,
@@ -167,6 +181,7 @@ pub fn find_lines(
     let coarse = Coarse::new(x, mean, fs);
     let mut out: Vec<Line> = Vec::new();
     let mut last_peak: Option<usize> = None;
+    let mut blocks: Option<Blocks> = None;
     for k in 2..d.len().saturating_sub(2) {
         let r = d[k] / bg[k];
         if !(r > thr && d[k] >= d[k - 1] && d[k] >= d[k + 1]) {
@@ -186,8 +201,26 @@ pub fn find_lines(
         );
         let mut line = measure(x, fs, f, bg[k], t_rec);
         line.peak_ratio = r;
-        line.power_ratio = line.amplitude.powi(2) / 2.0 / peak_power(d, &bg, k, df);
+        let excess = peak_power(d, &bg, k, df);
+        line.power_ratio = line.amplitude.powi(2) / 2.0 / excess;
         line.is_line = options.accepts(&line);
+        if line.is_line {
+            line.drift_hz = 0.0;
+        } else {
+            // A line whose frequency wanders within the peak: steady in each block, carrying
+            // the peak's power there (module docs).
+            let bl = blocks.get_or_insert_with(|| Blocks::new(x, fs));
+            let half = PEAK_BINS as f64 * df;
+            let (p, spread) = bl.follow(x, fs, f - half, f + half, bg[k]);
+            let sigma_b = (bg[k] * fs / bl.len as f64).sqrt();
+            if p / excess >= options.min_power_ratio
+                && (2.0 * p.max(0.0)).sqrt() >= options.min_snr * sigma_b
+            {
+                line.is_line = true;
+                line.drift_hz = spread;
+                line.power_ratio = p / excess;
+            }
+        }
         out.push(line);
     }
     let data = AxisData {
@@ -381,9 +414,54 @@ fn measure(x: &[f64], fs: f64, f: f64, bg: f64, t_rec: f64) -> Line {
         peak_ratio: 0.0,
         background: bg,
         power_ratio: f64::NAN,
+        drift_hz: f64::NAN,
         is_line: false,
         harmonic: 1,
         fundamental: 0,
+    }
+}
+
+/// The record cut into [`COHERENCE_BLOCKS`] blocks, each with its mean and coarse periodogram,
+/// to follow a line whose frequency wanders.
+struct Blocks {
+    len: usize,
+    means: Vec<f64>,
+    coarse: Vec<Coarse>,
+}
+
+impl Blocks {
+    fn new(x: &[f64], fs: f64) -> Self {
+        let len = x.len() / COHERENCE_BLOCKS;
+        let parts: Vec<&[f64]> = x.chunks_exact(len).take(COHERENCE_BLOCKS).collect();
+        let means: Vec<f64> = parts
+            .iter()
+            .map(|b| crate::sum::sum(b.iter().copied()) / len as f64)
+            .collect();
+        let coarse = parts
+            .iter()
+            .zip(&means)
+            .map(|(b, &m)| Coarse::new(b, m, fs))
+            .collect();
+        Self { len, means, coarse }
+    }
+
+    /// Per block, the frequency in `[lo, hi]` that maximises the block's periodogram and the
+    /// sinusoid's power there less its noise bias `bg/T_b`: `(mean power, frequency spread)`.
+    fn follow(&self, x: &[f64], fs: f64, lo: f64, hi: f64, bg: f64) -> (f64, f64) {
+        let t_b = self.len as f64 / fs;
+        let mut freqs = Vec::with_capacity(COHERENCE_BLOCKS);
+        let mut power = 0.0;
+        for (j, (c, &m)) in self.coarse.iter().zip(&self.means).enumerate() {
+            let b = &x[j * self.len..(j + 1) * self.len];
+            let f = refine(b, m, fs, c, lo, hi);
+            let (_, a, bb) = sinusoid_lsq(b, fs, f, 0);
+            power += (a * a + bb * bb) / 2.0 - bg / t_b;
+            freqs.push(f);
+        }
+        let nb = freqs.len() as f64;
+        let fm = freqs.iter().sum::<f64>() / nb;
+        let var = freqs.iter().map(|f| (f - fm).powi(2)).sum::<f64>() / (nb - 1.0);
+        (power / nb, var.sqrt())
     }
 }
 
@@ -433,7 +511,12 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
             if fm >= fs / 2.0 - 2.0 * df {
                 break;
             }
-            let tol = (3.0 * m as f64 * sig_f).max(2.0 * fs / n);
+            let wander = if out[i].drift_hz.is_finite() {
+                3.0 * out[i].drift_hz
+            } else {
+                0.0
+            };
+            let tol = (3.0 * m as f64 * sig_f.max(wander)).max(2.0 * fs / n);
             // A candidate already there: claimed if it is a free line, else (narrowband noise, or
             // a line of another series) not searched again.
             if let Some(j) = (i + 1..out.len()).find(|&j| (out[j].freq_hz - fm).abs() <= tol) {
@@ -452,6 +535,7 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
             l.power_ratio = l.amplitude.powi(2) / 2.0 / peak_power(&psd.density[axis], bg, k, df);
             if options.accepts(&l) {
                 l.is_line = true;
+                l.drift_hz = 0.0;
                 l.harmonic = m;
                 l.fundamental = i;
                 out.push(l);

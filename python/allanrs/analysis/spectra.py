@@ -1,0 +1,128 @@
+"""The spectrum of each axis beside its Allan curve: Welch PSD, log-binned for result.json and
+the figure, and the spectral lines (docs/theory.md §13).
+
+``analyze`` computes it from the array the ADEV was computed from (in memory), or takes the
+densities the streaming MCAP pass accumulated (bounded memory: no samples are kept, so the lines,
+which are measured on the samples, are not searched there).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .. import _core
+from ..spectrum import PsdResult, SpectralLine, describe_lines, find_lines, psd
+
+#: Bands per decade of the stored, log-binned PSD.
+BANDS_PER_DECADE = 20
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class Spectra:
+    """Welch PSD of every axis, its log-band average, and the lines per axis."""
+
+    psd: PsdResult
+    bands: dict[str, Any]
+    lines: dict[str, tuple[SpectralLine, ...]] = field(default_factory=dict)
+    #: Where the densities come from: "samples" (in memory) or "stream" (the MCAP pass).
+    source: str = "samples"
+
+    def line_summary(self) -> dict[str, tuple[str, ...]]:
+        """The sentences of :func:`allanrs.spectrum.describe_lines` per axis that has any line."""
+        out = {}
+        for ax, ls in self.lines.items():
+            if any(ln.is_line for ln in ls):
+                out[ax] = tuple(s for s in describe_lines(ls) if s.startswith("line"))
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``psd`` block of result.json: settings, log bands per axis, lines per axis."""
+        p, b = self.psd, self.bands
+        return {
+            "source": self.source,
+            "settings": {
+                "nperseg": p.nperseg,
+                "noverlap": p.noverlap,
+                "window": p.window,
+                "resolution_hz": p.resolution_hz,
+                "n_segments": p.n_segments,
+                "n_used": p.n_used,
+                "n_samples": p.n_samples,
+                "fs_hz": p.fs,
+                "enbw_hz": p.enbw_hz,
+                "confidence": p.confidence,
+                "bands_per_decade": BANDS_PER_DECADE,
+            },
+            "freq_hz": np.asarray(b["freq"]).tolist(),
+            "edf": np.asarray(b["edf"]).tolist(),
+            "n_bins": np.asarray(b["n_bins"]).tolist(),
+            "axes": {
+                ax: {
+                    "unit": p.units[j],
+                    "density": np.asarray(b["density"][j]).tolist(),
+                    "low": np.asarray(b["low"][j]).tolist(),
+                    "high": np.asarray(b["high"][j]).tolist(),
+                    "lines": [ln.to_dict() for ln in self.lines.get(ax, ())],
+                    "line_summary": list(describe_lines(self.lines.get(ax, ()))),
+                }
+                for j, ax in enumerate(p.axes)
+            },
+        }
+
+
+def bands_of(p: PsdResult, per_decade: int = BANDS_PER_DECADE) -> dict[str, Any]:
+    """``p`` averaged over log bands (Rust ``spectrum::bands``): freq, density/low/high
+    ``(k, n_bands)``, edf, n_bins."""
+    return dict(
+        _core.psd_bands(
+            np.ascontiguousarray(p.density_2d.T),
+            p.n_samples,
+            p.fs,
+            nperseg=p.nperseg,
+            noverlap=p.noverlap,
+            window=p.window,
+            per_decade=per_decade,
+            confidence=p.confidence,
+        )
+    )
+
+
+def spectra(
+    samples: npt.ArrayLike, fs: float, axes: Sequence[str], units: Sequence[str], *, lines: bool = True
+) -> Spectra:
+    """PSD, log bands and (``lines``) the spectral lines of every column of ``samples``."""
+    a = np.asarray(samples)
+    p = psd(a, fs, axes=axes, units=units)
+    found = {}
+    if lines:
+        found = {ax: find_lines(a, fs, p, axis=j) for j, ax in enumerate(p.axes)}
+    return Spectra(psd=p, bands=bands_of(p), lines=found)
+
+
+def from_stream(d: dict[str, Any], axes: Sequence[str], units: Sequence[str]) -> Spectra:
+    """The :class:`Spectra` of the densities the streaming pass returned (``welch`` of
+    ``mcap_stream_oadev``; no lines: the pass keeps no samples)."""
+    p = PsdResult(
+        freq=np.asarray(d["freq"]),
+        density_2d=np.ascontiguousarray(np.asarray(d["density"]).T),
+        low_2d=np.ascontiguousarray(np.asarray(d["low"]).T),
+        high_2d=np.ascontiguousarray(np.asarray(d["high"]).T),
+        edf=np.asarray(d["edf"]),
+        fs=float(d["fs"]),
+        nperseg=int(d["nperseg"]),
+        noverlap=int(d["noverlap"]),
+        window=str(d["window"]),
+        n_segments=int(d["n_segments"]),
+        n_used=int(d["n_used"]),
+        n_samples=int(d["n_samples"]),
+        enbw_hz=float(d["enbw_hz"]),
+        confidence=float(d["confidence"]),
+        axes=tuple(axes),
+        units=tuple(units),
+    )
+    return Spectra(psd=p, bands=bands_of(p), source="stream")
