@@ -88,6 +88,7 @@ class LineOut(TypedDict):
     peak_ratio: float
     background: float
     power_ratio: float
+    drift_hz: float
     is_line: bool
     harmonic: int
     fundamental: int

@@ -404,7 +404,7 @@ def find_lines(
     [(0.55, 1), (1.65, 3), (2.75, 5), (3.85, 7)]
     >>> text = ar.spectrum.describe_lines(lines)[0]
     >>> text.split(": ")[0]
-    'line at 0.550 Hz, amplitude 0.0255 m/s^2, odd harmonics 3, 5, 7, 9, ...'
+    'line at 0.550 Hz, amplitude 0.0254 m/s^2, odd harmonics 3, 5, 7, 9, ...'
     >>> text.split(": ")[1]
     'a square-wave-like periodic disturbance (a heater or PWM switching)'
     """
