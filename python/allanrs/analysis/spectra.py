@@ -1,9 +1,8 @@
 """The spectrum of each axis beside its Allan curve: Welch PSD, log-binned for result.json and
 the figure, and the spectral lines (docs/theory.md §13).
 
-``analyze`` computes it from the array the ADEV was computed from (in memory), or takes the
-densities the streaming MCAP pass accumulated (bounded memory: no samples are kept, so the lines,
-which are measured on the samples, are not searched there).
+``analyze`` computes it from the array the ADEV was computed from (the in-memory path; the
+streaming MCAP pass keeps no samples and computes no spectrum).
 """
 
 from __future__ import annotations
@@ -102,27 +101,3 @@ def spectra(
     if lines:
         found = {ax: find_lines(a, fs, p, axis=j) for j, ax in enumerate(p.axes)}
     return Spectra(psd=p, bands=bands_of(p), lines=found)
-
-
-def from_stream(d: dict[str, Any], axes: Sequence[str], units: Sequence[str]) -> Spectra:
-    """The :class:`Spectra` of the densities the streaming pass returned (``welch`` of
-    ``mcap_stream_oadev``; no lines: the pass keeps no samples)."""
-    p = PsdResult(
-        freq=np.asarray(d["freq"]),
-        density_2d=np.ascontiguousarray(np.asarray(d["density"]).T),
-        low_2d=np.ascontiguousarray(np.asarray(d["low"]).T),
-        high_2d=np.ascontiguousarray(np.asarray(d["high"]).T),
-        edf=np.asarray(d["edf"]),
-        fs=float(d["fs"]),
-        nperseg=int(d["nperseg"]),
-        noverlap=int(d["noverlap"]),
-        window=str(d["window"]),
-        n_segments=int(d["n_segments"]),
-        n_used=int(d["n_used"]),
-        n_samples=int(d["n_samples"]),
-        enbw_hz=float(d["enbw_hz"]),
-        confidence=float(d["confidence"]),
-        axes=tuple(axes),
-        units=tuple(units),
-    )
-    return Spectra(psd=p, bands=bands_of(p), source="stream")
