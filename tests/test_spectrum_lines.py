@@ -136,3 +136,18 @@ def test_adis16405_gyro_z_bump_is_not_a_line(k: int) -> None:
     assert not any(ln.is_line and 7 < ln.freq_hz < 22 for ln in lines), [
         ln for ln in lines if 7 < ln.freq_hz < 22
     ]
+
+
+@pytest.mark.parametrize("k", [2, 3, 5])
+def test_adis16405_accel_lines_are_the_known_series_only(k: int) -> None:
+    # What is known of these recordings is one disturbance near 0.45-0.57 Hz and its odd
+    # harmonics on the accelerometers. A "line" far below it (e.g. at 5 mHz: low-frequency noise
+    # that blocks of ~1000 s happen to follow) would be a false finding.
+    a = _adis(k)[:, 3:] * 9.80665
+    for j in range(3):
+        for ln in find_lines(a[:, j], FS, unit="m/s^2"):
+            if not ln.is_line:
+                continue
+            fundamental = ln.freq_hz / max(ln.harmonic, 1)
+            assert 0.4 < fundamental < 0.6, (k, j, ln)
+            assert ln.drift_hz < 0.1 * ln.freq_hz, ln

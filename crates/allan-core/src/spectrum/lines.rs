@@ -32,8 +32,10 @@
 //! frequency maximising the block's periodogram within the peak (±[`PEAK_BINS`] bins), the
 //! sinusoid's power there less its noise bias `S/T_b` — and is a line when that mean power holds
 //! the peak's power (`≥ min_power_ratio`) with an amplitude SNR over `√(S/T_b)` of at least
-//! `min_snr`; [`Line::drift_hz`] is the spread of the block frequencies. A band of noise wider
-//! than the blocks' resolution `B/T` still holds only a `(B/T)/width` share of its power.
+//! `min_snr`, and when the spread of the block frequencies, [`Line::drift_hz`], stays below
+//! [`MAX_WANDER`] of its frequency (a wider spread is low-frequency noise the blocks follow, not
+//! one disturbance). A band of noise wider than the blocks' resolution `B/T` still holds only a
+//! `(B/T)/width` share of its power.
 //!
 //! **Harmonics.** Lines whose frequencies are integer multiples `m f1` of the lowest line `f1`
 //! (within 3 σ of the frequency estimate or `2 fs/n`) form a series, at any multiple below
@@ -56,6 +58,9 @@ pub const PEAK_BINS: usize = 3;
 
 /// Consecutive blocks in which the complex amplitude is refitted for the coherence.
 pub const COHERENCE_BLOCKS: usize = 8;
+
+/// Largest spread of a wandering line's block frequencies, as a fraction of its frequency.
+pub const MAX_WANDER: f64 = 0.1;
 
 /// Thresholds of [`find_lines`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -213,8 +218,11 @@ pub fn find_lines(
             let half = PEAK_BINS as f64 * df;
             let (p, spread) = bl.follow(x, fs, f - half, f + half, bg[k]);
             let sigma_b = (bg[k] * fs / bl.len as f64).sqrt();
+            // A wander of more than a tenth of the frequency is not one line moving but
+            // low-frequency noise the blocks happen to follow (module docs).
             if p / excess >= options.min_power_ratio
                 && (2.0 * p.max(0.0)).sqrt() >= options.min_snr * sigma_b
+                && spread < MAX_WANDER * f
             {
                 line.is_line = true;
                 line.drift_hz = spread;
