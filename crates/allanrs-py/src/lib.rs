@@ -36,7 +36,10 @@ mod _core {
     #[pymodule_export]
     use super::error::AllanError;
     #[pymodule_export]
-    use super::io::{mcap_catalog, mcap_read, mcap_stream_oadev, repair_action};
+    use super::io::{
+        channel_onto_samples, mcap_catalog, mcap_read, mcap_stream_oadev, mcap_temperature,
+        repair_action,
+    };
     #[pymodule_export]
     use super::model::{fit_curve, model_avar, simulate};
     #[pymodule_export]
@@ -44,7 +47,7 @@ mod _core {
     #[pymodule_export]
     use super::plot::render_figure;
     #[pymodule_export]
-    use super::registry::{corner_frequency, param_unit, term_meaning, term_registry};
+    use super::registry::{corner_frequency, param_unit, term_meaning, term_registry, white_level};
     #[pymodule_export]
     use super::short_tau::short_tau_correction;
     #[pymodule_export]

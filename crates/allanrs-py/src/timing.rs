@@ -69,12 +69,13 @@ fn run_check<S: Stamp + numpy::Element>(
 pub(crate) fn report_dict<'py>(py: Python<'py>, r: &TimingReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     put!(d, r; n_samples, duration_s, median_dt_s, nominal_rate_hz, fit_period_s, fit_rate_hz,
-        clock_drift_ppm, fit_residual_rms_s, dt_mean_s, dt_std_s, rel_jitter, dt_lag1_autocorr,
-        dt_min_s, dt_max_s);
+        clock_drift_ppm, fit_residual_rms_s, mean_rate_hz, mean_rate_residual_rms_s, dt_mean_s,
+        dt_std_s, rel_jitter, dt_lag1_autocorr, dt_min_s, dt_max_s);
     d.set_item("dt_quantile_levels", timing::QUANTILE_LEVELS.to_vec())?;
-    put!(d, r; dt_quantiles_s, quantiles_exact, gap_threshold_s, n_gaps, longest_gap_s,
-        missing_time_s, missing_samples, n_burst_intervals, n_bursts, longest_burst_samples,
-        n_duplicates, n_out_of_order, largest_backstep_s);
+    put!(d, r; dt_quantiles_s, quantiles_exact, gap_threshold_s, dt_grid_s, long_dt_mean_s,
+        long_dt_offgrid, n_waits, n_gaps, longest_gap_s, missing_time_s, missing_samples,
+        n_burst_intervals, n_bursts, longest_burst_samples, n_duplicates, n_out_of_order,
+        largest_backstep_s);
     let defects: Vec<&str> = r.defects.iter().map(|x| x.name()).collect();
     d.set_item("defects", defects)?;
     put_names!(d, r; time_base);
