@@ -1,5 +1,5 @@
 //! A Welch estimate averaged over log-spaced frequency bands, for storage and plotting
-//! (docs/theory.md §13.5).
+//! (docs/theory.md §13.6).
 //!
 //! The bins `k ≥ 1` are grouped into bands of equal width in `log10 f`, `per_decade` per
 //! decade, the first starting at `f_1 = fs/N`; a band holding no bin centre is skipped, so at low
