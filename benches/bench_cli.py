@@ -152,6 +152,8 @@ def measure(duration: float = 3600.0, fs: float = 1000.0, repeat: int = 2) -> di
     runs = {
         "allanrs": allanrs("allanrs"),
         "allanrs --no-plot": allanrs("allanrs-noplot", "--no-plot"),
+        # the baseline of the spectrum's cost: the same run without the Welch PSD in the pass
+        "allanrs --no-psd": allanrs("allanrs-nopsd", "--no-psd"),
         "dedrunk": (
             [
                 dedrunk,
@@ -200,6 +202,9 @@ def main() -> int:
         )
     for name in ("allanrs", "allanrs --no-plot"):
         print(f"  speedup {name} vs dedrunk: {r['wall']['dedrunk'] / r['wall'][name]:.2f}x (wall)")
+    psd_cost = r["wall"]["allanrs"] / r["wall"]["allanrs --no-psd"] - 1.0
+    ok = "OK" if psd_cost <= 0.20 else "EXCEEDED"
+    print(f"  the PSD (Welch, in the same streaming pass) adds {100 * psd_cost:+.1f} % to the wall time: target <= 20 %: {ok}")
     for name, st in r["stages"].items():
         total = st.pop("total of the stages", sum(st.values()))
         print(f"  time breakdown of {name} (wall {r['wall'][name]:.2f} s):")

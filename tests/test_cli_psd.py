@@ -72,3 +72,35 @@ def test_no_psd_leaves_it_out(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert rc == 0, err
     assert json.loads((o / "result.json").read_text())["psd"] is None
     assert not any(s.startswith("lines ") for s in out.splitlines())
+
+
+def test_the_streaming_mcap_pass_gives_the_in_memory_spectrum(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The same MCAP analysed by the streaming pass (the default) and --in-memory: the same Welch
+    # estimate bin by bin; the streamed block says where it comes from and measures no line (the
+    # pass keeps no samples); --no-psd leaves the block out on the streaming path too.
+    import mcap_fixtures as mf
+
+    t, rows = mf.imu_values(60_000, seed=1, fs=200.0)
+    rows = rows.copy()
+    rows[:, 0] += 2e-3 * np.sin(2 * np.pi * 7.0 * (t - t[0]) / 1e9)
+    bag = mf.write_ros2(tmp_path / "a.mcap", t, rows)
+    docs = {}
+    for name, extra in (("stream", []), ("memory", ["--in-memory"]), ("none", ["--no-psd"])):
+        rc, _out, err = cli_run(
+            capsys, "analyze", str(bag), "--out", str(tmp_path / name), "-q", "--still", "off", *extra
+        )
+        assert rc == 0, err
+        docs[name] = json.loads((tmp_path / name / "result.json").read_text())["psd"]
+    s, m = docs["stream"], docs["memory"]
+    assert s["source"] == "stream" and m["source"] == "samples"
+    assert s["settings"] == m["settings"] and s["settings"]["n_segments"] >= 15
+    for ax, block in m["axes"].items():
+        np.testing.assert_allclose(s["axes"][ax]["density"], block["density"], rtol=1e-9)
+        assert s["axes"][ax]["lines"] == []
+    f = np.asarray(s["freq_hz"])
+    gx = np.asarray(s["axes"]["gyro_x"]["density"])
+    assert abs(f[np.argmax(gx)] - 7.0) < 0.5  # the 7 Hz disturbance is the peak
+    assert any(abs(ln["freq_hz"] - 7.0) < 1e-3 and ln["is_line"] for ln in m["axes"]["gyro_x"]["lines"])
+    assert docs["none"] is None

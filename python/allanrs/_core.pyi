@@ -312,6 +312,7 @@ class StreamOut(OadevOut):
     repair: NotRequired[RepairOut]
     catalog: CatalogOut
     still: StillOut | str  # the still check of the pass, or why it failed
+    psd: NotRequired[WelchOut | str]  # with psd=: the Welch PSD of the pass, or why it failed
 
 @type_check_only
 class StrapdownOut(TypedDict):
@@ -585,6 +586,7 @@ def mcap_stream_oadev(
     head: int = 65536,
     sampling: str = "average",
     window: tuple[int, int, int] | None = None,
+    psd: float | None = None,
 ) -> StreamOut: ...
 def repair_action(mode: str, has_defects: bool, time_base: str) -> str: ...
 def still_check(

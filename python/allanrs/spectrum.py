@@ -10,7 +10,7 @@ error bars (docs/theory.md §13); a noise model predicts its own with
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -229,7 +229,19 @@ def psd(
         window=window,
         confidence=c,
     )
-    k = a.shape[1]
+    return psd_result(out, a.shape[1], axes, units, squeeze=squeeze)
+
+
+def psd_result(
+    out: Mapping[str, Any],
+    k: int,
+    axes: Sequence[str] | None = None,
+    units: Sequence[str] | None = None,
+    *,
+    squeeze: bool = False,
+) -> PsdResult:
+    """The :class:`PsdResult` of the core's dict of ``k`` axes (``_core.welch_psd``, or the
+    ``psd`` entry of the streaming MCAP pass)."""
     axes_t = tuple(axes) if axes is not None else default_axes(k)
     units_t = tuple(units) if units is not None else default_units(k)
     for what, names in (("axes", axes_t), ("units", units_t)):

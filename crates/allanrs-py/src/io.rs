@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use allan_core::io::channel;
 use allan_core::io::mcap::{self, Catalog, Control, TimeSource};
-use allan_core::io::{SampleWindow, StampStats, StreamOptions, stream_mcap_oadev};
+use allan_core::io::{PsdRequest, SampleWindow, StampStats, StreamOptions, stream_mcap_oadev};
 use allan_core::timing::TimeBase;
 use allan_core::timing::repair::{
     RepairMode, RepairOptions, RepairStage, RepairSummary, decide_on,
@@ -284,8 +284,10 @@ fn repair_dict<'py>(py: Python<'py>, r: &RepairSummary) -> PyResult<Bound<'py, P
 /// Six-axis OADEV of an IMU topic in one streaming pass (samples never reach Python), with the
 /// timing check and repair of `allan_core::timing::repair` (`repair` = auto | none | resample).
 /// `window = (start_ns, end_ns, expected_samples)`: analyse only the samples in `[start, end)`.
+/// `psd`: also the Welch PSD of the analysed samples, its intervals at this confidence (entry
+/// `psd`: the dict of `welch_psd`, or the reason it could not be computed).
 #[pyfunction]
-#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, confidence=None, progress=None, repair="auto", head=65536, sampling="average", window=None))]
+#[pyo3(signature = (path, *, topic, time, taus_name, n_taus, stop_ratio, confidence=None, progress=None, repair="auto", head=65536, sampling="average", window=None, psd=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn mcap_stream_oadev<'py>(
     py: Python<'py>,
@@ -301,6 +303,7 @@ pub fn mcap_stream_oadev<'py>(
     head: usize,
     sampling: &str,
     window: Option<(i64, i64, usize)>,
+    psd: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut stage = RepairStage::new(RepairOptions {
         mode: repair.parse().map_err(PyAllanErr)?,
@@ -318,6 +321,7 @@ pub fn mcap_stream_oadev<'py>(
             end_ns,
             expected,
         }),
+        psd: psd.map(|_| PsdRequest::Default),
     };
     let c = catalog(py, path)?;
     let ctl = Control::default();
@@ -339,6 +343,13 @@ pub fn mcap_stream_oadev<'py>(
     match r.still {
         Ok(s) => d.set_item("still", crate::still::report_dict(py, s)?)?,
         Err(e) => d.set_item("still", e.to_string())?,
+    }
+    match (r.psd, psd) {
+        (Some(Ok(p)), Some(conf)) => {
+            d.set_item("psd", crate::spectrum::psd_dict(py, p, conf)?)?;
+        }
+        (Some(Err(e)), _) => d.set_item("psd", e.to_string())?,
+        _ => {}
     }
     Ok(d)
 }

@@ -51,6 +51,16 @@ pub fn welch_psd<'py>(
     } else {
         run(py, &data.extract::<PyReadonlyArray2<'py, f32>>()?, fs, opts)?
     };
+    psd_dict(py, p, confidence)
+}
+
+/// The dict of a [`Psd`] with its χ² intervals at `confidence` (`welch_psd`'s, and the
+/// streaming MCAP pass's `psd` entry).
+pub(crate) fn psd_dict<'py>(
+    py: Python<'py>,
+    p: Psd,
+    confidence: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let (lo, hi) = py.detach(|| p.intervals(confidence)).map_err(PyAllanErr)?;
     let n_f = p.freq.len();
     let d = PyDict::new(py);

@@ -39,6 +39,8 @@ class Analysis:
     still: dict[str, Any] | None = None  # the still check (docs/theory.md §11), None when skipped
     quality: Quality | None = None  # metrics and problems (:func:`allanrs.analysis.quality.assess`)
     spectra: Any = None  # :class:`allanrs.analysis.spectra.Spectra`, None when not computed
+    #: Why there is no spectrum when one was asked for (result.json ``psd.missing``).
+    spectra_missing: str | None = None
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -90,7 +92,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "warnings": a.warnings,
         "still": a.still,
         "quality": a.quality,
-        "psd": a.spectra,
+        "psd": a.spectra if a.spectra_missing is None else {"missing": a.spectra_missing},
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 

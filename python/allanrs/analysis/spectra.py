@@ -1,8 +1,9 @@
 """The spectrum of each axis beside its Allan curve: Welch PSD, log-binned for result.json and
 the figure, and the spectral lines (docs/theory.md §13).
 
-``analyze`` computes it from the array the ADEV was computed from (the in-memory path; the
-streaming MCAP pass keeps no samples and computes no spectrum).
+``analyze`` computes it from the array the ADEV was computed from (the in-memory path), or the
+streaming MCAP pass accumulates it beside the ADEV (:func:`from_stream`): the same estimate, but
+no lines — measuring a line needs the samples, which that pass does not keep.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _core
-from ..spectrum import PsdResult, SpectralLine, describe_lines, find_lines, psd
+from ..spectrum import PsdResult, SpectralLine, describe_lines, find_lines, psd, psd_result
 
 #: Bands per decade of the stored, log-binned PSD.
 BANDS_PER_DECADE = 20
@@ -101,3 +102,17 @@ def spectra(
     if lines:
         found = {ax: find_lines(a, fs, p, axis=j) for j, ax in enumerate(p.axes)}
     return Spectra(psd=p, bands=bands_of(p), lines=found)
+
+
+def from_stream(out: Any, axes: Sequence[str], units: Sequence[str]) -> tuple[Spectra | None, str | None]:
+    """The spectra of the streaming MCAP pass's ``psd`` entry, and why there are none: ``(None,
+    None)`` when no spectrum was asked for, ``(None, reason)`` when the pass could not compute it
+    (e.g. fewer samples than one segment). The lines are not measured (the pass keeps no
+    samples)."""
+    d = out.get("psd") if isinstance(out, dict) else None
+    if d is None:
+        return None, None
+    if isinstance(d, str):
+        return None, d
+    p = psd_result(d, len(axes), axes, units)
+    return Spectra(psd=p, bands=bands_of(p), lines={}, source="stream"), None

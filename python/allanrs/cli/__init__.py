@@ -64,7 +64,14 @@ def _analyze(args: argparse.Namespace) -> int:
         check_file_options(args)
     if args.file is not None and file_format(args.file) == "mcap" and streamable:
         name, n_taus = args.taus
-        kw = stream_arguments(args.topic, args.time, name, n_taus, repair=args.repair)
+        kw = stream_arguments(
+            args.topic,
+            args.time,
+            name,
+            n_taus,
+            repair=args.repair,
+            psd=None if getattr(args, "no_psd", False) else 0.683,
+        )
         early = EarlyStream(args.file, kw, progress=not args.quiet)
     try:
         from . import stages

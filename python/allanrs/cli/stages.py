@@ -70,8 +70,8 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         check_truncated(args, res.extra["source"], res.extra["stamps"]["n"])
         still = None if mode == "off" else still_verdict(stream_check(out), mode, {})
         if still is not None and not still["still"]:  # --still auto on a moving record
-            res, still = stream_still_part(args, out, early.kwargs, still)
-        return Analysis(
+            res, still, out = stream_still_part(args, out, early.kwargs, still)
+        a = Analysis(
             result=res,
             source=res.extra["source"],
             stamps=res.extra["stamps"],
@@ -79,6 +79,8 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             repair=res.extra["repair"],
             still=None if still is None else {"analysed": "whole record", **still},
         )
+        a.spectra, a.spectra_missing = analysis.spectra.from_stream(out, res.axes, res.units)
+        return a
     with progress_bar(not args.quiet, "reading") as cb:
         rec = aio.read(
             path,
@@ -170,8 +172,9 @@ def still_verdict(chk: astill.StillCheck, mode: str, declared: Mapping[str, str]
 
 def stream_still_part(
     args: argparse.Namespace, out: StreamOut, kwargs: dict[str, Any], still: dict[str, Any]
-) -> tuple[AllanResult, dict[str, Any]]:
-    """The ADEV of the longest still interval of a moving MCAP record, in a second streaming pass.
+) -> tuple[AllanResult, dict[str, Any], StreamOut]:
+    """The ADEV of the longest still interval of a moving MCAP record, in a second streaming pass
+    (and that pass's output, with its spectrum).
 
     The interval is known only once the first pass has seen the whole record, and that pass
     keeps no samples (its memory does not grow with the record), so its estimator cannot be
@@ -191,7 +194,7 @@ def stream_still_part(
         part = _core.mcap_stream_oadev(str(path), progress=cb, **kw)
     res = aio.stream_result(part, path, kw)
     res.extra["source"]["still_interval"] = [lo, hi]
-    return res, {**still, "analysed": "longest still interval", "interval_s": [lo, hi]}
+    return res, {**still, "analysed": "longest still interval", "interval_s": [lo, hi]}, part
 
 
 def stage_still(rec: aio.ImuRecording, mode: str) -> tuple[aio.ImuRecording, dict[str, Any] | None]:

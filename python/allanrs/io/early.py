@@ -30,8 +30,10 @@ def stream_arguments(
     repair: str = "auto",
     head: int = 65_536,
     sampling: str = "average",
+    psd: float | None = None,
 ) -> dict[str, Any]:
-    """Keyword arguments of ``_core.mcap_stream_oadev`` (defaults: those of ``stream_adev``).
+    """Keyword arguments of ``_core.mcap_stream_oadev`` (defaults: those of ``stream_adev``;
+    ``psd``: also the Welch PSD of the analysed samples, intervals at this confidence).
 
     >>> stream_arguments(None, "header", "log", 100)["taus_name"]
     'log'
@@ -48,6 +50,7 @@ def stream_arguments(
         "repair": repair,
         "head": int(head),
         "sampling": sampling,
+        "psd": None if psd is None else float(psd),
     }
 
 

@@ -91,6 +91,9 @@ pub struct StreamAnalysis {
     pub state_bytes: usize,
     /// The still check of the decoded samples (before the repair), from the same pass.
     pub still: crate::Result<crate::still::StillReport>,
+    /// The Welch PSD of the six axes of the analysed samples (after the repair), from the same
+    /// pass, when [`StreamOptions::psd`] asked for it and the record holds a whole segment.
+    pub psd: Option<crate::Result<crate::spectrum::welch::Psd>>,
 }
 
 /// Options of [`stream_mcap_oadev`].
@@ -107,6 +110,19 @@ pub struct StreamOptions {
     /// Only the samples with `start ≤ t < end` (ns, in the chosen time source) are analysed, as
     /// if the file held nothing else; `None`: every sample.
     pub window: Option<SampleWindow>,
+    /// Also accumulate the Welch PSD of the analysed samples, with these options (`nperseg`
+    /// from [`crate::spectrum::welch::default_nperseg`] of the expected count when `None`
+    /// inside); no segment spans a break where the record was split. `None`: no spectrum.
+    pub psd: Option<PsdRequest>,
+}
+
+/// How [`stream_mcap_oadev`] computes the spectrum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PsdRequest {
+    /// Half-overlapping Hann segments of `default_nperseg` of the expected sample count.
+    Default,
+    /// These options.
+    With(crate::spectrum::welch::WelchOptions),
 }
 
 /// A time interval of a recording to analyse on its own (the still interval of a record that
@@ -176,13 +192,34 @@ pub fn stream_mcap_oadev(
     let mut est = StreamOadev::new(6, ms)?;
     let mut stats = StampStats::default();
     let mut still = crate::still::StillAccumulator::new(Default::default(), true, true)?;
-    let feed = |b: &ImuBatch, starts: &[usize], est: &mut StreamOadev| -> Result<()> {
+    let welch_opts = opts.psd.map(|r| match r {
+        PsdRequest::Default => crate::spectrum::welch::WelchOptions::half_overlap(
+            crate::spectrum::welch::default_nperseg(expected),
+        ),
+        PsdRequest::With(o) => o,
+    });
+    let mut spec = match welch_opts {
+        Some(o) => Some(StreamSpectrum::new(o)?),
+        None => None,
+    };
+    let feed = |b: &ImuBatch,
+                starts: &[usize],
+                est: &mut StreamOadev,
+                spec: &mut Option<StreamSpectrum>|
+     -> Result<()> {
         let mut from = 0;
         for &s in starts.iter().chain(std::iter::once(&b.rows.len())) {
             // the rows are [f64; 6]: the estimator reads them in place, interleaved
-            est.push(b.rows[from..s.clamp(from, b.rows.len())].as_flattened())?;
+            let part = &b.rows[from..s.clamp(from, b.rows.len())];
+            est.push(part.as_flattened())?;
+            if let Some(sp) = spec.as_mut() {
+                sp.push(part);
+            }
             if s < b.rows.len() {
                 est.new_segment();
+                if let Some(sp) = spec.as_mut() {
+                    sp.restart();
+                }
             }
             from = s.max(from);
         }
@@ -198,11 +235,11 @@ pub fn stream_mcap_oadev(
         stats.extend(&b.t_ns);
         still.push(&b.t_ns, &b.rows);
         stage.process(&mut b)?;
-        feed(&b, stage.segment_starts(), &mut est)
+        feed(&b, stage.segment_starts(), &mut est, &mut spec)
     })
     .and_then(|()| {
         let tail = stage.finish()?;
-        feed(&tail, stage.segment_starts(), &mut est)
+        feed(&tail, stage.segment_starts(), &mut est, &mut spec)
     });
     if let Err(crate::AllanError::NonFinite { .. }) = pass {
         // the pass stopped in the chunk that held one: count them over the whole topic
@@ -217,6 +254,7 @@ pub fn stream_mcap_oadev(
             .ok_or(crate::AllanError::BadRate { fs: f64::NAN })?,
     };
     let oadev = keep_stop_rule(est.finish(fs)?, opts.stop_ratio)?;
+    let psd = spec.map(|sp| sp.finish(fs));
     Ok(StreamAnalysis {
         topic,
         oadev,
@@ -224,7 +262,57 @@ pub fn stream_mcap_oadev(
         fs,
         state_bytes: crate::adev::stream::state_bytes(6, m_max, n_taus),
         still: still.finish(),
+        psd,
     })
+}
+
+/// The six Welch accumulators of the streaming pass (one per axis) and a column buffer.
+struct StreamSpectrum {
+    options: crate::spectrum::welch::WelchOptions,
+    axes: Vec<crate::spectrum::welch::WelchAccumulator>,
+    column: Vec<f64>,
+}
+
+impl StreamSpectrum {
+    fn new(options: crate::spectrum::welch::WelchOptions) -> Result<Self> {
+        let axes = (0..6)
+            .map(|_| crate::spectrum::welch::WelchAccumulator::new(options))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            options,
+            axes,
+            column: Vec::new(),
+        })
+    }
+
+    /// Feed interleaved rows, each axis its column.
+    fn push(&mut self, rows: &[[f64; 6]]) {
+        for (j, acc) in self.axes.iter_mut().enumerate() {
+            self.column.clear();
+            self.column.extend(rows.iter().map(|r| r[j]));
+            acc.push(&self.column);
+        }
+    }
+
+    fn restart(&mut self) {
+        self.axes.iter_mut().for_each(|a| a.restart());
+    }
+
+    fn finish(self, fs: f64) -> Result<crate::spectrum::welch::Psd> {
+        let density = self
+            .axes
+            .iter()
+            .map(|a| a.density(fs))
+            .collect::<Result<Vec<_>>>()?;
+        let a = &self.axes[0];
+        let counts = (a.n_segments(), a.n_covered(), a.n_samples());
+        Ok(crate::spectrum::welch::finish_counted(
+            density,
+            counts,
+            fs,
+            &self.options,
+        ))
+    }
 }
 
 /// The `NonFinite` error of a whole topic: a second, read-only pass that counts the NaN/inf

@@ -225,6 +225,10 @@ pub struct WelchAccumulator {
     /// `Σ |X_k|²` over the segments done, `k = 0 … ⌊N/2⌋`.
     power: Vec<f64>,
     n_segments: usize,
+    /// Samples inside at least one transformed segment.
+    n_covered: usize,
+    /// End (absolute index) of the last transformed segment of the current run.
+    covered_to: usize,
 }
 
 impl WelchAccumulator {
@@ -249,6 +253,8 @@ impl WelchAccumulator {
             scratch,
             power: vec![0.0; n / 2 + 1],
             n_segments: 0,
+            n_covered: 0,
+            covered_to: 0,
         })
     }
 
@@ -269,6 +275,8 @@ impl WelchAccumulator {
                 self.segment[from_tail..].copy_from_slice(&x[..n - from_tail]);
             }
             self.transform();
+            self.n_covered += (s + n) - self.covered_to.max(s);
+            self.covered_to = s + n;
             s += self.options.step();
         }
         // Keep what the next segment needs: the samples from `s` to `end`.
@@ -306,6 +314,24 @@ impl WelchAccumulator {
     /// Segments transformed so far.
     pub fn n_segments(&self) -> usize {
         self.n_segments
+    }
+
+    /// Samples received so far.
+    pub fn n_samples(&self) -> usize {
+        self.total
+    }
+
+    /// Samples inside at least one transformed segment.
+    pub fn n_covered(&self) -> usize {
+        self.n_covered
+    }
+
+    /// The record breaks here (a gap that split it): the samples waiting for a segment are
+    /// dropped and the next segment starts at the next sample, so no segment spans the break.
+    pub fn restart(&mut self) {
+        self.tail.clear();
+        self.next_start = self.total;
+        self.covered_to = self.total;
     }
 
     /// The density estimate `Ŝ(f_k)` (u²/Hz) at sample rate `fs`.
@@ -384,8 +410,26 @@ pub fn welch<T: Sample>(axes: &[Series<'_, T>], fs: f64, options: &WelchOptions)
 
 /// The [`Psd`] of per-axis densities from `n` samples each.
 pub fn finish(density: PerAxis, n: usize, fs: f64, options: &WelchOptions) -> Psd {
-    let np = options.nperseg;
     let k = options.segments(n);
+    let n_used = if k == 0 {
+        0
+    } else {
+        (k - 1) * options.step() + options.nperseg
+    };
+    finish_counted(density, (k, n_used, n), fs, options)
+}
+
+/// The [`Psd`] of the densities of [`WelchAccumulator`]s that were restarted at breaks:
+/// `(segments, samples covered, samples received)` as they counted them. The degrees of freedom
+/// are those of `K` consecutive segments — a lower bound, since segments on the two sides of a
+/// break do not overlap and are independent.
+pub fn finish_counted(
+    density: PerAxis,
+    (k, n_used, n): (usize, usize, usize),
+    fs: f64,
+    options: &WelchOptions,
+) -> Psd {
+    let np = options.nperseg;
     let nu = equivalent_dof(options, k);
     let edf = (0..=np / 2)
         .map(|b| {
@@ -403,11 +447,7 @@ pub fn finish(density: PerAxis, n: usize, fs: f64, options: &WelchOptions) -> Ps
         density,
         edf,
         n_segments: k,
-        n_used: if k == 0 {
-            0
-        } else {
-            (k - 1) * options.step() + np
-        },
+        n_used,
         n_samples: n,
         fs,
         options: *options,
@@ -478,6 +518,44 @@ mod tests {
                 for (g, w) in got.iter().zip(&want) {
                     assert!(rel(*g, *w) < 1e-9 || (g - w).abs() < 1e-12, "{g} {w}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn a_restart_averages_the_segments_of_each_part_and_none_across_the_break() {
+        // Two parts of 700 and 450 samples: the estimate is the average of the direct segment
+        // sums of each part, weighted by their segment counts; no segment spans the break.
+        let x: Vec<f64> = white(1150, 4).iter().map(|v| 1.0 + v).collect();
+        let (a, b) = x.split_at(700);
+        let opts = WelchOptions::half_overlap(64);
+        let (ka, kb) = (opts.segments(a.len()), opts.segments(b.len()));
+        let (da, db) = (welch_direct(a, 5.0, &opts), welch_direct(b, 5.0, &opts));
+        for chunk in [1, 13, 700, 1150] {
+            let mut acc = WelchAccumulator::new(opts).unwrap();
+            let mut fed = 0;
+            for c in x.chunks(chunk) {
+                let lo = fed;
+                fed += c.len();
+                if lo < 700 && fed > 700 {
+                    acc.push(&c[..700 - lo]);
+                    acc.restart();
+                    acc.push(&c[700 - lo..]);
+                } else {
+                    acc.push(c);
+                    if fed == 700 {
+                        acc.restart();
+                    }
+                }
+            }
+            assert_eq!(acc.n_segments(), ka + kb);
+            let cover = |k: usize| (k - 1) * opts.step() + 64;
+            assert_eq!(acc.n_covered(), cover(ka) + cover(kb));
+            assert_eq!(acc.n_samples(), 1150);
+            let got = acc.density(5.0).unwrap();
+            for (i, g) in got.iter().enumerate() {
+                let want = (ka as f64 * da[i] + kb as f64 * db[i]) / (ka + kb) as f64;
+                assert!(rel(*g, want) < 1e-9, "bin {i}: {g} vs {want}");
             }
         }
     }
