@@ -64,7 +64,14 @@ def _analyze(args: argparse.Namespace) -> int:
         check_file_options(args)
     if args.file is not None and file_format(args.file) == "mcap" and streamable:
         name, n_taus = args.taus
-        kw = stream_arguments(args.topic, args.time, name, n_taus, repair=args.repair)
+        kw = stream_arguments(
+            args.topic,
+            args.time,
+            name,
+            n_taus,
+            repair=args.repair,
+            psd=None if getattr(args, "no_psd", False) else 0.683,
+        )
         early = EarlyStream(args.file, kw, progress=not args.quiet)
     try:
         from . import stages
@@ -179,6 +186,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     a.add_argument(
         "--no-plot", action="store_true", help="do not draw allan.png (the other outputs are written)"
+    )
+    a.add_argument(
+        "--no-psd",
+        action="store_true",
+        help="do not compute the power spectral density and spectral lines (result.json's psd is null)",
     )
     a.add_argument("--timings", action="store_true", help="print the wall time of each stage")
     a.add_argument(

@@ -1,0 +1,118 @@
+"""The spectrum of each axis beside its Allan curve: Welch PSD, log-binned for result.json and
+the figure, and the spectral lines (docs/theory.md §13).
+
+``analyze`` computes it from the array the ADEV was computed from (the in-memory path), or the
+streaming MCAP pass accumulates it beside the ADEV (:func:`from_stream`): the same estimate, but
+no lines — measuring a line needs the samples, which that pass does not keep.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .. import _core
+from ..spectrum import PsdResult, SpectralLine, describe_lines, find_lines, psd, psd_result
+
+#: Bands per decade of the stored, log-binned PSD.
+BANDS_PER_DECADE = 20
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class Spectra:
+    """Welch PSD of every axis, its log-band average, and the lines per axis."""
+
+    psd: PsdResult
+    bands: dict[str, Any]
+    lines: dict[str, tuple[SpectralLine, ...]] = field(default_factory=dict)
+    #: Where the densities come from: "samples" (in memory) or "stream" (the MCAP pass).
+    source: str = "samples"
+
+    def line_summary(self) -> dict[str, tuple[str, ...]]:
+        """The sentences of :func:`allanrs.spectrum.describe_lines` per axis that has any line."""
+        out = {}
+        for ax, ls in self.lines.items():
+            if any(ln.is_line for ln in ls):
+                out[ax] = tuple(s for s in describe_lines(ls) if s.startswith("line"))
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``psd`` block of result.json: settings, log bands per axis, lines per axis."""
+        p, b = self.psd, self.bands
+        return {
+            "source": self.source,
+            "settings": {
+                "nperseg": p.nperseg,
+                "noverlap": p.noverlap,
+                "window": p.window,
+                "resolution_hz": p.resolution_hz,
+                "n_segments": p.n_segments,
+                "n_used": p.n_used,
+                "n_samples": p.n_samples,
+                "fs_hz": p.fs,
+                "enbw_hz": p.enbw_hz,
+                "confidence": p.confidence,
+                "bands_per_decade": BANDS_PER_DECADE,
+            },
+            "freq_hz": np.asarray(b["freq"]).tolist(),
+            "edf": np.asarray(b["edf"]).tolist(),
+            "n_bins": np.asarray(b["n_bins"]).tolist(),
+            "axes": {
+                ax: {
+                    "unit": p.units[j],
+                    "density": np.asarray(b["density"][j]).tolist(),
+                    "low": np.asarray(b["low"][j]).tolist(),
+                    "high": np.asarray(b["high"][j]).tolist(),
+                    "lines": [ln.to_dict() for ln in self.lines.get(ax, ())],
+                    "line_summary": list(describe_lines(self.lines.get(ax, ()))),
+                }
+                for j, ax in enumerate(p.axes)
+            },
+        }
+
+
+def bands_of(p: PsdResult, per_decade: int = BANDS_PER_DECADE) -> dict[str, Any]:
+    """``p`` averaged over log bands (Rust ``spectrum::bands``): freq, density/low/high
+    ``(k, n_bands)``, edf, n_bins."""
+    return dict(
+        _core.psd_bands(
+            np.ascontiguousarray(p.density_2d.T),
+            p.n_samples,
+            p.fs,
+            nperseg=p.nperseg,
+            noverlap=p.noverlap,
+            window=p.window,
+            per_decade=per_decade,
+            confidence=p.confidence,
+        )
+    )
+
+
+def spectra(
+    samples: npt.ArrayLike, fs: float, axes: Sequence[str], units: Sequence[str], *, lines: bool = True
+) -> Spectra:
+    """PSD, log bands and (``lines``) the spectral lines of every column of ``samples``."""
+    a = np.asarray(samples)
+    p = psd(a, fs, axes=axes, units=units)
+    found = {}
+    if lines:
+        found = {ax: find_lines(a, fs, p, axis=j) for j, ax in enumerate(p.axes)}
+    return Spectra(psd=p, bands=bands_of(p), lines=found)
+
+
+def from_stream(out: Any, axes: Sequence[str], units: Sequence[str]) -> tuple[Spectra | None, str | None]:
+    """The spectra of the streaming MCAP pass's ``psd`` entry, and why there are none: ``(None,
+    None)`` when no spectrum was asked for, ``(None, reason)`` when the pass could not compute it
+    (e.g. fewer samples than one segment). The lines are not measured (the pass keeps no
+    samples)."""
+    d = out.get("psd") if isinstance(out, dict) else None
+    if d is None:
+        return None, None
+    if isinstance(d, str):
+        return None, d
+    p = psd_result(d, len(axes), axes, units)
+    return Spectra(psd=p, bands=bands_of(p), lines={}, source="stream"), None
