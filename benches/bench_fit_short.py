@@ -8,8 +8,10 @@ reduced to an ADEV the way ``analyze`` does; and six-axis synthetic ones of 10 s
 Gauss-Markov term (so the nonlinear search of f0 / Tc runs).
 
 Baseline, measured in the same run on the same data: one ``allanrs.adev`` pass (the stage
-before). Prints the fit-stage seconds, the ratio to the baseline and the target check (≤ 0.5 s
-for a recording under 10 min, on the whole fit stage).
+before). Prints the fit-stage seconds (wall, best of ``--repeat``; and the mean CPU seconds of
+this process per run, all threads — on the 2 shared cores of the dev machine other jobs' load
+inflates the wall time but not this), the ratio to the baseline and the target check (≤ 0.5 s
+wall for a recording under 10 min, on the whole fit stage).
 
     .venv/bin/python benches/bench_fit_short.py [--repeat 1] [--only NAME]
 """
@@ -81,7 +83,7 @@ def main() -> None:
     ap.add_argument("--only", default="", help="only recordings whose name contains this")
     args = ap.parse_args()
     print(f"machine: {machine()}; load average {os.getloadavg()[0]:.2f}")
-    print(f"{'recording':52s} {'adev s':>8s} {'fit s':>8s} {'fit/adev':>9s}  target ≤ {TARGET_S} s")
+    print(f"{'recording':52s} {'adev s':>8s} {'fit s':>8s} {'cpu s':>7s} {'fit/adev':>9s}  target ≤ {TARGET_S} s")
     for name, build, note in recordings():
         if args.only and args.only not in name:
             continue
@@ -100,12 +102,14 @@ def main() -> None:
         else:
             samples_note = " (read + adev)"
         try:
+            c0 = time.process_time()
             t_fit = best_of(args.repeat, lambda res=res: analysis.analyze_axes(res))
+            cpu = (time.process_time() - c0) / args.repeat
         except ar.AllanError as e:  # the behaviour before short records were handled
             print(f"{name:52s} {t_adev:8.3f}  aborted: {e}")
             continue
         ok = "ok" if t_fit <= TARGET_S else "MISSED"
-        print(f"{name:52s} {t_adev:8.3f} {t_fit:8.3f} {t_fit / t_adev:9.1f}  {ok}{samples_note}")
+        print(f"{name:52s} {t_adev:8.3f} {t_fit:8.3f} {cpu:7.3f} {t_fit / t_adev:9.1f}  {ok}{samples_note}")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 

@@ -59,7 +59,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             "duration_s": ex.samples.shape[0] / ex.fs,
         }
         a = Analysis(result=res, source=src)
-        a.spectra = stage_spectra(args, ex.samples, ex.fs, res)
+        stage_spectra(a, args, ex.samples, ex.fs)
         return a
     path = Path(args.file)
     mode = getattr(args, "still", "off")
@@ -101,16 +101,21 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         a = stage_timing(rec)
         a.still = still
         a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
-        a.spectra = stage_spectra(args, rec.samples, rec.fs, a.result)
+        stage_spectra(a, args, rec.samples, rec.fs)
     return a
 
 
-def stage_spectra(args: argparse.Namespace, samples: Any, fs: float, res: AllanResult) -> Any:
+def stage_spectra(a: Analysis, args: argparse.Namespace, samples: Any, fs: float) -> None:
     """The PSD, its log bands and the lines of every axis, from the array the ADEV was
-    computed from (None with ``--no-psd``)."""
+    computed from (none with ``--no-psd``). A record the spectrum cannot be computed on (shorter
+    than a segment) is analysed without it; result.json's ``psd.missing`` says why."""
     if getattr(args, "no_psd", False):
-        return None
-    return analysis.spectra.spectra(samples, fs, res.axes, res.units)
+        return
+    res = a.result
+    try:
+        a.spectra = analysis.spectra.spectra(samples, fs, res.axes, res.units)
+    except AllanError as exc:
+        a.spectra_missing = str(exc)
 
 
 @contextmanager

@@ -12,7 +12,7 @@
 //!     ν_band = Σ_k ν_k / (1 + 2 Σ_{l=1}^{M−1} (1 − l/M) ρ_l²)
 //!
 //! equivalent degrees of freedom — the plain sum for the boxcar, about half of it for a wide
-//! Hann band [src: Percival & Walden 1993, §6.7, the smoothing of a direct spectral estimator
+//! Hann band [src: Percival & Walden 1993, sect. 6.7, the smoothing of a direct spectral estimator
 //! over frequency].
 
 use crate::ci;
