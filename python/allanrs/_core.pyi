@@ -89,6 +89,7 @@ class WelchOut(TypedDict):
     window: str
     enbw_hz: float
     confidence: float
+
 @type_check_only
 class OnSamplesOut(TypedDict):
     values: _F64

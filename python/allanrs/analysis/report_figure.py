@@ -1,8 +1,9 @@
 """The report figure of ``allanrs-cli analyze`` as data, and its two renderers.
 
 :func:`spec` composes the figure (per sensor: ADEV with CI band, final model and its terms,
-residual panel with the ±2 band and the significant misfit ranges) as a plain description —
-panels with explicit limits and items in pixel units. :func:`draw_matplotlib` draws it as a
+residual panel with the ±2 band and the significant misfit ranges; when a spectrum was computed,
+a PSD panel below them — see :func:`psd_panel`) as a plain description — panels with explicit
+limits and items in pixel units. :func:`draw_matplotlib` draws it as a
 matplotlib Figure (interactive use, SVG/PDF); :func:`save_png` renders it natively (Rust,
 plotters, ~20 ms) with matplotlib's own DejaVu Sans, which spares the command line matplotlib's
 import and drawing (~0.5 s). Both draw the same items at the same limits.
@@ -19,15 +20,27 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .spectra import model_bands
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from ..result import AllanResult
+    from ..spectrum import SpectralLine
     from .pipeline import AxisAnalysis
+    from .spectra import Spectra
 
 #: matplotlib's default colour cycle (tab10), so both renderers colour the axes alike.
 COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
 WIDTH_PX, HEIGHT_PX, DPI = 1536, 840, 120
+#: Canvas height with the PSD row (the ADEV and residual rows keep their height in pixels).
+HEIGHT_PSD_PX = 1312
+ROW_HEIGHTS, ROW_HEIGHTS_PSD = [2.2, 1.0], [2.2, 1.0, 1.8]
+#: Dash patterns (px) of the marks of the detected lines: a steady line is solid.
+DASH_WANDERING, DASH_HARMONIC = [6, 4], [2, 3]
+#: Least y span of a PSD panel, decades (over less than ~2.5 decades plotters' log axis puts
+#: its key points between the decades: doubled labels, a dense grid).
+PSD_MIN_DECADES = 3.0
 TITLES = {"rad/s": "gyroscope", "m/s^2": "accelerometer"}
 
 
@@ -124,23 +137,144 @@ def _sensor_panels(result: AllanResult, unit: str, items: Sequence[AxisAnalysis]
     return [top, residual]
 
 
-def spec(result: AllanResult, analyses: Sequence[AxisAnalysis]) -> dict[str, Any]:
-    """The figure as a dict (the JSON that ``allan_plot::Figure`` reads); see the module doc."""
+def spec(
+    result: AllanResult, analyses: Sequence[AxisAnalysis], spectra: Spectra | None = None
+) -> dict[str, Any]:
+    """The figure as a dict (the JSON that ``allan_plot::Figure`` reads); see the module doc.
+
+    With ``spectra`` (:func:`allanrs.analysis.spectra.spectra` of the same samples) each sensor
+    column gets a third row, its PSD panel (:func:`psd_panel`), and the canvas grows to
+    ``HEIGHT_PSD_PX``; without it (``--no-psd``, or the streaming MCAP pass, which computes no
+    spectrum) the figure is the two-row one, unchanged — no empty panel.
+    """
     groups: dict[str, list[AxisAnalysis]] = {}
     for a in analyses:
         groups.setdefault(a.unit, []).append(a)
-    panels = [
-        p
-        for col, (unit, items) in enumerate(groups.items())
-        for p in _sensor_panels(result, unit, items, col)
-    ]
+    panels = []
+    for col, (unit, items) in enumerate(groups.items()):
+        panels += _sensor_panels(result, unit, items, col)
+        if spectra is not None:
+            panels += psd_panel(spectra, unit, items, col)
+    with_psd = any(p["row"] == 2 for p in panels)
     return {
         "width": WIDTH_PX,
-        "height": HEIGHT_PX,
+        "height": HEIGHT_PSD_PX if with_psd else HEIGHT_PX,
         "ncols": len(groups),
-        "row_heights": [2.2, 1.0],
+        "row_heights": list(ROW_HEIGHTS_PSD if with_psd else ROW_HEIGHTS),
         "panels": panels,
     }
+
+
+def _tint(color: str, amount: float) -> str:
+    """``color`` mixed with white (``amount`` 0 = unchanged, 1 = white)."""
+    rgb = [int(color[i : i + 2], 16) for i in (1, 3, 5)]
+    return "#" + "".join(f"{round(c + (255 - c) * amount):02x}" for c in rgb)
+
+
+def _line_label(ln: SpectralLine, n_harmonics: int) -> str:
+    """What the mark of a fundamental says: frequency, wandering, harmonics."""
+    text = f"{ln.freq_hz:.3g} Hz"
+    if ln.drift_hz > 0:
+        text += f" wandering ±{1e3 * ln.drift_hz:.2g} mHz"
+    if n_harmonics:
+        text += f", {n_harmonics} harmonic{'s' if n_harmonics > 1 else ''}"
+    return text
+
+
+def _psd_limits(data: list[Any], model: list[Any], headroom: bool) -> list[float]:
+    """y limits of a PSD panel: the measured values and their band (5 % margins), widened to
+    the model's by at most a decade each way (a model far off the data must not squeeze the
+    measured spectrum flat), then to at least ``PSD_MIN_DECADES`` around their centre (decade
+    labels in both renderers; a white floor reads flat), with room at the top for the
+    labels of the lines when there are any."""
+    lo, hi = np.log10(_limits(data, log=True))
+    m_lo, m_hi = np.log10(_limits(model, log=True)) if model else (lo, hi)
+    lo, hi = max(min(lo, m_lo), lo - 1.0), min(max(hi, m_hi), hi + 1.0)
+    if hi - lo < PSD_MIN_DECADES:
+        mid = (hi + lo) / 2
+        lo, hi = mid - PSD_MIN_DECADES / 2, mid + PSD_MIN_DECADES / 2
+    if headroom:
+        hi += 0.12 * (hi - lo)
+    return [float(10**lo), float(10**hi)]
+
+
+def psd_panel(spectra: Spectra, unit: str, items: Sequence[AxisAnalysis], col: int) -> list[dict]:
+    """The PSD panel of one sensor (row 2), or ``[]`` when ``spectra`` holds none of its axes.
+
+    Per axis, in its colour: the log-band PSD (one-sided, unit²/Hz, dots as the measured ADEV)
+    with its χ² band, and the final model's PSD as the same bands would read it (a solid line:
+    :func:`allanrs.analysis.spectra.model_bands` — the continuous PSD plus the model's own lines
+    seen through the Welch window); a line of the model (a sinusoid term) is a ring on that
+    curve. The detected spectral lines (``is_line``; narrowband peaks of noise are not marked)
+    are vertical marks in a light tint: solid for a steady line, dashed (``DASH_WANDERING``) for
+    one whose frequency wanders, dotted (``DASH_HARMONIC``) for the harmonics of a series; each
+    fundamental is labelled with its frequency, its wandering and its number of harmonics. x runs
+    from below the lowest band to Nyquist.
+    """
+    sp = spectra.psd
+    mine = [a for a in items if a.axis in sp.axes]
+    if not mine:
+        return []
+    freq = np.asarray(spectra.bands["freq"], dtype=float)
+    model = model_bands(spectra, {a.axis: a.final for a in mine})
+    under: list[dict[str, Any]] = []
+    drawn: list[dict[str, Any]] = []
+    marks: list[tuple[int, str, SpectralLine, int]] = []  # (axis no., colour, line, harmonics)
+    y_data: list[Any] = []
+    for i, a in enumerate(mine):
+        c, j = COLORS[i % len(COLORS)], sp.axes.index(a.axis)
+        dens = np.asarray(spectra.bands["density"][j], dtype=float)
+        lo = np.asarray(spectra.bands["low"][j], dtype=float)
+        hi = np.asarray(spectra.bands["high"][j], dtype=float)
+        ok = np.isfinite(lo) & np.isfinite(hi) & (lo > 0) & (hi > 0)
+        band = {"x": freq[ok].tolist(), "lo": lo[ok].tolist(), "hi": hi[ok].tolist()}
+        under.append({"kind": "band", **band, "color": c, "alpha": 0.15})
+        drawn.append(_line(freq, dens, c, width=0, marker=2))
+        drawn.append(_line(freq, model[a.axis], c, width=2))
+        y_data += [dens, lo[ok], hi[ok]]
+        for f0, _power in a.final.lines():  # the model's own lines: a ring on its curve
+            k = int(np.argmin(np.abs(np.log(freq / f0)))) if f0 > 0 else -1
+            if k >= 0 and np.isfinite(model[a.axis][k]) and model[a.axis][k] > 0:
+                at = ([float(freq[k])], [float(model[a.axis][k])])
+                drawn.append(_line(*at, c, width=0, marker=5))
+                drawn.append(_line(*at, "#ffffff", width=0, marker=3))
+        found = spectra.lines.get(a.axis, ())
+        for n, ln in enumerate(found):
+            if ln.is_line and ln.harmonic == 1:
+                n_h = sum(h.is_line and h.harmonic > 1 and h.fundamental == n for h in found)
+                marks.append((i, c, ln, n_h))
+            elif ln.is_line:
+                marks.append((i, c, ln, -1))
+    nyquist = sp.fs / 2
+    x_range = [_limits([freq], log=True)[0], float(nyquist)]
+    y_range = _psd_limits(y_data, list(model.values()), headroom=bool(marks))
+    labels: list[dict[str, Any]] = []
+    ly0, ly1 = np.log10(y_range[0]), np.log10(y_range[1])
+    for i, c, ln, n_h in marks:
+        if not x_range[0] < ln.freq_hz < x_range[1]:
+            continue
+        dash = DASH_HARMONIC if n_h < 0 else (DASH_WANDERING if ln.drift_hz > 0 else None)
+        mark = _line([ln.freq_hz] * 2, y_range, _tint(c, 0.45), width=1)
+        under.insert(0, {**mark, "dash": dash} if dash else mark)
+        if n_h >= 0:
+            y = 10 ** (ly1 - (0.05 + 0.06 * i) * (ly1 - ly0))
+            x = ln.freq_hz * 1.04
+            labels.append(
+                {"kind": "text", "x": x, "y": float(y), "text": _line_label(ln, n_h), "color": c, "size": 11}
+            )
+    return [
+        {
+            "col": col,
+            "row": 2,
+            "x_log": True,
+            "x_range": x_range,
+            "x_label": "f [Hz]",
+            "y_label": f"PSD [({unit})²/Hz]" if unit else "PSD [unit²/Hz]",
+            "y_log": True,
+            "y_range": y_range,
+            "items": under + drawn + labels,
+        }
+    ]
 
 
 def font_path() -> Path | None:
@@ -164,18 +298,45 @@ def save_png(fig: dict[str, Any], path: str | Path) -> None:
     render_figure(json.dumps(fig, allow_nan=False), str(path), str(font))
 
 
+def _row_blocks(fig: dict[str, Any]) -> list[list[int]]:
+    """The rows drawn as blocks without a gap: a row starts a new block when a panel of the row
+    above carries x labels (the PSD row under the residual panel), else it shares x with it."""
+    labelled = {p["row"] for p in fig["panels"] if p.get("x_label")}
+    blocks = [[0]]
+    for r in range(1, len(fig["row_heights"])):
+        if r - 1 in labelled:
+            blocks.append([r])
+        else:
+            blocks[-1].append(r)
+    return blocks
+
+
 def draw_matplotlib(fig: dict[str, Any], path: str | Path | None = None) -> Figure:
     """The same figure drawn with matplotlib (saved to ``path`` when given)."""
     from ..plot.base import finish, log_grid, new_figure
 
-    out = new_figure(None if path is None else str(path), figsize=(WIDTH_PX / DPI, HEIGHT_PX / DPI))
-    grid = out.add_gridspec(len(fig["row_heights"]), fig["ncols"], height_ratios=fig["row_heights"])
-    width = WIDTH_PX / DPI
-    out.subplots_adjust(
-        left=0.8 / width, right=1 - 0.12 / width, top=0.955, bottom=0.075, wspace=0.22, hspace=0.07
+    w_px, h_px = fig.get("width", WIDTH_PX), fig.get("height", HEIGHT_PX)
+    out = new_figure(None if path is None else str(path), figsize=(w_px / DPI, h_px / DPI))
+    heights, blocks = fig["row_heights"], _row_blocks(fig)
+    top, bottom = 1 - 37.8 / h_px, 63.0 / h_px  # 0.955 and 0.075 of the 840 px canvas
+    gap = 84.0 / h_px  # under a block: its x tick labels and x label
+    avail = top - bottom
+    cell = (avail - (len(blocks) - 1) * gap) / len(blocks)
+    outer = out.add_gridspec(
+        len(blocks), 1, height_ratios=[sum(heights[r] for r in b) for b in blocks], hspace=gap / cell
     )
+    cells = {}
+    for k, b in enumerate(blocks):
+        inner = outer[k].subgridspec(
+            len(b), fig["ncols"], height_ratios=[heights[r] for r in b], hspace=0.07, wspace=0.22
+        )
+        for i, r in enumerate(b):
+            for c in range(fig["ncols"]):
+                cells[r, c] = inner[i, c]
+    width = w_px / DPI
+    out.subplots_adjust(left=0.8 / width, right=1 - 0.12 / width, top=top, bottom=bottom)
     for p in fig["panels"]:
-        ax = out.add_subplot(grid[p["row"], p["col"]])
+        ax = out.add_subplot(cells[p["row"], p["col"]])
         ax.set_xscale("log" if p["x_log"] else "linear")
         ax.set_yscale("log" if p["y_log"] else "linear")
         for it in p["items"]:
@@ -205,11 +366,11 @@ def _draw_item(ax: Any, it: dict[str, Any]) -> None:
     elif kind == "band":
         ax.fill_between(it["x"], _nan(it["lo"]), _nan(it["hi"]), color=color, alpha=it["alpha"], lw=0)
     elif kind == "line":
-        width, marker = it.get("width", 1), it.get("marker", 0)
+        width, marker, dash = it.get("width", 1), it.get("marker", 0), it.get("dash")
         ax.plot(
             it["x"],
             _nan(it["y"]),
-            ls="none" if width == 0 else (":" if it.get("dash") else "-"),
+            ls="none" if width == 0 else ("-" if not dash else (":" if dash[0] <= 2 else "--")),
             marker="o" if marker else "",
             ms=2 * marker * pt + 1,
             lw=max(width, 1) * pt * 1.2,
@@ -224,26 +385,44 @@ def _nan(v: Sequence[float | None]) -> np.ndarray:
     return np.array([np.nan if x is None else x for x in v], dtype=float)
 
 
-def figure(result: AllanResult, analyses: Sequence[AxisAnalysis], path: str | None = None) -> Figure:
+def figure(
+    result: AllanResult,
+    analyses: Sequence[AxisAnalysis],
+    path: str | None = None,
+    spectra: Spectra | None = None,
+) -> Figure:
     """Per sensor (unit): ADEV with CI band, final model and its terms, residual panel (±2 band,
-    significant misfit ranges of the final model shaded), as a matplotlib Figure (saved to
-    ``path`` when given, any format matplotlib writes). :func:`save_figure` writes the same
-    figure as PNG much faster.
+    significant misfit ranges of the final model shaded), and with ``spectra`` a PSD panel (the
+    measured log-band PSD with its band, the final model's, the detected lines marked:
+    :func:`psd_panel`), as a matplotlib Figure (saved to ``path`` when given, any format
+    matplotlib writes). Without ``spectra`` there is no PSD row. :func:`save_figure` writes the
+    same figure as PNG much faster.
 
     >>> import allanrs as ar
     >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, 100.0, 600.0, seed=1)
     >>> res = ar.adev(x, 100.0, axes=["gyro_x"], units=["rad/s"])
-    >>> fig = ar.analysis.figure(res, ar.analysis.analyze_axes(res))
+    >>> axes = ar.analysis.analyze_axes(res)
+    >>> fig = ar.analysis.figure(res, axes)
     >>> [ax.get_xscale() for ax in fig.axes]
     ['log', 'log']
+    >>> sp = ar.analysis.spectra.spectra(x, 100.0, res.axes, res.units)
+    >>> [ax.get_xlabel() for ax in ar.analysis.figure(res, axes, spectra=sp).axes]
+    ['', 'τ [s]', 'f [Hz]']
     """
-    return draw_matplotlib(spec(result, analyses), path)
+    return draw_matplotlib(spec(result, analyses, spectra), path)
 
 
-def save_figure(result: AllanResult, analyses: Sequence[AxisAnalysis], path: str | Path) -> None:
+def save_figure(
+    result: AllanResult,
+    analyses: Sequence[AxisAnalysis],
+    path: str | Path,
+    spectra: Spectra | None = None,
+) -> None:
     """Write the :func:`figure` to ``path``: a ``.png`` is rendered natively (Rust, plotters:
     ~20 ms, no matplotlib import — what ``allanrs-cli analyze`` writes as allan.png); any other
-    extension is drawn by matplotlib.
+    extension is drawn by matplotlib. ``spectra`` (:func:`allanrs.analysis.spectra.spectra` of
+    the samples ``result`` was computed from) adds the PSD row; None (the default: ``--no-psd``,
+    the streaming MCAP pass) keeps the two-row figure.
 
     >>> import allanrs as ar, pathlib, tempfile
     >>> x = ar.simulate({"white": 1e-3, "rrw": 1e-5}, 100.0, 600.0, seed=1)
@@ -253,7 +432,7 @@ def save_figure(result: AllanResult, analyses: Sequence[AxisAnalysis], path: str
     >>> png.read_bytes()[:4]
     b'\\x89PNG'
     """
-    fig = spec(result, analyses)
+    fig = spec(result, analyses, spectra)
     if str(path).lower().endswith(".png"):
         save_png(fig, path)
     else:

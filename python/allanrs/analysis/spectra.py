@@ -7,15 +7,18 @@ streaming MCAP pass keeps no samples and computes no spectrum).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
 from .. import _core
 from ..spectrum import PsdResult, SpectralLine, describe_lines, find_lines, psd
+
+if TYPE_CHECKING:
+    from ..model import NoiseModel
 
 #: Bands per decade of the stored, log-binned PSD.
 BANDS_PER_DECADE = 20
@@ -89,6 +92,30 @@ def bands_of(p: PsdResult, per_decade: int = BANDS_PER_DECADE) -> dict[str, Any]
             confidence=p.confidence,
         )
     )
+
+
+def model_bands(sp: Spectra, models: Mapping[str, NoiseModel]) -> dict[str, npt.NDArray[np.float64]]:
+    """What the log bands of ``sp`` would read, per axis of ``models`` (axis → model), if the
+    data followed the model: its expected Welch estimate (:meth:`NoiseModel.expected_psd`, the
+    continuous PSD plus its lines seen through the window) averaged over the same bands as the
+    measured one (:func:`bands_of`). Axes of ``models`` that ``sp`` does not hold are left out.
+    """
+    p = sp.psd
+    names = [ax for ax in models if ax in p.axes]
+    if not names:
+        return {}
+    expected = np.stack([np.asarray(models[ax].expected_psd(p), dtype=np.float64) for ax in names])
+    b = _core.psd_bands(
+        np.ascontiguousarray(expected),
+        p.n_samples,
+        p.fs,
+        nperseg=p.nperseg,
+        noverlap=p.noverlap,
+        window=p.window,
+        per_decade=BANDS_PER_DECADE,
+        confidence=p.confidence,
+    )
+    return {ax: np.asarray(b["density"][j], dtype=np.float64) for j, ax in enumerate(names)}
 
 
 def spectra(

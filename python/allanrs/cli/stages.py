@@ -366,7 +366,7 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
             write_csv(a.result, tmp / "allan.csv")
         if plot:
             with clock.stage("draw allan.png"):
-                analysis.save_figure(a.result, a.axes, tmp / "allan.png")
+                analysis.save_figure(a.result, a.axes, tmp / "allan.png", spectra=a.spectra)
         with clock.stage("write result.json, imu.yaml"):
             write_json(a, tmp / "result.json")
             write_yaml(a, tmp / "imu.yaml")
