@@ -14,7 +14,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -150,11 +150,13 @@ def spec(
     groups: dict[str, list[AxisAnalysis]] = {}
     for a in analyses:
         groups.setdefault(a.unit, []).append(a)
+    # the model's bands of every axis at once (one Rust pass: each costs ~0.2 s at nperseg 65536)
+    model = {} if spectra is None else model_bands(spectra, {a.axis: a.final for a in analyses})
     panels = []
     for col, (unit, items) in enumerate(groups.items()):
         panels += _sensor_panels(result, unit, items, col)
         if spectra is not None:
-            panels += psd_panel(spectra, unit, items, col)
+            panels += psd_panel(spectra, unit, items, col, model)
     with_psd = any(p["row"] == 2 for p in panels)
     return {
         "width": WIDTH_PX,
@@ -198,14 +200,20 @@ def _psd_limits(data: list[Any], model: list[Any], headroom: bool) -> list[float
     return [float(10**lo), float(10**hi)]
 
 
-def psd_panel(spectra: Spectra, unit: str, items: Sequence[AxisAnalysis], col: int) -> list[dict]:
+def psd_panel(
+    spectra: Spectra,
+    unit: str,
+    items: Sequence[AxisAnalysis],
+    col: int,
+    model: Mapping[str, Any] | None = None,
+) -> list[dict]:
     """The PSD panel of one sensor (row 2), or ``[]`` when ``spectra`` holds none of its axes.
 
     Per axis, in its colour: the log-band PSD (one-sided, unit²/Hz, dots as the measured ADEV)
     with its χ² band, and the final model's PSD as the same bands would read it (a solid line:
     :func:`allanrs.analysis.spectra.model_bands` — the continuous PSD plus the model's own lines
-    seen through the Welch window); a line of the model (a sinusoid term) is a ring on that
-    curve. The detected spectral lines (``is_line``; narrowband peaks of noise are not marked)
+    seen through the Welch window; ``model`` may hold them, axis → bands, already computed); a
+    line of the model (a sinusoid term) is a ring on that curve. The detected spectral lines (``is_line``; narrowband peaks of noise are not marked)
     are vertical marks in a light tint: solid for a steady line, dashed (``DASH_WANDERING``) for
     one whose frequency wanders, dotted (``DASH_HARMONIC``) for the harmonics of a series; each
     fundamental is labelled with its frequency, its wandering and its number of harmonics. x runs
@@ -216,7 +224,8 @@ def psd_panel(spectra: Spectra, unit: str, items: Sequence[AxisAnalysis], col: i
     if not mine:
         return []
     freq = np.asarray(spectra.bands["freq"], dtype=float)
-    model = model_bands(spectra, {a.axis: a.final for a in mine})
+    if model is None or any(a.axis not in model for a in mine):
+        model = model_bands(spectra, {a.axis: a.final for a in mine})
     under: list[dict[str, Any]] = []
     drawn: list[dict[str, Any]] = []
     marks: list[tuple[int, str, SpectralLine, int]] = []  # (axis no., colour, line, harmonics)
