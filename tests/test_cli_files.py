@@ -67,6 +67,18 @@ def test_analyze_in_memory_matches_streaming(capsys, bag: Path, tmp_path: Path) 
     assert a.shape == b.shape
 
 
+def test_the_streaming_pass_has_no_psd_row_in_memory_has_one(capsys, bag: Path, tmp_path: Path) -> None:
+    from PIL import Image
+
+    for name, extra, size in (("s", (), (1536, 840)), ("m", ("--in-memory",), (1536, 1312))):
+        rc, _, err = cli_run(capsys, "analyze", str(bag), "--out", str(tmp_path / name), "-q", *extra)
+        assert rc == 0, err
+        with Image.open(tmp_path / name / "allan.png") as im:
+            assert im.size == size, name
+        psd = json.loads((tmp_path / name / "result.json").read_text())["psd"]
+        assert (psd is None) == (name == "s")
+
+
 def test_analyze_npz_and_csv(capsys, tmp_path: Path) -> None:
     rng = np.random.default_rng(0)
     x = rng.standard_normal((5000, 6)) * 0.01

@@ -210,13 +210,16 @@ def test_harmonics_and_wandering_lines_are_drawn_apart(with_line):
     wander = dataclasses.replace(ln, freq_hz=0.55, drift_hz=2e-3, fundamental=1)
     third = dataclasses.replace(wander, freq_hz=1.65, harmonic=3, fundamental=1)
     peak = dataclasses.replace(ln, freq_hz=8.0, is_line=False, fundamental=3)
-    lines = {"accel_x": (ln, wander, third, peak)}
+    near = dataclasses.replace(ln, freq_hz=45.0, fundamental=4)  # near Nyquist (50 Hz)
+    lines = {"accel_x": (ln, wander, third, peak, near)}
     made = analysis.spectra.Spectra(psd=sp.psd, bands=sp.bands, lines=lines)
     p = _psd_panels(rf.spec(res, axes, made))[1]
     dash = {round(m["x"][0], 2): m.get("dash") for m in _marks(p)}
-    assert dash == {1.7: None, 0.55: rf.DASH_WANDERING, 1.65: rf.DASH_HARMONIC}  # no mark at 8 Hz
-    texts = sorted(it["text"] for it in p["items"] if it["kind"] == "text")
-    assert texts == ["0.55 Hz wandering ±2 mHz, 1 harmonic", "1.7 Hz"]
+    assert dash == {1.7: None, 0.55: rf.DASH_WANDERING, 1.65: rf.DASH_HARMONIC, 45.0: None}  # none at 8 Hz
+    texts = {it["text"]: it["x"] for it in p["items"] if it["kind"] == "text"}
+    assert sorted(texts) == ["0.55 Hz wandering ±2 mHz, 1 harmonic", "1.7 Hz", "45 Hz"]
+    assert texts["1.7 Hz"] == pytest.approx(1.7 * 1.04, rel=1e-3)  # right of its mark
+    assert texts["45 Hz"] < 45.0  # the label ends at the right edge instead of running past it
 
 
 def test_a_sinusoid_of_the_model_is_a_ring_on_its_curve(with_line):

@@ -156,7 +156,7 @@ def spec(
     for col, (unit, items) in enumerate(groups.items()):
         panels += _sensor_panels(result, unit, items, col)
         if spectra is not None:
-            panels += psd_panel(spectra, unit, items, col, model)
+            panels += psd_panel(spectra, unit, items, col, model, n_cols=len(groups))
     with_psd = any(p["row"] == 2 for p in panels)
     return {
         "width": WIDTH_PX,
@@ -200,12 +200,21 @@ def _psd_limits(data: list[Any], model: list[Any], headroom: bool) -> list[float
     return [float(10**lo), float(10**hi)]
 
 
+def _text_start(x_range: Sequence[float], text: str, n_cols: int, size: int = 11) -> float:
+    """The x (log axis) where ``text`` must start to end at the panel's right edge (its width
+    estimated at 0.6 ``size`` px per character, the panel's at its column less the margins)."""
+    panel_px = WIDTH_PX / max(n_cols, 1) - 100.0
+    decades = math.log10(x_range[1] / x_range[0])
+    return float(x_range[1] / 10 ** (0.6 * size * (len(text) + 1) / panel_px * decades))
+
+
 def psd_panel(
     spectra: Spectra,
     unit: str,
     items: Sequence[AxisAnalysis],
     col: int,
     model: Mapping[str, Any] | None = None,
+    n_cols: int = 1,
 ) -> list[dict]:
     """The PSD panel of one sensor (row 2), or ``[]`` when ``spectra`` holds none of its axes.
 
@@ -213,11 +222,12 @@ def psd_panel(
     with its χ² band, and the final model's PSD as the same bands would read it (a solid line:
     :func:`allanrs.analysis.spectra.model_bands` — the continuous PSD plus the model's own lines
     seen through the Welch window; ``model`` may hold them, axis → bands, already computed); a
-    line of the model (a sinusoid term) is a ring on that curve. The detected spectral lines (``is_line``; narrowband peaks of noise are not marked)
-    are vertical marks in a light tint: solid for a steady line, dashed (``DASH_WANDERING``) for
-    one whose frequency wanders, dotted (``DASH_HARMONIC``) for the harmonics of a series; each
-    fundamental is labelled with its frequency, its wandering and its number of harmonics. x runs
-    from below the lowest band to Nyquist.
+    line of the model (a sinusoid term) is a ring on that curve. The detected spectral lines
+    (``is_line``; narrowband peaks of noise are not marked) are vertical marks in a light tint:
+    solid for a steady line, dashed (``DASH_WANDERING``) for one whose frequency wanders, dotted
+    (``DASH_HARMONIC``) for the harmonics of a series; each fundamental is labelled with its
+    frequency, its wandering and its number of harmonics (right of its mark, or ending at the
+    panel's right edge near Nyquist). x runs from below the lowest band to Nyquist.
     """
     sp = spectra.psd
     mine = [a for a in items if a.axis in sp.axes]
@@ -267,10 +277,9 @@ def psd_panel(
         under.insert(0, {**mark, "dash": dash} if dash else mark)
         if n_h >= 0:
             y = 10 ** (ly1 - (0.05 + 0.06 * i) * (ly1 - ly0))
-            x = ln.freq_hz * 1.04
-            labels.append(
-                {"kind": "text", "x": x, "y": float(y), "text": _line_label(ln, n_h), "color": c, "size": 11}
-            )
+            text = _line_label(ln, n_h)
+            x = min(ln.freq_hz * 1.04, _text_start(x_range, text, n_cols))
+            labels.append({"kind": "text", "x": x, "y": float(y), "text": text, "color": c, "size": 11})
     return [
         {
             "col": col,
