@@ -193,6 +193,16 @@ def test_spec_has_a_psd_row_per_sensor_with_measured_band_and_model(with_line):
         assert np.log10(hi / lo) >= rf.PSD_MIN_DECADES - 1e-12  # the gyro's white floor: widened
 
 
+def test_a_psd_panel_is_the_same_whatever_the_other_sensors(with_line):
+    # its limits and items come from its own axes only (the models' bands of all axes are
+    # computed in one pass)
+    res, axes, sp = with_line
+    both = _psd_panels(rf.spec(res, axes, sp))
+    for col, unit in enumerate(["rad/s", "m/s^2"]):
+        (alone,) = _psd_panels(rf.spec(res, [a for a in axes if a.unit == unit], sp)).values()
+        assert {**alone, "col": col} == both[col]
+
+
 def test_the_detected_line_is_marked_and_labelled_on_its_axis_only(with_line):
     res, axes, sp = with_line
     psd = _psd_panels(rf.spec(res, axes, sp))

@@ -266,7 +266,7 @@ def psd_panel(
                 marks.append((i, c, ln, -1))
     nyquist = sp.fs / 2
     x_range = [_limits([freq], log=True)[0], float(nyquist)]
-    y_range = _psd_limits(y_data, list(model.values()), headroom=bool(marks))
+    y_range = _psd_limits(y_data, [model[a.axis] for a in mine], headroom=bool(marks))
     labels: list[dict[str, Any]] = []
     ly0, ly1 = np.log10(y_range[0]), np.log10(y_range[1])
     for i, c, ln, n_h in marks:
