@@ -67,16 +67,23 @@ def test_analyze_in_memory_matches_streaming(capsys, bag: Path, tmp_path: Path) 
     assert a.shape == b.shape
 
 
-def test_the_streaming_pass_has_no_psd_row_in_memory_has_one(capsys, bag: Path, tmp_path: Path) -> None:
+def test_the_streaming_pass_and_in_memory_both_draw_the_psd_row_no_psd_does_not(
+    capsys, bag: Path, tmp_path: Path
+) -> None:
+    # The streaming pass accumulates the same PSD as the in-memory path (its lines are not
+    # measured there); --no-psd draws the two-row figure and writes no psd block.
     from PIL import Image
 
-    for name, extra, size in (("s", (), (1536, 840)), ("m", ("--in-memory",), (1536, 1312))):
+    runs = (("s", (), (1536, 1312)), ("m", ("--in-memory",), (1536, 1312)), ("n", ("--no-psd",), (1536, 840)))
+    for name, extra, size in runs:
         rc, _, err = cli_run(capsys, "analyze", str(bag), "--out", str(tmp_path / name), "-q", *extra)
         assert rc == 0, err
         with Image.open(tmp_path / name / "allan.png") as im:
             assert im.size == size, name
         psd = json.loads((tmp_path / name / "result.json").read_text())["psd"]
-        assert (psd is None) == (name == "s")
+        assert (psd is None) == (name == "n")
+        if psd is not None:
+            assert psd["source"] == {"s": "stream", "m": "samples"}[name]
 
 
 def test_analyze_npz_and_csv(capsys, tmp_path: Path) -> None:
