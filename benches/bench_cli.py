@@ -204,7 +204,9 @@ def main() -> int:
         print(f"  speedup {name} vs dedrunk: {r['wall']['dedrunk'] / r['wall'][name]:.2f}x (wall)")
     psd_cost = r["wall"]["allanrs"] / r["wall"]["allanrs --no-psd"] - 1.0
     ok = "OK" if psd_cost <= 0.20 else "EXCEEDED"
-    print(f"  the PSD (Welch, in the same streaming pass) adds {100 * psd_cost:+.1f} % to the wall time: target <= 20 %: {ok}")
+    print(
+        f"  the PSD (Welch, in the same streaming pass) adds {100 * psd_cost:+.1f} % to the wall time: target <= 20 %: {ok}"
+    )
     for name, st in r["stages"].items():
         total = st.pop("total of the stages", sum(st.values()))
         print(f"  time breakdown of {name} (wall {r['wall'][name]:.2f} s):")

@@ -81,9 +81,14 @@ class Spectra:
 def bands_of(p: PsdResult, per_decade: int = BANDS_PER_DECADE) -> dict[str, Any]:
     """``p`` averaged over log bands (Rust ``spectrum::bands``): freq, density/low/high
     ``(k, n_bands)``, edf, n_bins."""
+    return _bands(p, p.density_2d.T, per_decade)
+
+
+def _bands(p: PsdResult, rows: npt.ArrayLike, per_decade: int = BANDS_PER_DECADE) -> dict[str, Any]:
+    """Densities ``rows`` (one per axis, on the bins of ``p``) averaged over ``p``'s log bands."""
     return dict(
         _core.psd_bands(
-            np.ascontiguousarray(p.density_2d.T),
+            np.ascontiguousarray(rows, dtype=np.float64),
             p.n_samples,
             p.fs,
             nperseg=p.nperseg,
@@ -106,16 +111,7 @@ def model_bands(sp: Spectra, models: Mapping[str, NoiseModel]) -> dict[str, npt.
     if not names:
         return {}
     expected = np.stack([np.asarray(models[ax].expected_psd(p), dtype=np.float64) for ax in names])
-    b = _core.psd_bands(
-        np.ascontiguousarray(expected),
-        p.n_samples,
-        p.fs,
-        nperseg=p.nperseg,
-        noverlap=p.noverlap,
-        window=p.window,
-        per_decade=BANDS_PER_DECADE,
-        confidence=p.confidence,
-    )
+    b = _bands(p, expected)
     return {ax: np.asarray(b["density"][j], dtype=np.float64) for j, ax in enumerate(names)}
 
 

@@ -266,45 +266,47 @@ pub fn stream_mcap_oadev(
     })
 }
 
-/// The six Welch accumulators of the streaming pass (one per axis) and a column buffer.
+/// The six Welch accumulators of the streaming pass (one per axis), each with its column buffer.
 struct StreamSpectrum {
     options: crate::spectrum::welch::WelchOptions,
-    axes: Vec<crate::spectrum::welch::WelchAccumulator>,
-    column: Vec<f64>,
+    axes: Vec<(crate::spectrum::welch::WelchAccumulator, Vec<f64>)>,
 }
 
 impl StreamSpectrum {
     fn new(options: crate::spectrum::welch::WelchOptions) -> Result<Self> {
         let axes = (0..6)
-            .map(|_| crate::spectrum::welch::WelchAccumulator::new(options))
+            .map(|_| {
+                crate::spectrum::welch::WelchAccumulator::new(options).map(|a| (a, Vec::new()))
+            })
             .collect::<Result<Vec<_>>>()?;
-        Ok(Self {
-            options,
-            axes,
-            column: Vec::new(),
-        })
+        Ok(Self { options, axes })
     }
 
-    /// Feed interleaved rows, each axis its column.
+    /// Feed interleaved rows, each axis its column (the axes in parallel: their transforms are
+    /// independent, and the pass's own thread would otherwise do all six).
     fn push(&mut self, rows: &[[f64; 6]]) {
-        for (j, acc) in self.axes.iter_mut().enumerate() {
-            self.column.clear();
-            self.column.extend(rows.iter().map(|r| r[j]));
-            acc.push(&self.column);
-        }
+        use rayon::prelude::*;
+        self.axes
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(j, (acc, col))| {
+                col.clear();
+                col.extend(rows.iter().map(|r| r[j]));
+                acc.push(col);
+            });
     }
 
     fn restart(&mut self) {
-        self.axes.iter_mut().for_each(|a| a.restart());
+        self.axes.iter_mut().for_each(|(a, _)| a.restart());
     }
 
     fn finish(self, fs: f64) -> Result<crate::spectrum::welch::Psd> {
         let density = self
             .axes
             .iter()
-            .map(|a| a.density(fs))
+            .map(|(a, _)| a.density(fs))
             .collect::<Result<Vec<_>>>()?;
-        let a = &self.axes[0];
+        let a = &self.axes[0].0;
         let counts = (a.n_segments(), a.n_covered(), a.n_samples());
         Ok(crate::spectrum::welch::finish_counted(
             density,

@@ -36,8 +36,8 @@
 use std::sync::Arc;
 
 use rayon::prelude::*;
+use realfft::{RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
 
 use crate::error::{AllanError, Result};
 use crate::series::{Sample, Series, check_finite_axes};
@@ -165,12 +165,21 @@ impl Psd {
     /// # Errors
     /// `InvalidParameter` if `confidence` is not in (0, 1).
     pub fn intervals(&self, confidence: f64) -> Result<(PerAxis, PerAxis)> {
-        // The interval is ν S/χ²: the factors depend only on ν, one per bin.
-        let factors: Vec<(f64, f64)> = self
-            .edf
-            .iter()
-            .map(|&nu| crate::ci::chi2_interval(1.0, nu, confidence))
-            .collect::<Result<_>>()?;
+        // The interval is ν S/χ²: the factors depend only on ν, one per bin — and the bins
+        // share a few values of ν (ν inside, ν/2 at 0 and Nyquist): each is computed once.
+        let mut seen: Vec<(f64, (f64, f64))> = Vec::new();
+        let mut factors: Vec<(f64, f64)> = Vec::with_capacity(self.edf.len());
+        for &nu in &self.edf {
+            let f = match seen.iter().find(|(v, _)| v.to_bits() == nu.to_bits()) {
+                Some(&(_, f)) => f,
+                None => {
+                    let f = crate::ci::chi2_interval(1.0, nu, confidence)?;
+                    seen.push((nu, f));
+                    f
+                }
+            };
+            factors.push(f);
+        }
         let scale = |hi: bool| {
             self.density
                 .iter()
@@ -212,9 +221,14 @@ pub fn equivalent_dof(options: &WelchOptions, k: usize) -> f64 {
 pub struct WelchAccumulator {
     options: WelchOptions,
     window: Vec<f64>,
-    fft: Arc<dyn Fft<f64>>,
-    /// The samples from `next_start` on (fewer than `nperseg`).
+    /// Real-input transform: the `⌊N/2⌋ + 1` bins of a real segment, half the work of a
+    /// complex FFT of it (the other half is their conjugates).
+    fft: Arc<dyn RealToComplex<f64>>,
+    /// Samples from absolute index `next_start − tail_off` on; those before `tail_off` are
+    /// no longer needed and are dropped in bulk.
     tail: Vec<f64>,
+    /// Index in `tail` of the next segment's first sample.
+    tail_off: usize,
     /// Absolute index of the first sample of `tail` (= the next segment's start).
     next_start: usize,
     /// Samples received.
@@ -239,17 +253,18 @@ impl WelchAccumulator {
     pub fn new(options: WelchOptions) -> Result<Self> {
         options.check()?;
         let n = options.nperseg;
-        let fft = FftPlanner::new().plan_fft_forward(n);
-        let scratch = vec![Complex64::default(); fft.get_inplace_scratch_len()];
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+        let (scratch, spectrum) = (fft.make_scratch_vec(), fft.make_output_vec());
         Ok(Self {
             options,
             window: options.window.coefficients(n),
             fft,
-            tail: Vec::with_capacity(n),
+            tail: Vec::with_capacity(2 * n),
+            tail_off: 0,
             next_start: 0,
             total: 0,
             segment: vec![0.0; n],
-            spectrum: vec![Complex64::default(); n],
+            spectrum,
             scratch,
             power: vec![0.0; n / 2 + 1],
             n_segments: 0,
@@ -260,51 +275,41 @@ impl WelchAccumulator {
 
     /// Feed the next `x.len()` samples.
     pub fn push(&mut self, x: &[f64]) {
-        let n = self.options.nperseg;
-        let end = self.total + x.len();
-        let tail_start = self.next_start;
-        let mut s = self.next_start;
-        while s + n <= end {
-            if s >= self.total {
-                let lo = s - self.total;
-                self.segment.copy_from_slice(&x[lo..lo + n]);
-            } else {
-                let from_tail = self.total - s;
-                let off = s - tail_start;
-                self.segment[..from_tail].copy_from_slice(&self.tail[off..off + from_tail]);
-                self.segment[from_tail..].copy_from_slice(&x[..n - from_tail]);
-            }
+        let (n, step) = (self.options.nperseg, self.options.step());
+        // `tail` holds the samples from `next_start` on: appended once, its front dropped once
+        // the segments that need it are done (each sample is copied O(N/D) times, whatever the
+        // chunk sizes).
+        self.tail.extend_from_slice(x);
+        self.total += x.len();
+        while self.tail.len() - self.tail_off >= n {
+            let off = self.tail_off;
+            self.segment.copy_from_slice(&self.tail[off..off + n]);
             self.transform();
+            let s = self.next_start;
             self.n_covered += (s + n) - self.covered_to.max(s);
             self.covered_to = s + n;
-            s += self.options.step();
+            self.next_start += step;
+            self.tail_off += step;
         }
-        // Keep what the next segment needs: the samples from `s` to `end`.
-        let mut kept = Vec::with_capacity(n);
-        if s < self.total {
-            kept.extend_from_slice(&self.tail[s - tail_start..]);
-            kept.extend_from_slice(x);
-        } else {
-            kept.extend_from_slice(&x[s - self.total..]);
+        // Drop the samples no segment needs any more once they are most of the buffer (so the
+        // move is rare and short relative to what was appended).
+        if self.tail_off >= n {
+            self.tail.drain(..self.tail_off);
+            self.tail_off = 0;
         }
-        self.tail = kept;
-        self.next_start = s;
-        self.total = end;
     }
 
     fn transform(&mut self) {
         let n = self.segment.len();
         let mean = crate::sum::sum(self.segment.iter().copied()) / n as f64;
-        for ((c, &x), &w) in self
-            .spectrum
-            .iter_mut()
-            .zip(&self.segment)
-            .zip(&self.window)
-        {
-            *c = Complex64::new((x - mean) * w, 0.0);
+        for (x, &w) in self.segment.iter_mut().zip(&self.window) {
+            *x = (*x - mean) * w;
         }
-        self.fft
-            .process_with_scratch(&mut self.spectrum, &mut self.scratch);
+        // The lengths are those `new` made for this plan: the transform cannot fail.
+        let done =
+            self.fft
+                .process_with_scratch(&mut self.segment, &mut self.spectrum, &mut self.scratch);
+        debug_assert!(done.is_ok(), "buffers sized by the plan");
         for (p, c) in self.power.iter_mut().zip(&self.spectrum) {
             *p += c.norm_sqr();
         }
@@ -330,6 +335,7 @@ impl WelchAccumulator {
     /// dropped and the next segment starts at the next sample, so no segment spans the break.
     pub fn restart(&mut self) {
         self.tail.clear();
+        self.tail_off = 0;
         self.next_start = self.total;
         self.covered_to = self.total;
     }
