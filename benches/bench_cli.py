@@ -205,7 +205,8 @@ def main() -> int:
     psd_cost = r["wall"]["allanrs"] / r["wall"]["allanrs --no-psd"] - 1.0
     ok = "OK" if psd_cost <= 0.20 else "EXCEEDED"
     print(
-        f"  the PSD (Welch, in the same streaming pass) adds {100 * psd_cost:+.1f} % to the wall time: target <= 20 %: {ok}"
+        f"  the PSD (Welch, in the same streaming pass) adds {100 * psd_cost:+.1f} % to the wall time: "
+        f"target <= 20 %: {ok}"
     )
     for name, st in r["stages"].items():
         total = st.pop("total of the stages", sum(st.values()))

@@ -84,7 +84,8 @@ def main() -> None:
     args = ap.parse_args()
     print(f"machine: {machine()}; load average {os.getloadavg()[0]:.2f}")
     print(
-        f"{'recording':52s} {'adev s':>8s} {'fit s':>8s} {'cpu s':>7s} {'fit/adev':>9s}  target ≤ {TARGET_S} s"
+        f"{'recording':52s} {'adev s':>8s} {'fit s':>8s} {'cpu s':>7s} {'fit/adev':>9s}  "
+        f"target ≤ {TARGET_S} s"
     )
     for name, build, note in recordings():
         if args.only and args.only not in name:
