@@ -9,7 +9,7 @@
 //! (`h_t = w_t/√Σw²`; 4/9 and 1/36 at `l = 1, 2` for Hann, 0 for the boxcar), so the band's
 //! mean has
 //!
-//!     ν_band = Σ_k ν_k / (1 + 2 Σ_{l=1}^{M−1} (1 − l/M) ρ_l²)
+//! $$\nu_{band} = \frac{\sum_k \nu_k}{1 + 2\sum_{l=1}^{M-1}\left(1 - \frac{l}{M}\right)\rho_l^2}$$
 //!
 //! equivalent degrees of freedom — the plain sum for the boxcar, about half of it for a wide
 //! Hann band [src: Percival & Walden 1993, sect. 6.7, the smoothing of a direct spectral estimator
