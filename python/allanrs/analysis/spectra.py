@@ -132,7 +132,7 @@ def from_stream(out: Any, axes: Sequence[str], units: Sequence[str]) -> tuple[Sp
     None)`` when no spectrum was asked for, ``(None, reason)`` when the pass could not compute it
     (e.g. fewer samples than one segment). The lines are not measured (the pass keeps no
     samples)."""
-    d = out.get("psd") if isinstance(out, dict) else None
+    d = out.get("psd")
     if d is None:
         return None, None
     if isinstance(d, str):

@@ -27,6 +27,7 @@ use crate::adev::oadev::Oadev;
 use crate::adev::stream::StreamOadev;
 use crate::error::Result;
 use crate::grid::{self, Convention, TauGrid};
+use crate::spectrum::welch::{self, Psd, WelchAccumulator, WelchOptions};
 use mcap::{Catalog, Control, ImuBatch, TimeSource};
 pub use stamps::StampStats;
 
@@ -93,7 +94,7 @@ pub struct StreamAnalysis {
     pub still: crate::Result<crate::still::StillReport>,
     /// The Welch PSD of the six axes of the analysed samples (after the repair), from the same
     /// pass, when [`StreamOptions::psd`] asked for it and the record holds a whole segment.
-    pub psd: Option<crate::Result<crate::spectrum::welch::Psd>>,
+    pub psd: Option<crate::Result<Psd>>,
 }
 
 /// Options of [`stream_mcap_oadev`].
@@ -110,9 +111,8 @@ pub struct StreamOptions {
     /// Only the samples with `start ≤ t < end` (ns, in the chosen time source) are analysed, as
     /// if the file held nothing else; `None`: every sample.
     pub window: Option<SampleWindow>,
-    /// Also accumulate the Welch PSD of the analysed samples, with these options (`nperseg`
-    /// from [`crate::spectrum::welch::default_nperseg`] of the expected count when `None`
-    /// inside); no segment spans a break where the record was split. `None`: no spectrum.
+    /// Also accumulate the Welch PSD of the analysed samples ([`PsdRequest`]); no segment spans
+    /// a break where the record was split. `None`: no spectrum.
     pub psd: Option<PsdRequest>,
 }
 
@@ -122,7 +122,7 @@ pub enum PsdRequest {
     /// Half-overlapping Hann segments of `default_nperseg` of the expected sample count.
     Default,
     /// These options.
-    With(crate::spectrum::welch::WelchOptions),
+    With(WelchOptions),
 }
 
 /// A time interval of a recording to analyse on its own (the still interval of a record that
@@ -193,9 +193,7 @@ pub fn stream_mcap_oadev(
     let mut stats = StampStats::default();
     let mut still = crate::still::StillAccumulator::new(Default::default(), true, true)?;
     let welch_opts = opts.psd.map(|r| match r {
-        PsdRequest::Default => crate::spectrum::welch::WelchOptions::half_overlap(
-            crate::spectrum::welch::default_nperseg(expected),
-        ),
+        PsdRequest::Default => WelchOptions::half_overlap(welch::default_nperseg(expected)),
         PsdRequest::With(o) => o,
     });
     let mut spec = match welch_opts {
@@ -268,16 +266,14 @@ pub fn stream_mcap_oadev(
 
 /// The six Welch accumulators of the streaming pass (one per axis), each with its column buffer.
 struct StreamSpectrum {
-    options: crate::spectrum::welch::WelchOptions,
-    axes: Vec<(crate::spectrum::welch::WelchAccumulator, Vec<f64>)>,
+    options: WelchOptions,
+    axes: Vec<(WelchAccumulator, Vec<f64>)>,
 }
 
 impl StreamSpectrum {
-    fn new(options: crate::spectrum::welch::WelchOptions) -> Result<Self> {
+    fn new(options: WelchOptions) -> Result<Self> {
         let axes = (0..6)
-            .map(|_| {
-                crate::spectrum::welch::WelchAccumulator::new(options).map(|a| (a, Vec::new()))
-            })
+            .map(|_| WelchAccumulator::new(options).map(|a| (a, Vec::new())))
             .collect::<Result<Vec<_>>>()?;
         Ok(Self { options, axes })
     }
@@ -300,7 +296,7 @@ impl StreamSpectrum {
         self.axes.iter_mut().for_each(|(a, _)| a.restart());
     }
 
-    fn finish(self, fs: f64) -> Result<crate::spectrum::welch::Psd> {
+    fn finish(self, fs: f64) -> Result<Psd> {
         let density = self
             .axes
             .iter()
@@ -308,12 +304,7 @@ impl StreamSpectrum {
             .collect::<Result<Vec<_>>>()?;
         let a = &self.axes[0].0;
         let counts = (a.n_segments(), a.n_covered(), a.n_samples());
-        Ok(crate::spectrum::welch::finish_counted(
-            density,
-            counts,
-            fs,
-            &self.options,
-        ))
+        Ok(welch::finish_counted(density, counts, fs, &self.options))
     }
 }
 
