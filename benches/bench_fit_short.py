@@ -23,6 +23,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterator
+from typing import Any
 from pathlib import Path
 
 import allanrs as ar
@@ -49,7 +50,7 @@ EXTRA = {
 }
 
 
-def recordings() -> Iterator[tuple[str, Callable[[], ar.AllanResult] | None, str]]:
+def recordings() -> Iterator[tuple[str, Callable[[], tuple[ar.AllanResult, Any]] | None, str]]:
     """(name, builder of its ADEV or None, note)."""
     for rel in LOGS:
         path = SHARED / rel
@@ -57,11 +58,12 @@ def recordings() -> Iterator[tuple[str, Callable[[], ar.AllanResult] | None, str
             yield rel, None, f"absent ({path})"
             continue
 
-        def real(path: Path = path) -> ar.AllanResult:
+        def real(path: Path = path) -> tuple[ar.AllanResult, Any]:
             # The whole record, as the fit stage sees it with the still check off (some of these
             # logs move at their start; the fit's cost does not depend on that).
             args = cli.build_parser().parse_args(["analyze", str(path), "-q", "--still", "off"])
-            return stages.stage_read_and_adev(args).result
+            a = stages.stage_read_and_adev(args)
+            return a.result, a.spectra
 
         yield rel, real, ""
     for duration in (10.0, 60.0, 600.0):
@@ -70,9 +72,15 @@ def recordings() -> Iterator[tuple[str, Callable[[], ar.AllanResult] | None, str
                 if kind != "white+flicker+rrw" and fs != 100.0:
                     continue
 
-                def synth(truth: dict = truth, fs: float = fs, duration: float = duration) -> ar.AllanResult:
+                def synth(
+                    truth: dict = truth, fs: float = fs, duration: float = duration
+                ) -> tuple[ar.AllanResult, Any]:
                     x = ar.simulate(truth, fs=fs, duration=duration, seed=1, axes=AXES)
-                    return ar.adev(x, fs, axes=AXES, units=UNITS)
+                    try:
+                        sp = analysis.spectra.spectra(x, fs, AXES, UNITS)
+                    except ar.AllanError:  # too short for a spectrum: analysed without one
+                        sp = None
+                    return ar.adev(x, fs, axes=AXES, units=UNITS), sp
 
                 yield f"synthetic {duration:.0f} s @ {fs:.0f} Hz, {kind}", synth, ""
 
@@ -94,7 +102,7 @@ def main() -> None:
             print(f"{name:52s} skipped: {note}")
             continue
         t0 = time.perf_counter()
-        res = build()
+        res, sp = build()
         t_build = time.perf_counter() - t0
         samples_note = ""
         t_adev = t_build if name.endswith(".ulg") else None
@@ -106,7 +114,13 @@ def main() -> None:
             samples_note = " (read + adev)"
         try:
             c0 = time.process_time()
-            t_fit = best_of(args.repeat, lambda res=res: analysis.analyze_axes(res))
+            # as stage_fit runs it: the spectrum's narrowband bumps found, then the diagnosis
+            t_fit = best_of(
+                args.repeat,
+                lambda res=res, sp=sp: analysis.analyze_axes(
+                    res, peaks_hz=sp.peaks_hz() if sp is not None else None
+                ),
+            )
             cpu = (time.process_time() - c0) / args.repeat
         except ar.AllanError as e:  # the behaviour before short records were handled
             print(f"{name:52s} {t_adev:8.3f}  aborted: {e}")

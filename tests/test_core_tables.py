@@ -19,7 +19,9 @@ from allanrs.terms import DEFAULT_TERMS, KEY_TO_TERM, PARAM_KEYS, SYMBOLS, TERM_
 
 
 def test_the_term_tables_are_the_published_ones() -> None:
-    assert TERM_NAMES == ("quantization", "white", "flicker", "rrw", "ramp", "sinusoid", "gauss_markov")
+    assert TERM_NAMES == (
+        "quantization", "white", "flicker", "rrw", "ramp", "sinusoid", "gauss_markov", "resonance",
+    )  # fmt: skip
     assert PARAM_KEYS == {
         "quantization": ("quantization",),
         "white": ("white",),
@@ -28,6 +30,7 @@ def test_the_term_tables_are_the_published_ones() -> None:
         "ramp": ("ramp",),
         "sinusoid": ("sinusoid_amplitude", "sinusoid_frequency"),
         "gauss_markov": ("gauss_markov_sigma", "gauss_markov_tau"),
+        "resonance": ("resonance_sigma", "resonance_frequency", "resonance_q"),
     }
     assert SYMBOLS == {
         "quantization": "Q",
@@ -39,13 +42,19 @@ def test_the_term_tables_are_the_published_ones() -> None:
         "sinusoid_frequency": "f0",
         "gauss_markov_sigma": "σ",
         "gauss_markov_tau": "Tc",
+        "resonance_sigma": "σ",
+        "resonance_frequency": "f0",
+        "resonance_q": "Q",
     }
     assert DEFAULT_TERMS == ("white", "flicker", "rrw")
-    assert KEY_TO_TERM["sinusoid_frequency"] == "sinusoid" and len(KEY_TO_TERM) == 9
-    assert list(ar.drift.PARAM_KEYS) == list(KEY_TO_TERM)
+    assert KEY_TO_TERM["sinusoid_frequency"] == "sinusoid" and len(KEY_TO_TERM) == 12
+    # The dead-reckoning drift law of the resonance is not implemented yet (issue #15 follow-up): the
+    # drift module covers every other term.
+    no_drift = {"resonance"}
+    assert list(ar.drift.PARAM_KEYS) == [k for k in KEY_TO_TERM if KEY_TO_TERM[k] not in no_drift]
     assert ar.drift.TERM_NAMES["white"] == "white noise (random walk)"
     assert ar.drift.TERM_NAMES["bias"] == "residual constant bias"
-    assert set(ar.drift.TERM_NAMES) == {*TERM_NAMES, "bias"}
+    assert set(ar.drift.TERM_NAMES) == {*TERM_NAMES, "bias"} - no_drift
 
 
 def test_registry_rows_describe_each_term() -> None:
@@ -58,20 +67,71 @@ def test_registry_rows_describe_each_term() -> None:
         "not_stationary",
         "line",
         "density",
+        "density",
     ]
     assert {r["drift_law"] for r in rows.values()} == set(TERM_NAMES)
     assert [p["slot"] for p in rows["gauss_markov"]["params"]] == ["value", "theta"]
+    assert [p["slot"] for p in rows["resonance"]["params"]] == ["value", "theta", "theta2"]
+    assert "mechanical resonance" in rows["resonance"]["suggestion"]
     assert rows["white"]["psd"] == "S(f) = 2 N²"
 
 
 @pytest.mark.parametrize(
     ("unit", "want"),
     [
-        ("rad/s", ["rad", "rad/s/√Hz", "rad/s", "rad/s^2/√Hz", "rad/s^2", "rad/s", "Hz", "rad/s", "s"]),
-        ("m/s^2", ["m/s", "m/s^2/√Hz", "m/s^2", "m/s^3/√Hz", "m/s^3", "m/s^2", "Hz", "m/s^2", "s"]),
-        ("deg/s", ["deg", "deg/s/√Hz", "deg/s", "deg/s^2/√Hz", "deg/s^2", "deg/s", "Hz", "deg/s", "s"]),
-        ("", ["u·s", "u/√Hz", "u", "u/s/√Hz", "u/s", "u", "Hz", "u", "s"]),
-        ("g", ["g·s", "g/√Hz", "g", "g/s/√Hz", "g/s", "g", "Hz", "g", "s"]),
+        (
+            "rad/s",
+            [
+                "rad",
+                "rad/s/√Hz",
+                "rad/s",
+                "rad/s^2/√Hz",
+                "rad/s^2",
+                "rad/s",
+                "Hz",
+                "rad/s",
+                "s",
+                "rad/s",
+                "Hz",
+                "",
+            ],
+        ),
+        (
+            "m/s^2",
+            [
+                "m/s",
+                "m/s^2/√Hz",
+                "m/s^2",
+                "m/s^3/√Hz",
+                "m/s^3",
+                "m/s^2",
+                "Hz",
+                "m/s^2",
+                "s",
+                "m/s^2",
+                "Hz",
+                "",
+            ],
+        ),
+        (
+            "deg/s",
+            [
+                "deg",
+                "deg/s/√Hz",
+                "deg/s",
+                "deg/s^2/√Hz",
+                "deg/s^2",
+                "deg/s",
+                "Hz",
+                "deg/s",
+                "s",
+                "deg/s",
+                "Hz",
+                "",
+            ],
+        ),
+        ("", ["u·s", "u/√Hz", "u", "u/s/√Hz", "u/s", "u", "Hz", "u", "s", "u", "Hz", ""]),
+        ("g", ["g·s", "g/√Hz", "g", "g/s/√Hz", "g/s", "g", "Hz", "g", "s", "g", "Hz", ""]),
     ],
 )
 def test_param_units_follow_the_rate_unit(unit: str, want: list[str]) -> None:

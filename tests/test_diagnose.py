@@ -308,3 +308,75 @@ def test_cli_adds_quantization_only_with_increments(tmp_path, capsys) -> None:
         added[bool(flag)] = [a["added"] for a in doc["comparison"]]
     assert all("quantization" not in a for a in added[False]), added
     assert all("quantization" in a for a in added[True]), added
+
+
+def _resonance_numpy(n_out: int, sigma: float, f0: float, q: float, seed: int) -> np.ndarray:
+    """Independent generator of the resonance x'' + (ω0/Q)x' + ω0²x = w: Gaussian noise shaped in the
+    frequency domain by √S(f) of the one-sided PSD S(f) = (4σ²ω0³/Q)/((ω0² − ω²)² + (ω0ω/Q)²) (circulant
+    synthesis; the record is ≫ the envelope time 2Q/ω0), at 10x the output rate, averaged 10:1 to 100 Hz
+    (interval averages, as the IMU outputs them)."""
+    rng = np.random.default_rng(seed)
+    over = 10
+    n = n_out * over
+    f_in = FS * over
+    f = np.fft.rfftfreq(n, 1.0 / f_in)
+    w0, w = 2 * math.pi * f0, 2 * math.pi * f
+    s = 4 * sigma**2 * w0**3 / q / ((w0**2 - w**2) ** 2 + (w0 * w / q) ** 2)
+    # x_k = 2 Re Σ_j a_j e^{2πi jk/n}: each a_j with real and imaginary parts of variance S(f_j) Δf / 4
+    # gives the band [f_j, f_j + Δf] its power S Δf (one-sided S).
+    df = f_in / n
+    spec = (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size)) * np.sqrt(s * df / 4)
+    spec[0] = 0.0
+    x = np.fft.irfft(spec, n) * n
+    return x.reshape(n_out, over).mean(axis=1)
+
+
+# A resonance carrying about a quarter of the variance (the ADIS16405 gyro z bump carries a third).
+RESONANCE_TRUTH = {"resonance_sigma": 6e-3, "resonance_frequency": 6.0, "resonance_q": 6.0}
+
+
+def test_numpy_resonance_generator_has_the_variance_it_is_built_for() -> None:
+    # The 10:1 average lowers the variance of σ² = 9e-6 only slightly at f0 = 6 Hz (sinc² of 0.06
+    # cycles, ~1 %); 1 h holds ~4000 envelope times 2Q/ω0, so the sample variance is within ~3 %.
+    x = _resonance_numpy(360_000, 3e-3, 6.0, 6.0, seed=9)
+    assert abs(x.var() / 9e-6 - 1) < 0.05
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_hidden_resonance_is_named_first_and_recovered(seed: int) -> None:
+    n = int(FS * DURATION)
+    x = ar.simulate(BASE_TRUTH, fs=FS, duration=DURATION, seed=seed)
+    x = x + _resonance_numpy(n, 6e-3, 6.0, 6.0, seed=1000 + seed)
+    res = ar.adev(x, FS, taus="log", n_taus=40)
+    base = ar.fit(res, terms=["white", "flicker", "rrw"])
+    assert "resonance" not in [c.name for c in base.compare(res).suggest().candidates]  # no peak given
+    bumps = ar.spectrum.find_bumps(ar.psd(x, FS))
+    assert len(bumps) == 1 and abs(bumps[0].freq_hz / 6.0 - 1) < 0.05, bumps
+    sug = base.compare(res).suggest(peaks_hz=[bumps[0].freq_hz])
+    assert sug.candidates[0].name == "resonance", sug
+    assert sug.candidates[0].name != "sinusoid"
+    assert sug.verdict == "missing", sug
+    assert "mechanical resonance" in sug.candidates[0].meaning
+    better = base.add("resonance").fit(res)
+    after = better.compare(res)
+    assert after.consistent, after
+    for key, truth in RESONANCE_TRUTH.items():
+        got = better.params[key]
+        assert abs(got / truth - 1) < 0.10, f"seed {seed} {key}: {got:.4g} vs {truth:.4g}"
+        z = abs(got - truth) / better.sigmas[key]
+        assert z < COVER_SIGMAS, f"seed {seed} {key}: {got:.4g} ± {better.sigmas[key]:.2g}, truth {truth:.4g}"
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_line_stays_a_sinusoid_not_a_resonance(seed: int) -> None:
+    truth, res, base = _case("sinusoid", seed)
+    # The spectrum calls it a line, not a bump: no resonance is proposed from it.
+    x = ar.simulate(truth, fs=FS, duration=DURATION, seed=seed)
+    psd = ar.psd(x, FS)
+    lines = ar.spectrum.find_lines(x, FS, psd)
+    assert any(ln.is_line for ln in lines) and not ar.spectrum.find_bumps(psd, 0, lines)
+    # Even told of a peak there, the diagnosis prefers the sinusoid.
+    sug = base.compare(res).suggest(peaks_hz=[truth["sinusoid_frequency"]])
+    assert sug.candidates[0].name == "sinusoid", sug
+    names = [c.name for c in sug.candidates]
+    assert names.index("resonance") > 0

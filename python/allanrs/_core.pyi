@@ -15,6 +15,7 @@ __all__ = [
     "drift_channels",
     "drift_compare",
     "drift_time_to",
+    "find_bumps",
     "find_lines",
     "fit_curve",
     "mcap_catalog",
@@ -336,6 +337,8 @@ class FitTermOut(TypedDict):
     sigma: float
     theta: float
     theta_sigma: float
+    theta2: float
+    theta2_sigma: float
     at_zero: bool
 
 @type_check_only
@@ -420,7 +423,7 @@ class ParamEntry(TypedDict):
     key: str
     symbol: str
     unit_rule: str
-    slot: Literal["value", "theta"]
+    slot: Literal["value", "theta", "theta2"]
 
 @type_check_only
 class TermEntry(TypedDict):
@@ -459,7 +462,7 @@ def oadev(
     confidence: float | None = None,
 ) -> OadevOut: ...
 def model_avar(
-    terms: list[tuple[str, float, float]], tau: npt.NDArray[np.float64]
+    terms: list[tuple[str, float, float, float]], tau: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
 def white_level(
     params: dict[str, float], sigmas: dict[str, float], tau_lo: float, tau_hi: float
@@ -501,12 +504,32 @@ def psd_bands(
     per_decade: int,
     confidence: float,
 ) -> BandsOut: ...
+@type_check_only
+class BumpOut(TypedDict):
+    freq_hz: float
+    low_hz: float
+    high_hz: float
+    peak_ratio: float
+    power: float
+
+def find_bumps(
+    freq: npt.NDArray[np.float64],
+    density: npt.NDArray[np.float64],
+    edf: npt.NDArray[np.float64],
+    *,
+    fs: float,
+    resolution_hz: float,
+    lines_hz: list[float],
+    false_alarm: float,
+    min_ratio: float,
+    min_hz: float,
+) -> list[BumpOut]: ...
 def model_psd(
-    terms: list[tuple[str, float, float]], freq: npt.NDArray[np.float64], fs: float
+    terms: list[tuple[str, float, float, float]], freq: npt.NDArray[np.float64], fs: float
 ) -> npt.NDArray[np.float64]: ...
-def model_lines(terms: list[tuple[str, float, float]]) -> list[tuple[float, float]]: ...
+def model_lines(terms: list[tuple[str, float, float, float]]) -> list[tuple[float, float]]: ...
 def model_welch(
-    terms: list[tuple[str, float, float]],
+    terms: list[tuple[str, float, float, float]],
     fs: float,
     *,
     nperseg: int,
@@ -522,10 +545,10 @@ def fit_curve(
     fs: float | None,
     tau_min: float,
     tau_max: float,
-    start: list[tuple[str, float, float]],
+    start: list[tuple[str, float, float, float]],
 ) -> FitOut: ...
 def simulate(
-    axes: list[tuple[list[tuple[str, float, float]], float]], fs: float, n: int, seed: int
+    axes: list[tuple[list[tuple[str, float, float, float]], float]], fs: float, n: int, seed: int
 ) -> npt.NDArray[np.float64]: ...
 def check_timing(
     t: npt.NDArray[np.float64] | npt.NDArray[np.int64],
@@ -624,8 +647,8 @@ class CurveIn(TypedDict):
 def rank_curve(
     curve: CurveIn,
     *,
-    base: tuple[list[tuple[str, float, float]], int],
-    candidates: list[tuple[list[tuple[str, float, float]], int]],
+    base: tuple[list[tuple[str, float, float, float]], int],
+    candidates: list[tuple[list[tuple[str, float, float, float]], int]],
 ) -> RankOut: ...
 def diagnose_constants() -> tuple[float, float, float, float, float]: ...
 
@@ -658,7 +681,8 @@ def suggest_curve(
     *,
     base: list[str],
     increments: bool = False,
-    base_terms: list[tuple[str, float, float]] | None = None,
+    base_terms: list[tuple[str, float, float, float]] | None = None,
+    peaks_hz: list[float] = ...,
 ) -> SuggestOut: ...
 
 @type_check_only
@@ -680,7 +704,7 @@ def suggest_needs(n_eff: float, n_params: int, record: float) -> float | None: .
 def not_reached_terms(
     tau: list[float],
     *,
-    terms: list[tuple[str, float, float]],
+    terms: list[tuple[str, float, float, float]],
     sigmas: list[float],
     at_zero: list[bool],
     record: float,

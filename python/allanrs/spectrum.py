@@ -511,3 +511,109 @@ def describe_lines(lines: Sequence[SpectralLine], *, max_listed: int = 4) -> tup
             text += f", {odd}harmonic{'s' if len(hs) > 1 else ''} {named}"
         out.append(f"{text}: {_series_meaning(hs)}")
     return tuple(out)
+
+
+@dataclass(frozen=True)
+class NarrowbandBump:
+    """A bump of noise in the spectrum, several bins wide and not a line (a resonance's
+    signature, docs/theory.md §13.7).
+
+    Attributes
+    ----------
+    freq_hz : float
+        Excess-power-weighted centre, Hz.
+    low_hz, high_hz : float
+        The centres of the lowest and highest log bands of the bump, Hz.
+    peak_ratio : float
+        Highest band over its background.
+    power : float
+        Excess power over the background, unit².
+    """
+
+    freq_hz: float
+    low_hz: float
+    high_hz: float
+    peak_ratio: float
+    power: float
+
+    def to_dict(self) -> dict[str, float]:
+        """Plain-Python copy."""
+        return dict(self.__dict__)
+
+
+def find_bumps(
+    psd: PsdResult,
+    axis: int = 0,
+    lines: Sequence[SpectralLine] = (),
+    *,
+    false_alarm: float = 0.01,
+    min_ratio: float = 3.0,
+    min_hz: float = 0.5,
+) -> tuple[NarrowbandBump, ...]:
+    """The narrowband bumps of one axis of ``psd``, strongest first.
+
+    The estimate is averaged over 20 log bands per decade; a bump is a run of bands at least
+    twice their background (the medians 0.1–0.35 decade either side, interpolated in log-log),
+    whose highest band is ``min_ratio`` times it and significant at ``false_alarm`` over the
+    bands searched (χ² with the band's degrees of freedom). Bands of the ``lines`` (as
+    :func:`find_lines` found them on this axis) are left out: that power is a line's.
+
+    Examples
+    --------
+    White noise plus a resonance at 20 Hz (an AR(2) process with poles at radius 0.985):
+
+    >>> import numpy as np, allanrs as ar
+    >>> from scipy import signal
+    >>> rng = np.random.default_rng(0)
+    >>> th = 2 * np.pi * 20 / 100
+    >>> bump = signal.lfilter([1], [1, -2 * 0.985 * np.cos(th), 0.985**2], rng.standard_normal(360_000))
+    >>> x = rng.standard_normal(360_000) + 0.05 * bump
+    >>> [round(b.freq_hz) for b in ar.spectrum.find_bumps(ar.psd(x, 100.0))]
+    [20]
+    """
+    if not isinstance(psd, PsdResult):
+        raise AllanError(f"`psd` must be a PsdResult (allanrs.psd), got {type(psd).__name__}")
+    col = psd.axis(int(axis))
+    b = _core.psd_bands(
+        np.ascontiguousarray(psd.density_2d[:, col][None, :], dtype=np.float64),
+        psd.n_samples,
+        psd.fs,
+        nperseg=psd.nperseg,
+        noverlap=psd.noverlap,
+        window=psd.window,
+        per_decade=20,
+        confidence=psd.confidence,
+    )
+    return bumps_in_bands(
+        b["freq"], np.asarray(b["density"])[0], b["edf"], psd.fs, psd.resolution_hz, lines,
+        false_alarm=false_alarm, min_ratio=min_ratio, min_hz=min_hz,
+    )  # fmt: skip
+
+
+def bumps_in_bands(
+    freq: npt.ArrayLike,
+    density: npt.ArrayLike,
+    edf: npt.ArrayLike,
+    fs: float,
+    resolution_hz: float,
+    lines: Sequence[SpectralLine] = (),
+    *,
+    false_alarm: float = 0.01,
+    min_ratio: float = 3.0,
+    min_hz: float = 0.5,
+) -> tuple[NarrowbandBump, ...]:
+    """:func:`find_bumps` on log bands already computed (20 per decade: their centres ``freq``
+    Hz, mean ``density`` of one axis and degrees of freedom ``edf``) of an estimate at ``fs``
+    Hz with bins ``resolution_hz`` wide."""
+    found = _core.find_bumps(
+        np.ascontiguousarray(freq, dtype=np.float64),
+        np.ascontiguousarray(density, dtype=np.float64),
+        np.ascontiguousarray(edf, dtype=np.float64),
+        fs=float(fs),
+        resolution_hz=float(resolution_hz),
+        lines_hz=[ln.freq_hz for ln in lines if ln.is_line],
+        false_alarm=float(false_alarm),
+        min_ratio=float(min_ratio),
+        min_hz=float(min_hz),
+    )
+    return tuple(NarrowbandBump(**{k: float(v) for k, v in d.items()}) for d in found)

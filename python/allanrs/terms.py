@@ -17,6 +17,9 @@ sinusoid       ``sinusoid_amplitude`` (Ω0, peak), periodic disturbance, u and H
                ``sinusoid_frequency`` (f0)
 gauss_markov   ``gauss_markov_sigma`` (σ),        first-order Markov, u and s
                ``gauss_markov_tau`` (Tc)
+resonance      ``resonance_sigma`` (σ, rms),      narrowband noise (second-order Markov,
+               ``resonance_frequency`` (f0),      a damped oscillator driven by white
+               ``resonance_q`` (Q)                noise), u, Hz and dimensionless
 ============== ================================= ==========================================
 """
 
@@ -31,9 +34,9 @@ from .exceptions import AllanError
 REGISTRY = tuple(_core.term_registry())
 #: Term names, in canonical order.
 TERM_NAMES: tuple[str, ...] = tuple(t["name"] for t in REGISTRY)
-#: Parameter keys of each term: the value first, then f0 or Tc.
+#: Parameter keys of each term: the value first, then f0 or Tc (then Q for the resonance).
 PARAM_KEYS: dict[str, tuple[str, ...]] = {t["name"]: tuple(p["key"] for p in t["params"]) for t in REGISTRY}
-#: Symbol of each parameter key (Q, N, B, K, R, Ω0, f0, σ, Tc).
+#: Symbol of each parameter key (Q, N, B, K, R, Ω0, f0, σ, Tc; the resonance's σ, f0, Q).
 SYMBOLS: dict[str, str] = {p["key"]: p["symbol"] for t in REGISTRY for p in t["params"]}
 #: The default model (white, flicker, rrw).
 DEFAULT_TERMS: tuple[str, ...] = tuple(t["name"] for t in REGISTRY if t["default"])
@@ -76,12 +79,11 @@ def param_unit(key: str, unit: str) -> str:
     return _core.param_unit(key, unit)
 
 
-def term_tuples(terms: Sequence[str], params: Mapping[str, float]) -> list[tuple[str, float, float]]:
-    """(name, value, theta) per term for the Rust core."""
+def term_tuples(terms: Sequence[str], params: Mapping[str, float]) -> list[tuple[str, float, float, float]]:
+    """(name, value, theta, theta2) per term for the Rust core (0 where a term has no such slot)."""
     out = []
     for t in terms:
         keys = PARAM_KEYS[t]
-        value = float(params.get(keys[0], 0.0))
-        theta = float(params.get(keys[1], 0.0)) if len(keys) == 2 else 0.0
-        out.append((t, value, theta))
+        value, theta, theta2 = (float(params.get(keys[i], 0.0)) if i < len(keys) else 0.0 for i in range(3))
+        out.append((t, value, theta, theta2))
     return out

@@ -14,7 +14,7 @@ use allan_core::model::{Curve, FitOptions, Term, TermKind, diagnose, fit, total_
 use criterion::{Criterion, SamplingMode};
 
 fn term(kind: TermKind, value: f64, theta: f64) -> Term {
-    Term { kind, value, theta }
+    Term::new(kind, value, theta)
 }
 
 fn fits(c: &mut Criterion) {

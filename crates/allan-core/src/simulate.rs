@@ -18,6 +18,11 @@
 //! * Gauss–Markov σ, Tc: the exact joint recursion of the state and its interval integral
 //!   (`Var u = σ²(1−φ²)`, `Var v = 2σ²Tc[h − 2Tc(1−φ) + (Tc/2)(1−φ²)]`, `Cov = σ²Tc(1−φ)²`),
 //!   stationary start;
+//! * resonance σ, f0, Q (`x'' + (ω0/Q)x' + ω0²x = w`): the exact joint recursion of the state
+//!   `(x, x')` and the interval integral of x — transition `e^{AΔt}` in closed form, the process
+//!   noise covariance `q∫₀^Δt g(t)g(t)ᵀdt` of the impulse response `g` (the integral form of
+//!   Van Loan's, by composite Gauss–Legendre, exact to rounding for this smooth integrand),
+//!   `q = 2σ²ω0³/Q`, stationary start `x ~ N(0, σ²)`, `x' ~ N(0, σ²ω0²)` (docs/theory.md §8.1);
 //! * constant bias b.
 //!
 //! Every (axis, term) pair draws from its own ChaCha8 stream of the one seed, so adding a term or
@@ -30,8 +35,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use rustfft::{FftPlanner, num_complex::Complex};
 
+use crate::drift::laws::gauss_legendre;
 use crate::error::{AllanError, Result};
-use crate::model::terms::{Term, TermKind};
+use crate::model::terms::{RESONANCE_Q_MAX, RESONANCE_Q_MIN, Term, TermKind, resonance_rates};
 
 /// What to simulate on one axis.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -46,7 +52,8 @@ pub struct AxisSpec {
 ///
 /// # Errors
 /// `BadRate`, `TooShort` (n < 2), `InvalidParameter` for negative / non-finite parameters,
-/// a sinusoid frequency ≤ 0 or a Gauss–Markov time ≤ 0.
+/// a sinusoid frequency ≤ 0, a Gauss–Markov time ≤ 0, a resonance frequency ≤ 0 or its Q
+/// outside `[RESONANCE_Q_MIN, RESONANCE_Q_MAX]`.
 pub fn simulate_axis(spec: &AxisSpec, fs: f64, n: usize, seed: u64, axis: u64) -> Result<Vec<f64>> {
     if !(fs.is_finite() && fs > 0.0) {
         return Err(AllanError::BadRate { fs });
@@ -74,6 +81,7 @@ pub fn simulate_axis(spec: &AxisSpec, fs: f64, n: usize, seed: u64, axis: u64) -
                 .for_each(|(k, v)| *v += t.value * (k as f64 + 0.5) * h),
             TermKind::Sinusoid => add_sinusoid(&mut y, t.value, t.theta, h, &mut rng),
             TermKind::GaussMarkov => add_gauss_markov(&mut y, t.value, t.theta, h, &mut rng),
+            TermKind::Resonance => add_resonance(&mut y, t, h, &mut rng),
         }
     }
     Ok(y)
@@ -94,11 +102,23 @@ fn check_term(t: &Term) -> Result<()> {
             ),
         ));
     }
+    if t.kind == TermKind::Resonance
+        && !(t.theta2.is_finite() && (RESONANCE_Q_MIN..=RESONANCE_Q_MAX).contains(&t.theta2))
+    {
+        return Err(bad(
+            "terms",
+            format!(
+                "resonance quality factor Q must be in [{RESONANCE_Q_MIN}, {RESONANCE_Q_MAX}] \
+                 (an underdamped oscillator), got {}",
+                t.theta2
+            ),
+        ));
+    }
     if t.kind.is_nonlinear() && !(t.theta.is_finite() && t.theta > 0.0) {
-        let what = if t.kind == TermKind::Sinusoid {
-            "frequency (Hz)"
-        } else {
+        let what = if t.kind == TermKind::GaussMarkov {
             "correlation time (s)"
+        } else {
+            "frequency (Hz)"
         };
         return Err(bad(
             "terms",
@@ -221,6 +241,79 @@ fn add_gauss_markov(y: &mut [f64], sigma: f64, tc: f64, h: f64, rng: &mut ChaCha
     }
 }
 
+/// The resonance's exact recursion over one step `h` (module docs): `(Φ, ι, L)` with `Φ` the
+/// 2×2 transition of `(x, x')`, `ι` the row giving the interval integral of x from the state at
+/// the step's start, and `L` the lower Cholesky factor of the 3×3 noise covariance of
+/// `(x, x', ∫x)` (unit σ).
+fn resonance_step(f0: f64, q: f64, h: f64) -> ([[f64; 2]; 2], [f64; 2], [[f64; 3]; 3]) {
+    let (a, b) = resonance_rates(f0, q);
+    let w02 = a * a + b * b;
+    // Φ(t) = e^{−at}[cos bt·I + (sin bt/b)(A + aI)], A = [[0, 1], [−ω0², −2a]].
+    let phi = |t: f64| {
+        let (e, c, sn) = ((-a * t).exp(), (b * t).cos(), (b * t).sin() / b);
+        [
+            [e * (c + a * sn), e * sn],
+            [-w02 * e * sn, e * (c - a * sn)],
+        ]
+    };
+    // Impulse response of (x, x', ∫₀^t x) to a unit kick in x': (Φxv, Φvv, (1 − Φxx)/ω0²).
+    let g = |t: f64| {
+        let p = phi(t);
+        [p[0][1], p[1][1], (1.0 - p[0][0]) / w02]
+    };
+    let panels = ((w02.sqrt() * h) / 0.5).ceil().max(1.0) as usize;
+    let (nodes, weights) = gauss_legendre(10);
+    let (mut iota, mut cov) = ([0.0; 2], [[0.0; 3]; 3]);
+    let width = h / panels as f64;
+    for pnl in 0..panels {
+        for (x, w) in nodes.iter().zip(&weights) {
+            let t = width * (pnl as f64 + 0.5 * (x + 1.0));
+            let w = 0.5 * width * w;
+            let p = phi(t);
+            iota[0] += w * p[0][0];
+            iota[1] += w * p[0][1];
+            let gt = g(t);
+            for i in 0..3 {
+                for j in 0..3 {
+                    cov[i][j] += w * gt[i] * gt[j];
+                }
+            }
+        }
+    }
+    // q = 2σ²ω0³/Q for unit σ.
+    let qc = 2.0 * w02.powf(1.5) / q;
+    let mut l = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..=i {
+            let s: f64 = (0..j).map(|k| l[i][k] * l[j][k]).sum();
+            let v = qc * cov[i][j] - s;
+            if i == j {
+                l[i][i] = v.max(0.0).sqrt();
+            } else {
+                l[i][j] = if l[j][j] > 0.0 { v / l[j][j] } else { 0.0 };
+            }
+        }
+    }
+    (phi(h), iota, l)
+}
+
+fn add_resonance(y: &mut [f64], t: &Term, h: f64, rng: &mut ChaCha8Rng) {
+    let (sigma, f0, q) = (t.value, t.theta, t.theta2);
+    let (p, iota, l) = resonance_step(f0, q, h);
+    let w0 = 2.0 * PI * f0;
+    let (mut x, mut v) = (normal(rng), w0 * normal(rng));
+    for out in y.iter_mut() {
+        let z = [normal(rng), normal(rng), normal(rng)];
+        let n: [f64; 3] = std::array::from_fn(|i| (0..=i).map(|k| l[i][k] * z[k]).sum::<f64>());
+        let integral = iota[0] * x + iota[1] * v + n[2];
+        *out += sigma * integral / h;
+        (x, v) = (
+            p[0][0] * x + p[0][1] * v + n[0],
+            p[1][0] * x + p[1][1] * v + n[1],
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -240,7 +333,7 @@ mod tests {
 
     fn sim(kind: TermKind, value: f64, theta: f64, fs: f64, n: usize, seed: u64) -> Vec<f64> {
         let spec = AxisSpec {
-            terms: vec![Term { kind, value, theta }],
+            terms: vec![Term::new(kind, value, theta)],
             bias: 0.0,
         };
         simulate_axis(&spec, fs, n, seed, 0).unwrap()
@@ -295,9 +388,65 @@ mod tests {
             (GaussMarkov, 0.4, 2.0, 0, &[64, 256]),
         ];
         for (kind, value, theta, alpha, ms) in cases {
-            let t = Term { kind, value, theta };
+            let t = Term::new(kind, value, theta);
             check(t, alpha, ms, |m| t.avar(m as f64 / 10.0));
         }
+    }
+
+    /// Mean AVAR of 16 recordings of a resonance vs [`crate::model::terms::resonance_shape`],
+    /// within 5 standard errors of the mean taken from the runs' own scatter (no EDF model of
+    /// narrowband noise is assumed); a sample-rate case near Nyquist and a low-Q one.
+    #[test]
+    fn resonance_generator_matches_the_exact_avar() {
+        let runs = 16;
+        for (fs, f0, q, ms) in [
+            (10.0, 1.5, 8.0, &[1usize, 2, 3, 7, 20][..]),
+            (100.0, 20.0, 12.0, &[1, 2, 3, 5, 8, 50][..]),
+            (100.0, 5.0, 0.7, &[1, 4, 16, 64][..]),
+        ] {
+            let t = crate::test_util::resonance(0.3, f0, q);
+            let grid = TauGrid::Explicit(ms.iter().map(|&m| m as f64).collect());
+            let opts = Options {
+                grid,
+                stop_ratio: 2.0,
+                ..Options::default()
+            };
+            let spec = AxisSpec {
+                terms: vec![t],
+                bias: 0.0,
+            };
+            let per_run: Vec<Vec<f64>> = (0..runs)
+                .map(|s| {
+                    let y = simulate_axis(&spec, fs, 1 << 15, s, 0).unwrap();
+                    oadev(&[Series::contiguous(&y)], 1.0, &opts).unwrap().avar[0].clone()
+                })
+                .collect();
+            for (i, &m) in ms.iter().enumerate() {
+                let v: Vec<f64> = per_run.iter().map(|r| r[i]).collect();
+                let mean = v.iter().sum::<f64>() / runs as f64;
+                let sd =
+                    (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (runs - 1) as f64).sqrt();
+                let want = t.avar(m as f64 / fs);
+                let tol = 5.0 * sd / (runs as f64).sqrt();
+                assert!(
+                    (mean - want).abs() < tol,
+                    "f0={f0} Q={q} m={m}: {mean} vs {want} (tol {tol})"
+                );
+                assert!(
+                    tol < 0.1 * want,
+                    "f0={f0} Q={q} m={m}: scatter {tol} too wide"
+                );
+            }
+        }
+        let bad = crate::test_util::resonance(1.0, 5.0, 0.5);
+        let spec = AxisSpec {
+            terms: vec![bad],
+            bias: 0.0,
+        };
+        let e = simulate_axis(&spec, 100.0, 10, 0, 0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("quality factor Q must be in [0.6, 200]"), "{e}");
     }
 
     /// Discrete 1/f AVAR factors of docs/theory.md §8.1 (independent numbers): 1.4427, 1.1542, 1.0500,
@@ -315,11 +464,7 @@ mod tests {
         ];
         let ms: Vec<usize> = factors.iter().map(|f| f.0).collect();
         let spec = AxisSpec {
-            terms: vec![Term {
-                kind: TermKind::Flicker,
-                value: b,
-                theta: 0.0,
-            }],
+            terms: vec![Term::new(TermKind::Flicker, b, 0.0)],
             bias: 0.0,
         };
         let means = mean_avar(&spec, 1.0, 1 << 14, 16, &ms);
@@ -339,12 +484,7 @@ mod tests {
         let (fs, n) = (50.0, 200_000);
         let y = sim(TermKind::Sinusoid, 0.2, 1.3, fs, n, 3);
         for m in [3usize, 14, 29, 100] {
-            let want = Term {
-                kind: TermKind::Sinusoid,
-                value: 0.2,
-                theta: 1.3,
-            }
-            .avar(m as f64 / fs);
+            let want = Term::new(TermKind::Sinusoid, 0.2, 1.3).avar(m as f64 / fs);
             let got = oavar_rate(&y, m);
             assert!(
                 (got - want).abs() < 1e-2 * want + 1e-8,
@@ -352,31 +492,18 @@ mod tests {
             );
         }
         let y = sim(TermKind::Ramp, 0.01, 0.0, fs, 1000, 0);
-        let want = Term {
-            kind: TermKind::Ramp,
-            value: 0.01,
-            theta: 0.0,
-        }
-        .avar(7.0 / fs);
+        let want = Term::new(TermKind::Ramp, 0.01, 0.0).avar(7.0 / fs);
         assert!((oavar_rate(&y, 7) / want - 1.0).abs() < 1e-9);
     }
 
     #[test]
     fn seeded_streams_are_reproducible_and_independent() {
         let a = AxisSpec {
-            terms: vec![Term {
-                kind: TermKind::White,
-                value: 1.0,
-                theta: 0.0,
-            }],
+            terms: vec![Term::new(TermKind::White, 1.0, 0.0)],
             bias: 0.5,
         };
         let mut b = a.clone();
-        b.terms.push(Term {
-            kind: TermKind::Ramp,
-            value: 0.0,
-            theta: 0.0,
-        });
+        b.terms.push(Term::new(TermKind::Ramp, 0.0, 0.0));
         let ya = simulate_axis(&a, 1.0, 100, 9, 0).unwrap();
         assert_eq!(ya, simulate_axis(&b, 1.0, 100, 9, 0).unwrap());
         assert_ne!(ya, simulate_axis(&a, 1.0, 100, 9, 1).unwrap());
@@ -395,11 +522,7 @@ mod tests {
     #[test]
     fn rejects_bad_parameters() {
         let bad_gm = AxisSpec {
-            terms: vec![Term {
-                kind: TermKind::GaussMarkov,
-                value: 1.0,
-                theta: 0.0,
-            }],
+            terms: vec![Term::new(TermKind::GaussMarkov, 1.0, 0.0)],
             bias: 0.0,
         };
         assert!(
@@ -409,11 +532,7 @@ mod tests {
                 .contains("correlation time")
         );
         let neg = AxisSpec {
-            terms: vec![Term {
-                kind: TermKind::White,
-                value: -1.0,
-                theta: 0.0,
-            }],
+            terms: vec![Term::new(TermKind::White, -1.0, 0.0)],
             bias: 0.0,
         };
         assert!(simulate_axis(&neg, 1.0, 10, 0, 0).is_err());

@@ -66,7 +66,17 @@ pub(crate) fn white(n: usize, seed: u64) -> Vec<f64> {
 
 /// A model term from its three fields.
 pub(crate) fn term(kind: TermKind, value: f64, theta: f64) -> Term {
-    Term { kind, value, theta }
+    Term::new(kind, value, theta)
+}
+
+/// A resonance of rms `sigma`, centre `f0` Hz and quality factor `q`.
+pub(crate) fn resonance(sigma: f64, f0: f64, q: f64) -> Term {
+    Term {
+        kind: TermKind::Resonance,
+        value: sigma,
+        theta: f0,
+        theta2: q,
+    }
 }
 
 /// The `NonFinite` error of `count` values, the first at sample `first_index` of `axis`.

@@ -1,7 +1,8 @@
 //! Binding of `allan_core::model::diagnose` (compare a model with a curve, rank candidates,
 //! suggest what is missing) and of the candidates' words (`allan_core::model::meaning`).
 //!
-//! Models cross the boundary as `(terms, n_params)` with terms as `(name, value, theta)` tuples.
+//! Models cross the boundary as `(terms, n_params)` with terms as `(name, value, theta, theta2)`
+//! tuples.
 
 use allan_core::model::diagnose::{self, Comparison, compare, rank};
 use allan_core::model::meaning::meaning;
@@ -131,15 +132,18 @@ fn put_ranking(py: Python<'_>, d: &Bound<'_, PyDict>, ranking: &diagnose::Rankin
 /// (`allan_core::model::diagnose::suggest`; see `allanrs.Comparison.suggest`). Each candidate
 /// comes with its fit, its comparison and its meaning in words. `increments`: the samples are an
 /// integrated output's (quantization is then a candidate). `base_terms`: the base as fitted,
-/// `(name, value, theta)` in the order of `base` — its f0 / Tc are kept, not searched again.
+/// `(name, value, theta, theta2)` in the order of `base` — its f0 / Tc / Q are kept, not searched
+/// again. `peaks_hz`: the spectrum's narrowband peaks (Hz, strongest first) — only then is the
+/// resonance a candidate.
 #[pyfunction]
-#[pyo3(signature = (curve, *, base, increments = false, base_terms = None))]
+#[pyo3(signature = (curve, *, base, increments = false, base_terms = None, peaks_hz = vec![]))]
 pub fn suggest_curve<'py>(
     py: Python<'py>,
     curve: CurveIn<'py>,
     base: Vec<String>,
     increments: bool,
     base_terms: Option<Vec<TermTuple>>,
+    peaks_hz: Vec<f64>,
 ) -> DictOut<'py> {
     let kinds = parse_kinds(&base)?;
     let kept = base_terms.as_deref().map(parse_terms).transpose()?;
@@ -147,6 +151,7 @@ pub fn suggest_curve<'py>(
     let how = diagnose::SuggestOptions {
         increments,
         base_terms: kept.as_deref(),
+        peaks_hz: &peaks_hz,
     };
     let s = py
         .detach(|| diagnose::suggest(&curve, &kinds, &opts, &how))
@@ -226,7 +231,7 @@ pub fn suggest_needs(n_eff: f64, n_params: usize, record: f64) -> Option<f64> {
 }
 
 /// Long-τ terms of a fitted model that never dominate it on `tau`
-/// (`allan_core::model::resolve::not_reached`); `terms` as `(name, value, theta)` with their
+/// (`allan_core::model::resolve::not_reached`); `terms` as `(name, value, theta, theta2)` with their
 /// one-sigma `sigmas` and `at_zero` flags.
 #[pyfunction]
 #[pyo3(signature = (tau, *, terms, sigmas, at_zero, record))]
@@ -258,6 +263,7 @@ pub fn not_reached_terms<'py>(
             term,
             sigma,
             theta_sigma: 0.0,
+            theta2_sigma: 0.0,
             at_zero,
         })
         .collect();

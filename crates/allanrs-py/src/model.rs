@@ -1,7 +1,8 @@
 //! Binding of `allan_core::model` (terms, fit) and `allan_core::simulate`.
 //!
-//! Terms cross the boundary as `(name, value, theta)` tuples: `value` is Q, N, B, K, R, Ω0 or σ,
-//! `theta` the sinusoid frequency (Hz) or Gauss–Markov time (s), 0 otherwise.
+//! Terms cross the boundary as `(name, value, theta, theta2)` tuples: `value` is Q, N, B, K, R,
+//! Ω0 or σ, `theta` the sinusoid or resonance frequency (Hz) or the Gauss–Markov time (s),
+//! `theta2` the resonance's quality factor; 0 where a term has none.
 
 use allan_core::model::{Curve, Fit, FitOptions, Term, TermKind, fit, total_avar};
 use allan_core::simulate::{AxisSpec, simulate_axis};
@@ -12,17 +13,18 @@ use pyo3::types::{PyDict, PyList};
 use crate::dict::put;
 use crate::error::PyAllanErr;
 
-/// `(name, value, theta)` as sent from Python.
-pub(crate) type TermTuple = (String, f64, f64);
+/// `(name, value, theta, theta2)` as sent from Python.
+pub(crate) type TermTuple = (String, f64, f64, f64);
 
 pub(crate) fn parse_terms(terms: &[TermTuple]) -> Result<Vec<Term>, PyAllanErr> {
     terms
         .iter()
-        .map(|(name, value, theta)| {
+        .map(|(name, value, theta, theta2)| {
             Ok(Term {
                 kind: name.parse()?,
                 value: *value,
                 theta: *theta,
+                theta2: *theta2,
             })
         })
         .collect()
@@ -90,8 +92,8 @@ pub(crate) fn fit_dict<'py>(py: Python<'py>, f: &Fit) -> PyResult<Bound<'py, PyD
     for t in &f.terms {
         let e = PyDict::new(py);
         e.set_item("name", t.term.kind.name())?;
-        put!(e, t.term; value, theta);
-        put!(e, t; sigma, theta_sigma, at_zero);
+        put!(e, t.term; value, theta, theta2);
+        put!(e, t; sigma, theta_sigma, theta2_sigma, at_zero);
         list.append(e)?;
     }
     d.set_item("terms", list)?;

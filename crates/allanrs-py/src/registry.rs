@@ -29,6 +29,7 @@ pub fn term_registry(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
                 match p.slot {
                     Slot::Value => "value",
                     Slot::Theta => "theta",
+                    Slot::Theta2 => "theta2",
                 },
             )?;
             params.append(e)?;
@@ -100,9 +101,11 @@ fn fitted_terms(
                 kind,
                 value,
                 theta: get(params, Slot::Theta, 0.0),
+                theta2: get(params, Slot::Theta2, 0.0),
             },
             sigma: get(sigmas, Slot::Value, f64::NAN),
             theta_sigma: get(sigmas, Slot::Theta, f64::NAN),
+            theta2_sigma: get(sigmas, Slot::Theta2, f64::NAN),
             at_zero: false,
         });
     }

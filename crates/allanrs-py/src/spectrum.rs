@@ -273,3 +273,49 @@ pub fn psd_bands<'py>(
     d.set_item("n_bins", b.n_bins.into_pyarray(py))?;
     Ok(d)
 }
+
+/// The narrowband bumps of one axis's log-band estimate (`allan_core::spectrum::bumps`; see
+/// `allanrs.spectrum.find_bumps`), strongest first, each a dict.
+#[pyfunction]
+#[pyo3(signature = (freq, density, edf, *, fs, resolution_hz, lines_hz, false_alarm, min_ratio, min_hz))]
+#[allow(clippy::too_many_arguments)]
+pub fn find_bumps<'py>(
+    py: Python<'py>,
+    freq: PyReadonlyArray1<'py, f64>,
+    density: PyReadonlyArray1<'py, f64>,
+    edf: PyReadonlyArray1<'py, f64>,
+    fs: f64,
+    resolution_hz: f64,
+    lines_hz: Vec<f64>,
+    false_alarm: f64,
+    min_ratio: f64,
+    min_hz: f64,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let opts = spectrum::bumps::BumpOptions {
+        false_alarm,
+        min_ratio,
+        min_hz,
+    };
+    let found = spectrum::bumps::find_bumps(
+        freq.as_slice()?,
+        density.as_slice()?,
+        edf.as_slice()?,
+        fs,
+        resolution_hz,
+        &lines_hz,
+        &opts,
+    )
+    .map_err(PyAllanErr)?;
+    found
+        .iter()
+        .map(|b| {
+            let d = PyDict::new(py);
+            d.set_item("freq_hz", b.freq_hz)?;
+            d.set_item("low_hz", b.low_hz)?;
+            d.set_item("high_hz", b.high_hz)?;
+            d.set_item("peak_ratio", b.peak_ratio)?;
+            d.set_item("power", b.power)?;
+            Ok(d)
+        })
+        .collect()
+}

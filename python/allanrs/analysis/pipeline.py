@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, cast
 
@@ -104,6 +104,7 @@ def analyze_axes(
     *,
     max_additions: int = 2,
     increments: bool | None = None,
+    peaks_hz: Mapping[str, Sequence[float]] | None = None,
 ) -> list[AxisAnalysis]:
     """Fit ``terms`` to every axis, then let the diagnosis add what is missing.
 
@@ -124,6 +125,10 @@ def analyze_axes(
     increments : bool, optional
         The samples are an integrated output's (see :meth:`Comparison.suggest`): only then may
         the diagnosis add quantization. Default: from ``result.kind``.
+    peaks_hz : mapping of axis name to frequencies (Hz), optional
+        The spectrum's narrowband peaks per axis (:meth:`allanrs.analysis.Spectra.peaks_hz`):
+        on an axis that has any, the diagnosis may add a resonance there
+        (:meth:`Comparison.suggest`).
 
     Returns
     -------
@@ -137,11 +142,13 @@ def analyze_axes(
     out = []
     for name in result.axes:
         res = result.axis(name)
-        a = _analyze_axis(res, base, int(max_additions), None, adapt, increments)
+        peaks = tuple((peaks_hz or {}).get(name, ()))
+        a = _analyze_axis(res, base, int(max_additions), None, adapt, increments, peaks)
         if not a.final_comparison.consistent:
             lo = filter_region(res)
             if lo > res.tau[0]:  # unexplained and rising at its start: fit past the filter
-                a = _analyze_axis(res, base, int(max_additions), (lo, math.inf), adapt, increments)
+                rng = (lo, math.inf)
+                a = _analyze_axis(res, base, int(max_additions), rng, adapt, increments, peaks)
         out.append(a)
     return out
 
@@ -153,6 +160,7 @@ def _analyze_axis(
     rng: tuple[float, float] | None,
     adapt: bool,
     increments: bool | None = None,
+    peaks_hz: Sequence[float] = (),
 ) -> AxisAnalysis:
     """fit → compare → (suggest → add) up to ``max_additions`` times, on one axis and τ range.
 
@@ -171,7 +179,7 @@ def _analyze_axis(
         needs = suggest_needs(final_cmp) if adapt else None
         if needs is not None:  # too few octaves to judge a candidate: keep the fitted verdict
             break
-        sug = final_cmp.suggest(increments=increments)
+        sug = final_cmp.suggest(increments=increments, peaks_hz=peaks_hz)
         steps.append(sug)
         best = sug.best
         if best is None or not best.significant:

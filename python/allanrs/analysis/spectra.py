@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _core
-from ..spectrum import PsdResult, SpectralLine, describe_lines, find_lines, psd, psd_result
+from ..spectrum import PsdResult, SpectralLine, bumps_in_bands, describe_lines, find_lines, psd, psd_result
 
 if TYPE_CHECKING:
     from ..model import NoiseModel
@@ -42,6 +42,22 @@ class Spectra:
             if any(ln.is_line for ln in ls):
                 out[ax] = tuple(s for s in describe_lines(ls) if s.startswith("line"))
         return out
+
+    def peaks_hz(self) -> dict[str, tuple[float, ...]]:
+        """Per axis, the centres (Hz) of the spectrum's narrowband bumps (noise, not lines: a
+        resonance's signature; :func:`allanrs.spectrum.find_bumps`), strongest first — what
+        :meth:`allanrs.Comparison.suggest` takes as ``peaks_hz``."""
+        p, b = self.psd, self.bands
+        dens = np.asarray(b["density"])
+        return {
+            ax: tuple(
+                bump.freq_hz
+                for bump in bumps_in_bands(
+                    b["freq"], dens[j], b["edf"], p.fs, p.resolution_hz, self.lines.get(ax, ())
+                )
+            )
+            for j, ax in enumerate(p.axes)
+        }
 
     def to_dict(self) -> dict[str, Any]:
         """The ``psd`` block of result.json: settings, log bands per axis, lines per axis."""

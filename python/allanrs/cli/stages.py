@@ -322,7 +322,8 @@ def stage_fit(a: Analysis, terms: str, increments: bool = False) -> None:
     (quantization only for an integrated output's samples, ``--increments``)."""
     try:
         if terms == "auto":
-            a.axes = analysis.analyze_axes(a.result, increments=increments)
+            peaks = a.spectra.peaks_hz() if a.spectra is not None else None
+            a.axes = analysis.analyze_axes(a.result, increments=increments, peaks_hz=peaks)
         else:
             chosen = [t.strip() for t in terms.split(",") if t.strip()]
             a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
@@ -472,7 +473,20 @@ def drift_budget(axes: list[analysis.AxisAnalysis]) -> str | None:
     if acc is None:
         return None
     which = "accel_x and gyro_y models" if gyr else "accel_x model"
-    return f"{budget(predict(acc, gyr))} (from the fitted {which})"
+    from ..drift.prediction import NO_DRIFT_LAW
+    from ..terms import KEY_TO_TERM
+
+    left = sorted(
+        {KEY_TO_TERM[k] for m in (acc, gyr) if m for k in m.params if KEY_TO_TERM[k] in NO_DRIFT_LAW}
+    )
+
+    def usable(m: Any) -> Any:
+        return (
+            None if m is None else {k: v for k, v in m.params.items() if KEY_TO_TERM[k] not in NO_DRIFT_LAW}
+        )
+
+    note = f"; {', '.join(left)} left out: no drift law yet" if left else ""
+    return f"{budget(predict(usable(acc), usable(gyr)))} (from the fitted {which}{note})"
 
 
 def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:

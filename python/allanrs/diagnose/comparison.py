@@ -19,7 +19,7 @@ overlapping-ADEV points are correlated); candidates ranked by ``IC = χ²_eff + 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Generic
 
@@ -101,7 +101,9 @@ class Comparison(Generic[M]):
         """The misfit ranges beyond the family-wise threshold."""
         return tuple(r for r in self.ranges if r.significant)
 
-    def suggest(self, *, increments: bool | None = None) -> Suggestion[M]:
+    def suggest(
+        self, *, increments: bool | None = None, peaks_hz: Sequence[float] | None = None
+    ) -> Suggestion[M]:
         """Refit with each missing term (and refinements), rank by an information criterion.
 
         The base model keeps its nonlinear parameters (f0, Tc) and has its linear coefficients
@@ -115,6 +117,12 @@ class Comparison(Generic[M]):
             ``quantization`` a candidate: a rate output's rounding is white noise on the rate,
             already the white term. Default: true for a result of phase (angle) samples
             (``kind="phase"``), false for rate samples.
+        peaks_hz : sequence of float, optional
+            Centres (Hz) of the spectrum's narrowband peaks that are not lines (the
+            :class:`allanrs.spectrum.SpectralLine` with ``is_line`` false of
+            :func:`allanrs.spectrum.find_lines`), strongest first. Only then is ``resonance``
+            a candidate, its centre searched near the first peak: on the Allan curve alone a
+            resonance looks like a sinusoid, a Gauss–Markov bump or the sensor's filter.
 
         Returns
         -------
@@ -135,7 +143,7 @@ class Comparison(Generic[M]):
         >>> sug.verdict, sug.best.term
         ('missing', 'ramp')
         """
-        return suggest(self, increments)
+        return suggest(self, increments, peaks_hz)
 
     @classmethod
     def from_core(

@@ -139,7 +139,7 @@ def misfit_ranges(d: ComparisonOut, result_tau: np.ndarray, residual: np.ndarray
     return tuple(out)
 
 
-def model_spec(model: NoiseModelLike) -> tuple[list[tuple[str, float, float]], int]:
+def model_spec(model: NoiseModelLike) -> tuple[list[tuple[str, float, float, float]], int]:
     k = int(model.fit_info.get("n_params", sum(len(PARAM_KEYS[t]) for t in model.terms)))
     return term_tuples(model.term_names, model.params), k
 

@@ -5,13 +5,14 @@ filter ends (:func:`filter_region`)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, Generic
 
 import numpy as np
 
 from .. import _core
+from ..exceptions import AllanError
 from ..result import AllanResult
 from ..terms import PARAM_KEYS
 from . import explain
@@ -224,7 +225,11 @@ def filter_region(result: AllanResult) -> float:
     return 4.0 * float(tau[falling[0]])
 
 
-def suggest(comparison: ComparisonLike, increments: bool | None = None) -> Suggestion[Any]:
+def suggest(
+    comparison: ComparisonLike,
+    increments: bool | None = None,
+    peaks_hz: Sequence[float] | None = None,
+) -> Suggestion[Any]:
     """Refit with each missing term and each refinement; rank by the information criterion.
 
     The refits, comparisons, ranking and the candidates' meanings are the Rust core's
@@ -238,12 +243,20 @@ def suggest(comparison: ComparisonLike, increments: bool | None = None) -> Sugge
     # (the same fit, without its search again, when it was fitted here); searched afresh when a
     # model gives no f0 / Tc.
     spec = model_spec(base_model)[0]
-    kept = all(th > 0 for name, _v, th in spec if len(PARAM_KEYS[name]) > 1)
+    kept = all(
+        th > 0 and (th2 > 0 or len(PARAM_KEYS[name]) < 3)
+        for name, _v, th, th2 in spec
+        if len(PARAM_KEYS[name]) > 1
+    )
+    peaks = [] if peaks_hz is None else [float(f) for f in peaks_hz]
+    if not all(math.isfinite(f) and f > 0 for f in peaks):
+        raise AllanError(f"`peaks_hz` must be frequencies > 0 Hz, got {list(peaks_hz or [])!r}")
     d = _core.suggest_curve(
         core_curve(one, tau_range),
         base=list(base_model.term_names),
         increments=bool(increments),
         base_terms=spec if kept else None,
+        peaks_hz=peaks,
     )
     base_refit = base_model.from_core_fit(base_model.term_names, d["base_fit"], one, tau_range)
     base_cmp = type(comparison).from_core(base_refit, one, d["base"], tau_range)

@@ -32,11 +32,17 @@ Mode = Literal["strapdown", "accel"]
 G0 = 9.80665
 #: Times of the summary table in ``repr``, s.
 TABLE_TIMES = (1.0, 10.0, 30.0, 60.0, 300.0)
-#: Parameter keys of a noise model, SI units (the keys of :mod:`allanrs.terms`).
-PARAM_KEYS = tuple(KEY_TO_TERM)
+#: Terms whose dead-reckoning drift law is not implemented yet (the resonance: issue #15 follow-up).
+NO_DRIFT_LAW = ("resonance",)
+#: Parameter keys of a noise model, SI units (the keys of :mod:`allanrs.terms` but those of
+#: :data:`NO_DRIFT_LAW`).
+PARAM_KEYS = tuple(k for k, t in KEY_TO_TERM.items() if t not in NO_DRIFT_LAW)
 #: Names of the drift terms in tables and figures: the noise terms' (the term registry) and the
 #: residual constant bias.
-TERM_NAMES = {**DRIFT_LABELS, "bias": "residual constant bias"}
+TERM_NAMES = {
+    **{t: v for t, v in DRIFT_LABELS.items() if t not in NO_DRIFT_LAW},
+    "bias": "residual constant bias",
+}
 #: The fields of a :class:`DriftPrediction` that define its model (the keys of the dict the drift
 #: functions of ``_core`` take).
 _MODEL_FIELDS = ("accel_params", "gyro_params", "g", "calibration_s", "accel_bias", "gyro_bias")
@@ -53,6 +59,11 @@ def _params(model: Any) -> dict[str, float]:
         )
     out: dict[str, float] = {}
     for key, value in raw.items():
+        if KEY_TO_TERM.get(key) in NO_DRIFT_LAW:
+            raise AllanError(
+                f"noise term {key!r}: the drift law of a {KEY_TO_TERM[key]} is not implemented yet; "
+                "drop the term from the model to predict the drift of the others"
+            )
         if key not in PARAM_KEYS:
             raise AllanError(f"unknown noise term {key!r}; allowed: {', '.join(PARAM_KEYS)}")
         try:

@@ -486,9 +486,12 @@ def _from_fit(
         keys = PARAM_KEYS[t["name"]]
         params[keys[0]] = t["value"]
         sigmas[keys[0]] = t["sigma"]
-        if len(keys) == 2:
+        if len(keys) >= 2:
             params[keys[1]] = t["theta"]
             sigmas[keys[1]] = t["theta_sigma"]
+        if len(keys) == 3:
+            params[keys[2]] = t["theta2"]
+            sigmas[keys[2]] = t["theta2_sigma"]
         if t["at_zero"]:
             at_zero.append(t["name"])
     used = result.tau[np.isfinite(result.avar_2d[:, j]) & (result.tau >= lo) & (result.tau <= hi)]

@@ -42,7 +42,7 @@ def _is_model_set(x: Any) -> TypeGuard[ModelSetLike]:
     return hasattr(x, "models") and not isinstance(x, Mapping)
 
 
-def _axis_spec(spec: TermSpec) -> tuple[list[tuple[str, float, float]], float]:
+def _axis_spec(spec: TermSpec) -> tuple[list[tuple[str, float, float, float]], float]:
     """(terms, bias) of one axis from a params mapping or a fitted model."""
     if _is_model(spec):
         spec = spec.params
@@ -55,16 +55,23 @@ def _axis_spec(spec: TermSpec) -> tuple[list[tuple[str, float, float]], float]:
     for key, value in spec.items():
         if key == "bias":
             bias = float(value)
-        elif key in ("sinusoid", "gauss_markov"):
+        elif key in ("sinusoid", "gauss_markov", "resonance"):
+            keys = PARAM_KEYS[key]
             try:
-                a, b = value
+                vals = tuple(value)
+                if len(vals) != len(keys):
+                    raise ValueError
             except (TypeError, ValueError) as exc:
-                raise AllanError(f"`terms[{key!r}]` must be a pair {PARAM_KEYS[key]}, got {value!r}") from exc
-            flat[PARAM_KEYS[key][0]], flat[PARAM_KEYS[key][1]] = float(a), float(b)
+                what = "a pair" if len(keys) == 2 else f"a {len(keys)}-tuple"
+                raise AllanError(f"`terms[{key!r}]` must be {what} {keys}, got {value!r}") from exc
+            for k, v in zip(keys, vals, strict=True):
+                flat[k] = float(v)
         elif key in KEY_TO_TERM:
             flat[key] = float(value)
         else:
-            allowed = ", ".join(repr(k) for k in (*KEY_TO_TERM, "sinusoid", "gauss_markov", "bias"))
+            allowed = ", ".join(
+                repr(k) for k in (*KEY_TO_TERM, "sinusoid", "gauss_markov", "resonance", "bias")
+            )
             raise AllanError(f"`terms` keys must be among {allowed}, got {key!r}")
     out = []
     for term, keys in PARAM_KEYS.items():
@@ -73,7 +80,8 @@ def _axis_spec(spec: TermSpec) -> tuple[list[tuple[str, float, float]], float]:
         missing = [k for k in keys if k not in flat]
         if missing:
             raise AllanError(f"`terms` for {term!r} must also give {missing}")
-        out.append((term, flat[keys[0]], flat[keys[1]] if len(keys) == 2 else 0.0))
+        slots = [flat[k] for k in keys] + [0.0] * (3 - len(keys))
+        out.append((term, slots[0], slots[1], slots[2]))
     return out, bias
 
 

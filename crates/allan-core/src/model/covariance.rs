@@ -33,7 +33,8 @@ const F_HIGH: f64 = 1e2;
 /// One-sided rate PSD `S(f)` of a stochastic term (0 for ramp and sinusoid), docs/theory.md §2.1.
 ///
 /// white `N²`; flicker `B²/(2πf)`; rrw `(K/2π)²/f²`; Gauss–Markov `(q_c T_c)²/(1+(2πfT_c)²)` with
-/// `q_c = √2 σ/√T_c`; quantization `(4Q²/τ₀) sin²(πfτ₀)` (its mean 1/2 for `fτ₀ > 3`).
+/// `q_c = √2 σ/√T_c`; quantization `(4Q²/τ₀) sin²(πfτ₀)` (its mean 1/2 for `fτ₀ > 3`); resonance
+/// half the one-sided PSD of [`crate::model::registry`].
 pub fn psd(term: &Term, f: f64, tau0: f64) -> f64 {
     let v2 = term.value * term.value;
     match term.kind {
@@ -52,6 +53,8 @@ pub fn psd(term: &Term, f: f64, tau0: f64) -> f64 {
             };
             4.0 * v2 / tau0 * s2
         }
+        // The registry's one-sided PSD is twice this convention's (`S = 2 S_Ω`).
+        TermKind::Resonance => 0.5 * v2 * term.kind.psd(f, term.theta, term.theta2, tau0),
         TermKind::Ramp | TermKind::Sinusoid => 0.0,
     }
 }

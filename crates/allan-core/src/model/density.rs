@@ -22,6 +22,15 @@
 //! from the terms' one-sigma values as if independent (the fit's covariance is not carried):
 //! `σ(N_eq²)² = (2Nσ_N)² + Σ (4σTc σ_σ)² + (2σ² σ_Tc)²`. Quantization, flicker, random walks,
 //! ramps and sinusoids carry no white density (quantization's rate PSD vanishes at `f → 0`).
+//! A resonance's band power is not white density either (docs/theory.md §2.3): it sits around f0,
+//! inside the band an estimator integrates over at the sensor rate. Its low-frequency plateau
+//! `S(0) = 4σ²/(Qω0)` is, though, exactly like a Gauss–Markov term's: at `τ ≫ 2Q/ω0` (its
+//! envelope time) its AVAR is `2σ²/(Qω0τ)`, white noise of density `N_r = σ√(2/(Qω0))`. It is
+//! counted by the Gauss–Markov rule — when the envelope time `2Q/ω0` is under the split τ — with
+//! `σ(N_r²)² = (2N_r²σ_σ/σ)² + (N_r²σ_f0/f0)² + (N_r²σ_Q/Q)²`. (A narrow resonance at 20 Hz,
+//! Q = 12, has an envelope time of 0.19 s and is not counted; a broad fitted one, Q ≈ 2 at 10 Hz,
+//! takes over part of the white floor and must give it back: without it the N of the real
+//! ADIS16405 gyro z fell 35–50 % below its measured PSD level.)
 
 use crate::model::{FittedTerm, Term, TermKind, total_avar};
 
@@ -41,6 +50,8 @@ pub struct WhiteLevel {
     pub white: f64,
     /// Each Gauss–Markov term counted: `(Tc s, σ√(2Tc))`.
     pub band_limited: Vec<(f64, f64)>,
+    /// Each resonance whose low-frequency plateau is counted: `(f0 Hz, σ√(2/(Qω0)))`.
+    pub resonant: Vec<(f64, f64)>,
     /// The τ (s) below which a Gauss–Markov `Tc` counts as band-limited white
     /// (`min(τ_min/10, MAX_WHITE_TC)`, module docs).
     pub split_tau: f64,
@@ -57,6 +68,9 @@ impl WhiteLevel {
         for (tc, _) in &self.band_limited {
             let fc = 1.0 / (2.0 * std::f64::consts::PI * tc);
             parts.push(format!("band-limited white (corner {fc:.3} Hz)"));
+        }
+        for (f0, _) in &self.resonant {
+            parts.push(format!("the plateau of a resonance at {f0:.3} Hz"));
         }
         if parts.is_empty() {
             "none".into()
@@ -88,11 +102,12 @@ pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel
     let as_white: Vec<Term> = terms
         .iter()
         .map(|t| match t.term.kind {
-            TermKind::GaussMarkov => Term {
-                kind: TermKind::White,
-                value: t.term.value * (2.0 * t.term.theta.max(0.0)).sqrt(),
-                theta: 0.0,
-            },
+            TermKind::GaussMarkov => Term::new(
+                TermKind::White,
+                t.term.value * (2.0 * t.term.theta.max(0.0)).sqrt(),
+                0.0,
+            ),
+            TermKind::Resonance => Term::new(TermKind::White, resonance_plateau(&t.term).0, 0.0),
             _ => t.term,
         })
         .collect();
@@ -100,6 +115,7 @@ pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel
     let (mut n2, mut var) = (0.0, 0.0);
     let mut white = 0.0;
     let mut band_limited = Vec::new();
+    let mut resonant = Vec::new();
     for t in terms {
         let (v, th) = (t.term.value, t.term.theta);
         match t.term.kind {
@@ -112,6 +128,17 @@ pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel
                 n2 += 2.0 * v * v * th;
                 var += (4.0 * v * th * t.sigma).powi(2) + (2.0 * v * v * t.theta_sigma).powi(2);
                 band_limited.push((th, v * (2.0 * th).sqrt()));
+            }
+            TermKind::Resonance if v > 0.0 && th > 0.0 => {
+                let (n_r, envelope) = resonance_plateau(&t.term);
+                if envelope < split_tau {
+                    let n_r2 = n_r * n_r;
+                    n2 += n_r2;
+                    var += (2.0 * n_r2 * t.sigma / v).powi(2)
+                        + (n_r2 * t.theta_sigma / th).powi(2)
+                        + (n_r2 * t.theta2_sigma / t.term.theta2).powi(2);
+                    resonant.push((th, n_r));
+                }
             }
             _ => {}
         }
@@ -126,8 +153,19 @@ pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel
         },
         white,
         band_limited,
+        resonant,
         split_tau,
     }
+}
+
+/// A resonance's low-frequency white density `σ√(2/(Qω0))` and its envelope time `2Q/ω0` (s).
+fn resonance_plateau(t: &Term) -> (f64, f64) {
+    let w0q = 2.0 * std::f64::consts::PI * t.theta * t.theta2;
+    if w0q.is_nan() || w0q <= 0.0 {
+        return (0.0, f64::INFINITY);
+    }
+    let w0 = 2.0 * std::f64::consts::PI * t.theta;
+    (t.value * (2.0 / w0q).sqrt(), 2.0 * t.theta2 / w0)
 }
 
 #[cfg(test)]
@@ -137,9 +175,10 @@ mod tests {
 
     fn fitted(kind: TermKind, value: f64, theta: f64, sigma: f64, theta_sigma: f64) -> FittedTerm {
         FittedTerm {
-            term: Term { kind, value, theta },
+            term: Term::new(kind, value, theta),
             sigma,
             theta_sigma,
+            theta2_sigma: 0.0,
             at_zero: false,
         }
     }

@@ -136,7 +136,7 @@ pub fn log_chi2_moments(edf: f64) -> (f64, f64) {
 fn model_edf(model: &[Term], tau: f64, np: usize, m: usize) -> f64 {
     let parts: Vec<(f64, i32)> = model
         .iter()
-        .map(|t| (t.avar(tau), t.kind.local_alpha(tau, t.theta)))
+        .map(|t| (t.avar(tau), t.kind.local_alpha(tau, t.theta, t.theta2)))
         .filter(|(v, _)| *v > 0.0)
         .collect();
     let total: f64 = parts.iter().map(|p| p.0).sum();
@@ -398,11 +398,18 @@ impl std::str::FromStr for Change {
 /// white noise on the rate itself, which the white term already describes; on rate samples a
 /// `τ⁻²` excess at the shortest τ is a filter or timestamp effect, and naming it "angle
 /// quantization" would be a wrong physical reading (docs/theory.md §2.6).
-pub fn changes(base: &[TermKind], increments: bool) -> Vec<Change> {
+///
+/// The resonance is proposed only when `narrowband` is true: the spectrum holds a narrowband
+/// peak that is not a line ([`crate::spectrum::lines`]). On the AVAR alone a resonance is a bump
+/// that a sinusoid, a Gauss–Markov term or the sensor's filter also make; the spectrum tells
+/// them apart, and without a peak there is no resonance to name (and no three-parameter search
+/// to pay for).
+pub fn changes(base: &[TermKind], increments: bool, narrowband: bool) -> Vec<Change> {
     let mut out: Vec<Change> = crate::model::terms::ALL_TERMS
         .into_iter()
         .filter(|k| !base.contains(k))
         .filter(|&k| increments || k != TermKind::Quantization)
+        .filter(|&k| narrowband || k != TermKind::Resonance)
         .map(Change::Add)
         .collect();
     if base.contains(&TermKind::White) && !base.contains(&TermKind::GaussMarkov) {
@@ -538,6 +545,10 @@ pub struct SuggestOptions<'a> {
     /// its linear coefficients refitted ([`fit_at`]) — the same fit, without repeating its search,
     /// when it was fitted on this curve. `None`: the base is refitted from scratch.
     pub base_terms: Option<&'a [Term]>,
+    /// Centres (Hz) of the spectrum's narrowband peaks that are not lines, strongest first: when
+    /// not empty the resonance is a candidate ([`changes`]), its f0 searched in the band
+    /// [`crate::model::fit::RESONANCE_BAND`] around the first.
+    pub peaks_hz: &'a [f64],
 }
 
 /// Refit `base` and every candidate of [`changes`] on `curve`, compare each, rank them.
@@ -587,11 +598,17 @@ pub fn suggest(
             ),
         ));
     }
-    let start = terms_of(&base_fit);
+    let mut start = terms_of(&base_fit);
+    if let Some(&f0) = how.peaks_hz.iter().find(|f| f.is_finite() && **f > 0.0) {
+        if !base.contains(&TermKind::Resonance) {
+            start.push(Term::new(TermKind::Resonance, 0.0, f0));
+        }
+    }
+    let narrowband = how.peaks_hz.iter().any(|f| f.is_finite() && *f > 0.0);
     let mut candidates = Vec::new();
     let mut n_failed = 0;
     // The candidates are independent: fitted in parallel, kept in the order of `changes`.
-    let got: Vec<(Change, Result<(Fit, Comparison)>)> = changes(base, increments)
+    let got: Vec<(Change, Result<(Fit, Comparison)>)> = changes(base, increments, narrowband)
         .into_par_iter()
         .map(|change| {
             let kinds = change.apply(base);
@@ -768,11 +785,11 @@ mod tests {
     fn quantization_is_a_candidate_for_increments_only() {
         let base = [TermKind::White, TermKind::Flicker, TermKind::Rrw];
         let q = Change::Add(TermKind::Quantization);
-        assert!(!changes(&base, false).contains(&q));
-        assert!(changes(&base, true).contains(&q));
+        assert!(!changes(&base, false, false).contains(&q));
+        assert!(changes(&base, true, false).contains(&q));
         // Every other change is offered either way.
-        let rate: Vec<Change> = changes(&base, false);
-        let incr: Vec<Change> = changes(&base, true)
+        let rate: Vec<Change> = changes(&base, false, false);
+        let incr: Vec<Change> = changes(&base, true, false)
             .into_iter()
             .filter(|c| *c != q)
             .collect();
@@ -790,7 +807,7 @@ mod tests {
         assert_eq!((blw, blw.action()), (Change::BandLimitedWhite, "refine"));
         let e = "pink".parse::<Change>().unwrap_err().to_string();
         assert!(
-            e.ends_with("'gauss_markov' or 'band_limited_white', got \"pink\""),
+            e.ends_with("'resonance' or 'band_limited_white', got \"pink\""),
             "{e}"
         );
     }

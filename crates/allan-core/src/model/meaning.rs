@@ -137,6 +137,17 @@ pub fn meaning(change: Change, terms: &[FittedTerm], fs: f64) -> Result<String> 
                 spec.suggestion
             )
         }
+        TermKind::Resonance => format!(
+            "{} at f0 = {} ± {} Hz, Q ≈ {} ± {} (half-power width ≈ {} Hz, rms σ = {}): {}",
+            spec.meaning,
+            g3(t.term.theta),
+            g3(t.theta_sigma),
+            g3(t.term.theta2),
+            g3(t.theta2_sigma),
+            g3(t.term.theta / t.term.theta2),
+            g3(t.term.value),
+            spec.suggestion
+        ),
         TermKind::GaussMarkov if is_band_limited(terms, fs) => {
             let (fc, fc_sigma) = corner_frequency(t.term.theta, t.theta_sigma);
             let white = need(terms, TermKind::White)?;
@@ -217,9 +228,10 @@ mod tests {
 
     fn ft(kind: TermKind, value: f64, theta: f64, theta_sigma: f64) -> FittedTerm {
         FittedTerm {
-            term: Term { kind, value, theta },
+            term: Term::new(kind, value, theta),
             sigma: 0.0,
             theta_sigma,
+            theta2_sigma: 0.0,
             at_zero: false,
         }
     }
@@ -263,6 +275,21 @@ mod tests {
                 vec![w, ft(TermKind::Sinusoid, 2e-3, 5.0, 0.0123)],
                 "periodic disturbance at f0 = 5 ± 0.0123 Hz (period 0.2 s, amplitude 0.002): vibration, \
                  fan, pump, heater PWM or thermal cycling",
+            ),
+            (
+                Change::Add(TermKind::Resonance),
+                vec![
+                    w,
+                    FittedTerm {
+                        term: crate::test_util::resonance(2.5e-3, 20.0, 12.0),
+                        sigma: 0.0,
+                        theta_sigma: 0.2,
+                        theta2_sigma: 1.5,
+                        at_zero: false,
+                    },
+                ],
+                "narrowband noise at f0 = 20 ± 0.2 Hz, Q ≈ 12 ± 1.5 (half-power width ≈ 1.67 Hz, rms σ = \
+                 0.0025): a mechanical resonance of the sensor or its mount — not a periodic disturbance",
             ),
             (
                 Change::Add(TermKind::GaussMarkov),

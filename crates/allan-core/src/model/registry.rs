@@ -27,6 +27,7 @@
 //! | ramp | none (deterministic, not stationary) | `τ²/2` |
 //! | sinusoid | a line of power `1/2` at f0: `½ δ(f − f0)` | `sin⁴(πf0τ)/(πf0τ)²` |
 //! | gauss_markov | `4Tc/(1 + (2πfTc)²)` (unit variance) | [`crate::model::terms::gauss_markov_shape`] |
+//! | resonance | `(4ω0³/Q) / ((ω0² − ω²)² + (ω0ω/Q)²)`, `ω = 2πf` (unit variance) | [`crate::model::terms::resonance_shape`] |
 //!
 //! The ramp `R t` has no PSD: IEEE 952's formal `R²/(2πf)³` makes the integral above diverge at
 //! `f → 0`, and its AVAR `R²τ²/2` follows from the time domain (a deterministic drift), so
@@ -36,6 +37,14 @@
 //! Estimation*, Table 3.1-1; `S(0) = 4σ²Tc = 2 N_eq²` with `N_eq = σ√(2Tc)`, the white density
 //! it carries below its corner `1/(2πTc)`). Quantization is white noise on the integrated signal,
 //! sampled at τ0: its rate PSD depends on τ0, so [`TermKind::psd`] takes it.
+//!
+//! The resonance `x'' + (ω0/Q)x' + ω0²x = w` (w white of two-sided intensity `q`, `ω0 = 2πf0`)
+//! has the one-sided PSD `2q/((ω0² − ω²)² + (ω0ω/Q)²)` and the variance `qQ/(2ω0³)` (the
+//! integral `∫|H(iω)|²dω = πQ/ω0³` of a second-order system; e.g. Gelb, *Applied Optimal
+//! Estimation*, Table 3.1-1, second-order Markov row); with `q = 2σ²ω0³/Q` its variance is σ²,
+//! the row above. Its peak sits at `ω0√(1 − 1/(2Q²))` with half-power width `≈ f0/Q`; below it the
+//! PSD is flat at `S(0) = 4σ²/(Qω0)`. A narrowband noise, not a line: unlike the sinusoid its power
+//! is spread over `≈ f0/Q` and its phase wanders over the envelope time `2Q/ω0`.
 //!
 //! The diagnosis also proposes `band_limited_white`: not a term but a change of the model
 //! ([`crate::model::diagnose::Change::BandLimitedWhite`]), white noise replaced by a Gauss–Markov
@@ -53,6 +62,8 @@ pub enum Slot {
     Value,
     /// `Term::theta`: f0 (Hz) or Tc (s).
     Theta,
+    /// `Term::theta2`: the resonance's quality factor Q.
+    Theta2,
 }
 
 /// How a parameter's unit follows from the rate unit `u` (e.g. `rad/s`, `m/s^2`).
@@ -72,6 +83,8 @@ pub enum UnitRule {
     Hertz,
     /// `s`.
     Seconds,
+    /// Dimensionless (a quality factor): the empty unit.
+    Dimensionless,
 }
 
 impl UnitRule {
@@ -86,6 +99,7 @@ impl UnitRule {
             UnitRule::PerSecond => "per_second",
             UnitRule::Hertz => "hertz",
             UnitRule::Seconds => "seconds",
+            UnitRule::Dimensionless => "dimensionless",
         }
     }
 
@@ -111,6 +125,7 @@ impl UnitRule {
             UnitRule::PerSecond => per_s(),
             UnitRule::Hertz => "Hz".to_string(),
             UnitRule::Seconds => "s".to_string(),
+            UnitRule::Dimensionless => String::new(),
         }
     }
 }
@@ -155,7 +170,7 @@ impl Spectrum {
 pub struct TermSpec {
     /// The term.
     pub kind: TermKind,
-    /// Parameters: the value first, then θ for the nonlinear terms.
+    /// Parameters: the value first, then θ for the nonlinear terms (and θ₂ for the resonance).
     pub params: &'static [ParamSpec],
     /// Whether the term is in the default model (`white, flicker, rrw`).
     pub default: bool,
@@ -164,7 +179,7 @@ pub struct TermSpec {
     /// The one-sided PSD in words (see the module table).
     pub psd: &'static str,
     /// Name of the dead-reckoning drift law that applies (the functions of the drift module:
-    /// `quantization`, `white`, `flicker`, `rrw`, `ramp`, `sinusoid`, `gauss_markov`).
+    /// `quantization`, `white`, `flicker`, `rrw`, `ramp`, `sinusoid`, `gauss_markov`, `resonance`).
     pub drift_law: &'static str,
     /// Label of the term in a drift budget.
     pub drift_label: &'static str,
@@ -184,7 +199,7 @@ const fn p(key: &'static str, symbol: &'static str, unit: UnitRule, slot: Slot) 
 }
 
 /// The registry, in [`ALL_TERMS`] order.
-pub static REGISTRY: [TermSpec; 7] = [
+pub static REGISTRY: [TermSpec; 8] = [
     TermSpec {
         kind: TermKind::Quantization,
         params: &[p("quantization", "Q", UnitRule::Integrated, Slot::Value)],
@@ -269,6 +284,21 @@ pub static REGISTRY: [TermSpec; 7] = [
         meaning: "exponentially correlated noise",
         suggestion: "a thermal time constant or internal filtering",
     },
+    TermSpec {
+        kind: TermKind::Resonance,
+        params: &[
+            p("resonance_sigma", "σ", UnitRule::Rate, Slot::Value),
+            p("resonance_frequency", "f0", UnitRule::Hertz, Slot::Theta),
+            p("resonance_q", "Q", UnitRule::Dimensionless, Slot::Theta2),
+        ],
+        default: false,
+        spectrum: Spectrum::Density,
+        psd: "S(f) = (4 σ² ω0³/Q) / ((ω0² − ω²)² + (ω0 ω/Q)²), ω = 2π f, ω0 = 2π f0",
+        drift_law: "resonance",
+        drift_label: "resonance (narrowband noise)",
+        meaning: "narrowband noise",
+        suggestion: "a mechanical resonance of the sensor or its mount — not a periodic disturbance",
+    },
 ];
 
 /// The registry row of `kind`.
@@ -316,10 +346,10 @@ pub fn param_unit(key: &str, rate_unit: &str) -> Result<String> {
 
 impl TermKind {
     /// One-sided PSD `S(f)` (u²/Hz per unit coefficient) of the term at `f` Hz (module table):
-    /// `theta` is Tc for Gauss–Markov, `tau0` the sample interval (s) for quantization; both are
-    /// ignored otherwise. The sinusoid's density part is 0 (its power is a line, [`Self::line`]);
-    /// the ramp has no PSD (NaN).
-    pub fn psd(self, f: f64, theta: f64, tau0: f64) -> f64 {
+    /// `theta` is Tc for Gauss–Markov and f0 for the resonance, `theta2` the resonance's Q, `tau0`
+    /// the sample interval (s) for quantization; they are ignored otherwise. The sinusoid's
+    /// density part is 0 (its power is a line, [`Self::line`]); the ramp has no PSD (NaN).
+    pub fn psd(self, f: f64, theta: f64, theta2: f64, tau0: f64) -> f64 {
         match self {
             TermKind::Quantization => {
                 if tau0.is_nan() || tau0 <= 0.0 {
@@ -337,6 +367,14 @@ impl TermKind {
                     return 0.0;
                 }
                 4.0 * theta / (1.0 + (2.0 * PI * f * theta).powi(2))
+            }
+            TermKind::Resonance => {
+                let (f0, q) = (theta, theta2);
+                if !(f0 > 0.0 && q > 0.5) {
+                    return 0.0;
+                }
+                let (w0, w) = (2.0 * PI * f0, 2.0 * PI * f);
+                4.0 * w0.powi(3) / q / ((w0 * w0 - w * w).powi(2) + (w0 * w / q).powi(2))
             }
         }
     }
@@ -416,20 +454,20 @@ mod tests {
     fn white_flicker_rrw_and_gauss_markov_psds_integrate_to_their_avar() {
         for tau in [0.01, 1.0, 37.0] {
             for kind in [TermKind::White, TermKind::Flicker, TermKind::Rrw] {
-                let got = avar_from_psd(|f| kind.psd(f, 0.0, f64::NAN), tau, 4000.0 * PI);
-                let want = kind.shape(tau, 0.0);
+                let got = avar_from_psd(|f| kind.psd(f, 0.0, 0.0, f64::NAN), tau, 4000.0 * PI);
+                let want = kind.shape(tau, 0.0, 0.0);
                 assert!(rel(got, want) < 1e-6, "{kind:?} τ={tau}: {got} vs {want}");
             }
             for tc in [0.05 * tau, tau, 20.0 * tau] {
                 let gm = TermKind::GaussMarkov;
-                let got = avar_from_psd(|f| gm.psd(f, tc, f64::NAN), tau, 4000.0 * PI);
-                let want = gm.shape(tau, tc);
+                let got = avar_from_psd(|f| gm.psd(f, tc, 0.0, f64::NAN), tau, 4000.0 * PI);
+                let want = gm.shape(tau, tc, 0.0);
                 assert!(rel(got, want) < 1e-6, "GM τ={tau} Tc={tc}: {got} vs {want}");
             }
         }
         // The flicker floor is the closed form 2 ln 2/π (∫ sin⁴u/u³ du = ln 2).
-        assert!(rel(TermKind::Flicker.shape(1.0, 0.0), 2.0 * 2f64.ln() / PI) < 1e-15);
-        assert_eq!(FLICKER_FLOOR, TermKind::Flicker.shape(5.0, 0.0));
+        assert!(rel(TermKind::Flicker.shape(1.0, 0.0, 0.0), 2.0 * 2f64.ln() / PI) < 1e-15);
+        assert_eq!(FLICKER_FLOOR, TermKind::Flicker.shape(5.0, 0.0, 0.0));
     }
 
     /// Independent of the AVAR: a unit-variance Gauss–Markov PSD integrates to 1 over f, and its
@@ -437,7 +475,7 @@ mod tests {
     #[test]
     fn gauss_markov_psd_has_unit_variance_and_the_white_level_below_its_corner() {
         for tc in [1e-3, 0.7, 40.0] {
-            let s = |f: f64| TermKind::GaussMarkov.psd(f, tc, 0.0);
+            let s = |f: f64| TermKind::GaussMarkov.psd(f, tc, 0.0, 0.0);
             // ∫₀^∞ S df in f = tan(φ)/(2πTc), φ ∈ [0, π/2).
             let g = |phi: f64| s(phi.tan() / (2.0 * PI * tc)) / (2.0 * PI * tc * phi.cos().powi(2));
             let var: f64 = (0..400)
@@ -445,7 +483,7 @@ mod tests {
                 .sum();
             assert!(rel(var, 1.0) < 1e-12, "Tc={tc}: {var}");
             let n_eq2 = 2.0 * tc; // (σ√(2Tc))² with σ = 1
-            assert!(rel(s(0.0), n_eq2 * TermKind::White.psd(1.0, 0.0, 0.0)) < 1e-15);
+            assert!(rel(s(0.0), n_eq2 * TermKind::White.psd(1.0, 0.0, 0.0, 0.0)) < 1e-15);
         }
     }
 
@@ -460,7 +498,7 @@ mod tests {
             let tau = m as f64 * tau0;
             let period = m as f64 * PI;
             let u_max = period * (20_000.0 / period).ceil();
-            let s = |f: f64| TermKind::Quantization.psd(f, 0.0, tau0);
+            let s = |f: f64| TermKind::Quantization.psd(f, 0.0, 0.0, tau0);
             let g = |u: f64| s(u / (PI * tau)) * u.sin().powi(4) / (u * u);
             let head = integral_to(&g, u_max);
             let p = |u: f64| (8.0 / tau0) * (u / m as f64).sin().powi(2) * u.sin().powi(4);
@@ -472,10 +510,10 @@ mod tests {
                 .sum::<f64>()
                 / period;
             let got = 2.0 * (head + mean / u_max) / (PI * tau);
-            let want = TermKind::Quantization.shape(tau, 0.0);
+            let want = TermKind::Quantization.shape(tau, 0.0, 0.0);
             assert!(rel(got, want) < 1e-6, "m={m}: {got} vs {want}");
         }
-        assert!(TermKind::Quantization.psd(1.0, 0.0, 0.0).is_nan());
+        assert!(TermKind::Quantization.psd(1.0, 0.0, 0.0, 0.0).is_nan());
     }
 
     /// A sinusoid of peak Ω0 has mean square Ω0²/2, all on its line: `2·(1/2)·sin⁴(πf0τ)/(πf0τ)²`
@@ -495,14 +533,14 @@ mod tests {
         for tau in [0.05, 0.37101 / f0, 3.3] {
             let x = PI * f0 * tau;
             let from_line = 2.0 * power * x.sin().powi(4) / (x * x);
-            assert!(rel(from_line, TermKind::Sinusoid.shape(tau, f0)) < 1e-14);
+            assert!(rel(from_line, TermKind::Sinusoid.shape(tau, f0, 0.0)) < 1e-14);
         }
-        assert_eq!(TermKind::Sinusoid.psd(f0, f0, 0.01), 0.0);
-        assert!(TermKind::Ramp.psd(1.0, 0.0, 0.01).is_nan());
+        assert_eq!(TermKind::Sinusoid.psd(f0, f0, 0.0, 0.01), 0.0);
+        assert!(TermKind::Ramp.psd(1.0, 0.0, 0.0, 0.01).is_nan());
         for k in ALL_TERMS {
             assert_eq!(k.line(1.0).is_some(), k.spec().spectrum == Spectrum::Line);
             assert_eq!(
-                k.psd(1.0, 1.0, 0.01).is_nan(),
+                k.psd(1.0, 1.0, 0.0, 0.01).is_nan(),
                 k.spec().spectrum == Spectrum::NotStationary
             );
         }
@@ -559,6 +597,9 @@ mod tests {
             ("sinusoid_frequency", ["Hz"; 5]),
             ("gauss_markov_sigma", ["rad/s", "m/s^2", "deg/s", "V", "u"]),
             ("gauss_markov_tau", ["s"; 5]),
+            ("resonance_sigma", ["rad/s", "m/s^2", "deg/s", "V", "u"]),
+            ("resonance_frequency", ["Hz"; 5]),
+            ("resonance_q", [""; 5]),
         ];
         for (key, units) in want {
             for (rate, unit) in ["rad/s", "m/s^2", "deg/s", "V", ""].iter().zip(units) {
@@ -570,6 +611,6 @@ mod tests {
             e.starts_with("`key` must be 'quantization', 'white'"),
             "{e}"
         );
-        assert!(e.ends_with("or 'gauss_markov_tau', got \"pink\""), "{e}");
+        assert!(e.ends_with("or 'resonance_q', got \"pink\""), "{e}");
     }
 }

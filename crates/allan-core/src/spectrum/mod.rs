@@ -6,6 +6,7 @@
 //!   chunk, or over a whole array ([`welch::welch`], the axes in parallel);
 //! * [`lines`] — spectral lines found on the PSD, measured by least squares in the time domain,
 //!   told apart from narrowband noise by their coherence, grouped into harmonic series;
+//! * [`bumps`] — narrowband noise bumps (a resonance's signature) on the log-band estimate;
 //! * [`bands`] — the estimate averaged over log-spaced bands (for storage and plots), with the
 //!   degrees of freedom of each band;
 //! * [`model`] — the density a noise model predicts and what a Welch estimate of it expects.
@@ -14,6 +15,7 @@
 //! fitted model can be drawn and judged on the spectrum as on the Allan curve.
 
 pub mod bands;
+pub mod bumps;
 pub mod lines;
 pub mod model;
 pub mod welch;

@@ -31,7 +31,7 @@ pub fn density(terms: &[Term], f: f64, tau0: f64) -> f64 {
     terms
         .iter()
         .filter(|t| t.kind != TermKind::Ramp)
-        .map(|t| t.value * t.value * t.kind.psd(f, t.theta, tau0))
+        .map(|t| t.value * t.value * t.kind.psd(f, t.theta, t.theta2, tau0))
         .sum()
 }
 
@@ -91,7 +91,7 @@ mod tests {
     use crate::test_util::{rel, white};
 
     fn term(kind: TermKind, value: f64, theta: f64) -> Term {
-        Term { kind, value, theta }
+        Term::new(kind, value, theta)
     }
 
     #[test]

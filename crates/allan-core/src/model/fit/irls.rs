@@ -8,8 +8,8 @@
 //! [`IrlsWork`] keeps the design, the weights and the NNLS buffers from one solve to the next: the
 //! outer search of f0 / Tc runs a few hundred solves per fit.
 
-use super::Points;
 use super::nnls::{GramNnls, NnlsWork, weighted_design};
+use super::{Points, Theta};
 use crate::model::terms::TermKind;
 
 /// IRLS iterations at most (at least one is needed: the last model is that of the last solve).
@@ -28,10 +28,15 @@ pub(super) struct Solution {
 }
 
 /// Term shapes `φ_j(τ_i; θ_j)`, row-major (`n × p`).
-pub(super) fn shapes(pts: &Points, kinds: &[TermKind], theta: &[f64], out: &mut Vec<f64>) {
+pub(super) fn shapes(pts: &Points, kinds: &[TermKind], theta: &[Theta], out: &mut Vec<f64>) {
     out.clear();
     for &t in &pts.tau {
-        out.extend(kinds.iter().zip(theta).map(|(k, &th)| k.shape(t, th)));
+        out.extend(
+            kinds
+                .iter()
+                .zip(theta)
+                .map(|(k, th)| k.shape(t, th[0], th[1])),
+        );
     }
 }
 
@@ -63,7 +68,7 @@ impl IrlsWork {
     /// `φ_ij` and the local α of every term at every point. The linear terms' columns do not
     /// depend on θ: when the last solve had the same terms on the same points they are kept and
     /// only the nonlinear terms' columns are recomputed (the same values).
-    fn set_shapes(&mut self, pts: &Points, kinds: &[TermKind], theta: &[f64]) {
+    fn set_shapes(&mut self, pts: &Points, kinds: &[TermKind], theta: &[Theta]) {
         let (n, p) = (pts.tau.len(), kinds.len());
         let known = pts.edf_basis.is_some();
         let alpha_len = if known { n * p } else { 0 };
@@ -76,11 +81,11 @@ impl IrlsWork {
             self.alpha.clear();
             if known {
                 for &t in &pts.tau {
-                    self.alpha.extend(kinds.iter().zip(theta).map(|(k, &th)| {
+                    self.alpha.extend(kinds.iter().zip(theta).map(|(k, th)| {
                         if k.is_nonlinear() {
                             ALPHA_UNSET
                         } else {
-                            k.local_alpha(t, th)
+                            k.local_alpha(t, th[0], th[1])
                         }
                     }));
                 }
@@ -90,12 +95,12 @@ impl IrlsWork {
             self.phi_tau0 = pts.tau.first().copied();
             return;
         }
-        for (j, (k, &th)) in kinds.iter().zip(theta).enumerate() {
+        for (j, (k, th)) in kinds.iter().zip(theta).enumerate() {
             if !k.is_nonlinear() {
                 continue;
             }
             for (i, &t) in pts.tau.iter().enumerate() {
-                self.phi[i * p + j] = k.shape(t, th);
+                self.phi[i * p + j] = k.shape(t, th[0], th[1]);
                 if known {
                     self.alpha[i * p + j] = ALPHA_UNSET;
                 }
@@ -124,7 +129,7 @@ impl IrlsWork {
     /// the term dominating it at each point into `edf` (as `reference::edf_at`), the largest relative
     /// change of the model against `var_basis`, and the model as the next `var_basis` (the
     /// measured value where the model is 0, e.g. a sinusoid notch alone). Returns the change.
-    fn update_model(&mut self, pts: &Points, kinds: &[TermKind], theta: &[f64]) -> f64 {
+    fn update_model(&mut self, pts: &Points, kinds: &[TermKind], theta: &[Theta]) -> f64 {
         let p = kinds.len();
         let known = pts.edf_basis.is_some();
         self.model.clear();
@@ -144,7 +149,7 @@ impl IrlsWork {
                 let a = if best > 0.0 {
                     let a = &mut self.alpha[i * p + j];
                     if *a == ALPHA_UNSET {
-                        *a = kinds[j].local_alpha(pts.tau[i], theta[j]);
+                        *a = kinds[j].local_alpha(pts.tau[i], theta[j][0], theta[j][1]);
                     }
                     *a
                 } else {
@@ -170,7 +175,7 @@ impl IrlsWork {
         &mut self,
         pts: &Points,
         kinds: &[TermKind],
-        theta: &[f64],
+        theta: &[Theta],
     ) -> (f64, usize) {
         let (n, p) = (pts.tau.len(), kinds.len());
         self.set_shapes(pts, kinds, theta);
@@ -223,7 +228,7 @@ impl IrlsWork {
 }
 
 /// One IRLS solve at `theta` (coefficients, final weights, χ², iterations).
-pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
+pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[Theta]) -> Solution {
     let mut work = IrlsWork::default();
     let (chi2, iterations) = work.solve(pts, kinds, theta);
     work.solution(chi2, iterations)
@@ -233,7 +238,7 @@ pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution 
 pub(super) fn irls_chi2(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &[f64],
+    theta: &[Theta],
     work: &mut IrlsWork,
 ) -> f64 {
     work.solve(pts, kinds, theta).0

@@ -12,8 +12,9 @@
 //! when the record length is known; otherwise `ν_i ∝ 1/τ_i` with an unknown scale, estimated from the
 //! residuals. Non-negativity is Lawson–Hanson NNLS, so absent terms come out exactly 0.
 //!
-//! The nonlinear parameters (sinusoid frequency f0, Gauss–Markov time Tc) are found by an outer
-//! search: a log-spaced grid, then golden-section refinement, coordinate by coordinate.
+//! The nonlinear parameters (sinusoid frequency f0, Gauss–Markov time Tc, resonance centre f0 and
+//! quality factor Q) are found by an outer search: a log-spaced grid, then golden-section
+//! refinement, coordinate by coordinate.
 //!
 //! Neighbouring AVAR points are correlated (octave neighbours ρ ≈ 0.5–0.9, docs/theory.md §2.6), so each
 //! weight is also multiplied by a density factor `d_i = min(1, Δ ln τ_i / ln 2)`: points closer
@@ -44,6 +45,13 @@ use crate::model::terms::{Term, TermKind};
 use irls::{Solution, irls, shapes};
 use nnls::{lstsq, weighted_design};
 use search::{initial_theta, profile_sigma, search_theta};
+
+/// The nonlinear parameters of one term: `[θ, θ₂]` (f0 or Tc, and the resonance's Q; 0 where the
+/// term has none).
+pub(crate) type Theta = [f64; 2];
+
+/// One coordinate of the outer search: `(term index, slot)`, slot 0 for θ, 1 for θ₂.
+pub(crate) type Coord = (usize, usize);
 
 /// An Allan variance curve to fit.
 #[derive(Debug, Clone, Copy)]
@@ -121,6 +129,8 @@ pub struct FittedTerm {
     pub sigma: f64,
     /// One-sigma uncertainty of `term.theta` (f0 or Tc); 0 for linear terms.
     pub theta_sigma: f64,
+    /// One-sigma uncertainty of `term.theta2` (the resonance's Q); 0 for the other terms.
+    pub theta2_sigma: f64,
     /// The non-negativity constraint is active: the data do not support this term.
     pub at_zero: bool,
 }
@@ -165,7 +175,18 @@ struct Points {
     /// `edf_simple(α, Np, m_i)` for α = −2..=2 at each point (index α + 2), when the record
     /// length is known: the IRLS looks an EDF up at every point of every iteration.
     edf_table: Vec<[f64; 5]>,
+    /// The band (Hz) a resonance's f0 is searched in when the fit starts from a located
+    /// resonance (`start` gives its f0: a spectrum peak, or a previous fit), else `None`: the
+    /// whole range the τ span can show (see [`RESONANCE_BAND`]).
+    resonance_band: Option<(f64, f64)>,
 }
+
+/// Half-width (a factor) of the band a located resonance's f0 is searched in: `[f0/b, f0·b]`.
+/// The AVAR cannot tell a narrowband bump at f0 from a broader one near `f0/2` at the shortest
+/// τ once a sensor filter shapes them (ADIS16405 gyro z: searched over the whole range the fit
+/// put a Q ≈ 2.3 bump at 10 Hz, where the spectrum shows it at 17–20 Hz); the spectrum locates
+/// it and the AVAR measures it within the band (docs/theory.md §2.3).
+pub const RESONANCE_BAND: f64 = 1.4;
 
 /// Fit `kinds` to `curve`. `start` may give starting values of f0 / Tc (from a previous model).
 ///
@@ -178,16 +199,20 @@ pub fn fit(
     opts: &FitOptions,
     start: &[Term],
 ) -> Result<Fit> {
-    let (pts, n_nonfinite, n_outside, n_params) = prepare(curve, kinds, opts)?;
-    let mut theta: Vec<f64> = kinds
+    let (mut pts, n_nonfinite, n_outside, n_params) = prepare(curve, kinds, opts)?;
+    pts.resonance_band = start
+        .iter()
+        .find(|t| t.kind == TermKind::Resonance && t.theta.is_finite() && t.theta > 0.0)
+        .map(|t| (t.theta / RESONANCE_BAND, t.theta * RESONANCE_BAND));
+    let mut theta: Vec<Theta> = kinds
         .iter()
         .map(|&k| initial_theta(k, &pts, start, curve.fs))
         .collect();
-    let nonlinear: Vec<usize> = (0..kinds.len())
-        .filter(|&j| kinds[j].is_nonlinear())
+    let coords: Vec<Coord> = (0..kinds.len())
+        .flat_map(|j| (0..kinds[j].n_theta()).map(move |s| (j, s)))
         .collect();
-    if !nonlinear.is_empty() {
-        search_theta(&pts, kinds, &mut theta, &nonlinear, curve.fs);
+    if !coords.is_empty() {
+        search_theta(&pts, kinds, &mut theta, &coords, curve.fs);
     }
     Ok(finish(
         &pts,
@@ -206,27 +231,26 @@ pub fn fit(
 pub fn fit_at(curve: &Curve<'_>, terms: &[Term], opts: &FitOptions) -> Result<Fit> {
     let kinds: Vec<TermKind> = terms.iter().map(|t| t.kind).collect();
     let (pts, n_nonfinite, n_outside, n_params) = prepare(curve, &kinds, opts)?;
-    let mut theta = Vec::with_capacity(terms.len());
+    let mut theta: Vec<Theta> = Vec::with_capacity(terms.len());
     for t in terms {
-        if !t.kind.is_nonlinear() {
-            theta.push(0.0);
-        } else if t.theta.is_finite() && t.theta > 0.0 {
-            theta.push(t.theta);
-        } else {
-            return Err(bad(
-                "terms",
-                format!(
-                    "the {} term needs a finite {} > 0 to be kept, got {}",
-                    t.kind.name(),
-                    if t.kind == TermKind::Sinusoid {
-                        "f0"
-                    } else {
-                        "Tc"
-                    },
-                    t.theta
-                ),
-            ));
+        let th = [t.theta, t.theta2];
+        for (s, &v) in th.iter().enumerate().take(t.kind.n_theta()) {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(
+                    "terms",
+                    format!(
+                        "the {} term needs a finite {} > 0 to be kept, got {v}",
+                        t.kind.name(),
+                        t.kind.theta_symbol(s),
+                    ),
+                ));
+            }
         }
+        let n = t.kind.n_theta();
+        theta.push([
+            if n > 0 { th[0] } else { 0.0 },
+            if n > 1 { th[1] } else { 0.0 },
+        ]);
     }
     Ok(finish(
         &pts,
@@ -268,7 +292,7 @@ fn prepare(
 fn finish(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &[f64],
+    theta: &[Theta],
     (n_nonfinite, n_outside, n_params): (usize, usize, usize),
 ) -> Fit {
     let sol = irls(pts, kinds, theta);
@@ -292,20 +316,24 @@ fn finish(
         } else {
             (cov_active[j] * var_scale).max(0.0).sqrt() / (2.0 * c.sqrt())
         };
-        let theta_sigma = if kind.is_nonlinear() && !at_zero {
-            profile_sigma(pts, kinds, theta, j, sol.chi2) * var_scale.sqrt()
-        } else {
-            0.0
+        let slot_sigma = |s: usize| {
+            if s < kind.n_theta() && !at_zero {
+                profile_sigma(pts, kinds, theta, (j, s), sol.chi2) * var_scale.sqrt()
+            } else {
+                0.0
+            }
         };
-        let th = if kind.is_nonlinear() { theta[j] } else { 0.0 };
+        let slot = |s: usize| if s < kind.n_theta() { theta[j][s] } else { 0.0 };
         terms.push(FittedTerm {
             term: Term {
                 kind,
                 value: c.max(0.0).sqrt(),
-                theta: th,
+                theta: slot(0),
+                theta2: slot(1),
             },
             sigma,
-            theta_sigma,
+            theta_sigma: slot_sigma(0),
+            theta2_sigma: slot_sigma(1),
             at_zero,
         });
     }
@@ -421,6 +449,7 @@ fn points(curve: &Curve<'_>, opts: &FitOptions) -> Result<(Points, usize, usize)
             edf_basis,
             tau0,
             edf_table,
+            resonance_band: None,
         },
         n_nonfinite,
         n_outside,
@@ -458,7 +487,7 @@ pub(crate) fn density_weights(tau: &[f64]) -> Vec<f64> {
 fn covariances(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &[f64],
+    theta: &[Theta],
     sol: &Solution,
 ) -> (Vec<f64>, Vec<f64>) {
     let p = kinds.len();
@@ -499,7 +528,7 @@ fn covariances(
 fn estimate_correlation(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &[f64],
+    theta: &[Theta],
     sol: &Solution,
 ) -> Option<SpectralRows> {
     pts.edf_basis.as_ref()?;
@@ -507,10 +536,11 @@ fn estimate_correlation(
         .iter()
         .zip(&sol.coef)
         .zip(theta)
-        .map(|((&kind, &c), &theta)| Term {
+        .map(|((&kind, &c), th)| Term {
             kind,
             value: c.max(0.0).sqrt(),
-            theta,
+            theta: th[0],
+            theta2: th[1],
         })
         .collect();
     SpectralRows::new(&model, &pts.tau, pts.tau0)
@@ -561,6 +591,14 @@ mod tests {
                     got.term
                 );
             }
+            if t.kind.n_theta() == 2 {
+                assert!(
+                    (got.term.theta2 / t.theta2 - 1.0).abs() < tol,
+                    "{:?}: {:?}",
+                    t.kind,
+                    got.term
+                );
+            }
             assert!(!got.at_zero);
         }
         f
@@ -579,9 +617,15 @@ mod tests {
             term(Sinusoid, 2e-3, 0.8),
             term(GaussMarkov, 4e-4, 40.0),
         ];
-        let cases: [(&[Term], &[TermKind], f64); 2] = [
+        let narrowband = [
+            term(White, 1e-3, 0.0),
+            term(Rrw, 2e-6, 0.0),
+            crate::test_util::resonance(3e-2, 12.0, 9.0),
+        ];
+        let cases: [(&[Term], &[TermKind], f64); 3] = [
             (&linear, &[Quantization, White, Flicker, Rrw, Ramp], 1e-6),
             (&nonlinear, &[White, Sinusoid, GaussMarkov], 1e-3),
+            (&narrowband, &[White, Flicker, Rrw, Resonance], 1e-3),
         ];
         for (truth, kinds, tol) in cases {
             let f = check_exact(truth, kinds, &log_taus(0.01, 1000.0, 40), 400_000, tol);

@@ -527,7 +527,7 @@ mod tests {
         ];
         let phi: Vec<f64> = tau
             .iter()
-            .flat_map(|&t| kinds.iter().map(move |k| k.shape(t, 0.0)))
+            .flat_map(|&t| kinds.iter().map(move |k| k.shape(t, 0.0, 0.0)))
             .collect();
         (tau, phi)
     }

@@ -1,5 +1,6 @@
 //! The fit's kernels written straightforwardly, allocating as they go: the IRLS solve, its
-//! NNLS, and the search of f0 / Tc that searches every coordinate in every round. The fast ones
+//! NNLS, and the search of f0 / Tc / Q that searches every coordinate in every round (then the
+//! same local rounds over a resonance's f0 and Q as the fast one). The fast ones
 //! ([`super::irls`], [`super::nnls`], [`super::search`]) reuse their buffers, keep the linear
 //! terms' shapes from one solve to the next, compute a nonlinear term's local α only where it
 //! dominates, solve the normal equations of the NNLS (the QR here) and skip searches that would
@@ -9,9 +10,9 @@
 
 use faer::Mat;
 
-use super::Points;
 use super::nnls::{reflect, reflector, step_back};
-use super::search::{log_grid, refine, theta_range};
+use super::search::{grid_len, local_rounds, log_grid, paired, refine, theta_range};
+use super::{Coord, Points, Theta};
 use crate::model::terms::TermKind;
 
 const MAX_IRLS: usize = 30;
@@ -21,32 +22,41 @@ const MAX_IRLS: usize = 30;
 pub(super) fn search_theta(
     pts: &Points,
     kinds: &[TermKind],
-    start: &[f64],
-    nonlinear: &[usize],
+    start: &[Theta],
+    coords: &[Coord],
     fs: Option<f64>,
-) -> Vec<f64> {
+) -> Vec<Theta> {
     let mut theta = start.to_vec();
     let mut best = irls(pts, kinds, &theta).chi2;
-    for _round in 0..3 {
+    for round in 0..3 {
         let before = best;
-        for &j in nonlinear {
-            let (a, b) = theta_range(kinds[j], pts, fs);
-            let grid = log_grid(a, b);
+        for &(j, s) in coords {
+            if round > 0 && kinds[j].n_theta() == 2 && pts.resonance_band.is_some() {
+                continue; // a resonance's pair: one grid round, then the local rounds
+            }
+            let (a, b) = theta_range(kinds[j], s, pts, fs);
+            let grid = log_grid(a, b, grid_len(kinds[j], a, b));
             let mut th = theta.to_vec();
             let mut eval = |lt: f64| {
-                th[j] = lt.exp();
+                th[j][s] = lt.exp();
                 irls(pts, kinds, &th).chi2
             };
             let vals: Vec<f64> = grid.iter().map(|&g| eval(g)).collect();
             let (lt, f) = refine(&grid, &vals, eval);
             if f < best {
                 best = f;
-                theta[j] = lt.exp();
+                theta[j][s] = lt.exp();
             }
         }
         if best >= before * (1.0 - 1e-9) {
             break;
         }
+    }
+    let pairs = paired(kinds, coords);
+    if !pairs.is_empty() {
+        local_rounds(pts, kinds, &mut theta, &pairs, fs, best, |th| {
+            irls(pts, kinds, th).chi2
+        });
     }
     theta
 }
@@ -83,12 +93,12 @@ pub(super) struct Solution {
     pub(super) iterations: usize,
 }
 
-/// `f(kind, τ_i, θ_j)` of every term at every point, `[i][j]`.
+/// `f(kind, τ_i, θ_j, θ₂_j)` of every term at every point, `[i][j]`.
 fn table<T>(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &[f64],
-    f: impl Fn(TermKind, f64, f64) -> T,
+    theta: &[Theta],
+    f: impl Fn(TermKind, f64, f64, f64) -> T,
 ) -> Vec<Vec<T>> {
     pts.tau
         .iter()
@@ -96,13 +106,13 @@ fn table<T>(
             kinds
                 .iter()
                 .zip(theta)
-                .map(|(&k, &th)| f(k, t, th))
+                .map(|(&k, th)| f(k, t, th[0], th[1]))
                 .collect()
         })
         .collect()
 }
 
-pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[f64]) -> Solution {
+pub(super) fn irls(pts: &Points, kinds: &[TermKind], theta: &[Theta]) -> Solution {
     let phi = table(pts, kinds, theta, TermKind::shape);
     // Local α (empty when the record length is unknown: the EDF then does not depend on it).
     let alpha = match pts.edf_basis {
@@ -299,7 +309,7 @@ pub(super) fn nnls(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
 mod tests {
     use super::super::{Curve, FitOptions, irls, points, search};
     use crate::model::terms::{Term, TermKind, total_avar};
-    use crate::test_util::{Lcg, log_taus, term};
+    use crate::test_util::{Lcg, log_taus, resonance, term};
 
     /// Curves on a log grid: the exact AVAR of `truth` times a fixed pseudo-random factor in
     /// [1 − noise, 1 + noise).
@@ -348,6 +358,16 @@ mod tests {
                 vec![GaussMarkov, Flicker, Rrw, Sinusoid],
                 Some(60_000),
             ),
+            (
+                with(resonance(2e-2, 8.0, 10.0)),
+                plus(&[Resonance]),
+                Some(60_000),
+            ),
+            (
+                with(resonance(2e-2, 8.0, 10.0)),
+                plus(&[Sinusoid, Resonance]),
+                None,
+            ),
         ]
     }
 
@@ -364,17 +384,17 @@ mod tests {
                 let (tau, avar) = curve_of(truth, 60, noise, seed);
                 let curve = Curve::new(&tau, &avar, *l, Some(100.0));
                 let (pts, _, _) = points(&curve, &FitOptions::default()).unwrap();
-                let nonlinear: Vec<usize> = (0..kinds.len())
-                    .filter(|&j| kinds[j].is_nonlinear())
+                let nonlinear: Vec<(usize, usize)> = (0..kinds.len())
+                    .flat_map(|j| (0..kinds[j].n_theta()).map(move |s| (j, s)))
                     .collect();
-                let start: Vec<f64> = kinds
+                let start: Vec<[f64; 2]> = kinds
                     .iter()
                     .map(|&k| search::initial_theta(k, &pts, &[], curve.fs))
                     .collect();
                 let mut fast = start.clone();
                 search::search_theta(&pts, kinds, &mut fast, &nonlinear, curve.fs);
                 let slow = super::search_theta(&pts, kinds, &start, &nonlinear, curve.fs);
-                for (f, s) in fast.iter().zip(&slow) {
+                for (f, s) in fast.iter().flatten().zip(slow.iter().flatten()) {
                     // The golden section stops at a bracket 1e-5 wide in ln θ.
                     assert!(
                         close(*f, *s, 2e-5, 0.0),

@@ -1,19 +1,27 @@
-//! The outer search of the nonlinear parameters (sinusoid f0, Gauss–Markov Tc) and their σ.
+//! The outer search of the nonlinear parameters (sinusoid f0, Gauss–Markov Tc, resonance f0 and
+//! Q) and their σ.
 //!
 //! $$\hat\theta_j = \arg\min_{\ln\theta_j} \chi^2\big(\theta_j;\ \theta_{k\ne j}\big)$$
 //!
 //! (docs/theory.md §2.6): coordinate by coordinate, a 120-point grid in ln θ over the range the
 //! data's τ span can show, then golden-section refinement between the grid neighbours of the
 //! best point; at most three rounds over the coordinates, stopping when a round gains nothing.
-//! A coordinate whose other coordinates have not moved since its last search is not searched
+//! A coordinate is one nonlinear parameter of one term: the resonance has two (its f0, searched
+//! like the sinusoid's, and its Q, on a grid in ln Q over `[RESONANCE_FIT_Q_MIN, RESONANCE_Q_MAX]`).
+//! A located resonance's two coordinates (f0 in its band, see
+//! [`crate::model::fit::RESONANCE_BAND`]) are grid-searched in the first round only, then refined
+//! together by Newton steps ([`local_rounds`]): they are correlated, and a second global grid
+//! over the pair costs ~150 IRLS solves for what the local steps find anyway. Searched over
+//! the whole range (not located), they take every round: the χ² over the wide f0 range has
+//! several minima. A coordinate whose other coordinates have not moved since its last search is not searched
 //! again: the search would repeat itself exactly (same grid, same χ²) and could not improve.
 //! Each χ² is one IRLS solve ([`super::irls`]).
 
 use rayon::prelude::*;
 
-use super::Points;
 use super::irls::{IrlsWork, irls_chi2};
-use crate::model::terms::{Term, TermKind};
+use super::{Coord, Points, Theta};
+use crate::model::terms::{RESONANCE_FIT_Q_MIN, RESONANCE_Q_MAX, Term, TermKind};
 
 const GRID: usize = 120;
 /// Golden-section steps at most; it stops sooner once the bracket is [`GOLDEN_TOL`] wide.
@@ -21,100 +29,262 @@ const GOLDEN_ITERS: usize = 40;
 /// Width of the golden-section bracket in ln θ at which it stops (θ to 1e-5 relative, far
 /// below any σ of f0 or Tc the data can give).
 const GOLDEN_TOL: f64 = 1e-5;
+/// Newton rounds at most over a resonance's f0 and Q ([`local_rounds`]).
+/// The stencil step (in ln θ) at which [`local_rounds`] stops: f0 and Q to 1e-4 relative, far
+/// below their σ (≳ 1e-3 of f0, ≳ 1e-2 of Q on the curves seen).
+const LOCAL_TOL: f64 = 1e-4;
+const LOCAL_ROUNDS: usize = 20;
 
-/// Search range of f0 (Hz) or Tc (s) for the data's τ span.
-pub(super) fn theta_range(kind: TermKind, pts: &Points, fs: Option<f64>) -> (f64, f64) {
+/// Search range of nonlinear parameter `slot` (0: f0 in Hz or Tc in s; 1: the resonance's Q)
+/// of `kind` for the data's τ span.
+pub(super) fn theta_range(
+    kind: TermKind,
+    slot: usize,
+    pts: &Points,
+    fs: Option<f64>,
+) -> (f64, f64) {
     let (lo, hi) = (pts.tau[0], pts.tau[pts.tau.len() - 1]);
-    match kind {
-        // ADEV peak at τ = 0.371/f0.
-        TermKind::Sinusoid => {
-            let top = fs.map_or(0.75 / lo, |f| (0.75 / lo).min(f / 2.0));
-            (0.185 / hi, top)
+    match (kind, slot) {
+        (TermKind::Resonance, 1) => (RESONANCE_FIT_Q_MIN, RESONANCE_Q_MAX),
+        // ADEV peak at τ = 0.371/f0 (the resonance's bump sits there too).
+        (TermKind::Sinusoid | TermKind::Resonance, _) => {
+            let nyquist = fs.map_or(f64::INFINITY, |f| f / 2.0);
+            let (a, b) = (0.185 / hi, (0.75 / lo).min(nyquist));
+            match (kind, pts.resonance_band) {
+                // A located resonance: its band, below Nyquist. Not capped at 0.75/τ_min like an
+                // unlocated search: a resonance whose ADEV bump lies below the fitted τ range
+                // (a curve fitted past the filter region) still shapes it through its white-like
+                // tail `S(0)/(2τ)` and its ripple, and the spectrum has placed it.
+                (TermKind::Resonance, Some((l, h))) if l.max(a) < h.min(nyquist) => {
+                    (l.max(a), h.min(nyquist))
+                }
+                _ => (a, b),
+            }
         }
         // ADEV peak at τ = 1.89 Tc.
         _ => (lo / 4.0, hi),
     }
 }
 
-/// Starting θ of a term: that of `start` when it has the term, else the middle of the range (in ln θ).
-pub(super) fn initial_theta(kind: TermKind, pts: &Points, start: &[Term], fs: Option<f64>) -> f64 {
-    if !kind.is_nonlinear() {
-        return 0.0;
+/// Starting θ of a term: that of `start` when it has the term, else the middle of each range (in
+/// ln θ); `[0, 0]` for a linear term, `[θ, 0]` for a term with one nonlinear parameter.
+pub(super) fn initial_theta(
+    kind: TermKind,
+    pts: &Points,
+    start: &[Term],
+    fs: Option<f64>,
+) -> Theta {
+    let mut th = [0.0; 2];
+    let given = start.iter().find(|t| t.kind == kind && t.theta > 0.0);
+    for (slot, v) in th.iter_mut().enumerate().take(kind.n_theta()) {
+        let from_start = given.map(|t| if slot == 0 { t.theta } else { t.theta2 });
+        *v = match from_start {
+            Some(x) if x > 0.0 => x,
+            _ => {
+                let (a, b) = theta_range(kind, slot, pts, fs);
+                (a * b).sqrt()
+            }
+        };
     }
-    if let Some(t) = start.iter().find(|t| t.kind == kind && t.theta > 0.0) {
-        return t.theta;
-    }
-    let (a, b) = theta_range(kind, pts, fs);
-    (a * b).sqrt()
+    th
 }
 
 /// Coordinate-wise grid + golden-section search of the nonlinear parameters (in ln θ).
 pub(super) fn search_theta(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &mut [f64],
-    nonlinear: &[usize],
+    theta: &mut [Theta],
+    coords: &[Coord],
     fs: Option<f64>,
 ) {
     let mut work = IrlsWork::default();
     let mut best = irls_chi2(pts, kinds, theta, &mut work);
     // The other coordinates each search last ran with (its own set to 0).
-    let mut seen: Vec<Option<Vec<f64>>> = vec![None; nonlinear.len()];
-    for _round in 0..3 {
+    let mut seen: Vec<Option<Vec<Theta>>> = vec![None; coords.len()];
+    for round in 0..3 {
         let before = best;
-        for (k, &j) in nonlinear.iter().enumerate() {
+        for (k, &(j, s)) in coords.iter().enumerate() {
+            if round > 0 && kinds[j].n_theta() == 2 && pts.resonance_band.is_some() {
+                continue; // a resonance's pair: one grid round, then [`local_rounds`]
+            }
             let mut others = theta.to_vec();
-            others[j] = 0.0;
+            others[j][s] = 0.0;
             if seen[k].as_ref() == Some(&others) {
                 continue;
             }
             seen[k] = Some(others);
-            let (lt, f) = search_one(pts, kinds, theta, j, fs, &mut work);
+            let (lt, f) = search_one(pts, kinds, theta, (j, s), fs, &mut work);
             if f < best {
                 best = f;
-                theta[j] = lt.exp();
+                theta[j][s] = lt.exp();
             }
         }
         if best >= before * (1.0 - 1e-9) {
             break;
         }
     }
+    let pairs = paired(kinds, coords);
+    if !pairs.is_empty() {
+        local_rounds(pts, kinds, theta, &pairs, fs, best, |th| {
+            irls_chi2(pts, kinds, th, &mut work)
+        });
+    }
 }
 
-/// The best ln θ_j with the other coordinates at `theta`, and its χ².
+/// The coordinates of the terms with two nonlinear parameters (the resonance's f0 and Q).
+pub(super) fn paired(kinds: &[TermKind], coords: &[Coord]) -> Vec<Coord> {
+    coords
+        .iter()
+        .copied()
+        .filter(|&(j, _)| kinds[j].n_theta() == 2)
+        .collect()
+}
+
+/// Local refinement of each resonance's (ln f0, ln Q) together, after the grid round: the two are
+/// correlated in χ² (a higher Q moves the bump like a lower f0 does), so coordinate-wise golden
+/// sections zig-zag (~40 solves a round for ~1e-3 a round). Instead, Newton steps on the
+/// quadratic through a 3×3 stencil `x + (u₀h₀, u₁h₁)`, `u ∈ {−1, 0, 1}²`:
+///
+/// $$g_i = \frac{f_{+e_i} - f_{-e_i}}{2},\quad H_{ii} = f_{+e_i} - 2f_0 + f_{-e_i},\quad
+///   H_{01} = \frac{f_{++} - f_{+-} - f_{-+} + f_{--}}{4},\quad \delta u = -H^{-1}g$$
+///
+/// (in units of the step `h`, the grid step at first; `|δu_i| ≤ 2`, inside the search range),
+/// moving to the best of the stencil and the Newton point; the steps stay while a stencil point
+/// wins (walking along the valley) and shrink 2× when the Newton point wins, 3× when the centre
+/// does, up to
+/// [`LOCAL_ROUNDS`] rounds (9 solves each) or until the move or the steps are below
+/// [`GOLDEN_TOL`] in ln θ. It never returns a θ worse than it was given.
+pub(super) fn local_rounds(
+    pts: &Points,
+    kinds: &[TermKind],
+    theta: &mut [Theta],
+    pairs: &[Coord],
+    fs: Option<f64>,
+    best: f64,
+    mut chi2: impl FnMut(&[Theta]) -> f64,
+) {
+    let mut terms: Vec<usize> = pairs.iter().map(|p| p.0).collect();
+    terms.dedup();
+    let mut best = best;
+    for j in terms {
+        let r = [
+            theta_range(kinds[j], 0, pts, fs),
+            theta_range(kinds[j], 1, pts, fs),
+        ];
+        let (lo, hi) = ([r[0].0.ln(), r[1].0.ln()], [r[0].1.ln(), r[1].1.ln()]);
+        let mut h = [0, 1].map(|s| (hi[s] - lo[s]) / (grid_len(kinds[j], r[s].0, r[s].1) - 1) as f64);
+        let mut x = [theta[j][0].ln(), theta[j][1].ln()];
+        let mut th = theta.to_vec();
+        let mut eval = |p: [f64; 2]| {
+            th[j][0] = p[0].exp();
+            th[j][1] = p[1].exp();
+            chi2(&th)
+        };
+        let inside = |p: [f64; 2]| [p[0].clamp(lo[0], hi[0]), p[1].clamp(lo[1], hi[1])];
+        for _ in 0..LOCAL_ROUNDS {
+            let mut f = [[0.0; 3]; 3];
+            // (point, χ², how it was found: 0 the centre, 1 a stencil point, 2 the Newton step)
+            let mut top = (x, best, 0);
+            for (a, row) in f.iter_mut().enumerate() {
+                for (b, v) in row.iter_mut().enumerate() {
+                    if a == 1 && b == 1 {
+                        *v = best;
+                        continue;
+                    }
+                    let p = inside([
+                        x[0] + (a as f64 - 1.0) * h[0],
+                        x[1] + (b as f64 - 1.0) * h[1],
+                    ]);
+                    *v = eval(p);
+                    if *v < top.1 {
+                        top = (p, *v, 1);
+                    }
+                }
+            }
+            let g = [(f[2][1] - f[0][1]) / 2.0, (f[1][2] - f[1][0]) / 2.0];
+            let (h00, h11) = (f[2][1] - 2.0 * f[1][1] + f[0][1], f[1][2] - 2.0 * f[1][1] + f[1][0]);
+            let h01 = (f[2][2] - f[2][0] - f[0][2] + f[0][0]) / 4.0;
+            let det = h00 * h11 - h01 * h01;
+            if h00 > 0.0 && det > 0.0 {
+                let du = [
+                    (-(h11 * g[0] - h01 * g[1]) / det).clamp(-2.0, 2.0),
+                    (-(h00 * g[1] - h01 * g[0]) / det).clamp(-2.0, 2.0),
+                ];
+                let p = inside([x[0] + du[0] * h[0], x[1] + du[1] * h[1]]);
+                let v = eval(p);
+                if v < top.1 {
+                    top = (p, v, 2);
+                }
+            }
+            let step = [(top.0[0] - x[0]).abs(), (top.0[1] - x[1]).abs()];
+            (x, best) = (top.0, top.1);
+            // A stencil point or a long Newton step won: walking along the valley, keep the
+            // steps. A Newton step inside the stencil won: the quadratic holds, steps of twice
+            // that move (at least an eighth of the old ones). The centre won: a third.
+            h = match top.2 {
+                0 => h.map(|v| v / 3.0),
+                2 => [0, 1].map(|s| (2.0 * step[s]).clamp(h[s] / 8.0, h[s])),
+                _ => h,
+            };
+            if h[0].max(h[1]) < LOCAL_TOL {
+                break;
+            }
+        }
+        theta[j] = [x[0].exp(), x[1].exp()];
+    }
+}
+
+/// The best ln θ of coordinate `(j, s)` with the other coordinates at `theta`, and its χ².
 fn search_one(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &[f64],
-    j: usize,
+    theta: &[Theta],
+    (j, s): Coord,
     fs: Option<f64>,
     work: &mut IrlsWork,
 ) -> (f64, f64) {
-    let (a, b) = theta_range(kinds[j], pts, fs);
-    let grid = log_grid(a, b);
+    let (a, b) = theta_range(kinds[j], s, pts, fs);
+    let grid = log_grid(a, b, grid_len(kinds[j], a, b));
     // The grid points are independent: evaluated in parallel (same values as in turn).
     let vals: Vec<f64> = grid
         .par_iter()
         .map_init(
             || (IrlsWork::default(), theta.to_vec()),
             |(w, t), &g| {
-                t[j] = g.exp();
+                t[j][s] = g.exp();
                 irls_chi2(pts, kinds, t, w)
             },
         )
         .collect();
     let mut th = theta.to_vec();
     refine(&grid, &vals, |lt| {
-        th[j] = lt.exp();
+        th[j][s] = lt.exp();
         irls_chi2(pts, kinds, &th, work)
     })
 }
 
-/// [`GRID`] points evenly spaced in `ln θ` from `ln a` to `ln b`.
-pub(super) fn log_grid(a: f64, b: f64) -> Vec<f64> {
+/// Grid points of coordinate `(kind, slot)` over `[a, b]`: [`GRID`], except for the resonance,
+/// whose two coordinates are searched at [`RESONANCE_GRID_PER_LN`] points per unit of `ln θ`
+/// (at least 12): its f0 range is a located band of width `ln 1.96 ≈ 0.67`
+/// ([`crate::model::fit::RESONANCE_BAND`]), its Q range `ln 100 ≈ 4.6`, and the local rounds
+/// ([`local_rounds`]) refine the pair after the grid.
+pub(super) fn grid_len(kind: TermKind, a: f64, b: f64) -> usize {
+    if kind == TermKind::Resonance {
+        ((RESONANCE_GRID_PER_LN * (b / a).ln()).ceil() as usize).clamp(12, GRID)
+    } else {
+        GRID
+    }
+}
+
+/// Grid density (points per unit of `ln θ`) of a resonance coordinate ([`grid_len`]); the
+/// 120-point grids of the other terms span ~10–13 units of `ln θ` at about this density.
+const RESONANCE_GRID_PER_LN: f64 = 6.0;
+
+/// `n` points evenly spaced in `ln θ` from `ln a` to `ln b`.
+pub(super) fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
     let (la, lb) = (a.ln(), b.ln());
-    (0..GRID)
-        .map(|i| la + (lb - la) * i as f64 / (GRID - 1) as f64)
+    (0..n)
+        .map(|i| la + (lb - la) * i as f64 / (n - 1) as f64)
         .collect()
 }
 
@@ -155,24 +325,25 @@ pub(super) fn refine(grid: &[f64], vals: &[f64], mut eval: impl FnMut(f64) -> f6
     }
 }
 
-/// σ of θ_j from the curvature of the profile χ² in ln θ (Δχ² = 1).
+/// σ of coordinate `(j, s)` from the curvature of the profile χ² in ln θ (Δχ² = 1), the other
+/// coordinates held at their values.
 pub(super) fn profile_sigma(
     pts: &Points,
     kinds: &[TermKind],
-    theta: &[f64],
-    j: usize,
+    theta: &[Theta],
+    (j, s): Coord,
     chi0: f64,
 ) -> f64 {
     let h = 0.02f64;
     let mut work = IrlsWork::default();
     let mut th = theta.to_vec();
-    th[j] = theta[j] * h.exp();
+    th[j][s] = theta[j][s] * h.exp();
     let up = irls_chi2(pts, kinds, &th, &mut work);
-    th[j] = theta[j] * (-h).exp();
+    th[j][s] = theta[j][s] * (-h).exp();
     let down = irls_chi2(pts, kinds, &th, &mut work);
     let curv = (up - 2.0 * chi0 + down) / (h * h);
     if curv > 0.0 {
-        theta[j] * (2.0 / curv).sqrt()
+        theta[j][s] * (2.0 / curv).sqrt()
     } else {
         f64::INFINITY
     }

@@ -1,0 +1,256 @@
+//! Narrowband noise bumps of a spectrum: peaks several bins wide that are not lines
+//! (docs/theory.md §13.7).
+//!
+//! A resonance of the sensor or its mount (a damped oscillator driven by noise,
+//! [`crate::model::TermKind::Resonance`]) spreads its power over a band `≈ f0/Q` wide: at the
+//! resolution of a long record that is hundreds of bins, and the running-median background of
+//! [`crate::spectrum::lines`] follows it, so the line search does not see it. It shows on the
+//! log-band estimate ([`crate::spectrum::bands`]): at 20 bands per decade a band is `≈ 0.12 f`
+//! wide, about the width of a `Q ≈ 8` bump.
+//!
+//! Band `i` (centre `f_i`, mean density `d_i`, `ν_i` degrees of freedom) is compared with its
+//! background `b_i`, the log-linear interpolation at `f_i` of the medians of the bands
+//! `0.1–0.35` decade below and above it (so a sloped spectrum — a filter's roll-off, a `1/f`
+//! floor — is not a bump, and a bump narrower than ±0.1 decade does not raise its own
+//! background):
+//!
+//! $$b_i = \exp\Big(\tfrac{(\ln f_i - \ln \bar f_-)\ln m_+ + (\ln \bar f_+ - \ln f_i)\ln m_-}{\ln \bar f_+ - \ln \bar f_-}\Big)$$
+//!
+//! with `m_±` the medians and `\bar f_±` the geometric mean frequencies of the two sides. A bump
+//! is a run of consecutive bands with `d_i ≥ 2 b_i` (3 dB) whose highest band stands above
+//! `b_i` beyond the `1 − α/n` quantile of `χ²_ν/ν` (`n` the bands searched, `α =`
+//! [`BumpOptions::false_alarm`]) and at least [`BumpOptions::min_ratio`] times it. Bands within
+//! a bin-width of a line (or one of its harmonics) found by the line search are not searched:
+//! that power is the line's. The bump's centre is the excess-power-weighted mean frequency of
+//! its run, `f0 = Σ f_i (d_i − b_i) Δf_i / Σ (d_i − b_i) Δf_i`, and its power that sum.
+
+use crate::ci::chi2_quantile;
+use crate::error::{AllanError, Result};
+
+/// Thresholds of [`find_bumps`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BumpOptions {
+    /// Family-wise false-alarm probability over the bands searched.
+    pub false_alarm: f64,
+    /// Smallest peak-to-background ratio of the highest band of a bump.
+    pub min_ratio: f64,
+    /// Lowest frequency searched, Hz (below it the bands hold a few bins each and the
+    /// background is the bias-instability region's slope).
+    pub min_hz: f64,
+}
+
+impl Default for BumpOptions {
+    fn default() -> Self {
+        Self {
+            false_alarm: 0.01,
+            min_ratio: 3.0,
+            min_hz: 0.5,
+        }
+    }
+}
+
+/// One narrowband bump.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bump {
+    /// Excess-power-weighted centre, Hz.
+    pub freq_hz: f64,
+    /// Lowest and highest band centres of its run, Hz.
+    pub low_hz: f64,
+    /// See [`Bump::low_hz`].
+    pub high_hz: f64,
+    /// `d/b` of its highest band.
+    pub peak_ratio: f64,
+    /// Its excess power `Σ (d_i − b_i) Δf_i`, u².
+    pub power: f64,
+}
+
+/// Decades below and above a band whose bands make its background: `[NEAR, FAR]`.
+const NEAR: f64 = 0.1;
+const FAR: f64 = 0.35;
+/// A band is in a bump's run when it is at least this many times its background.
+const RUN_RATIO: f64 = 2.0;
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The bumps of one axis's log-band estimate (`freq`, `density`, `edf` of
+/// [`crate::spectrum::bands::Bands`]), strongest (largest excess power) first. `fs`: the sample
+/// rate (bands within 5 % of Nyquist are not searched); `lines_hz`: the frequencies of the lines
+/// found on this axis (with their harmonics), whose bands are left out; `resolution_hz`: the
+/// estimate's bin width.
+///
+/// # Errors
+/// `InvalidParameter` for mismatched lengths or bad options.
+pub fn find_bumps(
+    freq: &[f64],
+    density: &[f64],
+    edf: &[f64],
+    fs: f64,
+    resolution_hz: f64,
+    lines_hz: &[f64],
+    options: &BumpOptions,
+) -> Result<Vec<Bump>> {
+    if density.len() != freq.len() || edf.len() != freq.len() {
+        return Err(AllanError::InvalidParameter {
+            name: "density",
+            message: format!(
+                "freq, density and edf must have one value per band: {}, {}, {}",
+                freq.len(),
+                density.len(),
+                edf.len()
+            ),
+        });
+    }
+    if !(options.false_alarm > 0.0 && options.false_alarm < 1.0) || !(options.min_ratio >= 1.0) {
+        return Err(AllanError::InvalidParameter {
+            name: "options",
+            message: format!("need 0 < false_alarm < 1 and min_ratio >= 1, got {options:?}"),
+        });
+    }
+    let n = freq.len();
+    let lf: Vec<f64> = freq.iter().map(|f| f.log10()).collect();
+    let near_line = |i: usize| {
+        let half = 0.5 * (freq[i] * (10f64.powf(0.025) - 10f64.powf(-0.025))).max(resolution_hz);
+        lines_hz
+            .iter()
+            .any(|&l| (freq[i] - l).abs() <= half + 2.0 * resolution_hz)
+    };
+    // Background and ratio of every searchable band.
+    let mut ratio = vec![f64::NAN; n];
+    let mut back = vec![f64::NAN; n];
+    for i in 0..n {
+        let f = freq[i];
+        if !(f >= options.min_hz && f <= 0.95 * fs / 2.0) || !(density[i] > 0.0) || near_line(i) {
+            continue;
+        }
+        let side = |lo: f64, hi: f64| -> Option<(f64, f64)> {
+            let idx: Vec<usize> = (0..n)
+                .filter(|&j| {
+                    let d = lf[j] - lf[i];
+                    d >= lo && d <= hi && density[j] > 0.0 && !near_line(j)
+                })
+                .collect();
+            if idx.len() < 2 {
+                return None;
+            }
+            let mut v: Vec<f64> = idx.iter().map(|&j| density[j]).collect();
+            let lfm = idx.iter().map(|&j| lf[j]).sum::<f64>() / idx.len() as f64;
+            Some((lfm, median(&mut v)))
+        };
+        let (Some((l_lo, m_lo)), Some((l_hi, m_hi))) = (side(-FAR, -NEAR), side(NEAR, FAR)) else {
+            continue;
+        };
+        let w = (lf[i] - l_lo) / (l_hi - l_lo);
+        let b = (m_lo.ln() * (1.0 - w) + m_hi.ln() * w).exp();
+        back[i] = b;
+        ratio[i] = density[i] / b;
+    }
+    let n_searched = ratio.iter().filter(|r| r.is_finite()).count().max(1);
+    let p = 1.0 - options.false_alarm / n_searched as f64;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < n {
+        if !(ratio[i] >= RUN_RATIO) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < n && ratio[i] >= RUN_RATIO {
+            i += 1;
+        }
+        let run = start..i;
+        let top = run
+            .clone()
+            .max_by(|&a, &b| ratio[a].total_cmp(&ratio[b]))
+            .expect("a run holds a band");
+        let nu = edf[top];
+        let threshold = if nu > 0.0 {
+            chi2_quantile(p, nu)? / nu
+        } else {
+            f64::INFINITY
+        };
+        if ratio[top] < options.min_ratio || ratio[top] < threshold {
+            continue;
+        }
+        let (mut pw, mut fw) = (0.0, 0.0);
+        for j in run.clone() {
+            let width = freq[j] * (10f64.powf(0.025) - 10f64.powf(-0.025));
+            let e = (density[j] - back[j]) * width;
+            pw += e;
+            fw += freq[j] * e;
+        }
+        out.push(Bump {
+            freq_hz: fw / pw,
+            low_hz: freq[start],
+            high_hz: freq[i - 1],
+            peak_ratio: ratio[top],
+            power: pw,
+        });
+    }
+    out.sort_by(|a, b| b.power.total_cmp(&a.power));
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 20 bands per decade from 0.01 Hz to 50 Hz of `s(f)`, with `nu` dof each.
+    fn bands(s: impl Fn(f64) -> f64, nu: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let f: Vec<f64> = (0..75).map(|k| 0.01 * 10f64.powf(k as f64 / 20.0)).collect();
+        let d = f.iter().map(|&x| s(x)).collect();
+        (f.clone(), d, vec![nu; f.len()])
+    }
+
+    #[test]
+    fn a_resonance_on_a_sloped_floor_is_one_bump_at_its_centre() {
+        // A Q = 10 resonance at 19 Hz (one-sided PSD of a damped oscillator) on a floor that
+        // falls by a factor 2 per decade above 5 Hz (a filter's roll-off).
+        let (f0, q) = (19.0, 10.0);
+        let res = |f: f64| {
+            let (w0, w) = (f0 * f0, f * f);
+            10.0 / ((w0 - w).powi(2) + (f0 * f / q).powi(2)) * f0.powi(3) / q
+        };
+        let floor = |f: f64| if f < 5.0 { 1.0 } else { (f / 5.0).powf(-0.3) };
+        let (f, d, nu) = bands(|x| floor(x) + res(x), 2000.0);
+        let got = find_bumps(&f, &d, &nu, 100.0, 0.0015, &[], &BumpOptions::default()).unwrap();
+        assert_eq!(got.len(), 1, "{got:?}");
+        assert!((got[0].freq_hz / f0 - 1.0).abs() < 0.05, "{got:?}");
+        // The floor alone has none.
+        let (f, d, nu) = bands(floor, 2000.0);
+        assert!(
+            find_bumps(&f, &d, &nu, 100.0, 0.0015, &[], &BumpOptions::default())
+                .unwrap()
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn a_line_band_is_not_a_bump_and_bad_input_is_an_error() {
+        let (f, mut d, nu) = bands(|_| 1.0, 2000.0);
+        let k = f.iter().position(|&x| x > 2.0).unwrap();
+        d[k] = 50.0;
+        let o = BumpOptions::default();
+        assert_eq!(
+            find_bumps(&f, &d, &nu, 100.0, 0.0015, &[], &o).unwrap().len(),
+            1
+        );
+        assert!(
+            find_bumps(&f, &d, &nu, 100.0, 0.0015, &[f[k]], &o)
+                .unwrap()
+                .is_empty()
+        );
+        // A 2.5x excess in a band of 4 dof is noise (the χ²₄/4 quantile at 1 − 0.01/n is ~5).
+        let (f, mut d, nu) = bands(|_| 1.0, 4.0);
+        d[k] = 4.0;
+        assert!(find_bumps(&f, &d, &nu, 100.0, 0.0015, &[], &o).unwrap().is_empty());
+        assert!(find_bumps(&f, &d[1..], &nu, 100.0, 0.0015, &[], &o).is_err());
+    }
+}
