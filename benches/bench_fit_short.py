@@ -23,8 +23,8 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterator
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 import allanrs as ar
 from allanrs import analysis, cli

@@ -21,6 +21,7 @@ from allanrs.terms import DEFAULT_TERMS, KEY_TO_TERM, PARAM_KEYS, SYMBOLS, TERM_
 def test_the_term_tables_are_the_published_ones() -> None:
     assert TERM_NAMES == (
         "quantization", "white", "flicker", "rrw", "ramp", "sinusoid", "gauss_markov", "resonance",
+        "decimated_white",
     )  # fmt: skip
     assert PARAM_KEYS == {
         "quantization": ("quantization",),
@@ -31,6 +32,7 @@ def test_the_term_tables_are_the_published_ones() -> None:
         "sinusoid": ("sinusoid_amplitude", "sinusoid_frequency"),
         "gauss_markov": ("gauss_markov_sigma", "gauss_markov_tau"),
         "resonance": ("resonance_sigma", "resonance_frequency", "resonance_q"),
+        "decimated_white": ("decimated_white", "decimated_white_span", "decimated_white_interval"),
     }
     assert SYMBOLS == {
         "quantization": "Q",
@@ -45,9 +47,12 @@ def test_the_term_tables_are_the_published_ones() -> None:
         "resonance_sigma": "σ",
         "resonance_frequency": "f0",
         "resonance_q": "Q",
+        "decimated_white": "N",
+        "decimated_white_span": "W",
+        "decimated_white_interval": "τ0",
     }
     assert DEFAULT_TERMS == ("white", "flicker", "rrw")
-    assert KEY_TO_TERM["sinusoid_frequency"] == "sinusoid" and len(KEY_TO_TERM) == 12
+    assert KEY_TO_TERM["sinusoid_frequency"] == "sinusoid" and len(KEY_TO_TERM) == 15
     # The dead-reckoning drift law of the resonance is not implemented yet (issue #15 follow-up): the
     # drift module covers every other term.
     no_drift = {"resonance"}
@@ -68,8 +73,12 @@ def test_registry_rows_describe_each_term() -> None:
         "line",
         "density",
         "density",
+        "density",
     ]
-    assert {r["drift_law"] for r in rows.values()} == set(TERM_NAMES)
+    # decimated white drifts as the white noise it is beyond its filter's span
+    assert {r["drift_law"] for r in rows.values()} == set(TERM_NAMES) - {"decimated_white"}
+    assert rows["decimated_white"]["drift_law"] == "white"
+    assert [p["slot"] for p in rows["decimated_white"]["params"]] == ["value", "theta", "theta2"]
     assert [p["slot"] for p in rows["gauss_markov"]["params"]] == ["value", "theta"]
     assert [p["slot"] for p in rows["resonance"]["params"]] == ["value", "theta", "theta2"]
     assert "mechanical resonance" in rows["resonance"]["suggestion"]
@@ -94,6 +103,9 @@ def test_registry_rows_describe_each_term() -> None:
                 "rad/s",
                 "Hz",
                 "",
+                "rad/s/√Hz",
+                "s",
+                "s",
             ],
         ),
         (
@@ -111,6 +123,9 @@ def test_registry_rows_describe_each_term() -> None:
                 "m/s^2",
                 "Hz",
                 "",
+                "m/s^2/√Hz",
+                "s",
+                "s",
             ],
         ),
         (
@@ -128,10 +143,13 @@ def test_registry_rows_describe_each_term() -> None:
                 "deg/s",
                 "Hz",
                 "",
+                "deg/s/√Hz",
+                "s",
+                "s",
             ],
         ),
-        ("", ["u·s", "u/√Hz", "u", "u/s/√Hz", "u/s", "u", "Hz", "u", "s", "u", "Hz", ""]),
-        ("g", ["g·s", "g/√Hz", "g", "g/s/√Hz", "g/s", "g", "Hz", "g", "s", "g", "Hz", ""]),
+        ("", ["u·s", "u/√Hz", "u", "u/s/√Hz", "u/s", "u", "Hz", "u", "s", "u", "Hz", "", "u/√Hz", "s", "s"]),
+        ("g", ["g·s", "g/√Hz", "g", "g/s/√Hz", "g/s", "g", "Hz", "g", "s", "g", "Hz", "", "g/√Hz", "s", "s"]),
     ],
 )
 def test_param_units_follow_the_rate_unit(unit: str, want: list[str]) -> None:

@@ -504,6 +504,7 @@ def psd_bands(
     per_decade: int,
     confidence: float,
 ) -> BandsOut: ...
+
 @type_check_only
 class BumpOut(TypedDict):
     freq_hz: float

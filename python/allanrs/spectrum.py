@@ -616,4 +616,13 @@ def bumps_in_bands(
         min_ratio=float(min_ratio),
         min_hz=float(min_hz),
     )
-    return tuple(NarrowbandBump(**{k: float(v) for k, v in d.items()}) for d in found)
+    return tuple(
+        NarrowbandBump(
+            freq_hz=float(d["freq_hz"]),
+            low_hz=float(d["low_hz"]),
+            high_hz=float(d["high_hz"]),
+            peak_ratio=float(d["peak_ratio"]),
+            power=float(d["power"]),
+        )
+        for d in found
+    )

@@ -82,9 +82,68 @@ pub fn simulate_axis(spec: &AxisSpec, fs: f64, n: usize, seed: u64, axis: u64) -
             TermKind::Sinusoid => add_sinusoid(&mut y, t.value, t.theta, h, &mut rng),
             TermKind::GaussMarkov => add_gauss_markov(&mut y, t.value, t.theta, h, &mut rng),
             TermKind::Resonance => add_resonance(&mut y, t, h, &mut rng),
+            TermKind::DecimatedWhite => add_decimated_white(&mut y, t, h, &mut rng)?,
         }
     }
     Ok(y)
+}
+
+/// Sub-samples per output interval of the simulated decimation filter.
+const DECIMATION_SUBSAMPLES: usize = 16;
+
+/// Decimated white ([`crate::model::decimated`]): white noise at `16/h`, a triangular FIR of
+/// span `W` (taps `1, 2, …, L/2, …, 2, 1` for `L` sub-samples, normalised), read every 16th
+/// sub-sample; scaled so that the samples' low-frequency density `√(h Σ_m R_m)` is `N`, with
+/// `R_m = Σ_j g_j g_{j+16m}` of the taps `g`. `theta2` (τ₀) must be 0 (the output interval) or
+/// `h`.
+fn add_decimated_white(y: &mut [f64], t: &Term, h: f64, rng: &mut ChaCha8Rng) -> Result<()> {
+    if t.theta2 != 0.0 && (t.theta2 / h - 1.0).abs() > 1e-6 {
+        return Err(bad(
+            "terms",
+            format!(
+                "decimated_white's sample interval τ0 is the output interval {h} s, got {}",
+                t.theta2
+            ),
+        ));
+    }
+    let span = t.theta / h; // in output intervals
+    if !(crate::model::decimated::SPAN_RANGE.0..=100.0).contains(&span) {
+        return Err(bad(
+            "terms",
+            format!(
+                "decimated_white span W must be {}–100 sample intervals, got {span}",
+                crate::model::decimated::SPAN_RANGE.0
+            ),
+        ));
+    }
+    let l = DECIMATION_SUBSAMPLES;
+    let taps = ((span * l as f64).round() as usize).max(2);
+    let half = taps as f64 / 2.0;
+    let mut g: Vec<f64> = (0..taps)
+        .map(|j| half - (j as f64 + 0.5 - half).abs())
+        .collect();
+    let sum: f64 = g.iter().sum();
+    g.iter_mut().for_each(|v| *v /= sum);
+    let r = |m: usize| -> f64 {
+        (0..taps.saturating_sub(m * l))
+            .map(|j| g[j] * g[j + m * l])
+            .sum()
+    };
+    let m_max = taps / l + 1;
+    let density2 = h * (r(0) + 2.0 * (1..=m_max).map(r).sum::<f64>());
+    let scale = t.value / density2.sqrt();
+    let n_in = y.len() * l + taps;
+    let w: Vec<f64> = (0..n_in).map(|_| normal(rng)).collect();
+    for (k, v) in y.iter_mut().enumerate() {
+        let end = k * l + taps; // the filter ends at the read instant
+        let acc: f64 = g
+            .iter()
+            .zip(w[end - taps..end].iter().rev())
+            .map(|(a, b)| a * b)
+            .sum();
+        *v += scale * acc;
+    }
+    Ok(())
 }
 
 fn bad(name: &'static str, message: String) -> AllanError {

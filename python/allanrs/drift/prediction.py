@@ -58,7 +58,7 @@ def _params(model: Any) -> dict[str, float]:
             f"a noise model must have `.params` or be a mapping {{term: value}}, got {type(model)!r}"
         )
     out: dict[str, float] = {}
-    for key, value in raw.items():
+    for key, value in _decimated_as_white(raw).items():
         if KEY_TO_TERM.get(key) in NO_DRIFT_LAW:
             raise AllanError(
                 f"noise term {key!r}: the drift law of a {KEY_TO_TERM[key]} is not implemented yet; "
@@ -76,6 +76,19 @@ def _params(model: Any) -> dict[str, float]:
     for a, b in (("sinusoid_amplitude", "sinusoid_frequency"), ("gauss_markov_sigma", "gauss_markov_tau")):
         if out.get(a, 0.0) > 0.0 and out.get(b, 0.0) <= 0.0:
             raise AllanError(f"noise term {a!r} needs {b!r} > 0, got {out.get(b)!r}")
+    return out
+
+
+def _decimated_as_white(raw: Mapping[str, Any]) -> dict[str, Any]:
+    """``raw`` with decimated white counted as white noise of its density N (in quadrature with
+    a white term): its filter (a span of a few samples) shapes the error only over that span,
+    far below any dead-reckoning horizon, and its N is the samples' low-frequency density —
+    the white law's (docs/theory.md §2.8)."""
+    if "decimated_white" not in raw:
+        return dict(raw)
+    out = {k: v for k, v in raw.items() if KEY_TO_TERM.get(k) != "decimated_white"}
+    n = float(raw["decimated_white"])
+    out["white"] = math.hypot(float(out.get("white", 0.0)), n)
     return out
 
 

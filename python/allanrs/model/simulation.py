@@ -77,9 +77,12 @@ def _axis_spec(spec: TermSpec) -> tuple[list[tuple[str, float, float, float]], f
     for term, keys in PARAM_KEYS.items():
         if not any(k in flat for k in keys):
             continue
-        missing = [k for k in keys if k not in flat]
+        # decimated white's sample interval is the output's (0: the simulator takes 1/fs)
+        missing = [k for k in keys if k not in flat and k != "decimated_white_interval"]
         if missing:
             raise AllanError(f"`terms` for {term!r} must also give {missing}")
+        if term == "decimated_white":
+            flat.setdefault("decimated_white_interval", 0.0)
         slots = [flat[k] for k in keys] + [0.0] * (3 - len(keys))
         out.append((term, slots[0], slots[1], slots[2]))
     return out, bias

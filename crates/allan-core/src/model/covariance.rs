@@ -54,7 +54,9 @@ pub fn psd(term: &Term, f: f64, tau0: f64) -> f64 {
             4.0 * v2 / tau0 * s2
         }
         // The registry's one-sided PSD is twice this convention's (`S = 2 S_Ω`).
-        TermKind::Resonance => 0.5 * v2 * term.kind.psd(f, term.theta, term.theta2, tau0),
+        TermKind::Resonance | TermKind::DecimatedWhite => {
+            0.5 * v2 * term.kind.psd(f, term.theta, term.theta2, tau0)
+        }
         TermKind::Ramp | TermKind::Sinusoid => 0.0,
     }
 }

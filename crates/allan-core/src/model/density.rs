@@ -52,6 +52,8 @@ pub struct WhiteLevel {
     pub band_limited: Vec<(f64, f64)>,
     /// Each resonance whose low-frequency plateau is counted: `(f0 Hz, σ√(2/(Qω0)))`.
     pub resonant: Vec<(f64, f64)>,
+    /// Each decimated-white term counted: `(filter span W s, N)`.
+    pub decimated: Vec<(f64, f64)>,
     /// The τ (s) below which a Gauss–Markov `Tc` counts as band-limited white
     /// (`min(τ_min/10, MAX_WHITE_TC)`, module docs).
     pub split_tau: f64,
@@ -71,6 +73,12 @@ impl WhiteLevel {
         }
         for (f0, _) in &self.resonant {
             parts.push(format!("the plateau of a resonance at {f0:.3} Hz"));
+        }
+        for (w, _) in &self.decimated {
+            parts.push(format!(
+                "white behind the sensor's decimation filter (span {:.3} ms)",
+                w * 1e3
+            ));
         }
         if parts.is_empty() {
             "none".into()
@@ -108,6 +116,7 @@ pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel
                 0.0,
             ),
             TermKind::Resonance => Term::new(TermKind::White, resonance_plateau(&t.term).0, 0.0),
+            TermKind::DecimatedWhite => Term::new(TermKind::White, t.term.value, 0.0),
             _ => t.term,
         })
         .collect();
@@ -116,6 +125,7 @@ pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel
     let mut white = 0.0;
     let mut band_limited = Vec::new();
     let mut resonant = Vec::new();
+    let mut decimated = Vec::new();
     for t in terms {
         let (v, th) = (t.term.value, t.term.theta);
         match t.term.kind {
@@ -128,6 +138,12 @@ pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel
                 n2 += 2.0 * v * v * th;
                 var += (4.0 * v * th * t.sigma).powi(2) + (2.0 * v * v * t.theta_sigma).powi(2);
                 band_limited.push((th, v * (2.0 * th).sqrt()));
+            }
+            // its coefficient is the samples' low-frequency density (model::decimated)
+            TermKind::DecimatedWhite if v > 0.0 => {
+                n2 += v * v;
+                var += (2.0 * v * t.sigma).powi(2);
+                decimated.push((th, v));
             }
             TermKind::Resonance if v > 0.0 && th > 0.0 => {
                 let (n_r, envelope) = resonance_plateau(&t.term);
@@ -154,6 +170,7 @@ pub fn white_level(terms: &[FittedTerm], tau_lo: f64, tau_hi: f64) -> WhiteLevel
         white,
         band_limited,
         resonant,
+        decimated,
         split_tau,
     }
 }

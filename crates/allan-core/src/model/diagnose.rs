@@ -344,14 +344,25 @@ impl Change {
     /// What the change does: `add` (a term) or `refine` (band-limited white replaces white).
     pub fn action(self) -> &'static str {
         match self {
+            Change::Add(TermKind::DecimatedWhite) | Change::BandLimitedWhite => "refine",
             Change::Add(_) => "add",
-            Change::BandLimitedWhite => "refine",
         }
     }
 
     /// The candidate's term list from the base's.
     pub fn apply(self, base: &[TermKind]) -> Vec<TermKind> {
         match self {
+            // decimated white replaces white (the same noise, seen through the sensor's filter)
+            Change::Add(TermKind::DecimatedWhite) if base.contains(&TermKind::White) => base
+                .iter()
+                .map(|&k| {
+                    if k == TermKind::White {
+                        TermKind::DecimatedWhite
+                    } else {
+                        k
+                    }
+                })
+                .collect(),
             Change::Add(k) => base.iter().copied().chain([k]).collect(),
             Change::BandLimitedWhite => base
                 .iter()
@@ -399,6 +410,9 @@ impl std::str::FromStr for Change {
 /// `τ⁻²` excess at the shortest τ is a filter or timestamp effect, and naming it "angle
 /// quantization" would be a wrong physical reading (docs/theory.md §2.6).
 ///
+/// Decimated white is proposed only in place of white (a refinement: the white noise seen
+/// through the sensor's decimation filter, read as point samples).
+///
 /// The resonance is proposed only when `narrowband` is true: the spectrum holds a narrowband
 /// peak that is not a line ([`crate::spectrum::lines`]). On the AVAR alone a resonance is a bump
 /// that a sinusoid, a Gauss–Markov term or the sensor's filter also make; the spectrum tells
@@ -410,6 +424,7 @@ pub fn changes(base: &[TermKind], increments: bool, narrowband: bool) -> Vec<Cha
         .filter(|k| !base.contains(k))
         .filter(|&k| increments || k != TermKind::Quantization)
         .filter(|&k| narrowband || k != TermKind::Resonance)
+        .filter(|&k| k != TermKind::DecimatedWhite || base.contains(&TermKind::White))
         .map(Change::Add)
         .collect();
     if base.contains(&TermKind::White) && !base.contains(&TermKind::GaussMarkov) {
@@ -609,6 +624,10 @@ pub fn suggest(
     let mut n_failed = 0;
     // The candidates are independent: fitted in parallel, kept in the order of `changes`.
     let got: Vec<(Change, Result<(Fit, Comparison)>)> = changes(base, increments, narrowband)
+        .into_iter()
+        // decimated white needs the sample interval: not a candidate on a curve without it
+        .filter(|c| curve.fs.is_some() || *c != Change::Add(TermKind::DecimatedWhite))
+        .collect::<Vec<_>>()
         .into_par_iter()
         .map(|change| {
             let kinds = change.apply(base);

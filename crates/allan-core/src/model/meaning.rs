@@ -137,6 +137,20 @@ pub fn meaning(change: Change, terms: &[FittedTerm], fs: f64) -> Result<String> 
                 spec.suggestion
             )
         }
+        TermKind::DecimatedWhite => {
+            let (w, tau0) = (t.term.theta, t.term.theta2);
+            format!(
+                "{}: a Bartlett (triangular) average of span W = {} ± {} ms ({} output samples) \
+                 read every {} s, density N = {} below it; {}",
+                spec.meaning,
+                g3(w * 1e3),
+                g3(t.theta_sigma * 1e3),
+                g3(w / tau0),
+                g3(tau0),
+                g3(t.term.value),
+                spec.suggestion
+            )
+        }
         TermKind::Resonance => format!(
             "{} at f0 = {} ± {} Hz, Q ≈ {} ± {} (half-power width ≈ {} Hz, rms σ = {}): {}",
             spec.meaning,

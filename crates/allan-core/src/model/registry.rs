@@ -199,7 +199,7 @@ const fn p(key: &'static str, symbol: &'static str, unit: UnitRule, slot: Slot) 
 }
 
 /// The registry, in [`ALL_TERMS`] order.
-pub static REGISTRY: [TermSpec; 8] = [
+pub static REGISTRY: [TermSpec; 9] = [
     TermSpec {
         kind: TermKind::Quantization,
         params: &[p("quantization", "Q", UnitRule::Integrated, Slot::Value)],
@@ -299,6 +299,26 @@ pub static REGISTRY: [TermSpec; 8] = [
         meaning: "narrowband noise",
         suggestion: "a mechanical resonance of the sensor or its mount — not a periodic disturbance",
     },
+    TermSpec {
+        kind: TermKind::DecimatedWhite,
+        params: &[
+            p("decimated_white", "N", UnitRule::Density, Slot::Value),
+            p("decimated_white_span", "W", UnitRule::Seconds, Slot::Theta),
+            p(
+                "decimated_white_interval",
+                "τ0",
+                UnitRule::Seconds,
+                Slot::Theta2,
+            ),
+        ],
+        default: false,
+        spectrum: Spectrum::Density,
+        psd: "S(f) = 2 N² τ0 Σ_m r_m cos(2π f m τ0), r_m the Bartlett kernel's autocorrelation at lag m τ0 (aliased, f ≤ 1/(2τ0))",
+        drift_law: "white",
+        drift_label: "white noise (random walk)",
+        meaning: "white noise through the sensor's decimation filter, read as point samples",
+        suggestion: "the sensor averages internally (a Bartlett / two-stage decimation filter) and its output is read, not averaged, at each sample",
+    },
 ];
 
 /// The registry row of `kind`.
@@ -367,6 +387,9 @@ impl TermKind {
                     return 0.0;
                 }
                 4.0 * theta / (1.0 + (2.0 * PI * f * theta).powi(2))
+            }
+            TermKind::DecimatedWhite => {
+                crate::model::decimated::decimated_white_psd(f, theta, theta2)
             }
             TermKind::Resonance => {
                 let (f0, q) = (theta, theta2);

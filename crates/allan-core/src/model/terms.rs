@@ -41,10 +41,13 @@ pub enum TermKind {
     /// Second-order Gauss–Markov process (a damped oscillator driven by white noise) of standard
     /// deviation σ, centre frequency f0 and quality factor Q: narrowband noise.
     Resonance,
+    /// White noise of low-frequency density N through a triangular (Bartlett) decimation filter
+    /// of span W, read as point samples every τ₀ ([`crate::model::decimated`]).
+    DecimatedWhite,
 }
 
 /// Every term kind, in canonical order.
-pub const ALL_TERMS: [TermKind; 8] = [
+pub const ALL_TERMS: [TermKind; 9] = [
     TermKind::Quantization,
     TermKind::White,
     TermKind::Flicker,
@@ -53,6 +56,7 @@ pub const ALL_TERMS: [TermKind; 8] = [
     TermKind::Sinusoid,
     TermKind::GaussMarkov,
     TermKind::Resonance,
+    TermKind::DecimatedWhite,
 ];
 
 /// Smallest quality factor of a resonance: below it the oscillator is (near) critically damped
@@ -83,6 +87,7 @@ impl TermKind {
             TermKind::Sinusoid => "sinusoid",
             TermKind::GaussMarkov => "gauss_markov",
             TermKind::Resonance => "resonance",
+            TermKind::DecimatedWhite => "decimated_white",
         }
     }
 
@@ -117,7 +122,7 @@ impl TermKind {
     /// the resonance (f0 in `theta`, Q in `theta2`).
     pub fn n_theta(self) -> usize {
         match self {
-            TermKind::Sinusoid | TermKind::GaussMarkov => 1,
+            TermKind::Sinusoid | TermKind::GaussMarkov | TermKind::DecimatedWhite => 1,
             TermKind::Resonance => 2,
             _ => 0,
         }
@@ -130,8 +135,16 @@ impl TermKind {
             (TermKind::Sinusoid | TermKind::Resonance, 0) => "f0",
             (TermKind::GaussMarkov, 0) => "Tc",
             (TermKind::Resonance, 1) => "Q",
+            (TermKind::DecimatedWhite, 0) => "W",
+            (TermKind::DecimatedWhite, 1) => "τ0",
             _ => "θ",
         }
+    }
+
+    /// Whether `theta2` holds a fixed setting rather than a searched parameter: the sample
+    /// interval τ₀ (s) of `decimated_white`, taken from the curve's sample rate by the fit.
+    pub fn fixed_theta2(self) -> bool {
+        self == TermKind::DecimatedWhite
     }
 
     /// Number of fitted parameters: the coefficient and the nonlinear parameters.
@@ -140,8 +153,9 @@ impl TermKind {
     }
 
     /// Shape `φ(τ; θ, θ₂)`: AVAR of the term with unit coefficient, at `tau` seconds.
-    /// `theta` is f0 (Hz) for the sinusoid and the resonance, Tc (s) for Gauss–Markov, ignored
-    /// otherwise; `theta2` is the resonance's Q, ignored otherwise.
+    /// `theta` is f0 (Hz) for the sinusoid and the resonance, Tc (s) for Gauss–Markov, the
+    /// filter span W (s) for decimated white, ignored otherwise; `theta2` is the resonance's Q
+    /// or decimated white's sample interval τ₀ (s), ignored otherwise.
     pub fn shape(self, tau: f64, theta: f64, theta2: f64) -> f64 {
         match self {
             TermKind::Quantization => 3.0 / (tau * tau),
@@ -152,6 +166,9 @@ impl TermKind {
             TermKind::Sinusoid => sinusoid_shape(tau, theta),
             TermKind::GaussMarkov => gauss_markov_shape(tau, theta),
             TermKind::Resonance => resonance_shape(tau, theta, theta2),
+            TermKind::DecimatedWhite => {
+                crate::model::decimated::decimated_white_shape(tau, theta, theta2)
+            }
         }
     }
 
@@ -162,7 +179,8 @@ impl TermKind {
     pub fn local_alpha(self, tau: f64, theta: f64, theta2: f64) -> i32 {
         match self {
             TermKind::Quantization => 2,
-            TermKind::White => 0,
+            // decimated white: white beyond its first few τ (its deficit there is not a slope)
+            TermKind::White | TermKind::DecimatedWhite => 0,
             TermKind::Flicker => -1,
             TermKind::Rrw | TermKind::Ramp => -2,
             TermKind::Sinusoid | TermKind::GaussMarkov | TermKind::Resonance => {

@@ -108,7 +108,8 @@ pub fn find_bumps(
             ),
         });
     }
-    if !(options.false_alarm > 0.0 && options.false_alarm < 1.0) || !(options.min_ratio >= 1.0) {
+    let valid = options.false_alarm > 0.0 && options.false_alarm < 1.0 && options.min_ratio >= 1.0;
+    if !valid {
         return Err(AllanError::InvalidParameter {
             name: "options",
             message: format!("need 0 < false_alarm < 1 and min_ratio >= 1, got {options:?}"),
@@ -127,7 +128,9 @@ pub fn find_bumps(
     let mut back = vec![f64::NAN; n];
     for i in 0..n {
         let f = freq[i];
-        if !(f >= options.min_hz && f <= 0.95 * fs / 2.0) || !(density[i] > 0.0) || near_line(i) {
+        let searchable =
+            f >= options.min_hz && f <= 0.95 * fs / 2.0 && density[i] > 0.0 && !near_line(i);
+        if !searchable {
             continue;
         }
         let side = |lo: f64, hi: f64| -> Option<(f64, f64)> {
@@ -157,7 +160,7 @@ pub fn find_bumps(
     let mut out = Vec::new();
     let mut i = 0;
     while i < n {
-        if !(ratio[i] >= RUN_RATIO) {
+        if ratio[i].is_nan() || ratio[i] < RUN_RATIO {
             i += 1;
             continue;
         }
@@ -204,7 +207,9 @@ mod tests {
 
     /// 20 bands per decade from 0.01 Hz to 50 Hz of `s(f)`, with `nu` dof each.
     fn bands(s: impl Fn(f64) -> f64, nu: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-        let f: Vec<f64> = (0..75).map(|k| 0.01 * 10f64.powf(k as f64 / 20.0)).collect();
+        let f: Vec<f64> = (0..75)
+            .map(|k| 0.01 * 10f64.powf(k as f64 / 20.0))
+            .collect();
         let d = f.iter().map(|&x| s(x)).collect();
         (f.clone(), d, vec![nu; f.len()])
     }
@@ -239,7 +244,9 @@ mod tests {
         d[k] = 50.0;
         let o = BumpOptions::default();
         assert_eq!(
-            find_bumps(&f, &d, &nu, 100.0, 0.0015, &[], &o).unwrap().len(),
+            find_bumps(&f, &d, &nu, 100.0, 0.0015, &[], &o)
+                .unwrap()
+                .len(),
             1
         );
         assert!(
@@ -250,7 +257,11 @@ mod tests {
         // A 2.5x excess in a band of 4 dof is noise (the χ²₄/4 quantile at 1 − 0.01/n is ~5).
         let (f, mut d, nu) = bands(|_| 1.0, 4.0);
         d[k] = 4.0;
-        assert!(find_bumps(&f, &d, &nu, 100.0, 0.0015, &[], &o).unwrap().is_empty());
+        assert!(
+            find_bumps(&f, &d, &nu, 100.0, 0.0015, &[], &o)
+                .unwrap()
+                .is_empty()
+        );
         assert!(find_bumps(&f, &d[1..], &nu, 100.0, 0.0015, &[], &o).is_err());
     }
 }

@@ -208,6 +208,7 @@ pub fn fit(
         .iter()
         .map(|&k| initial_theta(k, &pts, start, curve.fs))
         .collect();
+    fix_theta2(&pts, kinds, &mut theta)?;
     let coords: Vec<Coord> = (0..kinds.len())
         .flat_map(|j| (0..kinds[j].n_theta()).map(move |s| (j, s)))
         .collect();
@@ -252,12 +253,36 @@ pub fn fit_at(curve: &Curve<'_>, terms: &[Term], opts: &FitOptions) -> Result<Fi
             if n > 1 { th[1] } else { 0.0 },
         ]);
     }
+    fix_theta2(&pts, &kinds, &mut theta)?;
     Ok(finish(
         &pts,
         &kinds,
         &theta,
         (n_nonfinite, n_outside, n_params),
     ))
+}
+
+/// Set the fixed `theta2` of the kinds that have one ([`TermKind::fixed_theta2`]: decimated
+/// white's sample interval τ₀ = 1/fs).
+///
+/// # Errors
+/// `InvalidParameter` when such a term is fitted to a curve without its sample rate.
+fn fix_theta2(pts: &Points, kinds: &[TermKind], theta: &mut [Theta]) -> Result<()> {
+    for (j, k) in kinds.iter().enumerate() {
+        if k.fixed_theta2() {
+            if !(pts.tau0.is_finite() && pts.tau0 > 0.0) {
+                return Err(bad(
+                    "terms",
+                    format!(
+                        "the {} term needs the curve's sample rate (its samples' interval τ0)",
+                        k.name()
+                    ),
+                ));
+            }
+            theta[j][1] = pts.tau0;
+        }
+    }
+    Ok(())
 }
 
 /// The usable points of `curve` for `kinds`, the points skipped (non-finite, outside the τ
@@ -323,7 +348,13 @@ fn finish(
                 0.0
             }
         };
-        let slot = |s: usize| if s < kind.n_theta() { theta[j][s] } else { 0.0 };
+        let slot = |s: usize| {
+            if s < kind.n_theta() || (s == 1 && kind.fixed_theta2()) {
+                theta[j][s]
+            } else {
+                0.0
+            }
+        };
         terms.push(FittedTerm {
             term: Term {
                 kind,

@@ -46,6 +46,10 @@ pub(super) fn theta_range(
     let (lo, hi) = (pts.tau[0], pts.tau[pts.tau.len() - 1]);
     match (kind, slot) {
         (TermKind::Resonance, 1) => (RESONANCE_FIT_Q_MIN, RESONANCE_Q_MAX),
+        (TermKind::DecimatedWhite, _) => {
+            let (a, b) = crate::model::decimated::SPAN_RANGE;
+            (a * pts.tau0, b * pts.tau0)
+        }
         // ADEV peak at τ = 0.371/f0 (the resonance's bump sits there too).
         (TermKind::Sinusoid | TermKind::Resonance, _) => {
             let nyquist = fs.map_or(f64::INFINITY, |f| f / 2.0);
@@ -172,7 +176,8 @@ pub(super) fn local_rounds(
             theta_range(kinds[j], 1, pts, fs),
         ];
         let (lo, hi) = ([r[0].0.ln(), r[1].0.ln()], [r[0].1.ln(), r[1].1.ln()]);
-        let mut h = [0, 1].map(|s| (hi[s] - lo[s]) / (grid_len(kinds[j], r[s].0, r[s].1) - 1) as f64);
+        let mut h =
+            [0, 1].map(|s| (hi[s] - lo[s]) / (grid_len(kinds[j], r[s].0, r[s].1) - 1) as f64);
         let mut x = [theta[j][0].ln(), theta[j][1].ln()];
         let mut th = theta.to_vec();
         let mut eval = |p: [f64; 2]| {
@@ -202,7 +207,10 @@ pub(super) fn local_rounds(
                 }
             }
             let g = [(f[2][1] - f[0][1]) / 2.0, (f[1][2] - f[1][0]) / 2.0];
-            let (h00, h11) = (f[2][1] - 2.0 * f[1][1] + f[0][1], f[1][2] - 2.0 * f[1][1] + f[1][0]);
+            let (h00, h11) = (
+                f[2][1] - 2.0 * f[1][1] + f[0][1],
+                f[1][2] - 2.0 * f[1][1] + f[1][0],
+            );
             let h01 = (f[2][2] - f[2][0] - f[0][2] + f[0][0]) / 4.0;
             let det = h00 * h11 - h01 * h01;
             if h00 > 0.0 && det > 0.0 {
