@@ -98,3 +98,21 @@ def test_nan_is_reported_with_its_position() -> None:
     x[123, 2] = np.nan
     with pytest.raises(ar.AllanError, match="first is at sample index 123 of axis 2"):
         ar.psd(x, fs=FS, nperseg=64)
+
+
+def test_band_means_are_the_bands_without_intervals() -> None:
+    # _core.psd_band_means (the model curve of the figure) averages exactly as psd_bands does.
+    from allanrs import _core
+
+    x = np.random.default_rng(3).standard_normal((20_000, 2)) * [1.0, 3.0]
+    p = ar.psd(x, fs=FS, nperseg=1024)
+    d = np.ascontiguousarray(p.density_2d.T)
+    full = _core.psd_bands(
+        d, p.n_samples, FS, nperseg=1024, noverlap=512, window="hann", per_decade=20, confidence=0.683
+    )
+    means = _core.psd_band_means(d, FS, nperseg=1024, per_decade=20)
+    assert set(means) == {"freq", "density", "n_bins"}
+    for k in means:
+        np.testing.assert_array_equal(means[k], full[k])
+    with pytest.raises(ar.AllanError, match="`density` has 513 bins for 257 frequencies"):
+        _core.psd_band_means(d, FS, nperseg=512, per_decade=20)

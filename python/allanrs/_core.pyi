@@ -29,6 +29,7 @@ __all__ = [
     "oadev",
     "param_unit",
     "plan_terms",
+    "psd_band_means",
     "psd_bands",
     "rank_curve",
     "remove_lines",
@@ -127,6 +128,12 @@ class BandsOut(TypedDict):
     low: _F64
     high: _F64
     edf: _F64
+    n_bins: _U64
+
+@type_check_only
+class BandMeansOut(TypedDict):
+    freq: _F64
+    density: _F64  # (k, n_bands)
     n_bins: _U64
 
 @type_check_only
@@ -490,6 +497,9 @@ def find_lines(
 def remove_lines(
     x: npt.NDArray[np.float64], fs: float, lines: list[tuple[float, float, float]]
 ) -> npt.NDArray[np.float64]: ...
+def psd_band_means(
+    density: npt.NDArray[np.float64], fs: float, *, nperseg: int, per_decade: int
+) -> BandMeansOut: ...
 def psd_bands(
     density: npt.NDArray[np.float64],
     n_samples: int,

@@ -52,7 +52,8 @@ mod _core {
     use super::short_tau::short_tau_correction;
     #[pymodule_export]
     use super::spectrum::{
-        find_lines, model_lines, model_psd, model_welch, psd_bands, remove_lines, welch_psd,
+        find_lines, model_lines, model_psd, model_welch, psd_band_means, psd_bands, remove_lines,
+        welch_psd,
     };
     #[pymodule_export]
     use super::still::still_check;

@@ -273,3 +273,29 @@ pub fn psd_bands<'py>(
     d.set_item("n_bins", b.n_bins.into_pyarray(py))?;
     Ok(d)
 }
+
+/// The densities `density` (`(k, nperseg/2 + 1)`, on the bins `f_k = k fs/nperseg`) averaged
+/// over the log bands of `psd_bands`, `per_decade` per decade, without degrees of freedom or
+/// intervals (`allan_core::spectrum::bands::band_means`).
+#[pyfunction]
+#[pyo3(signature = (density, fs, *, nperseg, per_decade))]
+pub fn psd_band_means<'py>(
+    py: Python<'py>,
+    density: PyReadonlyArray2<'py, f64>,
+    fs: f64,
+    nperseg: usize,
+    per_decade: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let v = density.as_array();
+    let per_axis: Vec<Vec<f64>> = v.rows().into_iter().map(|r| r.to_vec()).collect();
+    let freq = spectrum::welch::bin_frequencies(fs, nperseg);
+    let b = py
+        .detach(|| spectrum::bands::band_means(&freq, &per_axis, per_decade))
+        .map_err(PyAllanErr)?;
+    let n_b = b.freq.len();
+    let d = PyDict::new(py);
+    d.set_item("freq", b.freq.into_pyarray(py))?;
+    d.set_item("density", rows(py, b.density, n_b)?)?;
+    d.set_item("n_bins", b.n_bins.into_pyarray(py))?;
+    Ok(d)
+}

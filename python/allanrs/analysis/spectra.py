@@ -104,14 +104,16 @@ def model_bands(sp: Spectra, models: Mapping[str, NoiseModel]) -> dict[str, npt.
     """What the log bands of ``sp`` would read, per axis of ``models`` (axis → model), if the
     data followed the model: its expected Welch estimate (:meth:`NoiseModel.expected_psd`, the
     continuous PSD plus its lines seen through the window) averaged over the same bands as the
-    measured one (:func:`bands_of`). Axes of ``models`` that ``sp`` does not hold are left out.
+    measured one (:func:`bands_of`; Rust ``spectrum::bands::band_means``, the same means without
+    the intervals, which a model's curve does not draw). Axes of ``models`` that ``sp`` does not
+    hold are left out.
     """
     p = sp.psd
     names = [ax for ax in models if ax in p.axes]
     if not names:
         return {}
     expected = np.stack([np.asarray(models[ax].expected_psd(p), dtype=np.float64) for ax in names])
-    b = _bands(p, expected)
+    b = _core.psd_band_means(expected, p.fs, nperseg=p.nperseg, per_decade=BANDS_PER_DECADE)
     return {ax: np.asarray(b["density"][j], dtype=np.float64) for j, ax in enumerate(names)}
 
 

@@ -196,48 +196,51 @@ pub fn stream_mcap_oadev(
         PsdRequest::Default => WelchOptions::half_overlap(welch::default_nperseg(expected)),
         PsdRequest::With(o) => o,
     });
-    let mut spec = match welch_opts {
-        Some(o) => Some(StreamSpectrum::new(o)?),
-        None => None,
-    };
-    let feed = |b: &ImuBatch,
-                starts: &[usize],
-                est: &mut StreamOadev,
-                spec: &mut Option<StreamSpectrum>|
-     -> Result<()> {
-        let mut from = 0;
-        for &s in starts.iter().chain(std::iter::once(&b.rows.len())) {
-            // the rows are [f64; 6]: the estimator reads them in place, interleaved
-            let part = &b.rows[from..s.clamp(from, b.rows.len())];
-            est.push(part.as_flattened())?;
-            if let Some(sp) = spec.as_mut() {
-                sp.push(part);
+    let spec = welch_opts.map(StreamSpectrum::new).transpose()?;
+    // The spectrum is accumulated on a thread of its own, fed the analysed batches (moved, not
+    // copied) through a bounded queue: the pass's consumer only hands them over, and the
+    // segments are transformed while it decodes and estimates the next ones.
+    let (pass, spec) = std::thread::scope(|scope| {
+        let (tx, worker) = match spec {
+            Some(sp) => {
+                let (tx, rx) = std::sync::mpsc::sync_channel::<SpectrumBatch>(SPECTRUM_QUEUE);
+                (Some(tx), Some(scope.spawn(move || sp.consume(rx))))
             }
-            if s < b.rows.len() {
-                est.new_segment();
-                if let Some(sp) = spec.as_mut() {
-                    sp.restart();
+            None => (None, None),
+        };
+        let feed = move |b: ImuBatch, starts: &[usize], est: &mut StreamOadev| -> Result<()> {
+            for (part, split) in parts(b.rows.len(), starts) {
+                // the rows are [f64; 6]: the estimator reads them in place, interleaved
+                est.push(b.rows[part].as_flattened())?;
+                if split {
+                    est.new_segment();
                 }
             }
-            from = s.max(from);
-        }
-        Ok(())
-    };
-    let pass = mcap::stream_imu(cat, &ids, &topic, opts.time, ctl, &mut |mut b| {
-        if let Some(w) = &opts.window {
-            w.keep(&mut b);
-            if b.is_empty() {
-                return Ok(());
+            if let Some(tx) = &tx {
+                // a send fails only if the worker is gone (it panicked: the join reports it)
+                let _ = tx.send((b.rows, starts.to_vec()));
             }
-        }
-        stats.extend(&b.t_ns);
-        still.push(&b.t_ns, &b.rows);
-        stage.process(&mut b)?;
-        feed(&b, stage.segment_starts(), &mut est, &mut spec)
-    })
-    .and_then(|()| {
-        let tail = stage.finish()?;
-        feed(&tail, stage.segment_starts(), &mut est, &mut spec)
+            Ok(())
+        };
+        let pass = mcap::stream_imu(cat, &ids, &topic, opts.time, ctl, &mut |mut b| {
+            if let Some(w) = &opts.window {
+                w.keep(&mut b);
+                if b.is_empty() {
+                    return Ok(());
+                }
+            }
+            stats.extend(&b.t_ns);
+            still.push(&b.t_ns, &b.rows);
+            stage.process(&mut b)?;
+            feed(b, stage.segment_starts(), &mut est)
+        })
+        .and_then(|()| {
+            let tail = stage.finish()?;
+            feed(tail, stage.segment_starts(), &mut est)
+        });
+        drop(feed); // closes the queue: the worker finishes what it holds and returns
+        let spec = worker.map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+        (pass, spec)
     });
     if let Err(crate::AllanError::NonFinite { .. }) = pass {
         // the pass stopped in the chunk that held one: count them over the whole topic
@@ -262,6 +265,28 @@ pub fn stream_mcap_oadev(
         still: still.finish(),
         psd,
     })
+}
+
+/// Batches the spectrum's queue holds at most (memory: this many decoded chunks).
+const SPECTRUM_QUEUE: usize = 8;
+
+/// What the pass hands the spectrum's thread: the analysed rows of a batch and the rows where a
+/// segment starts ([`ChunkStage::segment_starts`]).
+type SpectrumBatch = (Vec<[f64; 6]>, Vec<usize>);
+
+/// The parts of a batch of `len` rows cut at `starts` (rows where a segment starts, ascending):
+/// each part's range, and whether a new segment starts after it.
+fn parts(len: usize, starts: &[usize]) -> impl Iterator<Item = (std::ops::Range<usize>, bool)> {
+    let mut from = 0;
+    starts
+        .iter()
+        .copied()
+        .chain(std::iter::once(len))
+        .map(move |s| {
+            let part = from..s.clamp(from, len);
+            from = s.max(from);
+            (part, s < len)
+        })
 }
 
 /// The six Welch accumulators of the streaming pass (one per axis), each with its column buffer.
@@ -294,6 +319,20 @@ impl StreamSpectrum {
 
     fn restart(&mut self) {
         self.axes.iter_mut().for_each(|(a, _)| a.restart());
+    }
+
+    /// Feed the batches of `rx`, in order, each cut at its segment starts (a restart there),
+    /// until the sender is dropped.
+    fn consume(mut self, rx: std::sync::mpsc::Receiver<SpectrumBatch>) -> Self {
+        for (rows, starts) in rx {
+            for (part, split) in parts(rows.len(), &starts) {
+                self.push(&rows[part]);
+                if split {
+                    self.restart();
+                }
+            }
+        }
+        self
     }
 
     fn finish(self, fs: f64) -> Result<Psd> {

@@ -13,7 +13,12 @@
 //!
 //! equivalent degrees of freedom — the plain sum for the boxcar, about half of it for a wide
 //! Hann band [src: Percival & Walden 1993, sect. 6.7, the smoothing of a direct spectral estimator
-//! over frequency].
+//! over frequency]. The `ρ_l²` of all lags come from one real FFT of `w_t²` (`O(N log N)`).
+//!
+//! [`band_means`] is the same grouping and the same means without the degrees of freedom and
+//! the intervals (what a model's expected estimate needs to be drawn beside the measured one).
+
+use realfft::RealFftPlanner;
 
 use crate::ci;
 use crate::error::{AllanError, Result};
@@ -36,10 +41,11 @@ pub struct Bands {
     pub n_bins: Vec<usize>,
 }
 
-/// `ρ_l²` for `l = 0 … max_lag` (module formula) of the window of `psd`.
+/// `ρ_l²` for `l = 0 … max_lag` (module formula) of the window of `psd`: `|W_l|²/W_0²` with
+/// `W_l = Σ_t w_t² e^{−2πilt/N}` the real FFT of the squared window (`W_0 = Σ w_t²`).
 fn bin_correlation(psd: &Psd, max_lag: usize) -> Vec<f64> {
     let n = psd.options.nperseg;
-    let w2: Vec<f64> = psd
+    let mut w2: Vec<f64> = psd
         .options
         .window
         .coefficients(n)
@@ -47,17 +53,81 @@ fn bin_correlation(psd: &Psd, max_lag: usize) -> Vec<f64> {
         .map(|w| w * w)
         .collect();
     let norm: f64 = w2.iter().sum();
-    (0..=max_lag.min(n / 2))
-        .map(|l| {
-            let (mut re, mut im) = (0.0, 0.0);
-            for (t, v) in w2.iter().enumerate() {
-                let ph = -2.0 * std::f64::consts::PI * (l * t) as f64 / n as f64;
-                re += v * ph.cos();
-                im += v * ph.sin();
-            }
-            (re * re + im * im) / (norm * norm)
-        })
+    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+    let mut spectrum = fft.make_output_vec();
+    // The lengths are those the plan made: the transform cannot fail.
+    let done = fft.process(&mut w2, &mut spectrum);
+    debug_assert!(done.is_ok(), "buffers sized by the plan");
+    spectrum[..=max_lag.min(n / 2)]
+        .iter()
+        .map(|c| c.norm_sqr() / (norm * norm))
         .collect()
+}
+
+/// The log bands of a density (module doc) without intervals: mean frequency, mean density of
+/// every axis and bin count of each band.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandMeans {
+    /// Mean frequency of each band's bins, Hz.
+    pub freq: Vec<f64>,
+    /// `density[axis][band]`: the mean of the band's estimates.
+    pub density: PerAxis,
+    /// Bins averaged in each band.
+    pub n_bins: Vec<usize>,
+}
+
+/// The `[start, end)` bin ranges of the bands of bins `1 … n_f − 1` (bin `k` is in band
+/// [`band_of`]`(k)`, `k = f/f_1`), empty bands skipped.
+fn groups(n_f: usize, per_decade: usize) -> Result<Vec<(usize, usize)>> {
+    if per_decade == 0 {
+        return Err(AllanError::InvalidParameter {
+            name: "per_decade",
+            message: "must be at least 1".into(),
+        });
+    }
+    let mut groups: Vec<(usize, usize)> = Vec::new();
+    for k in 1..n_f {
+        let b = band_of(k, per_decade);
+        match groups.last_mut() {
+            Some((s, e)) if band_of(*s, per_decade) == b => *e = k + 1,
+            _ => groups.push((k, k + 1)),
+        }
+    }
+    Ok(groups)
+}
+
+/// The means over the `groups` of `freq` and of each row of `density`.
+fn means(freq: &[f64], density: &[Vec<f64>], groups: &[(usize, usize)]) -> BandMeans {
+    let mut out = BandMeans {
+        freq: Vec::with_capacity(groups.len()),
+        density: vec![Vec::with_capacity(groups.len()); density.len()],
+        n_bins: Vec::with_capacity(groups.len()),
+    };
+    for &(s, e) in groups {
+        let mf = (e - s) as f64;
+        out.freq.push(freq[s..e].iter().sum::<f64>() / mf);
+        for (row, d) in out.density.iter_mut().zip(density) {
+            row.push(d[s..e].iter().sum::<f64>() / mf);
+        }
+        out.n_bins.push(e - s);
+    }
+    out
+}
+
+/// The densities `density` (`[axis][k]`, on the bins `freq`, `f_k = k fs/N`) averaged over log
+/// bands, `per_decade` per decade (module formulas), without degrees of freedom or intervals:
+/// the bands and means of [`log_bands`], bit for bit.
+///
+/// # Errors
+/// `InvalidParameter` if `per_decade` is 0 or a row's length is not `freq.len()`.
+pub fn band_means(freq: &[f64], density: &[Vec<f64>], per_decade: usize) -> Result<BandMeans> {
+    if let Some(bad) = density.iter().find(|d| d.len() != freq.len()) {
+        return Err(AllanError::InvalidParameter {
+            name: "density",
+            message: format!("has {} bins for {} frequencies", bad.len(), freq.len()),
+        });
+    }
+    Ok(means(freq, density, &groups(freq.len(), per_decade)?))
 }
 
 /// The estimate `psd` averaged over log bands, `per_decade` per decade, with χ² intervals at
@@ -66,50 +136,35 @@ fn bin_correlation(psd: &Psd, max_lag: usize) -> Vec<f64> {
 /// # Errors
 /// `InvalidParameter` if `per_decade` is 0 or `confidence` not in (0, 1).
 pub fn log_bands(psd: &Psd, per_decade: usize, confidence: f64) -> Result<Bands> {
-    if per_decade == 0 {
-        return Err(AllanError::InvalidParameter {
-            name: "per_decade",
-            message: "must be at least 1".into(),
-        });
-    }
-    let n_f = psd.freq.len();
-    // Band of each bin k >= 1: floor(per_decade · log10(k)) (k = f/f_1).
-    let mut groups: Vec<(usize, usize)> = Vec::new(); // [start, end) bin ranges
-    for k in 1..n_f {
-        let b = band_of(k, per_decade);
-        match groups.last_mut() {
-            Some((s, e)) if band_of(*s, per_decade) == b => *e = k + 1,
-            _ => groups.push((k, k + 1)),
-        }
-    }
+    let groups = groups(psd.freq.len(), per_decade)?;
     let widest = groups.iter().map(|(s, e)| e - s).max().unwrap_or(1);
     // The correlation falls as 1/l⁴ for Hann: 64 lags hold all of it that matters.
     let rho2 = bin_correlation(psd, widest.min(64));
+    let BandMeans {
+        freq,
+        density,
+        n_bins,
+    } = means(&psd.freq, &psd.density, &groups);
     let mut out = Bands {
-        freq: Vec::with_capacity(groups.len()),
-        density: vec![Vec::with_capacity(groups.len()); psd.density.len()],
-        low: vec![Vec::new(); psd.density.len()],
-        high: vec![Vec::new(); psd.density.len()],
+        freq,
+        low: vec![Vec::with_capacity(groups.len()); density.len()],
+        high: vec![Vec::with_capacity(groups.len()); density.len()],
+        density,
         edf: Vec::with_capacity(groups.len()),
-        n_bins: Vec::with_capacity(groups.len()),
+        n_bins,
     };
-    for &(s, e) in &groups {
-        let m = e - s;
-        let mf = m as f64;
-        out.freq.push(psd.freq[s..e].iter().sum::<f64>() / mf);
-        let corr: f64 = (1..m.min(rho2.len()))
+    for (b, &(s, e)) in groups.iter().enumerate() {
+        let mf = (e - s) as f64;
+        let corr: f64 = (1..(e - s).min(rho2.len()))
             .map(|l| (1.0 - l as f64 / mf) * rho2[l])
             .sum();
         let nu = psd.edf[s..e].iter().sum::<f64>() / (1.0 + 2.0 * corr);
         let (lo, hi) = ci::chi2_interval(1.0, nu, confidence)?;
-        for (axis, d) in psd.density.iter().enumerate() {
-            let mean = d[s..e].iter().sum::<f64>() / mf;
-            out.density[axis].push(mean);
-            out.low[axis].push(mean * lo);
-            out.high[axis].push(mean * hi);
+        for (axis, d) in out.density.iter().enumerate() {
+            out.low[axis].push(d[b] * lo);
+            out.high[axis].push(d[b] * hi);
         }
         out.edf.push(nu);
-        out.n_bins.push(m);
     }
     Ok(out)
 }
@@ -140,6 +195,57 @@ mod tests {
         assert!((r[1] - 4.0 / 9.0).abs() < 1e-12, "{}", r[1]);
         assert!((r[2] - 1.0 / 36.0).abs() < 1e-12, "{}", r[2]);
         assert!(r[3].abs() < 1e-12);
+    }
+
+    #[test]
+    fn bin_correlation_by_fft_equals_the_direct_sums() {
+        // ρ_l² summed term by term (the module formula) for even and odd N, both windows.
+        let x = white(400, 3);
+        for (np, window) in [
+            (64, Window::Hann),
+            (33, Window::Hann),
+            (40, Window::Rectangular),
+        ] {
+            let opts = WelchOptions {
+                nperseg: np,
+                noverlap: np / 2,
+                window,
+            };
+            let p = welch(&[Series::contiguous(&x)], 1.0, &opts).unwrap();
+            let w2: Vec<f64> = window.coefficients(np).iter().map(|w| w * w).collect();
+            let norm: f64 = w2.iter().sum();
+            let got = bin_correlation(&p, np);
+            assert_eq!(got.len(), np / 2 + 1);
+            for (l, g) in got.iter().enumerate() {
+                let (mut re, mut im) = (0.0, 0.0);
+                for (t, v) in w2.iter().enumerate() {
+                    let ph = -2.0 * std::f64::consts::PI * ((l * t) % np) as f64 / np as f64;
+                    re += v * ph.cos();
+                    im += v * ph.sin();
+                }
+                let want = (re * re + im * im) / (norm * norm);
+                assert!((g - want).abs() < 1e-14, "N = {np}, l = {l}: {g} vs {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn band_means_are_the_bands_without_intervals_bit_for_bit() {
+        let x: Vec<f64> = white(30_000, 5);
+        let y: Vec<f64> = x.iter().map(|v| 2.0 * v + 0.1).collect();
+        let p = welch(
+            &[Series::contiguous(&x), Series::contiguous(&y)],
+            50.0,
+            &WelchOptions::half_overlap(2048),
+        )
+        .unwrap();
+        let b = log_bands(&p, 20, 0.9).unwrap();
+        let m = band_means(&p.freq, &p.density, 20).unwrap();
+        assert_eq!((m.freq, m.density, m.n_bins), (b.freq, b.density, b.n_bins));
+        let e = band_means(&p.freq, &[vec![1.0; 3]], 20).unwrap_err();
+        assert_eq!(e.to_string(), "`density` has 3 bins for 1025 frequencies");
+        let e = band_means(&p.freq, &p.density, 0).unwrap_err();
+        assert!(e.to_string().contains("per_decade"), "{e}");
     }
 
     #[test]

@@ -449,7 +449,7 @@ pub fn finish_counted(
     let w = options.window.coefficients(np);
     let (s1, s2): (f64, f64) = (w.iter().sum(), w.iter().map(|v| v * v).sum());
     Psd {
-        freq: (0..=np / 2).map(|b| b as f64 * fs / np as f64).collect(),
+        freq: bin_frequencies(fs, np),
         density,
         edf,
         n_segments: k,
@@ -459,6 +459,13 @@ pub fn finish_counted(
         options: *options,
         enbw_hz: fs * s2 / (s1 * s1),
     }
+}
+
+/// The bin frequencies `f_k = k fs / N`, `k = 0 … ⌊N/2⌋` (Hz) of `N = nperseg`-sample segments.
+pub fn bin_frequencies(fs: f64, nperseg: usize) -> Vec<f64> {
+    (0..=nperseg / 2)
+        .map(|b| b as f64 * fs / nperseg as f64)
+        .collect()
 }
 
 /// Direct reference of one axis: every segment cut from the whole array, its mean removed, and
