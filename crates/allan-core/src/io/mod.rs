@@ -289,36 +289,32 @@ fn parts(len: usize, starts: &[usize]) -> impl Iterator<Item = (std::ops::Range<
         })
 }
 
-/// The six Welch accumulators of the streaming pass (one per axis), each with its column buffer.
+/// The six Welch accumulators of the streaming pass (one per axis).
 struct StreamSpectrum {
     options: WelchOptions,
-    axes: Vec<(WelchAccumulator, Vec<f64>)>,
+    axes: Vec<WelchAccumulator>,
 }
 
 impl StreamSpectrum {
     fn new(options: WelchOptions) -> Result<Self> {
         let axes = (0..6)
-            .map(|_| WelchAccumulator::new(options).map(|a| (a, Vec::new())))
+            .map(|_| WelchAccumulator::new(options))
             .collect::<Result<Vec<_>>>()?;
         Ok(Self { options, axes })
     }
 
     /// Feed interleaved rows, each axis its column (the axes in parallel: their transforms are
-    /// independent, and the pass's own thread would otherwise do all six).
+    /// independent).
     fn push(&mut self, rows: &[[f64; 6]]) {
         use rayon::prelude::*;
         self.axes
             .par_iter_mut()
             .enumerate()
-            .for_each(|(j, (acc, col))| {
-                col.clear();
-                col.extend(rows.iter().map(|r| r[j]));
-                acc.push(col);
-            });
+            .for_each(|(j, acc)| acc.push_iter(rows.iter().map(|r| r[j])));
     }
 
     fn restart(&mut self) {
-        self.axes.iter_mut().for_each(|(a, _)| a.restart());
+        self.axes.iter_mut().for_each(WelchAccumulator::restart);
     }
 
     /// Feed the batches of `rx`, in order, each cut at its segment starts (a restart there),
@@ -339,9 +335,9 @@ impl StreamSpectrum {
         let density = self
             .axes
             .iter()
-            .map(|(a, _)| a.density(fs))
+            .map(|a| a.density(fs))
             .collect::<Result<Vec<_>>>()?;
-        let a = &self.axes[0].0;
+        let a = &self.axes[0];
         let counts = (a.n_segments(), a.n_covered(), a.n_samples());
         Ok(welch::finish_counted(density, counts, fs, &self.options))
     }

@@ -275,16 +275,20 @@ impl WelchAccumulator {
 
     /// Feed the next `x.len()` samples.
     pub fn push(&mut self, x: &[f64]) {
+        self.push_iter(x.iter().copied());
+    }
+
+    /// Feed the next samples from an iterator (a column read out of interleaved rows, without
+    /// a buffer of its own).
+    pub fn push_iter(&mut self, x: impl ExactSizeIterator<Item = f64>) {
         let (n, step) = (self.options.nperseg, self.options.step());
         // `tail` holds the samples from `next_start` on: appended once, its front dropped once
         // the segments that need it are done (each sample is copied O(N/D) times, whatever the
         // chunk sizes).
-        self.tail.extend_from_slice(x);
         self.total += x.len();
+        self.tail.extend(x);
         while self.tail.len() - self.tail_off >= n {
-            let off = self.tail_off;
-            self.segment.copy_from_slice(&self.tail[off..off + n]);
-            self.transform();
+            self.transform(self.tail_off);
             let s = self.next_start;
             self.n_covered += (s + n) - self.covered_to.max(s);
             self.covered_to = s + n;
@@ -299,11 +303,14 @@ impl WelchAccumulator {
         }
     }
 
-    fn transform(&mut self) {
+    /// Transform the segment `tail[off .. off + N]`: its mean removed and the window applied
+    /// in one pass into the FFT's input, then `|X_k|²` added to `power`.
+    fn transform(&mut self, off: usize) {
         let n = self.segment.len();
-        let mean = crate::sum::sum(self.segment.iter().copied()) / n as f64;
-        for (x, &w) in self.segment.iter_mut().zip(&self.window) {
-            *x = (*x - mean) * w;
+        let raw = &self.tail[off..off + n];
+        let mean = crate::sum::sum(raw.iter().copied()) / n as f64;
+        for ((y, &x), &w) in self.segment.iter_mut().zip(raw).zip(&self.window) {
+            *y = (x - mean) * w;
         }
         // The lengths are those `new` made for this plan: the transform cannot fail.
         let done =
