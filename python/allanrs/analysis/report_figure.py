@@ -150,7 +150,7 @@ def spec(
     groups: dict[str, list[AxisAnalysis]] = {}
     for a in analyses:
         groups.setdefault(a.unit, []).append(a)
-    # the model's bands of every axis at once (one Rust pass: each costs ~0.2 s at nperseg 65536)
+    # the model's bands of every axis at once (one expected estimate per axis, one Rust call)
     model = {} if spectra is None else model_bands(spectra, {a.axis: a.final for a in analyses})
     panels = []
     for col, (unit, items) in enumerate(groups.items()):
