@@ -6,7 +6,7 @@ white + rate-random-walk ROS 2 MCAPs — 1 h at 1 kHz (the issue's case: 3.6 M m
 where the Welch PSD is accumulated beside the ADEV; the figure then draws the PSD row) and
 with ``--no-psd`` (the baseline, the same pass without the PSD, the two-row figure), interleaved,
 best of ``--repeat``. Prints the wall times, the ratio and the target check (the PSD adds at
-most 20 %), and the ``--timings`` stages of both.
+most 20 %), the CPU time the PSD adds, and the ``--timings`` stages of both.
 
     .venv/bin/python benches/bench_psd.py [--repeat 2]
 """
@@ -69,6 +69,9 @@ def main() -> int:
             print(f"  {name:18s} wall {wall:6.2f} s   cpu {cpu:6.2f} s   peak RSS {rss:7.1f} MB")
         ok = "OK" if cost <= TARGET else "EXCEEDED"
         print(f"  the PSD adds {100 * cost:+.1f} % to the wall time (target <= {100 * TARGET:.0f} %): {ok}")
+        # the CPU time moves less than the wall time when other processes share the cores
+        c_on, c_off = best["analyze"][2], best["analyze --no-psd"][2]
+        print(f"  and {c_on - c_off:+.2f} s ({100 * (c_on / c_off - 1):+.1f} %) of CPU time (those two runs)")
         for name, (_w, _r, _c, log) in best.items():
             st = stages(log)
             st.pop("total of the stages", None)
