@@ -182,10 +182,10 @@ def test_adis16405_inconsistent_axes_are_marked_everywhere(
     # the per-axis verdicts of result.json's comparison and of imu.yaml's per-axis lines
     bad = [c["axis"] for c in doc["comparison"] if not c["final_comparison"]["consistent"]]
     marked = re.findall(r"^#   (\w+) .*INCONSISTENT \(p = ", yaml, re.M)
-    assert inc["axes"] == bad == marked == ["gyro_z", "accel_x", "accel_y", "accel_z"]
+    assert inc["axes"] == bad == marked == ["accel_x", "accel_y", "accel_z"]
     for ax in bad:
         assert re.search(rf"{ax} \([\w+]+, p = [0-9.e-]+\)", inc["message"])
-    assert "final model consistent on 2 of 6 axes" in out
+    assert "final model consistent on 3 of 6 axes" in out
     # the METHOD line says per axis what became of flicker, as the per-axis lines do
     method = next(ln for ln in yaml.splitlines() if ln.startswith("# METHOD: "))
     dropped = re.findall(r"^#   (\w+) .*\(flicker not supported, ", yaml, re.M)

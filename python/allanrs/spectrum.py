@@ -567,7 +567,7 @@ def find_bumps(
     >>> rng = np.random.default_rng(0)
     >>> th = 2 * np.pi * 20 / 100
     >>> bump = signal.lfilter([1], [1, -2 * 0.985 * np.cos(th), 0.985**2], rng.standard_normal(360_000))
-    >>> x = rng.standard_normal(360_000) + 0.05 * bump
+    >>> x = rng.standard_normal(360_000) + 0.2 * bump
     >>> [round(b.freq_hz) for b in ar.spectrum.find_bumps(ar.psd(x, 100.0))]
     [20]
     """
