@@ -14,6 +14,7 @@
 //! | Gauss–Markov `(σ, T)` | `σ² [F_k(t) + c_k² F_1(T_c) − 2 c_k T (1 − e^{−T_c/T}) t^k φ_k(−t/T)]` | §6.2 GM rows `[der]` |
 //! | flicker `B` | `(B²/π) t^(2k) [−J_ww + 2 c̃ J_wc(ρ) − c̃² ρ² (ln ρ − 3/2)]`, `ρ = T_c/t`, `c̃ = 1/(k! ρ)` | §6.4 `[der]` |
 //! | sinusoid `(A, f0)` | `(A²/2) |t^k φ_k(iωt) − (t^k/k!) φ_1(−iωT_c)|²`, `ω = 2π f0`, random phase | `[der]` |
+//! | resonance `(σ, f0, Q)` | `σ² Re[C (G_k(t) + c_k² G_1(T_c) − 2 c_k T_c φ_1(−sT_c) t^k φ_k(−st))]`, `G_k` = `F_k` at `1/T = s = a − ib`, `C = 1 − ia/b` | §6.4 `[der]` |
 //! | quantization `Q` | `Q² [δ_k1 + (t^(k−1)/(k−1)! + c_k)² + c_k²]` (leading order in 1/fs) | `[der]` |
 //!
 //! with `φ_k(z) = Σ_j z^j/(j+k)! = (e^z − Σ_{j<k} z^j/j!)/z^k` and
@@ -263,6 +264,104 @@ impl GaussMarkov {
 pub fn gauss_markov(k: Order, t: &[f64], sigma: f64, tau: f64, tc: Option<f64>) -> Vec<f64> {
     let gm = GaussMarkov::new(k.k(), tau, tc);
     t.iter().map(|&t| sigma * sigma * gm.at(t)).collect()
+}
+
+/// [`gm_f`] continued to a complex rate `s = 1/τ`: `∬_{[0,t]²} p(u) p(v) e^{−s|u−v|} du dv` with
+/// `p(u) = (t−u)^(k−1)/(k−1)!`. Entire in `s`; the same series (`|st| < 1`) and closed forms
+/// (`τ = 1/s`) as the real function, which they continue (identity theorem).
+pub(crate) fn gm_f_complex(k: usize, t: f64, s: Complex64) -> Complex64 {
+    let x = s * t;
+    if x.norm() < 1.0 {
+        let mut acc = Complex64::new(0.0, 0.0);
+        let mut xm = Complex64::new(1.0, 0.0);
+        for m in 0..SERIES_TERMS {
+            acc += xm / (fact(k + m) * (2 * k + m) as f64);
+            xm *= -x;
+        }
+        return acc * (2.0 * pw(t, 2 * k) / fact(k - 1));
+    }
+    let e = (-x).exp();
+    let one = Complex64::new(1.0, 0.0);
+    let tt = one / s;
+    let p = |n: i32| tt.powi(n);
+    match k {
+        1 => 2.0 * tt * (t - tt * (one - e)),
+        2 => {
+            2.0 * p(4) * (one - e) - 2.0 * p(3) * t * e - p(2) * (t * t)
+                + 2.0 * tt * (t.powi(3) / 3.0)
+        }
+        _ => {
+            -2.0 * p(6) * (one - e)
+                + 2.0 * p(5) * t * e
+                + p(4) * (t * t) * e
+                + p(3) * (t.powi(3) / 3.0)
+                - p(2) * (t.powi(4) / 4.0)
+                + tt * (t.powi(5) / 10.0)
+        }
+    }
+}
+
+/// A resonance (second-order Gauss–Markov process, centre `f0` Hz, quality factor `Q`) prepared
+/// for one calibration: [`Resonance::at`] is the variance of `e_k(t)` for unit σ, see
+/// [`resonance`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Resonance {
+    k: usize,
+    /// `s = a − ib`, the complex rate of the autocovariance `Re[C e^{−s|u|}]`.
+    s: Complex64,
+    /// `C = 1 − i a/b`.
+    c: Complex64,
+    /// `(T_c, G_1(T_c; s), T_c φ_1(−s T_c))` when calibrated.
+    cal: Option<(f64, Complex64, Complex64)>,
+}
+
+impl Resonance {
+    pub(crate) fn new(k: usize, f0: f64, q: f64, tc: Option<f64>) -> Self {
+        let (a, b) = crate::model::terms::resonance_rates(f0, q);
+        let s = Complex64::new(a, -b);
+        let c = Complex64::new(1.0, -a / b);
+        let cal = tc.map(|tc| (tc, gm_f_complex(1, tc, s), phi(1, -s * tc) * tc));
+        Self { k, s, c, cal }
+    }
+
+    /// Variance of `e_k(t)` for unit σ.
+    pub(crate) fn at(&self, t: f64) -> f64 {
+        let k = self.k;
+        let mut g = gm_f_complex(k, t, self.s);
+        if let Some((tc, d, cross)) = self.cal {
+            let ck = pw(t, k) / (fact(k) * tc);
+            let w = phi(k, -self.s * t) * pw(t, k);
+            g += d * (ck * ck) - cross * w * (2.0 * ck);
+        }
+        (self.c * g).re.max(0.0)
+    }
+}
+
+/// Variance of `e_k(t)` for a resonance `x'' + (ω0/Q) x' + ω0² x = w` of stationary std `sigma`,
+/// centre `f0` Hz (`ω0 = 2π f0`) and quality factor `q` > 1/2 (underdamped; NaN otherwise):
+///
+/// $$\mathrm{Var}\,e_k(t) = \sigma^2\,\mathrm{Re}\Big[C\,\big(G_k(t) + c_k^2 G_1(T_c)
+///   - 2 c_k T_c \varphi_1(-sT_c)\, t^k \varphi_k(-st)\big)\Big],
+///   \qquad C = 1 - i\frac{a}{b},\quad s = a - ib,$$
+///
+/// `a = ω0/(2Q)`, `b = ω0 √(1 − 1/(4Q²))` ([`crate::model::terms::resonance_rates`]), `G_k` the
+/// unit Gauss–Markov variance `F_k` of [`gauss_markov`] at the complex rate `1/T = s`
+/// (uncalibrated: `σ² Re[C G_k(t)]`). `[der]`: the autocovariance is
+/// `R(u) = σ² e^{−a|u|}(cos bu + (a/b) sin b|u|) = σ² Re[C e^{−s|u|}]` for every real `u`; the
+/// variance of `e_k = ∫ h y` is `∬ h(u) h(v) R(u − v)`, linear in `R`, and `h` is real, so it is
+/// `σ² Re[C ∬ h h e^{−s|u−v|}]`. That double integral over a bounded region is entire in `s` and
+/// equals the Gauss–Markov law (with `s = 1/T`) for real `s > 0`, so it is that law's closed form
+/// at complex `s` (docs/theory.md §6.4). Series for `|st| < 1` as for the real law; the linear
+/// term of `G` in `s` cancels in `Re[C ·]` (`Re[C s] = 0`, the process is differentiable), so
+/// small `t ≪ 1/f0` gives `σ² (t^k/k!)²` uncalibrated. As `Q → ∞` (`s → −iω0`, `C → 1`) it is the
+/// random-phase [`sinusoid`] of amplitude `σ√2` for `t + T_c ≪ Q/ω0`; for `t ≫ Q/ω0` the
+/// low-frequency plateau acts as white noise of density `N² = 2σ²/(Qω0)` (`2 Re[C/s] = 2/(Qω0)`).
+pub fn resonance(k: Order, t: &[f64], sigma: f64, f0: f64, q: f64, tc: Option<f64>) -> Vec<f64> {
+    if !(f0 > 0.0 && q > 0.5) {
+        return vec![f64::NAN; t.len()];
+    }
+    let r = Resonance::new(k.k(), f0, q, tc);
+    t.iter().map(|&t| sigma * sigma * r.at(t)).collect()
 }
 
 /// Nodes and weights of 16-point Gauss–Legendre on [0, 1].
@@ -528,6 +627,170 @@ mod tests {
             let mc = sum2 / runs as f64;
             let law = gauss_markov(k, &[t], 1.0, tau, Some(tc))[0];
             assert!(rel(mc, law) < 0.075, "k={k:?}: MC {mc} vs law {law}");
+        }
+    }
+
+    /// The resonance autocovariance for unit σ, written out: `e^{−a|u|}(cos bu + (a/b) sin b|u|)`.
+    fn resonance_acov(f0: f64, q: f64) -> impl Fn(f64) -> f64 {
+        let w0 = 2.0 * std::f64::consts::PI * f0;
+        let a = w0 / (2.0 * q);
+        let b = (w0 * w0 - a * a).sqrt();
+        move |u: f64| (-a * u.abs()).exp() * ((b * u).cos() + a / b * (b * u.abs()).sin())
+    }
+
+    #[test]
+    fn resonance_matches_the_kernel_autocovariance_integral() {
+        let (mut worst, mut worst_raw): (f64, f64) = (0.0, 0.0);
+        for k in ORDERS {
+            for (f0, q) in [
+                (0.7, 0.8),
+                (0.7, 3.0),
+                (0.7, 30.0),
+                (13.0, 3.0),
+                (0.013, 30.0),
+            ] {
+                let acov = resonance_acov(f0, q);
+                for tc in [None, Some(5.0), Some(0.37)] {
+                    for t in [0.01, 0.3, 2.0, 41.0] {
+                        let v = resonance(k, &[t], 1.5, f0, q, tc)[0];
+                        let d =
+                            reference::kernel_variance(k.k(), t, tc, 0.05 / f0, |u| 2.25 * acov(u));
+                        // when t + T_c ≪ 1/f0 the calibrated kernel leaves only the curvature of
+                        // R: both sides lose ~ε/(ω0 (t + T_c))² to cancellation
+                        let span = 2.0 * std::f64::consts::PI * f0 * (t + tc.unwrap_or(0.0));
+                        let tol = 1e-11 * (1.0 + tc.map_or(0.0, |_| span.powi(-2)));
+                        let r = rel(v, d);
+                        worst = worst.max(r / tol * 1e-11);
+                        worst_raw = worst_raw.max(r);
+                        assert!(
+                            r < tol,
+                            "k={k:?} f0={f0} Q={q} tc={tc:?} t={t}: {v} vs {d} ({r:e})"
+                        );
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "resonance vs kernel integral: relative error ≤ {worst_raw:e} ({worst:e} scaled)"
+        );
+    }
+
+    #[test]
+    fn resonance_uncalibrated_limits() {
+        // t ≪ 1/f0: a random constant of std σ; t ≫ Q/ω0 (k = 1): white of N² = 2σ²/(Qω0)
+        let (f0, q) = (2.0, 5.0);
+        let w0 = 2.0 * std::f64::consts::PI * f0;
+        for k in ORDERS {
+            let t = 1e-4;
+            let v = resonance(k, &[t], 1.0, f0, q, None)[0];
+            let want = (t.powi(k.k() as i32) / fact(k.k())).powi(2);
+            assert!(rel(v, want) < 1e-6, "k={k:?}: {v} vs {want}");
+        }
+        let t = 1e5;
+        let v = resonance(Order::One, &[t], 1.0, f0, q, None)[0];
+        assert!(rel(v, 2.0 * t / (q * w0)) < 1e-4, "{v}");
+        assert!(resonance(Order::One, &[1.0], 1.0, f0, 0.5, None)[0].is_nan());
+    }
+
+    #[test]
+    fn resonance_tends_to_the_random_phase_sinusoid_at_large_q() {
+        // Q → ∞ at fixed σ: R(u) → σ² cos ω0u, the sinusoid of amplitude σ√2; the difference is
+        // first order in a (t + T_c) = ω0 (t + T_c)/(2Q)
+        let (f0, sigma) = (0.83, 0.4);
+        let w0 = 2.0 * std::f64::consts::PI * f0;
+        for k in ORDERS {
+            for (t, tc) in [
+                (0.05, None),
+                (0.7, Some(3.1)),
+                (6.3, Some(0.45)),
+                (13.7, None),
+            ] {
+                let sin = sinusoid(k, &[t], sigma * 2f64.sqrt(), f0, tc)[0];
+                let mut prev = f64::INFINITY;
+                for q in [1e3, 1e4, 1e5, 1e6] {
+                    let v = resonance(k, &[t], sigma, f0, q, tc)[0];
+                    let first = w0 * (t + tc.unwrap_or(0.0)) / (2.0 * q);
+                    let r = rel(v, sin);
+                    assert!(r < 3.0 * first, "k={k:?} t={t} Q={q}: {v} vs {sin} ({r:e})");
+                    assert!(r < prev, "k={k:?} t={t} Q={q}: not converging");
+                    prev = r;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn resonance_calibrated_matches_monte_carlo() {
+        // Exact discrete recursion of the state (x, x'): Φ = e^{−ah}[cos bh I + sin bh/b (A + aI)],
+        // innovation covariance P − Φ P Φᵀ, P = diag(1, ω0²). Each sample stands for its cell's
+        // midpoint (the process is stationary), weighted by the exact cell integral of h:
+        // O((ω0 dt)²) = 4e-3 discretisation. 8000 runs: sampling sd √(2/n) = 1.6 %, band 4 sd.
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let (f0, q, tc, t, dt, runs): (f64, f64, f64, f64, f64, usize) =
+            (0.5, 3.0, 3.0, 4.0, 0.02, 8000);
+        let w0 = 2.0 * std::f64::consts::PI * f0;
+        let a = w0 / (2.0 * q);
+        let b = (w0 * w0 - a * a).sqrt();
+        let (e, cs, sn) = ((-a * dt).exp(), (b * dt).cos(), (b * dt).sin() / b);
+        let phi = [
+            [e * (cs + sn * a), e * sn],
+            [-e * sn * w0 * w0, e * (cs - sn * a)],
+        ];
+        let p = [1.0, w0 * w0];
+        // Q_d = P − Φ P Φᵀ and its Cholesky factor
+        let qd = |i: usize, j: usize| {
+            let pp = if i == j { p[i] } else { 0.0 };
+            pp - (phi[i][0] * p[0] * phi[j][0] + phi[i][1] * p[1] * phi[j][1])
+        };
+        let l00 = qd(0, 0).sqrt();
+        let l10 = qd(1, 0) / l00;
+        let l11 = (qd(1, 1) - l10 * l10).sqrt();
+        let (nc, nw) = ((tc / dt).round() as usize, (t / dt).round() as usize);
+        let weights: Vec<Vec<f64>> = ORDERS
+            .iter()
+            .map(|k| {
+                let kk = k.k() as i32;
+                let ck = t.powi(kk) / (fact(k.k()) * tc);
+                (0..nc)
+                    .map(|_| -ck * dt)
+                    .chain((0..nw).map(|i| {
+                        let (lo, hi) = (i as f64 * dt, (i + 1) as f64 * dt);
+                        ((t - lo).powi(kk) - (t - hi).powi(kk)) / fact(k.k())
+                    }))
+                    .collect()
+            })
+            .collect();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut sum2 = [0.0; 3];
+        for _ in 0..runs {
+            let z0: f64 = StandardNormal.sample(&mut rng);
+            let z1: f64 = StandardNormal.sample(&mut rng);
+            let (mut x, mut v) = (z0, w0 * z1);
+            let mut acc = [0.0; 3];
+            for i in 0..nc + nw {
+                for (a, w) in acc.iter_mut().zip(&weights) {
+                    *a += w[i] * x;
+                }
+                let n0: f64 = StandardNormal.sample(&mut rng);
+                let n1: f64 = StandardNormal.sample(&mut rng);
+                let xn = phi[0][0] * x + phi[0][1] * v + l00 * n0;
+                v = phi[1][0] * x + phi[1][1] * v + l10 * n0 + l11 * n1;
+                x = xn;
+            }
+            for (s, a) in sum2.iter_mut().zip(acc) {
+                *s += a * a;
+            }
+        }
+        for (i, k) in ORDERS.iter().enumerate() {
+            let mc = sum2[i] / runs as f64;
+            let law = resonance(*k, &[t], 1.0, f0, q, Some(tc))[0];
+            let z = (mc - law) / (law * (2.0 / runs as f64).sqrt());
+            eprintln!(
+                "resonance MC k={}: MC {mc:.6e} law {law:.6e} z = {z:.2}",
+                k.k()
+            );
+            assert!(z.abs() < 4.0, "k={k:?}: MC {mc} vs law {law} (z = {z})");
         }
     }
 

@@ -6,7 +6,7 @@
 //! terms add in variance; the ramp is a deterministic error (the same in every run), added as
 //! its square. The laws neglect the Schuler loop (valid to 5 % for t < 800 s) and Earth rotation.
 
-use crate::drift::laws::{self, GaussMarkov, Order};
+use crate::drift::laws::{self, GaussMarkov, Order, Resonance};
 use crate::error::{AllanError, Result};
 
 /// The sensor a term belongs to.
@@ -72,6 +72,8 @@ pub enum Term {
     Sinusoid,
     /// First-order Gauss–Markov bias (σ, T).
     GaussMarkov,
+    /// Resonance: second-order Gauss–Markov (narrowband) noise (σ, f0, Q).
+    Resonance,
 }
 
 crate::named_enum!(Term, "term", {
@@ -83,6 +85,7 @@ crate::named_enum!(Term, "term", {
     Ramp => "ramp",
     Sinusoid => "sinusoid",
     GaussMarkov => "gauss_markov",
+    Resonance => "resonance",
 });
 
 impl Term {
@@ -114,13 +117,19 @@ pub struct SensorNoise {
     pub gauss_markov_sigma: f64,
     /// Gauss–Markov correlation time, s.
     pub gauss_markov_tau: f64,
+    /// Resonance standard deviation σ.
+    pub resonance_sigma: f64,
+    /// Resonance centre frequency f0, Hz.
+    pub resonance_frequency: f64,
+    /// Resonance quality factor Q (> 1/2, underdamped).
+    pub resonance_q: f64,
     /// 1-σ of a constant bias left in the data (or the turn-on bias when uncalibrated).
     pub bias: f64,
 }
 
 impl SensorNoise {
     /// Parameter keys of [`SensorNoise::from_params`] (the fitted-model contract).
-    pub const KEYS: [&'static str; 9] = [
+    pub const KEYS: [&'static str; 12] = [
         "quantization",
         "white",
         "flicker",
@@ -130,13 +139,17 @@ impl SensorNoise {
         "sinusoid_frequency",
         "gauss_markov_sigma",
         "gauss_markov_tau",
+        "resonance_sigma",
+        "resonance_frequency",
+        "resonance_q",
     ];
 
     /// A model from `(key, value)` pairs (keys of [`SensorNoise::KEYS`]) and a residual bias.
     ///
     /// # Errors
     /// `InvalidParameter` for an unknown key, a negative or non-finite value, a sinusoid without
-    /// frequency or a Gauss–Markov term without correlation time, a non-finite bias.
+    /// frequency or a Gauss–Markov term without correlation time, a resonance without frequency or
+    /// with a quality factor Q ≤ 1/2 (no oscillation), a non-finite bias.
     pub fn from_params<'a>(
         params: impl IntoIterator<Item = (&'a str, f64)>,
         bias: f64,
@@ -159,6 +172,9 @@ impl SensorNoise {
                 "sinusoid_frequency" => &mut s.sinusoid_frequency,
                 "gauss_markov_sigma" => &mut s.gauss_markov_sigma,
                 "gauss_markov_tau" => &mut s.gauss_markov_tau,
+                "resonance_sigma" => &mut s.resonance_sigma,
+                "resonance_frequency" => &mut s.resonance_frequency,
+                "resonance_q" => &mut s.resonance_q,
                 other => {
                     return Err(bad(
                         "model",
@@ -192,6 +208,25 @@ impl SensorNoise {
                 ));
             }
         }
+        if s.resonance_sigma > 0.0 && s.resonance_frequency <= 0.0 {
+            return Err(bad(
+                "model",
+                format!(
+                    "noise term \"resonance_sigma\" needs \"resonance_frequency\" > 0, got {}",
+                    s.resonance_frequency
+                ),
+            ));
+        }
+        if s.resonance_sigma > 0.0 && s.resonance_q <= 0.5 {
+            return Err(bad(
+                "model",
+                format!(
+                    "noise term \"resonance_sigma\" needs \"resonance_q\" > 0.5 (an underdamped \
+                     oscillator), got {}",
+                    s.resonance_q
+                ),
+            ));
+        }
         if !bias.is_finite() {
             return Err(bad("bias", format!("must be finite, got {bias}")));
         }
@@ -200,7 +235,7 @@ impl SensorNoise {
     }
 
     /// The model with one term at unit amplitude (for [`Term::Bias`]: a unit constant bias);
-    /// `None` for terms without a single amplitude (sinusoid, Gauss–Markov).
+    /// `None` for terms without a single amplitude (sinusoid, Gauss–Markov, resonance).
     pub fn unit(term: Term) -> Option<Self> {
         let mut s = Self::default();
         match term {
@@ -210,7 +245,7 @@ impl SensorNoise {
             Term::Flicker => s.flicker = 1.0,
             Term::Rrw => s.rrw = 1.0,
             Term::Ramp => s.ramp = 1.0,
-            Term::Sinusoid | Term::GaussMarkov => return None,
+            Term::Sinusoid | Term::GaussMarkov | Term::Resonance => return None,
         }
         Some(s)
     }
@@ -263,6 +298,11 @@ impl SensorNoise {
             let s2 = self.gauss_markov_sigma.powi(2);
             let gm = GaussMarkov::new(k, self.gauss_markov_tau, tc);
             out.push((Term::GaussMarkov, map(&|t| s2 * gm.at(t))));
+        }
+        if self.resonance_sigma > 0.0 {
+            let s2 = self.resonance_sigma.powi(2);
+            let r = Resonance::new(k, self.resonance_frequency, self.resonance_q, tc);
+            out.push((Term::Resonance, map(&|t| s2 * r.at(t))));
         }
         out
     }
@@ -560,6 +600,40 @@ mod tests {
             ..Limits::default()
         };
         assert_eq!(acc.times_to(&a, 1.0).unwrap()[0], Some(f64::INFINITY));
+    }
+
+    #[test]
+    fn a_resonance_is_a_term_of_every_channel_with_its_law() {
+        let params = [
+            ("resonance_sigma", 2e-3),
+            ("resonance_frequency", 7.5),
+            ("resonance_q", 12.0),
+        ];
+        let m = model(&[("white", 1e-4)], &params, Some(30.0));
+        let t = [0.01, 1.0, 60.0];
+        for (ch, k, scale) in [
+            (Channel::Attitude, Order::One, 1.0),
+            (Channel::Velocity, Order::Two, G * G),
+            (Channel::Position, Order::Three, G * G),
+        ] {
+            let c = m.channel(ch, &t);
+            let r = c
+                .iter()
+                .find(|c| c.key() == "gyro_resonance")
+                .expect("listed");
+            let law = laws::resonance(k, &t, 2e-3, 7.5, 12.0, Some(30.0));
+            for (v, l) in r.variance.iter().zip(&law) {
+                assert!((v / (scale * l) - 1.0).abs() < 1e-14, "{ch:?}: {v} vs {l}");
+            }
+        }
+        assert_eq!(SensorNoise::unit(Term::Resonance), None);
+        let msg = |p: &[(&str, f64)]| {
+            SensorNoise::from_params(p.iter().copied(), 0.0)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(msg(&params[..2]).contains("needs \"resonance_q\" > 0.5"));
+        assert!(msg(&[params[0], params[2]]).contains("needs \"resonance_frequency\" > 0"));
     }
 
     #[test]
