@@ -48,13 +48,12 @@ def test_the_term_tables_are_the_published_ones() -> None:
     }
     assert DEFAULT_TERMS == ("white", "flicker", "rrw")
     assert KEY_TO_TERM["sinusoid_frequency"] == "sinusoid" and len(KEY_TO_TERM) == 12
-    # The dead-reckoning drift law of the resonance is not implemented yet (issue #15 follow-up): the
-    # drift module covers every other term.
-    no_drift = {"resonance"}
-    assert list(ar.drift.PARAM_KEYS) == [k for k in KEY_TO_TERM if KEY_TO_TERM[k] not in no_drift]
+    # Every term has a dead-reckoning drift law (the resonance's since the issue #15 follow-up).
+    assert list(ar.drift.PARAM_KEYS) == list(KEY_TO_TERM)
     assert ar.drift.TERM_NAMES["white"] == "white noise (random walk)"
+    assert ar.drift.TERM_NAMES["resonance"] == "resonance (narrowband noise)"
     assert ar.drift.TERM_NAMES["bias"] == "residual constant bias"
-    assert set(ar.drift.TERM_NAMES) == {*TERM_NAMES, "bias"} - no_drift
+    assert set(ar.drift.TERM_NAMES) == {*TERM_NAMES, "bias"}
 
 
 def test_registry_rows_describe_each_term() -> None:

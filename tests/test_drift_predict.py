@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 from scipy.special import sici
 
 import allanrs as ar
@@ -109,6 +110,22 @@ def _avar_gm(q: float, tc: float, tau: float) -> float:
     )
 
 
+def _avar_resonance(sigma: float, f0: float, q: float, tau: float) -> float:
+    # AVAR = (4 V(tau) - V(2 tau)) / (2 tau^2), V(t) = 2 int_0^t (t - u) R(u) du, by quadrature of
+    # the autocovariance written out (docs/theory.md §2.3)
+    w0 = 2 * math.pi * f0
+    a = w0 / (2 * q)
+    b = math.sqrt(w0 * w0 - a * a)
+
+    def v(t: float) -> float:
+        def f(u: float) -> float:
+            return (t - u) * math.exp(-a * u) * (math.cos(b * u) + a / b * math.sin(b * u))
+
+        return 2 * sigma**2 * quad(f, 0.0, t, limit=2000, epsabs=0.0, epsrel=1e-12)[0]
+
+    return (4 * v(tau) - v(2 * tau)) / (2 * tau**2)
+
+
 @pytest.mark.parametrize(
     ("params", "avar"),
     [
@@ -124,6 +141,10 @@ def _avar_gm(q: float, tc: float, tau: float) -> float:
         (
             {"sinusoid_amplitude": 1e-3, "sinusoid_frequency": 0.037},
             lambda t: 1e-6 * math.sin(math.pi * 0.037 * t) ** 4 / (math.pi * 0.037 * t) ** 2,
+        ),
+        (
+            {"resonance_sigma": 1e-3, "resonance_frequency": 0.37, "resonance_q": 4.0},
+            lambda t: _avar_resonance(1e-3, 0.37, 4.0, t),
         ),
     ],
 )

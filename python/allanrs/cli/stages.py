@@ -473,20 +473,7 @@ def drift_budget(axes: list[analysis.AxisAnalysis]) -> str | None:
     if acc is None:
         return None
     which = "accel_x and gyro_y models" if gyr else "accel_x model"
-    from ..drift.prediction import NO_DRIFT_LAW
-    from ..terms import KEY_TO_TERM
-
-    left = sorted(
-        {KEY_TO_TERM[k] for m in (acc, gyr) if m for k in m.params if KEY_TO_TERM[k] in NO_DRIFT_LAW}
-    )
-
-    def usable(m: Any) -> Any:
-        return (
-            None if m is None else {k: v for k, v in m.params.items() if KEY_TO_TERM[k] not in NO_DRIFT_LAW}
-        )
-
-    note = f"; {', '.join(left)} left out: no drift law yet" if left else ""
-    return f"{budget(predict(usable(acc), usable(gyr)))} (from the fitted {which}{note})"
+    return f"{budget(predict(acc, gyr))} (from the fitted {which})"
 
 
 def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:

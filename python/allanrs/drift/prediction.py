@@ -32,17 +32,12 @@ Mode = Literal["strapdown", "accel"]
 G0 = 9.80665
 #: Times of the summary table in ``repr``, s.
 TABLE_TIMES = (1.0, 10.0, 30.0, 60.0, 300.0)
-#: Terms whose dead-reckoning drift law is not implemented yet (the resonance: issue #15 follow-up).
-NO_DRIFT_LAW = ("resonance",)
-#: Parameter keys of a noise model, SI units (the keys of :mod:`allanrs.terms` but those of
-#: :data:`NO_DRIFT_LAW`).
-PARAM_KEYS = tuple(k for k, t in KEY_TO_TERM.items() if t not in NO_DRIFT_LAW)
+#: Parameter keys of a noise model, SI units (every key of :mod:`allanrs.terms`: each term has a
+#: drift law).
+PARAM_KEYS = tuple(KEY_TO_TERM)
 #: Names of the drift terms in tables and figures: the noise terms' (the term registry) and the
 #: residual constant bias.
-TERM_NAMES = {
-    **{t: v for t, v in DRIFT_LABELS.items() if t not in NO_DRIFT_LAW},
-    "bias": "residual constant bias",
-}
+TERM_NAMES = {**DRIFT_LABELS, "bias": "residual constant bias"}
 #: The fields of a :class:`DriftPrediction` that define its model (the keys of the dict the drift
 #: functions of ``_core`` take).
 _MODEL_FIELDS = ("accel_params", "gyro_params", "g", "calibration_s", "accel_bias", "gyro_bias")
@@ -59,11 +54,6 @@ def _params(model: Any) -> dict[str, float]:
         )
     out: dict[str, float] = {}
     for key, value in raw.items():
-        if KEY_TO_TERM.get(key) in NO_DRIFT_LAW:
-            raise AllanError(
-                f"noise term {key!r}: the drift law of a {KEY_TO_TERM[key]} is not implemented yet; "
-                "drop the term from the model to predict the drift of the others"
-            )
         if key not in PARAM_KEYS:
             raise AllanError(f"unknown noise term {key!r}; allowed: {', '.join(PARAM_KEYS)}")
         try:
@@ -73,7 +63,11 @@ def _params(model: Any) -> dict[str, float]:
         if not (math.isfinite(v) and v >= 0.0):
             raise AllanError(f"noise term {key!r} must be finite and >= 0, got {v!r}")
         out[key] = v
-    for a, b in (("sinusoid_amplitude", "sinusoid_frequency"), ("gauss_markov_sigma", "gauss_markov_tau")):
+    for a, b in (
+        ("sinusoid_amplitude", "sinusoid_frequency"),
+        ("gauss_markov_sigma", "gauss_markov_tau"),
+        ("resonance_sigma", "resonance_frequency"),
+    ):
         if out.get(a, 0.0) > 0.0 and out.get(b, 0.0) <= 0.0:
             raise AllanError(f"noise term {a!r} needs {b!r} > 0, got {out.get(b)!r}")
     return out
@@ -355,7 +349,8 @@ def predict(
         fit) or a mapping ``{term: value}`` with keys ``white`` (N, m/s/√s), ``flicker`` (B,
         m/s²), ``rrw`` (K, m/s²/√s), ``ramp`` (R, m/s³), ``quantization`` (Q, m/s),
         ``sinusoid_amplitude`` (m/s²) and ``sinusoid_frequency`` (Hz), ``gauss_markov_sigma``
-        (m/s²) and ``gauss_markov_tau`` (s).
+        (m/s²) and ``gauss_markov_tau`` (s), ``resonance_sigma`` (m/s²), ``resonance_frequency``
+        (Hz) and ``resonance_q`` (> 0.5).
     gyro_model : fitted model or mapping, optional
         Gyroscope noise of one tilt axis, same keys in rad units; it acts through tilt, which
         projects gravity into the horizontal channel (docs/theory.md §6.3).
@@ -384,7 +379,8 @@ def predict(
     Raises
     ------
     AllanError
-        Unknown term names, negative or non-finite values, ``t`` <= 0, a bad ``bias``.
+        Unknown term names, negative or non-finite values, a sinusoid, Gauss-Markov term or
+        resonance without its frequency or time, a resonance Q <= 0.5, ``t`` <= 0, a bad ``bias``.
 
     Notes
     -----
