@@ -340,8 +340,8 @@ impl Resonance {
 /// Variance of `e_k(t)` for a resonance `x'' + (ω0/Q) x' + ω0² x = w` of stationary std `sigma`,
 /// centre `f0` Hz (`ω0 = 2π f0`) and quality factor `q` > 1/2 (underdamped; NaN otherwise):
 ///
-/// $$\mathrm{Var}\,e_k(t) = \sigma^2\,\mathrm{Re}\Big[C\,\big(G_k(t) + c_k^2 G_1(T_c)
-///   - 2 c_k T_c \varphi_1(-sT_c)\, t^k \varphi_k(-st)\big)\Big],
+/// $$\mathrm{Var}\,e_k(t) = \sigma^2\,\mathrm{Re}\Big[C\,\big(G_k(t) + c_k^2 G_1(T_c) -
+///   2 c_k T_c \varphi_1(-sT_c)\, t^k \varphi_k(-st)\big)\Big],
 ///   \qquad C = 1 - i\frac{a}{b},\quad s = a - ib,$$
 ///
 /// `a = ω0/(2Q)`, `b = ω0 √(1 − 1/(4Q²))` ([`crate::model::terms::resonance_rates`]), `G_k` the
