@@ -646,6 +646,7 @@ pub fn suggest(
             Err(_) => n_failed += 1,
         }
     }
+    drop_unphysical_corners(&mut candidates, curve.fs);
     let cmps: Vec<Comparison> = candidates.iter().map(|c| c.comparison.clone()).collect();
     let ranking = rank(curve.tau, &base_cmp, &cmps);
     Ok(Suggestion {
@@ -655,6 +656,34 @@ pub fn suggest(
         ranking,
         n_failed,
     })
+}
+
+/// Drop the band-limited-white candidates (the refinement, or a Gauss–Markov term added) whose
+/// fitted corner `1/(2πTc)` lies above Nyquist when decimated white was fitted too: the samples
+/// cannot resolve such a corner, so it is a fit parameter standing in for the sensor's
+/// decimation filter, which decimated white describes with a span the samples do resolve
+/// (docs/theory.md §2.8; on the ADIS16405, corners of 56–64 Hz at 100 Hz).
+fn drop_unphysical_corners(candidates: &mut Vec<Candidate>, fs: Option<f64>) {
+    let Some(fs) = fs else { return };
+    if !candidates
+        .iter()
+        .any(|c| c.change == Change::Add(TermKind::DecimatedWhite))
+    {
+        return;
+    }
+    candidates.retain(|c| {
+        if !matches!(
+            c.change,
+            Change::BandLimitedWhite | Change::Add(TermKind::GaussMarkov)
+        ) {
+            return true;
+        }
+        c.fit.terms.iter().all(|t| {
+            t.term.kind != TermKind::GaussMarkov
+                || t.term.value <= 0.0
+                || 1.0 / (2.0 * std::f64::consts::PI * t.term.theta) <= fs / 2.0
+        })
+    });
 }
 
 #[cfg(test)]
