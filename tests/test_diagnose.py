@@ -119,7 +119,7 @@ def test_ramp_example_repr_and_dict() -> None:
     lo, hi = sug.best.explains
     assert lo > 10 and hi > 300
     text = repr(sug)
-    assert "rank candidate" in text and "band_limited_white" in text
+    assert "rank candidate" in text and "decimated_white" in text  # the refinement of white
     assert "τ from [s]" in repr(cmp)
     d = json.loads(json.dumps(sug.to_dict()))
     assert d["verdict"] == "missing" and d["candidates"][0]["name"] == "ramp"

@@ -9,9 +9,9 @@ import shlex
 from pathlib import Path
 
 import pytest
-from test_readme import ALL
 
 from conftest import cli_run, shared_path
+from test_readme import ALL
 
 HEADING = "### A real recording, worked: the ADIS16405"
 

@@ -32,6 +32,7 @@ __all__ = [
     "plan_terms",
     "psd_band_means",
     "psd_bands",
+    "psd_misfit",
     "rank_curve",
     "remove_lines",
     "render_figure",
@@ -535,6 +536,30 @@ def find_bumps(
     min_ratio: float,
     min_hz: float,
 ) -> list[BumpOut]: ...
+
+@type_check_only
+class PsdRangeOut(TypedDict):
+    low_hz: float
+    high_hz: float
+    ratio: float
+    z: float
+
+@type_check_only
+class PsdMisfitOut(TypedDict):
+    threshold: float
+    z: npt.NDArray[np.float64]
+    chi2: float
+    n: int
+    ranges: list[PsdRangeOut]
+
+def psd_misfit(
+    freq: npt.NDArray[np.float64],
+    measured: npt.NDArray[np.float64],
+    expected: npt.NDArray[np.float64],
+    edf: npt.NDArray[np.float64],
+    *,
+    min_hz: float,
+) -> PsdMisfitOut: ...
 def model_psd(
     terms: list[tuple[str, float, float, float]], freq: npt.NDArray[np.float64], fs: float
 ) -> npt.NDArray[np.float64]: ...

@@ -53,7 +53,7 @@ mod _core {
     #[pymodule_export]
     use super::spectrum::{
         find_bumps, find_lines, model_lines, model_psd, model_welch, psd_band_means, psd_bands,
-        remove_lines, welch_psd,
+        psd_misfit, remove_lines, welch_psd,
     };
     #[pymodule_export]
     use super::still::still_check;

@@ -345,3 +345,42 @@ pub fn psd_band_means<'py>(
     d.set_item("n_bins", b.n_bins.into_pyarray(py))?;
     Ok(d)
 }
+
+/// The misfit of a model's expected band means against the measured ones, band by band
+/// (`allan_core::spectrum::misfit`): `z` per band, `chi2`, `n`, the family-wise `threshold` and
+/// the runs beyond it, bands from `min_hz` up.
+#[pyfunction]
+#[pyo3(signature = (freq, measured, expected, edf, *, min_hz))]
+pub fn psd_misfit<'py>(
+    py: Python<'py>,
+    freq: PyReadonlyArray1<'py, f64>,
+    measured: PyReadonlyArray1<'py, f64>,
+    expected: PyReadonlyArray1<'py, f64>,
+    edf: PyReadonlyArray1<'py, f64>,
+    min_hz: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = spectrum::misfit::psd_misfit(
+        freq.as_slice()?,
+        measured.as_slice()?,
+        expected.as_slice()?,
+        edf.as_slice()?,
+        min_hz,
+    )
+    .map_err(PyAllanErr)?;
+    let d = PyDict::new(py);
+    d.set_item("threshold", m.threshold)?;
+    d.set_item("z", m.z.into_pyarray(py))?;
+    d.set_item("chi2", m.chi2)?;
+    d.set_item("n", m.n)?;
+    let ranges = pyo3::types::PyList::empty(py);
+    for r in &m.ranges {
+        let e = PyDict::new(py);
+        e.set_item("low_hz", r.low_hz)?;
+        e.set_item("high_hz", r.high_hz)?;
+        e.set_item("ratio", r.ratio)?;
+        e.set_item("z", r.z)?;
+        ranges.append(e)?;
+    }
+    d.set_item("ranges", ranges)?;
+    Ok(d)
+}

@@ -34,6 +34,8 @@ class Spectra:
     lines: dict[str, tuple[SpectralLine, ...]] = field(default_factory=dict)
     #: Where the densities come from: "samples" (in memory) or "stream" (the MCAP pass).
     source: str = "samples"
+    #: Per axis, the final model's misfit on the spectrum (:func:`model_misfit`), once fitted.
+    misfit: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def line_summary(self) -> dict[str, tuple[str, ...]]:
         """The sentences of :func:`allanrs.spectrum.describe_lines` per axis that has any line."""
@@ -88,6 +90,7 @@ class Spectra:
                     "high": np.asarray(b["high"][j]).tolist(),
                     "lines": [ln.to_dict() for ln in self.lines.get(ax, ())],
                     "line_summary": list(describe_lines(self.lines.get(ax, ()))),
+                    "model_misfit": self.misfit.get(ax),
                 }
                 for j, ax in enumerate(p.axes)
             },
@@ -131,6 +134,47 @@ def model_bands(sp: Spectra, models: Mapping[str, NoiseModel]) -> dict[str, npt.
     expected = np.stack([np.asarray(models[ax].expected_psd(p), dtype=np.float64) for ax in names])
     b = _core.psd_band_means(expected, p.fs, nperseg=p.nperseg, per_decade=BANDS_PER_DECADE)
     return {ax: np.asarray(b["density"][j], dtype=np.float64) for j, ax in enumerate(names)}
+
+
+def model_misfit(sp: Spectra, models: Mapping[str, NoiseModel]) -> dict[str, dict[str, Any]]:
+    """Per axis of ``models``, how far the model's expected bands (:func:`model_bands`) are from
+    the measured ones (Rust ``spectrum::misfit``, docs/theory.md §13.8): ``chi2`` over ``n``
+    bands (≈ ``n`` for a right model) from ten bins up (below, a random walk's few correlated
+    segment values), and the ``ranges`` of bands beyond the family-wise ``threshold`` —
+    ``low_hz``, ``high_hz``, ``ratio`` (data / model) and ``z`` of the worst band of each.
+    """
+    expected = model_bands(sp, models)
+    b = sp.bands
+    out = {}
+    for ax, e in expected.items():
+        j = sp.psd.axes.index(ax)
+        m = _core.psd_misfit(
+            np.ascontiguousarray(b["freq"], dtype=np.float64),
+            np.ascontiguousarray(np.asarray(b["density"])[j], dtype=np.float64),
+            np.ascontiguousarray(e, dtype=np.float64),
+            np.ascontiguousarray(b["edf"], dtype=np.float64),
+            min_hz=10.0 * sp.psd.resolution_hz,
+        )
+        out[ax] = {
+            "chi2": float(m["chi2"]),
+            "n": int(m["n"]),
+            "threshold": float(m["threshold"]),
+            "ranges": [dict(r) for r in m["ranges"]],
+        }
+    return out
+
+
+def misfit_sentence(axis: str, m: Mapping[str, Any], max_listed: int = 2) -> str:
+    """One line on an axis's spectrum misfit: χ² over its bands and the worst ranges."""
+    worst = sorted(m["ranges"], key=lambda r: -abs(r["z"]))[:max_listed]
+    head = f"psd misfit {axis}: χ² = {m['chi2']:.3g} on {m['n']} bands"
+    if not worst:
+        return head + ", no band beyond 3σ"
+    parts = [
+        f"{r['low_hz']:.3g}–{r['high_hz']:.3g} Hz (data {r['ratio']:.2g}× the model, z = {r['z']:+.1f})"
+        for r in sorted(worst, key=lambda r: r["low_hz"])
+    ]
+    return f"{head}; the model misses " + ", ".join(parts)
 
 
 def spectra(

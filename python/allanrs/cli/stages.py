@@ -327,6 +327,10 @@ def stage_fit(a: Analysis, terms: str, increments: bool = False) -> None:
         else:
             chosen = [t.strip() for t in terms.split(",") if t.strip()]
             a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
+        if a.spectra is not None:  # the final models judged on the spectrum too
+            a.spectra.misfit.update(
+                analysis.spectra.model_misfit(a.spectra, {x.axis: x.final for x in a.axes})
+            )
     except AllanError as exc:
         res = a.result
         what = a.source.get("path") or "example"
@@ -458,6 +462,9 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     for ax, sentences in (a.spectra.line_summary() if a.spectra is not None else {}).items():
         for text in sentences:
             print(f"lines {ax}: {text}")
+    for ax, m in (a.spectra.misfit if a.spectra is not None else {}).items():
+        if m["ranges"]:
+            print(analysis.spectra.misfit_sentence(ax, m))
     line = drift_budget(a.axes)
     if line:
         print(line)

@@ -142,9 +142,9 @@ mod tests {
                     "{span} {n}: {got} vs {want}"
                 );
             }
-            // far beyond the filter: white, N²/τ
-            let t = 1e4 * tau0;
-            assert!((decimated_white_shape(t, span, tau0) * t - 1.0).abs() < 1e-3);
+            // far beyond the filter: white, N²/τ (the deficit falls as 1/n)
+            let t = 1e6 * tau0;
+            assert!((decimated_white_shape(t, span, tau0) * t - 1.0).abs() < 1e-4);
         }
         // A span below one interval: uncorrelated samples, exactly white.
         let t0 = 0.01;

@@ -849,13 +849,19 @@ mod tests {
         for k in crate::model::terms::ALL_TERMS {
             let c = Change::Add(k);
             assert_eq!(c.name().parse::<Change>().unwrap(), c);
-            assert_eq!(c.action(), "add");
+            // decimated white replaces white: a refinement, like band-limited white
+            let want = if k == TermKind::DecimatedWhite {
+                "refine"
+            } else {
+                "add"
+            };
+            assert_eq!(c.action(), want);
         }
         let blw: Change = "band_limited_white".parse().unwrap();
         assert_eq!((blw, blw.action()), (Change::BandLimitedWhite, "refine"));
         let e = "pink".parse::<Change>().unwrap_err().to_string();
         assert!(
-            e.ends_with("'resonance' or 'band_limited_white', got \"pink\""),
+            e.ends_with("'decimated_white' or 'band_limited_white', got \"pink\""),
             "{e}"
         );
     }

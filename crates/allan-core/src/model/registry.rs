@@ -573,7 +573,8 @@ mod tests {
     fn rows_follow_the_canonical_order_and_keys_are_unique() {
         for (k, s) in ALL_TERMS.iter().zip(&REGISTRY) {
             assert_eq!(*k, s.kind);
-            assert_eq!(s.params.len(), k.n_params());
+            // decimated white's third parameter is its fixed sample interval, not fitted
+            assert_eq!(s.params.len(), k.n_params() + usize::from(k.fixed_theta2()));
             assert_eq!(s.params[0].slot, Slot::Value);
             assert_eq!(
                 s.params.len() == 2,
@@ -623,6 +624,12 @@ mod tests {
             ("resonance_sigma", ["rad/s", "m/s^2", "deg/s", "V", "u"]),
             ("resonance_frequency", ["Hz"; 5]),
             ("resonance_q", [""; 5]),
+            (
+                "decimated_white",
+                ["rad/s/√Hz", "m/s^2/√Hz", "deg/s/√Hz", "V/√Hz", "u/√Hz"],
+            ),
+            ("decimated_white_span", ["s"; 5]),
+            ("decimated_white_interval", ["s"; 5]),
         ];
         for (key, units) in want {
             for (rate, unit) in ["rad/s", "m/s^2", "deg/s", "V", ""].iter().zip(units) {
@@ -634,6 +641,9 @@ mod tests {
             e.starts_with("`key` must be 'quantization', 'white'"),
             "{e}"
         );
-        assert!(e.ends_with("or 'resonance_q', got \"pink\""), "{e}");
+        assert!(
+            e.ends_with("or 'decimated_white_interval', got \"pink\""),
+            "{e}"
+        );
     }
 }

@@ -9,7 +9,8 @@
 //! * [`bumps`] — narrowband noise bumps (a resonance's signature) on the log-band estimate;
 //! * [`bands`] — the estimate averaged over log-spaced bands (for storage and plots), with the
 //!   degrees of freedom of each band;
-//! * [`model`] — the density a noise model predicts and what a Welch estimate of it expects.
+//! * [`model`] — the density a noise model predicts and what a Welch estimate of it expects;
+//! * [`misfit`] — how far a model's expected bands are from the measured ones.
 //!
 //! The PSD of each noise term is [`crate::model::TermKind::psd`] (the one registry of terms), so a
 //! fitted model can be drawn and judged on the spectrum as on the Allan curve.
@@ -17,6 +18,7 @@
 pub mod bands;
 pub mod bumps;
 pub mod lines;
+pub mod misfit;
 pub mod model;
 pub mod welch;
 

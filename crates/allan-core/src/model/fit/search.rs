@@ -30,9 +30,9 @@ const GOLDEN_ITERS: usize = 40;
 /// below any σ of f0 or Tc the data can give).
 const GOLDEN_TOL: f64 = 1e-5;
 /// Newton rounds at most over a resonance's f0 and Q ([`local_rounds`]).
-/// The stencil step (in ln θ) at which [`local_rounds`] stops: f0 and Q to 1e-4 relative, far
-/// below their σ (≳ 1e-3 of f0, ≳ 1e-2 of Q on the curves seen).
-const LOCAL_TOL: f64 = 1e-4;
+/// The stencil step (in ln θ) at which [`local_rounds`] stops: f0 and Q to 1e-7 relative, so a
+/// noiseless curve is recovered to rounding (each round past convergence shrinks the step 8×).
+const LOCAL_TOL: f64 = 1e-7;
 const LOCAL_ROUNDS: usize = 20;
 
 /// Search range of nonlinear parameter `slot` (0: f0 in Hz or Tc in s; 1: the resonance's Q)
