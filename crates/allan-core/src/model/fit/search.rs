@@ -30,9 +30,13 @@ const GOLDEN_ITERS: usize = 40;
 /// below any σ of f0 or Tc the data can give).
 const GOLDEN_TOL: f64 = 1e-5;
 /// Newton rounds at most over a resonance's f0 and Q ([`local_rounds`]).
-/// The stencil step (in ln θ) at which [`local_rounds`] stops: f0 and Q to 1e-7 relative, so a
-/// noiseless curve is recovered to rounding (each round past convergence shrinks the step 8×).
+/// The stencil step (in ln θ) at which [`local_rounds`] stops for a resonance searched over the
+/// whole range: f0 and Q to 1e-7 relative, so a noiseless curve is recovered to rounding (each
+/// round past convergence shrinks the step 8×).
 const LOCAL_TOL: f64 = 1e-7;
+/// The same for a located resonance (f0 in a spectrum bump's band): 1e-4 relative, far below
+/// the σ of f0 (≳ 1e-3) and of Q (≳ 1e-2) any real curve gives, in half the rounds.
+const LOCAL_TOL_LOCATED: f64 = 1e-4;
 const LOCAL_ROUNDS: usize = 20;
 
 /// Search range of nonlinear parameter `slot` (0: f0 in Hz or Tc in s; 1: the resonance's Q)
@@ -130,7 +134,7 @@ pub(super) fn search_theta(
     let pairs = paired(kinds, coords);
     if !pairs.is_empty() {
         local_rounds(pts, kinds, theta, &pairs, fs, best, |th| {
-            irls_chi2(pts, kinds, th, &mut work)
+            irls_chi2(pts, kinds, th, &mut IrlsWork::default())
         });
     }
 }
@@ -152,12 +156,13 @@ pub(super) fn paired(kinds: &[TermKind], coords: &[Coord]) -> Vec<Coord> {
 /// $$g_i = \frac{f_{+e_i} - f_{-e_i}}{2},\quad H_{ii} = f_{+e_i} - 2f_0 + f_{-e_i},\quad
 ///   H_{01} = \frac{f_{++} - f_{+-} - f_{-+} + f_{--}}{4},\quad \delta u = -H^{-1}g$$
 ///
-/// (in units of the step `h`, the grid step at first; `|δu_i| ≤ 2`, inside the search range),
-/// moving to the best of the stencil and the Newton point; the steps stay while a stencil point
-/// wins (walking along the valley) and shrink 2× when the Newton point wins, 3× when the centre
-/// does, up to
-/// [`LOCAL_ROUNDS`] rounds (9 solves each) or until the move or the steps are below
-/// [`GOLDEN_TOL`] in ln θ. It never returns a θ worse than it was given.
+/// (in units of the step `h`, the grid step at first; `|δu_i| ≤ 4`, inside the search range),
+/// moving to the best of the stencil and the Newton point. The steps stay while a stencil point
+/// or a Newton step longer than the stencil wins (walking along the valley), become twice the
+/// move (at least an eighth of the old steps) when a Newton step inside the stencil wins, and a
+/// third when the centre does; up to [`LOCAL_ROUNDS`] rounds (9 solves each, the 8 stencil points
+/// in parallel) or until the steps are below [`LOCAL_TOL`] ([`LOCAL_TOL_LOCATED`] for a located
+/// resonance) in ln θ. It never returns a θ worse than it was given.
 pub(super) fn local_rounds(
     pts: &Points,
     kinds: &[TermKind],
@@ -165,10 +170,15 @@ pub(super) fn local_rounds(
     pairs: &[Coord],
     fs: Option<f64>,
     best: f64,
-    mut chi2: impl FnMut(&[Theta]) -> f64,
+    chi2: impl Fn(&[Theta]) -> f64 + Sync,
 ) {
     let mut terms: Vec<usize> = pairs.iter().map(|p| p.0).collect();
     terms.dedup();
+    let tol = if pts.resonance_band.is_some() {
+        LOCAL_TOL_LOCATED
+    } else {
+        LOCAL_TOL
+    };
     let mut best = best;
     for j in terms {
         let r = [
@@ -179,31 +189,36 @@ pub(super) fn local_rounds(
         let mut h =
             [0, 1].map(|s| (hi[s] - lo[s]) / (grid_len(kinds[j], r[s].0, r[s].1) - 1) as f64);
         let mut x = [theta[j][0].ln(), theta[j][1].ln()];
-        let mut th = theta.to_vec();
-        let mut eval = |p: [f64; 2]| {
+        let base = theta.to_vec();
+        let eval = |p: [f64; 2]| {
+            let mut th = base.clone();
             th[j][0] = p[0].exp();
             th[j][1] = p[1].exp();
             chi2(&th)
         };
         let inside = |p: [f64; 2]| [p[0].clamp(lo[0], hi[0]), p[1].clamp(lo[1], hi[1])];
         for _ in 0..LOCAL_ROUNDS {
-            let mut f = [[0.0; 3]; 3];
-            // (point, χ², how it was found: 0 the centre, 1 a stencil point, 2 the Newton step)
-            let mut top = (x, best, 0);
-            for (a, row) in f.iter_mut().enumerate() {
-                for (b, v) in row.iter_mut().enumerate() {
-                    if a == 1 && b == 1 {
-                        *v = best;
-                        continue;
-                    }
+            // the 8 stencil points around the centre, evaluated in parallel (same values as in
+            // turn: each solve is independent)
+            let cells: Vec<(usize, usize, [f64; 2])> = (0..9)
+                .filter(|&c| c != 4)
+                .map(|c| {
+                    let (a, b) = (c / 3, c % 3);
                     let p = inside([
                         x[0] + (a as f64 - 1.0) * h[0],
                         x[1] + (b as f64 - 1.0) * h[1],
                     ]);
-                    *v = eval(p);
-                    if *v < top.1 {
-                        top = (p, *v, 1);
-                    }
+                    (a, b, p)
+                })
+                .collect();
+            let vals: Vec<f64> = cells.par_iter().map(|&(_, _, p)| eval(p)).collect();
+            let mut f = [[best; 3]; 3];
+            // (point, χ², how it was found: 0 the centre, 1 a stencil point, 2 the Newton step)
+            let mut top = (x, best, 0);
+            for (&(a, b, p), &v) in cells.iter().zip(&vals) {
+                f[a][b] = v;
+                if v < top.1 {
+                    top = (p, v, 1);
                 }
             }
             let g = [(f[2][1] - f[0][1]) / 2.0, (f[1][2] - f[1][0]) / 2.0];
@@ -234,7 +249,7 @@ pub(super) fn local_rounds(
                 2 => [0, 1].map(|s| (2.0 * step[s]).clamp(h[s] / 8.0, h[s])),
                 _ => h,
             };
-            if h[0].max(h[1]) < LOCAL_TOL {
+            if h[0].max(h[1]) < tol {
                 break;
             }
         }
@@ -271,22 +286,28 @@ fn search_one(
     })
 }
 
-/// Grid points of coordinate `(kind, slot)` over `[a, b]`: [`GRID`], except for the resonance,
+/// Grid points of coordinate `(kind, slot)` over `[a, b]`: [`GRID`], except for decimated white
+/// (10 per unit of `ln θ` over its span range, 37 points) and the resonance,
 /// whose two coordinates are searched at [`RESONANCE_GRID_PER_LN`] points per unit of `ln θ`
-/// (at least 12): its f0 range is a located band of width `ln 1.96 ≈ 0.67`
+/// (at least 8): its f0 range is a located band of width `ln 1.96 ≈ 0.67`
 /// ([`crate::model::fit::RESONANCE_BAND`]), its Q range `ln 100 ≈ 4.6`, and the local rounds
 /// ([`local_rounds`]) refine the pair after the grid.
 pub(super) fn grid_len(kind: TermKind, a: f64, b: f64) -> usize {
-    if kind == TermKind::Resonance {
-        ((RESONANCE_GRID_PER_LN * (b / a).ln()).ceil() as usize).clamp(12, GRID)
-    } else {
-        GRID
+    match kind {
+        TermKind::Resonance => {
+            ((RESONANCE_GRID_PER_LN * (b / a).ln()).ceil() as usize).clamp(8, GRID)
+        }
+        // its span range is ln 40 ≈ 3.7 units: the other terms' density of ~10 per unit
+        TermKind::DecimatedWhite => ((10.0 * (b / a).ln()).ceil() as usize).clamp(12, GRID),
+        _ => GRID,
     }
 }
 
-/// Grid density (points per unit of `ln θ`) of a resonance coordinate ([`grid_len`]); the
-/// 120-point grids of the other terms span ~10–13 units of `ln θ` at about this density.
-const RESONANCE_GRID_PER_LN: f64 = 6.0;
+/// Grid density (points per unit of `ln θ`) of a resonance coordinate ([`grid_len`]): a step
+/// of 0.25 in ln θ (a located f0 band in 8 points, Q over 2–200 in 19), coarser than the other
+/// terms' ~10 per unit because the Newton steps of [`local_rounds`] refine the pair from the
+/// grid's best point, and the grid only has to land in the right valley.
+const RESONANCE_GRID_PER_LN: f64 = 4.0;
 
 /// `n` points evenly spaced in `ln θ` from `ln a` to `ln b`.
 pub(super) fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
