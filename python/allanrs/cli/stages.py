@@ -327,10 +327,6 @@ def stage_fit(a: Analysis, terms: str, increments: bool = False) -> None:
         else:
             chosen = [t.strip() for t in terms.split(",") if t.strip()]
             a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
-        if a.spectra is not None:  # the final models judged on the spectrum too
-            a.spectra.misfit.update(
-                analysis.spectra.model_misfit(a.spectra, {x.axis: x.final for x in a.axes})
-            )
     except AllanError as exc:
         res = a.result
         what = a.source.get("path") or "example"
@@ -338,6 +334,12 @@ def stage_fit(a: Analysis, terms: str, increments: bool = False) -> None:
             f"{what}: cannot fit the noise model ({_plural(res.n_samples, 'sample')}, "
             f"{res.n_samples / res.fs:.3g} s, {res.tau.size} τ): {exc}"
         ) from exc
+    if a.spectra is not None:  # the final models judged on the spectrum too
+        finals = {x.axis: x.final for x in a.axes}
+        try:
+            a.spectra.misfit.update(analysis.spectra.model_misfit(a.spectra, finals))
+        except AllanError as exc:  # the fit stands; result.json says why the PSD misfit is missing
+            a.spectra.misfit.update({ax: {"error": str(exc), "ranges": []} for ax in finals})
 
 
 def stage_kalibr(a: Analysis) -> None:
