@@ -351,29 +351,18 @@ impl Change {
 
     /// The candidate's term list from the base's.
     pub fn apply(self, base: &[TermKind]) -> Vec<TermKind> {
+        // the refinements replace white: the same noise seen through the sensor's filter
+        let replace_white = |by: TermKind| {
+            base.iter()
+                .map(|&k| if k == TermKind::White { by } else { k })
+                .collect()
+        };
         match self {
-            // decimated white replaces white (the same noise, seen through the sensor's filter)
-            Change::Add(TermKind::DecimatedWhite) if base.contains(&TermKind::White) => base
-                .iter()
-                .map(|&k| {
-                    if k == TermKind::White {
-                        TermKind::DecimatedWhite
-                    } else {
-                        k
-                    }
-                })
-                .collect(),
+            Change::Add(TermKind::DecimatedWhite) if base.contains(&TermKind::White) => {
+                replace_white(TermKind::DecimatedWhite)
+            }
             Change::Add(k) => base.iter().copied().chain([k]).collect(),
-            Change::BandLimitedWhite => base
-                .iter()
-                .map(|&k| {
-                    if k == TermKind::White {
-                        TermKind::GaussMarkov
-                    } else {
-                        k
-                    }
-                })
-                .collect(),
+            Change::BandLimitedWhite => replace_white(TermKind::GaussMarkov),
         }
     }
 }
