@@ -338,7 +338,8 @@ def test_cli_allan_png_has_the_psd_row_and_no_psd_keeps_the_old_one(tmp_path, ca
 def test_adis16405_imu2_figure_marks_the_wandering_accel_line():
     # README of the data: gyro x, y, z in deg/s then accel x, y, z in g, 100 Hz, no timestamps;
     # a disturbance near 0.45-0.57 Hz on the accelerometers whose frequency wanders by a few mHz
-    # (tests/test_spectrum_lines.py). On imu2 its harmonics are narrowband peaks, not lines.
+    # (tests/test_spectrum_lines.py). On imu2 its third harmonic, followed block by block, is a
+    # line on accel x and y (near 1.70 Hz); its other harmonics are narrowband peaks.
     p = shared_path("data", "adis16405_smac", "adis16405_imu2.csv.gz")
     with gzip.open(p, "rt") as f:
         a = np.loadtxt(f, delimiter=",", skiprows=1)[:, 3:] * 9.80665
@@ -347,9 +348,15 @@ def test_adis16405_imu2_figure_marks_the_wandering_accel_line():
     sp = analysis.spectra.spectra(a, 100.0, names, units)
     (psd,) = _psd_panels(rf.spec(res, analysis.analyze_axes(res), sp)).values()
     marks = _marks(psd)
-    # one mark per axis, in its colour's tint, at the line near 0.55 Hz, dashed: it wanders
-    assert [m["color"] for m in marks] == [rf._tint(c, 0.45) for c in rf.COLORS[:3]][::-1]
-    assert all(0.5 < m["x"][0] < 0.6 and m.get("dash") == rf.DASH_WANDERING for m in marks)
+    # one mark per axis, in its colour's tint, at the line near 0.55 Hz, and one at the third
+    # harmonic of x and y; the fundamentals dashed (they wander), the harmonics dotted
+    fund = [m for m in marks if 0.5 < m["x"][0] < 0.6]
+    third = [m for m in marks if 1.65 < m["x"][0] < 1.75]
+    assert len(fund) + len(third) == len(marks) and len(third) == 2
+    assert [m["color"] for m in fund] == [rf._tint(c, 0.45) for c in rf.COLORS[:3]][::-1]
+    assert sorted(m["color"] for m in third) == sorted(rf._tint(c, 0.45) for c in rf.COLORS[:2])
+    assert all(m.get("dash") == rf.DASH_WANDERING for m in fund)
+    assert all(m.get("dash") == rf.DASH_HARMONIC for m in third)
     texts = [it["text"] for it in psd["items"] if it["kind"] == "text"]
     assert len(texts) == 3 and all(t.startswith("0.56") and " Hz wandering ±1.2 mHz" in t for t in texts), (
         texts

@@ -65,7 +65,7 @@ def test_remove_lines_leaves_the_white_floor() -> None:
     x = _square(200_000, 1.3, 0.03, 0.05, 4)
     lines = [ln for ln in find_lines(x, FS) if ln.is_line]
     assert lines
-    rest = remove_lines(x, FS, lines)
+    rest = remove_lines(x, FS, lines).cleaned
     # the 0.05 white floor: its std, and no line left
     assert abs(np.std(rest) / 0.05 - 1) < 0.02
     assert not any(ln.is_line and ln.amplitude > 0.1 * 0.03 for ln in find_lines(rest, FS))

@@ -47,7 +47,7 @@ def test_a_decimated_sensor_with_a_resonance_and_a_square_wave(seed: int) -> Non
     # the square wave: a line at f0 of amplitude 4h/π, with odd harmonics
     assert abs(f1.freq_hz / SQUARE[0] - 1) < 1e-3 and abs(f1.amplitude / (4 * SQUARE[1] / math.pi) - 1) < 0.10
     assert {3, 5} <= {ln.harmonic for ln in steady}
-    clean = ar.spectrum.remove_lines(x, FS, steady)
+    clean = ar.spectrum.remove_lines(x, FS, steady).cleaned
     _, bumps = _lines_and_bumps(clean)
     assert len(bumps) == 1 and abs(bumps[0] / 6.0 - 1) < 0.1, bumps
     res = ar.adev(clean, FS)

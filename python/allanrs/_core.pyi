@@ -124,6 +124,22 @@ class LineOut(TypedDict):
     fundamental: int
 
 @type_check_only
+class RemovedSeriesOut(TypedDict):
+    fundamental_hz: float
+    harmonics: list[int]
+    tracked: bool
+    blocks: int
+    block_s: float
+    freq_min_hz: float
+    freq_max_hz: float
+    power: float
+
+@type_check_only
+class RemovalOut(TypedDict):
+    cleaned: _F64
+    series: list[RemovedSeriesOut]
+
+@type_check_only
 class BandsOut(TypedDict):
     freq: _F64
     density: _F64  # (k, n_bands)
@@ -499,8 +515,12 @@ def find_lines(
     max_harmonic: int,
 ) -> list[LineOut]: ...
 def remove_lines(
-    x: npt.NDArray[np.float64], fs: float, lines: list[tuple[float, float, float]]
-) -> npt.NDArray[np.float64]: ...
+    x: npt.NDArray[np.float64],
+    fs: float,
+    lines: list[tuple[float, float, float, float, int, bool]],
+    *,
+    block_s: float | None = None,
+) -> RemovalOut: ...
 def psd_band_means(
     density: npt.NDArray[np.float64], fs: float, *, nperseg: int, per_decade: int
 ) -> BandMeansOut: ...

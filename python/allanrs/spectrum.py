@@ -461,14 +461,141 @@ def find_lines(
     )
 
 
+@dataclass(frozen=True)
+class RemovedSeries:
+    """What :func:`remove_lines` subtracted of one steady line or one wandering series.
+
+    Attributes
+    ----------
+    fundamental_hz : float
+        Fundamental frequency, Hz (the mean over the blocks for a tracked series).
+    harmonics : tuple of int
+        Harmonic numbers removed (``(1,)`` for a lone line).
+    tracked : bool
+        Followed block by block (a wandering series) rather than subtracted as measured.
+    blocks : int
+        Blocks it was followed in (1 for a steady line).
+    block_s : float
+        Block length, s.
+    freq_min_hz, freq_max_hz : float
+        Lowest and highest fundamental frequency fitted in a block, Hz.
+    power : float
+        Mean square of what was subtracted, unit².
+    """
+
+    fundamental_hz: float
+    harmonics: tuple[int, ...]
+    tracked: bool
+    blocks: int
+    block_s: float
+    freq_min_hz: float
+    freq_max_hz: float
+    power: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers (JSON-ready)."""
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        d["harmonics"] = list(self.harmonics)
+        return d
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class LineRemoval:
+    """A record with its spectral lines removed (:func:`remove_lines`).
+
+    Attributes
+    ----------
+    cleaned : (n,) ndarray of float
+        The samples less the lines.
+    series : tuple of RemovedSeries
+        One per steady line and per wandering series, by frequency.
+    unit : str
+        Sample unit ("" when unknown).
+    """
+
+    cleaned: FloatArray
+    series: tuple[RemovedSeries, ...]
+    unit: str = ""
+
+    @property
+    def power(self) -> float:
+        """Mean square of everything subtracted, unit²."""
+        return float(sum(s.power for s in self.series))
+
+    def to_dict(self) -> dict[str, Any]:
+        """What was removed (JSON-ready; the samples are not included)."""
+        series = [s.to_dict() for s in self.series]
+        return {"n_samples": int(self.cleaned.size), "power": self.power, "series": series}
+
+    def __repr__(self) -> str:
+        parts = []
+        for s in self.series:
+            h = "" if s.harmonics == (1,) else f" ×{len(s.harmonics)} harmonics"
+            how = f"tracked in {s.blocks} blocks of {s.block_s:.3g} s" if s.tracked else "steady"
+            parts.append(f"{s.fundamental_hz:.4g} Hz{h} ({how})")
+        u = f" {self.unit}²" if self.unit else ""
+        what = ", ".join(parts) or "nothing"
+        return f"LineRemoval({self.cleaned.size} samples, removed {what}; power {self.power:.3g}{u})"
+
+
 def remove_lines(
-    data: npt.ArrayLike, fs: float, lines: Sequence[SpectralLine], *, axis: int = 0
-) -> FloatArray:
-    """Column ``axis`` of ``data`` with the sinusoids of ``lines`` subtracted (each as
-    :func:`find_lines` measured it on this record, phase from its first sample)."""
+    data: npt.ArrayLike,
+    fs: float,
+    lines: Sequence[SpectralLine],
+    *,
+    axis: int = 0,
+    block_s: float | None = None,
+) -> LineRemoval:
+    """Column ``axis`` of ``data`` with ``lines`` removed (docs/theory.md §13.9).
+
+    A steady line is subtracted as :func:`find_lines` measured it on this record (phase from
+    its first sample). A wandering line and its harmonics (``drift_hz > 0``) are followed block
+    by block: in each block of ``block_s`` seconds (default: 16 periods of the fundamental, at
+    least 1/256 of the record) the series' frequency is refitted and its sinusoids subtracted by
+    least squares. Narrowband peaks (``is_line`` False) are noise and are refused.
+
+    Examples
+    --------
+    A 0.55 Hz square wave whose frequency wanders by ±2 mHz, on white noise:
+
+    >>> import numpy as np, allanrs as ar
+    >>> rng = np.random.default_rng(1)
+    >>> t = np.arange(400_000) / 100.0
+    >>> phase = 0.55 * t + 0.002 * 1200 / (2 * np.pi) * (1 - np.cos(2 * np.pi * t / 1200))
+    >>> x = 0.02 * rng.standard_normal(t.size) + 0.01 * np.sign(np.sin(2 * np.pi * phase))
+    >>> lines = [ln for ln in ar.spectrum.find_lines(x, 100.0) if ln.is_line]
+    >>> out = ar.spectrum.remove_lines(x, 100.0, lines)
+    >>> out.series[0].tracked, round(float(np.std(out.cleaned)), 3)
+    (True, 0.02)
+    """
     f = sample_rate(fs)
     x = _column(data, int(axis))
-    return _core.remove_lines(x, f, [(ln.freq_hz, ln.amplitude, ln.phase_rad) for ln in lines])
+    if block_s is not None:
+        positive("block_s", block_s)
+    bad = [ln for ln in lines if not isinstance(ln, SpectralLine)]
+    if bad:
+        raise AllanError(f"`lines` must be SpectralLine objects (find_lines), got {type(bad[0]).__name__}")
+    raw = _core.remove_lines(
+        x,
+        f,
+        [(ln.freq_hz, ln.amplitude, ln.phase_rad, ln.drift_hz, ln.harmonic, ln.is_line) for ln in lines],
+        block_s=None if block_s is None else float(block_s),
+    )
+    series = tuple(
+        RemovedSeries(
+            fundamental_hz=float(d["fundamental_hz"]),
+            harmonics=tuple(int(m) for m in d["harmonics"]),
+            tracked=bool(d["tracked"]),
+            blocks=int(d["blocks"]),
+            block_s=float(d["block_s"]),
+            freq_min_hz=float(d["freq_min_hz"]),
+            freq_max_hz=float(d["freq_max_hz"]),
+            power=float(d["power"]),
+        )
+        for d in raw["series"]
+    )
+    unit = lines[0].unit if lines else ""
+    return LineRemoval(cleaned=raw["cleaned"], series=series, unit=unit)
 
 
 def _series_meaning(harmonics: Sequence[int]) -> str:

@@ -3,6 +3,7 @@
 
 use allan_core::Sample;
 use allan_core::spectrum::lines::{self, Line, LineOptions};
+use allan_core::spectrum::removal;
 use allan_core::spectrum::{self, Psd, WelchOptions, default_nperseg};
 use numpy::{
     Element, IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -200,34 +201,55 @@ pub fn find_lines<'py>(
         .collect()
 }
 
-/// `x` (float64) with the sinusoids `(freq_hz, amplitude, phase_rad)` subtracted.
+/// `x` (float64) with `lines` removed (`allan_core::spectrum::removal`): each line a tuple
+/// `(freq_hz, amplitude, phase_rad, drift_hz, harmonic, is_line)`; the cleaned samples and, per line or
+/// series, what was removed.
 #[pyfunction]
+#[pyo3(signature = (x, fs, lines, *, block_s=None))]
 pub fn remove_lines<'py>(
     py: Python<'py>,
     x: PyReadonlyArray1<'py, f64>,
     fs: f64,
-    lines: Vec<(f64, f64, f64)>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    lines: Vec<(f64, f64, f64, f64, usize, bool)>,
+    block_s: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
     let xs = x.as_slice()?;
     let ls: Vec<Line> = lines
         .iter()
-        .map(|&(freq_hz, amplitude, phase_rad)| Line {
-            freq_hz,
-            amplitude,
-            amplitude_sigma: f64::NAN,
-            phase_rad,
-            coherence: f64::NAN,
-            peak_ratio: f64::NAN,
-            background: f64::NAN,
-            power_ratio: f64::NAN,
-            drift_hz: f64::NAN,
-            is_line: true,
-            harmonic: 1,
-            fundamental: 0,
-        })
+        .map(
+            |&(freq_hz, amplitude, phase_rad, drift_hz, harmonic, is_line)| Line {
+                freq_hz,
+                amplitude,
+                amplitude_sigma: f64::NAN,
+                phase_rad,
+                coherence: f64::NAN,
+                peak_ratio: f64::NAN,
+                background: f64::NAN,
+                power_ratio: f64::NAN,
+                drift_hz,
+                is_line,
+                harmonic,
+                fundamental: 0,
+            },
+        )
         .collect();
-    let out = py.detach(|| lines::remove_lines(xs, fs, &ls));
-    Ok(out.into_pyarray(py))
+    let r = py
+        .detach(|| removal::remove_lines(xs, fs, &ls, block_s))
+        .map_err(PyAllanErr)?;
+    let out = PyDict::new(py);
+    out.set_item("cleaned", r.cleaned.into_pyarray(py))?;
+    let series = r
+        .series
+        .iter()
+        .map(|s| {
+            let d = PyDict::new(py);
+            put!(d, s; fundamental_hz, tracked, blocks, block_s, freq_min_hz, freq_max_hz, power);
+            d.set_item("harmonics", s.harmonics.clone())?;
+            Ok(d)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    out.set_item("series", series)?;
+    Ok(out)
 }
 
 /// A Welch estimate `density` (`(k, n_f)`, from `n_samples` per axis) averaged over log bands,

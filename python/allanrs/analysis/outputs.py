@@ -41,6 +41,8 @@ class Analysis:
     spectra: Any = None  # :class:`allanrs.analysis.spectra.Spectra`, None when not computed
     #: Why there is no spectrum when one was asked for (result.json ``psd.missing``).
     spectra_missing: str | None = None
+    #: The ADEV before the spectral lines were removed (``--remove-lines``), None otherwise.
+    result_with_lines: AllanResult | None = None
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -93,6 +95,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "still": a.still,
         "quality": a.quality,
         "psd": a.spectra if a.spectra_missing is None else {"missing": a.spectra_missing},
+        "adev_with_lines": a.result_with_lines,
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 

@@ -69,8 +69,17 @@ def _span(lo: float, hi: float, color: str, alpha: float) -> dict[str, Any]:
     return {"kind": "vspan", "x0": lo, "x1": hi, "color": color, "alpha": alpha}
 
 
-def _sensor_panels(result: AllanResult, unit: str, items: Sequence[AxisAnalysis], col: int) -> list[dict]:
-    """The ADEV panel and the residual panel of one sensor (the axes sharing ``unit``)."""
+def _sensor_panels(
+    result: AllanResult,
+    unit: str,
+    items: Sequence[AxisAnalysis],
+    col: int,
+    before: AllanResult | None = None,
+    changed: Sequence[str] = (),
+) -> list[dict]:
+    """The ADEV panel and the residual panel of one sensor (the axes sharing ``unit``); with
+    ``before`` (the ADEV before the spectral lines were removed), the ``changed`` axes' curve
+    before, thin and dashed."""
     tau = result.tau
     spans: list[dict[str, Any]] = []
     bottom: list[dict[str, Any]] = [
@@ -91,6 +100,11 @@ def _sensor_panels(result: AllanResult, unit: str, items: Sequence[AxisAnalysis]
             bands.append({"kind": "band", **band, "color": c, "alpha": 0.15})
             y_top += [one.ci_low, one.ci_high]
         model = a.final.adev(tau)
+        if before is not None and a.axis in changed and a.axis in before.axes:
+            b = before.axis(a.axis)
+            label = f"{a.axis} with its lines"
+            lines.append(_line(b.tau, b.adev, _tint(c, 0.45), width=1, dash=[6, 3], label=label))
+            y_top.append(b.adev)
         lines.append(_line(tau, one.adev, c, width=0, marker=2, label=f"{a.axis} measured"))
         lines.append(_line(tau, model, c, width=2, label=f"{a.axis} {'+'.join(a.final.terms)}"))
         y_top += [one.adev, model]
@@ -138,14 +152,19 @@ def _sensor_panels(result: AllanResult, unit: str, items: Sequence[AxisAnalysis]
 
 
 def spec(
-    result: AllanResult, analyses: Sequence[AxisAnalysis], spectra: Spectra | None = None
+    result: AllanResult,
+    analyses: Sequence[AxisAnalysis],
+    spectra: Spectra | None = None,
+    before: AllanResult | None = None,
 ) -> dict[str, Any]:
     """The figure as a dict (the JSON that ``allan_plot::Figure`` reads); see the module doc.
 
     With ``spectra`` (:func:`allanrs.analysis.spectra.spectra` of the same samples) each sensor
     column gets a third row, its PSD panel (:func:`psd_panel`), and the canvas grows to
     ``HEIGHT_PSD_PX``; without it (``--no-psd``, or the streaming MCAP pass, which computes no
-    spectrum) the figure is the two-row one, unchanged — no empty panel.
+    spectrum) the figure is the two-row one, unchanged — no empty panel. With ``before`` (the
+    ADEV of the samples before their lines were removed, ``analyze --remove-lines``) the ADEV
+    panel also shows, dashed, the curve of each axis whose lines ``spectra.removed`` holds.
     """
     groups: dict[str, list[AxisAnalysis]] = {}
     for a in analyses:
@@ -154,7 +173,8 @@ def spec(
     model = {} if spectra is None else model_bands(spectra, {a.axis: a.final for a in analyses})
     panels = []
     for col, (unit, items) in enumerate(groups.items()):
-        panels += _sensor_panels(result, unit, items, col)
+        changed = () if spectra is None else tuple(spectra.removed)
+        panels += _sensor_panels(result, unit, items, col, before, changed)
         if spectra is not None:
             panels += psd_panel(spectra, unit, items, col, model, n_cols=len(groups))
     with_psd = any(p["row"] == 2 for p in panels)
@@ -408,6 +428,7 @@ def figure(
     analyses: Sequence[AxisAnalysis],
     path: str | None = None,
     spectra: Spectra | None = None,
+    before: AllanResult | None = None,
 ) -> Figure:
     """Per sensor (unit): ADEV with CI band, final model and its terms, residual panel (±2 band,
     significant misfit ranges of the final model shaded), and with ``spectra`` a PSD panel (the
@@ -427,7 +448,7 @@ def figure(
     >>> [ax.get_xlabel() for ax in ar.analysis.figure(res, axes, spectra=sp).axes]
     ['', 'τ [s]', 'f [Hz]']
     """
-    return draw_matplotlib(spec(result, analyses, spectra), path)
+    return draw_matplotlib(spec(result, analyses, spectra, before), path)
 
 
 def save_figure(
@@ -435,6 +456,7 @@ def save_figure(
     analyses: Sequence[AxisAnalysis],
     path: str | Path,
     spectra: Spectra | None = None,
+    before: AllanResult | None = None,
 ) -> None:
     """Write the :func:`figure` to ``path``: a ``.png`` is rendered natively (Rust, plotters:
     ~20 ms, no matplotlib import — what ``allanrs-cli analyze`` writes as allan.png); any other
@@ -450,7 +472,7 @@ def save_figure(
     >>> png.read_bytes()[:4]
     b'\\x89PNG'
     """
-    fig = spec(result, analyses, spectra)
+    fig = spec(result, analyses, spectra, before)
     if str(path).lower().endswith(".png"):
         save_png(fig, path)
     else:

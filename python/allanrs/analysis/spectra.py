@@ -16,7 +16,18 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _core
-from ..spectrum import PsdResult, SpectralLine, bumps_in_bands, describe_lines, find_lines, psd, psd_result
+from ..exceptions import AllanError
+from ..spectrum import (
+    LineRemoval,
+    PsdResult,
+    SpectralLine,
+    bumps_in_bands,
+    describe_lines,
+    find_lines,
+    psd,
+    psd_result,
+    remove_lines,
+)
 
 if TYPE_CHECKING:
     from ..model import NoiseModel
@@ -36,6 +47,9 @@ class Spectra:
     source: str = "samples"
     #: Per axis, the final model's misfit on the spectrum (:func:`model_misfit`), once fitted.
     misfit: dict[str, dict[str, Any]] = field(default_factory=dict)
+    #: Per axis whose lines were removed (:func:`without_lines`), what was removed; the PSD is
+    #: then that of the samples without them, and ``lines`` those found before.
+    removed: dict[str, LineRemoval] = field(default_factory=dict)
 
     def line_summary(self) -> dict[str, tuple[str, ...]]:
         """The sentences of :func:`allanrs.spectrum.describe_lines` per axis that has any line."""
@@ -91,6 +105,7 @@ class Spectra:
                     "lines": [ln.to_dict() for ln in self.lines.get(ax, ())],
                     "line_summary": list(describe_lines(self.lines.get(ax, ()))),
                     "model_misfit": self.misfit.get(ax),
+                    "lines_removed": self.removed[ax].to_dict() if ax in self.removed else None,
                 }
                 for j, ax in enumerate(p.axes)
             },
@@ -187,6 +202,43 @@ def spectra(
     if lines:
         found = {ax: find_lines(a, fs, p, axis=j) for j, ax in enumerate(p.axes)}
     return Spectra(psd=p, bands=bands_of(p), lines=found)
+
+
+def without_lines(
+    samples: npt.ArrayLike, fs: float, sp: Spectra, *, block_s: float | None = None
+) -> tuple[npt.NDArray[np.float64], Spectra]:
+    """``samples`` (``(n, k)``, the array ``sp`` was computed from) with every axis's lines
+    removed (:func:`allanrs.spectrum.remove_lines`: steady lines subtracted, wandering series
+    followed block by block), and the spectra of the result: its PSD and bands, the lines found
+    before, and per axis what was removed (``Spectra.removed``). Axes without a line are left
+    as they are.
+
+    >>> import numpy as np, allanrs as ar
+    >>> rng = np.random.default_rng(0)
+    >>> t = np.arange(200_000) / 100.0
+    >>> x = np.column_stack([0.01 * rng.standard_normal(t.size) + 0.02 * np.sin(2 * np.pi * 1.3 * t)])
+    >>> sp = ar.analysis.spectra.spectra(x, 100.0, ["accel_x"], ["m/s^2"])
+    >>> clean, after = ar.analysis.spectra.without_lines(x, 100.0, sp)
+    >>> after.removed["accel_x"].series[0].fundamental_hz.__round__(3), round(float(clean.std()), 4)
+    (1.3, 0.01)
+    """
+    a = np.array(samples, dtype=np.float64, copy=True)
+    if a.ndim == 1:
+        a = a[:, None]
+    p0 = sp.psd
+    if a.shape[1] != len(p0.axes):
+        raise AllanError(f"`samples` has {a.shape[1]} columns, the spectra {len(p0.axes)} axes")
+    removed: dict[str, LineRemoval] = {}
+    for j, ax in enumerate(p0.axes):
+        found = [ln for ln in sp.lines.get(ax, ()) if ln.is_line]
+        if found:
+            r = remove_lines(a, fs, found, axis=j, block_s=block_s)
+            a[:, j] = r.cleaned
+            removed[ax] = r
+    if not removed:
+        return a, sp
+    p = psd(a, fs, axes=p0.axes, units=p0.units)
+    return a, Spectra(psd=p, bands=bands_of(p), lines=dict(sp.lines), source=sp.source, removed=removed)
 
 
 def from_stream(out: Any, axes: Sequence[str], units: Sequence[str]) -> tuple[Spectra | None, str | None]:

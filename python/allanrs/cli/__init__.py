@@ -58,8 +58,10 @@ def _analyze(args: argparse.Namespace) -> int:
         raise UsageError("give either a FILE or --example")
     if args.example and (args.fs is not None or args.columns is not None or args.topic is not None):
         raise UsageError("--fs, --columns and --topic are for a FILE, not --example")
+    if args.remove_lines and getattr(args, "no_psd", False):
+        raise UsageError("--remove-lines needs the spectrum that finds the lines; drop --no-psd")
     early = None
-    streamable = not args.in_memory and not args.units
+    streamable = not args.in_memory and not args.units and not args.remove_lines
     if args.file is not None:
         check_file_options(args)
     if args.file is not None and file_format(args.file) == "mcap" and streamable:
@@ -191,6 +193,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-psd",
         action="store_true",
         help="do not compute the power spectral density and spectral lines (result.json's psd is null)",
+    )
+    a.add_argument(
+        "--remove-lines",
+        action="store_true",
+        help="remove the spectral lines found on each axis before the fit (steady lines subtracted, "
+        "wandering ones followed block by block; docs/theory.md §13.9); allan.png shows the ADEV before, "
+        "dashed. Reads an MCAP file in memory (the lines need the samples)",
     )
     a.add_argument("--timings", action="store_true", help="print the wall time of each stage")
     a.add_argument(

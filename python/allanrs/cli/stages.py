@@ -60,6 +60,11 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         }
         a = Analysis(result=res, source=src)
         stage_spectra(a, args, ex.samples, ex.fs)
+        if args.remove_lines and a.spectra is not None:
+            clean, a.spectra = analysis.spectra.without_lines(ex.samples, ex.fs, a.spectra)
+            if a.spectra.removed:
+                a.result_with_lines = res
+                a.result = adev(clean, ex.fs, taus=name, n_taus=n_taus, axes=ex.axes, units=ex.units)
         return a
     path = Path(args.file)
     mode = getattr(args, "still", "off")
@@ -102,6 +107,11 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         a.still = still
         a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
         stage_spectra(a, args, rec.samples, rec.fs)
+        if getattr(args, "remove_lines", False) and a.spectra is not None:
+            clean, a.spectra = analysis.spectra.without_lines(rec.samples, rec.fs, a.spectra)
+            if a.spectra.removed:
+                a.result_with_lines = a.result
+                a.result = stage_repair_adev(rec.with_samples(clean), a, args.repair, name, n_taus)
     return a
 
 
@@ -382,7 +392,9 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
             write_csv(a.result, tmp / "allan.csv")
         if plot:
             with clock.stage("draw allan.png"):
-                analysis.save_figure(a.result, a.axes, tmp / "allan.png", spectra=a.spectra)
+                analysis.save_figure(
+                    a.result, a.axes, tmp / "allan.png", spectra=a.spectra, before=a.result_with_lines
+                )
         with clock.stage("write result.json, imu.yaml"):
             write_json(a, tmp / "result.json")
             write_yaml(a, tmp / "imu.yaml")
@@ -430,6 +442,30 @@ class Timings:
         return "timings (wall):\n" + "\n".join(lines)
 
 
+def removed_lines(a: Analysis) -> list[str]:
+    """One line per axis whose lines ``--remove-lines`` removed: what, how, and the ADEV at the
+    τ where the removal changed it most."""
+    before = a.result_with_lines
+    if a.spectra is None or before is None:
+        return []
+    out = []
+    for ax, r in a.spectra.removed.items():
+        parts = []
+        for s in r.series:
+            h = "" if s.harmonics == (1,) else f" (harmonics {', '.join(map(str, s.harmonics))})"
+            span = f"{s.freq_min_hz:.4g}–{s.freq_max_hz:.4g} Hz"
+            how = f"followed in {s.blocks} blocks of {s.block_s:.3g} s, {span}" if s.tracked else "steady"
+            parts.append(f"{s.fundamental_hz:.4g} Hz{h}, {how}")
+        x0, x1 = before.axis(ax).adev, a.result.axis(ax).adev
+        n = min(x0.size, x1.size)
+        k = int(np.nanargmax(np.abs(np.log(x0[:n] / x1[:n]))))
+        out.append(
+            f"lines removed {ax}: {'; '.join(parts)}; power {r.power:.3g} ({r.unit})²"
+            f" — ADEV(τ={before.tau[k]:.3g} s) {x0[k]:.3g} → {x1[k]:.3g} {r.unit}"
+        )
+    return out
+
+
 def print_summary(a: Analysis, paths: list[Path]) -> None:
     """Concise summary: input, rate, Kalibr values, warnings, files written."""
     res = a.result
@@ -464,6 +500,8 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     for ax, sentences in (a.spectra.line_summary() if a.spectra is not None else {}).items():
         for text in sentences:
             print(f"lines {ax}: {text}")
+    for line in removed_lines(a):
+        print(line)
     for ax, m in (a.spectra.misfit if a.spectra is not None else {}).items():
         if m["ranges"]:
             print(analysis.spectra.misfit_sentence(ax, m))

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from .._utils.units import IMU_AXES, IMU_UNITS
+from ..exceptions import AllanError
 
 
 @dataclass(frozen=True, repr=False, eq=False)
@@ -84,6 +85,20 @@ class ImuRecording:
         """(N, k) array of the available axes: gyro x, y, z then accel x, y, z."""
         parts = [p for p in (self.gyro, self.accel) if p is not None]
         return np.hstack(parts) if parts else np.zeros((self.n, 0))
+
+    def with_samples(self, samples: npt.ArrayLike) -> ImuRecording:
+        """The same recording (times, units, source, temperature) with other ``samples``, an
+        ``(N, k)`` array laid out as :attr:`samples` (e.g. with spectral lines removed)."""
+        a = np.asarray(samples, dtype=np.float64)
+        k = 3 * ((self.gyro is not None) + (self.accel is not None))
+        if a.shape != (self.n, k):
+            raise AllanError(f"`samples` must have shape ({self.n}, {k}), this recording's; got {a.shape}")
+        g = 0 if self.gyro is None else 3
+        return replace(
+            self,
+            gyro=None if self.gyro is None else a[:, :3].copy(),
+            accel=None if self.accel is None else a[:, g : g + 3].copy(),
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Metadata (no samples), JSON-serialisable."""

@@ -42,6 +42,10 @@
 //! Nyquist; the multiples up to [`LineOptions::max_harmonic`] that were not candidates are
 //! measured at `m f̂1` and kept when they pass as lines. A series with only odd multiples
 //! is the signature of a square-wave-like disturbance (a heater or PWM switched on and off).
+//! The multiples of a wandering fundamental are followed block by block as the fundamental was,
+//! within `±3 m δf` of `m f1`, and are lines when they hold their peak's power with an amplitude
+//! SNR of [`HARMONIC_SNR`] (their frequency is fixed by the fundamental: no search over the
+//! spectrum, hence a lower threshold than a lone line's).
 
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex64;
@@ -61,6 +65,12 @@ pub const COHERENCE_BLOCKS: usize = 8;
 
 /// Largest spread of a wandering line's block frequencies, as a fraction of its frequency.
 pub const MAX_WANDER: f64 = 0.1;
+
+/// Smallest amplitude signal-to-noise ratio of a harmonic of a wandering fundamental, followed
+/// block by block at a frequency the fundamental fixes. The amplitude of noise alone is Rayleigh
+/// distributed: `P(A/σ > 5) = e^{−12.5} = 3.7·10⁻⁶` per frequency tried; a follow tries a few
+/// block resolutions per block at each of at most `max_harmonic` multiples, ≈ 10⁻³ per series.
+pub const HARMONIC_SNR: f64 = 5.0;
 
 /// Thresholds of [`find_lines`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -240,7 +250,7 @@ pub fn find_lines(
         coarse: &coarse,
         bg: &bg,
     };
-    group_harmonics(&data, options, &mut out);
+    group_harmonics(&data, options, &mut blocks, &mut out);
     Ok(out)
 }
 
@@ -487,7 +497,12 @@ struct AxisData<'a> {
 
 /// Group the lines of `out` into harmonic series (module docs), measuring the multiples that
 /// were not candidates; sets `harmonic` and `fundamental`; the result is sorted by frequency.
-fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line>) {
+fn group_harmonics(
+    rec: &AxisData<'_>,
+    options: &LineOptions,
+    blocks: &mut Option<Blocks>,
+    out: &mut Vec<Line>,
+) {
     let AxisData {
         x,
         mean,
@@ -505,8 +520,10 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
     let t_rec = n / fs;
     let df = fs / psd.options.nperseg as f64;
     let n_found = out.len();
+    // Candidates merged into a wandering harmonic (left out of the result).
+    let mut gone = vec![false; n_found];
     for i in 0..n_found {
-        if !out[i].is_line || out[i].harmonic != 1 {
+        if gone[i] || !out[i].is_line || out[i].harmonic != 1 {
             continue;
         }
         let f1 = out[i].freq_hz;
@@ -527,7 +544,62 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
             let tol = (3.0 * m as f64 * sig_f.max(wander)).max(2.0 * fs / n);
             // A candidate already there: claimed if it is a free line, else (narrowband noise, or
             // a line of another series) not searched again.
-            if let Some(j) = (i + 1..out.len()).find(|&j| (out[j].freq_hz - fm).abs() <= tol) {
+            let wanders = out[i].drift_hz > 0.0;
+            // A multiple of a wandering fundamental, followed block by block in `[lo, hi]`
+            // (module docs): the line it is, if it holds its peak's power at `HARMONIC_SNR`.
+            let mut follow = |lo: f64, hi: f64| -> Option<Line> {
+                let k = ((fm / df).round() as usize).min(bg.len() - 1);
+                let bl = blocks.get_or_insert_with(|| Blocks::new(x, fs));
+                let (p, spread) = bl.follow(x, fs, lo, hi, bg[k]);
+                let excess = peak_power(&psd.density[axis], bg, k, df);
+                let sigma_b = (bg[k] * fs / bl.len as f64).sqrt();
+                (p / excess >= options.min_power_ratio
+                    && (2.0 * p.max(0.0)).sqrt() >= HARMONIC_SNR * sigma_b
+                    && spread < MAX_WANDER * fm)
+                    .then(|| {
+                        let mut l = measure(x, fs, fm, bg[k], t_rec);
+                        l.amplitude = (2.0 * p).sqrt();
+                        l.power_ratio = p / excess;
+                        l.drift_hz = spread;
+                        l.is_line = true;
+                        l.harmonic = m;
+                        l.fundamental = i;
+                        l
+                    })
+            };
+            let near: Vec<usize> = (i + 1..out.len())
+                .filter(|&j| !gone[j] && (out[j].freq_hz - fm).abs() <= tol)
+                .collect();
+            if wanders && !near.is_empty() {
+                // A wandering harmonic spreads over `m` times the fundamental's wander and its
+                // Welch peak may split into several candidates: one harmonic, followed as one
+                // (the strongest candidate kept, the others merged into it).
+                let rep = near
+                    .iter()
+                    .copied()
+                    .max_by(|&a, &b| out[a].amplitude.total_cmp(&out[b].amplitude))
+                    .unwrap_or(near[0]);
+                if out[rep].is_line && out[rep].harmonic == 1 {
+                    out[rep].harmonic = m;
+                    out[rep].fundamental = i;
+                } else {
+                    let half = (3.0 * m as f64 * out[i].drift_hz).max(PEAK_BINS as f64 * df);
+                    if let Some(l) = follow(fm - half, fm + half) {
+                        out[rep] = Line {
+                            freq_hz: out[rep].freq_hz,
+                            peak_ratio: out[rep].peak_ratio,
+                            ..l
+                        };
+                    }
+                }
+                if out[rep].is_line {
+                    for &j in near.iter().filter(|&&j| j != rep && out[j].harmonic == 1) {
+                        gone[j] = true;
+                    }
+                }
+                continue;
+            }
+            if let Some(&j) = near.first() {
                 if out[j].is_line && out[j].harmonic == 1 {
                     out[j].harmonic = m;
                     out[j].fundamental = i;
@@ -536,6 +608,14 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
             }
             if m > options.max_harmonic {
                 continue; // candidates are claimed at any multiple, missing ones searched to here
+            }
+            if wanders {
+                let half = (3.0 * m as f64 * out[i].drift_hz).max(PEAK_BINS as f64 * df);
+                if let Some(l) = follow(fm - half, fm + half) {
+                    out.push(l);
+                    gone.push(false);
+                }
+                continue;
             }
             let k = ((fm / df).round() as usize).min(bg.len() - 1);
             let f = refine(x, mean, fs, coarse, fm - tol, fm + tol);
@@ -547,10 +627,11 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
                 l.harmonic = m;
                 l.fundamental = i;
                 out.push(l);
+                gone.push(false);
             }
         }
     }
-    let mut order: Vec<usize> = (0..out.len()).collect();
+    let mut order: Vec<usize> = (0..out.len()).filter(|&j| !gone[j]).collect();
     order.sort_by(|&a, &b| out[a].freq_hz.total_cmp(&out[b].freq_hz));
     let mut new_index = vec![0; out.len()];
     for (new, &old) in order.iter().enumerate() {
@@ -563,19 +644,6 @@ fn group_harmonics(rec: &AxisData<'_>, options: &LineOptions, out: &mut Vec<Line
             ..out[old]
         })
         .collect();
-}
-
-/// `x` with the lines subtracted: `x_t − Σ A cos(2πf t/fs + φ)` over `lines` (each as measured
-/// on this record, from its first sample).
-pub fn remove_lines(x: &[f64], fs: f64, lines: &[Line]) -> Vec<f64> {
-    let mut y = x.to_vec();
-    for l in lines {
-        let w = 2.0 * std::f64::consts::PI * l.freq_hz / fs;
-        for (t, v) in y.iter_mut().enumerate() {
-            *v -= l.amplitude * (w * t as f64 + l.phase_rad).cos();
-        }
-    }
-    y
 }
 
 #[cfg(test)]
@@ -639,7 +707,9 @@ mod tests {
         );
         // Removing the series leaves the white floor: no line is found again.
         let series: Vec<Line> = lines.iter().map(|l| **l).collect();
-        let rest = remove_lines(&x, fs, &series);
+        let rest = crate::spectrum::removal::remove_lines(&x, fs, &series, None)
+            .unwrap()
+            .cleaned;
         assert!(
             lines_of(&rest, fs)
                 .iter()

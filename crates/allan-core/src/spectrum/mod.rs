@@ -9,6 +9,7 @@
 //! * [`bumps`] — narrowband noise bumps (a resonance's signature) on the log-band estimate;
 //! * [`bands`] — the estimate averaged over log-spaced bands (for storage and plots), with the
 //!   degrees of freedom of each band;
+//! * [`removal`] — lines subtracted from the record (a wandering series followed block by block);
 //! * [`model`] — the density a noise model predicts and what a Welch estimate of it expects;
 //! * [`misfit`] — how far a model's expected bands are from the measured ones.
 //!
@@ -20,6 +21,7 @@ pub mod bumps;
 pub mod lines;
 pub mod misfit;
 pub mod model;
+pub mod removal;
 pub mod welch;
 
 pub use welch::{Psd, WelchOptions, Window, default_nperseg, welch};
