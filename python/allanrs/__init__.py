@@ -18,7 +18,8 @@ from ._core import __version__
 from ._utils.lazy import lazy_names
 
 if TYPE_CHECKING:
-    from . import analysis, diagnose, drift, examples, io, model, plot, spectrum, terms, timing
+    from . import analysis, chain, diagnose, drift, examples, io, model, plot, spectrum, terms, timing
+    from .chain import SamplingChain, sampling_chain
     from .diagnose import Candidate, Comparison, Suggestion
     from .estimate import adev
     from .exceptions import AllanError
@@ -29,6 +30,7 @@ if TYPE_CHECKING:
 
 _SUBMODULES = (
     "analysis",
+    "chain",
     "diagnose",
     "drift",
     "estimate",
@@ -52,6 +54,7 @@ _NAMES = {
     "PsdResult": "spectrum",
     "Readoff": "model",
     "Resampled": "timing",
+    "SamplingChain": "chain",
     "Suggestion": "diagnose",
     "TimingReport": "timing",
     "adev": "estimate",
@@ -59,6 +62,7 @@ _NAMES = {
     "psd": "spectrum",
     "readoff": "model",
     "resample": "timing",
+    "sampling_chain": "chain",
     "simulate": "model",
 }
 
@@ -72,11 +76,13 @@ __all__ = [
     "PsdResult",
     "Readoff",
     "Resampled",
+    "SamplingChain",
     "Suggestion",
     "TimingReport",
     "__version__",
     "adev",
     "analysis",
+    "chain",
     "diagnose",
     "drift",
     "examples",
@@ -87,6 +93,7 @@ __all__ = [
     "psd",
     "readoff",
     "resample",
+    "sampling_chain",
     "simulate",
     "spectrum",
     "terms",

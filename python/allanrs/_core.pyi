@@ -38,6 +38,7 @@ __all__ = [
     "render_figure",
     "repair_action",
     "resample",
+    "sampling_chain",
     "short_tau_correction",
     "simulate",
     "still_check",
@@ -122,6 +123,21 @@ class LineOut(TypedDict):
     is_line: bool
     harmonic: int
     fundamental: int
+
+@type_check_only
+class FamilyFitOut(TypedDict):
+    family: str
+    param_s: float
+    rho2: float
+    z: float
+
+@type_check_only
+class SamplingChainOut(TypedDict):
+    rho: _F64
+    sigma: float
+    n: int
+    block: int
+    fits: list[FamilyFitOut]
 
 @type_check_only
 class RemovedSeriesOut(TypedDict):
@@ -521,6 +537,9 @@ def remove_lines(
     *,
     block_s: float | None = None,
 ) -> RemovalOut: ...
+def sampling_chain(
+    x: npt.NDArray[np.float64], fs: float, *, max_lag: int = 3, block: int = 4096
+) -> SamplingChainOut: ...
 def psd_band_means(
     density: npt.NDArray[np.float64], fs: float, *, nperseg: int, per_decade: int
 ) -> BandMeansOut: ...

@@ -41,7 +41,7 @@ mod _core {
         repair_action,
     };
     #[pymodule_export]
-    use super::model::{fit_curve, model_avar, simulate};
+    use super::model::{fit_curve, model_avar, sampling_chain, simulate};
     #[pymodule_export]
     use super::oadev::oadev;
     #[pymodule_export]

@@ -141,3 +141,37 @@ pub fn simulate<'py>(
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     Ok(a.into_pyarray(py))
 }
+
+/// The lag autocorrelation of `x` (float64) and the internal filter families that explain its
+/// lags 1 and 2 at the sample interval `1/fs` (`allan_core::model::chain`); `block` defaults to
+/// `chain::BLOCK` (4096, written out for the signature Python sees).
+#[pyfunction]
+#[pyo3(signature = (x, fs, *, max_lag=3, block=4096))]
+pub fn sampling_chain<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray1<'py, f64>,
+    fs: f64,
+    max_lag: usize,
+    block: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use allan_core::model::chain;
+    let xs = x.as_slice()?;
+    let a = py
+        .detach(|| chain::autocorrelation(xs, max_lag, block))
+        .map_err(PyAllanErr)?;
+    let fits = chain::identify(a.rho[1], a.rho[2], a.sigma, 1.0 / fs);
+    let d = PyDict::new(py);
+    put!(d, a; sigma, n, block);
+    d.set_item("rho", a.rho.clone().into_pyarray(py))?;
+    let rows = fits
+        .iter()
+        .map(|f| {
+            let r = PyDict::new(py);
+            r.set_item("family", f.family.name())?;
+            put!(r, f; param_s, rho2, z);
+            Ok(r)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    d.set_item("fits", rows)?;
+    Ok(d)
+}

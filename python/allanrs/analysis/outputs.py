@@ -43,6 +43,9 @@ class Analysis:
     spectra_missing: str | None = None
     #: The ADEV before the spectral lines were removed (``--remove-lines``), None otherwise.
     result_with_lines: AllanResult | None = None
+    #: Per axis, the sampling chain read from the lags (:func:`allanrs.sampling_chain`), or
+    #: ``{"missing": reason}`` when it could not be (the streaming pass keeps no samples).
+    chain: dict[str, Any] = field(default_factory=dict)
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -96,6 +99,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "quality": a.quality,
         "psd": a.spectra if a.spectra_missing is None else {"missing": a.spectra_missing},
         "adev_with_lines": a.result_with_lines,
+        "sampling_chain": a.chain or None,
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 

@@ -27,6 +27,7 @@ from .._utils.progress import progress_bar
 from .._utils.units import IMU_AXES
 from ..analysis import quality
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
+from ..chain import SamplingChain, sampling_chain
 from ..drift import budget, predict
 from ..estimate import adev
 from ..examples import static_imu_with_drift
@@ -65,6 +66,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             if a.spectra.removed:
                 a.result_with_lines = res
                 a.result = adev(clean, ex.fs, taus=name, n_taus=n_taus, axes=ex.axes, units=ex.units)
+        stage_chain(a, clean if a.result_with_lines is not None else ex.samples, ex.fs)
         return a
     path = Path(args.file)
     mode = getattr(args, "still", "off")
@@ -85,6 +87,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             still=None if still is None else {"analysed": "whole record", **still},
         )
         a.spectra, a.spectra_missing = analysis.spectra.from_stream(out, res.axes, res.units)
+        a.chain = {"missing": "the streaming pass keeps no samples (--in-memory reads them)"}
         return a
     with progress_bar(not args.quiet, "reading") as cb:
         rec = aio.read(
@@ -112,6 +115,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             if a.spectra.removed:
                 a.result_with_lines = a.result
                 a.result = stage_repair_adev(rec.with_samples(clean), a, args.repair, name, n_taus)
+        stage_chain(a, clean if a.result_with_lines is not None else rec.samples, rec.fs)
     return a
 
 
@@ -126,6 +130,16 @@ def stage_spectra(a: Analysis, args: argparse.Namespace, samples: Any, fs: float
         a.spectra = analysis.spectra.spectra(samples, fs, res.axes, res.units)
     except AllanError as exc:
         a.spectra_missing = str(exc)
+
+
+def stage_chain(a: Analysis, samples: Any, fs: float) -> None:
+    """The sampling chain of every axis from its lags (:func:`allanrs.sampling_chain`), on the
+    samples the ADEV was computed from; a record too short for it says why."""
+    axes = a.result.axes
+    try:
+        a.chain = {ax: sampling_chain(samples, fs, axis=j) for j, ax in enumerate(axes)}
+    except AllanError as exc:
+        a.chain = {"missing": str(exc)}
 
 
 @contextmanager
@@ -502,6 +516,9 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
             print(f"lines {ax}: {text}")
     for line in removed_lines(a):
         print(line)
+    for ax, ch in a.chain.items():
+        if isinstance(ch, SamplingChain) and ch.filtered:
+            print(f"sampling chain {ax}: {ch.describe()}")
     for ax, m in (a.spectra.misfit if a.spectra is not None else {}).items():
         if m["ranges"]:
             print(analysis.spectra.misfit_sentence(ax, m))

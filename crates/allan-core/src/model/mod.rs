@@ -6,6 +6,7 @@
 //!
 //! A model is a list of terms with parameters; fitting returns new parameters (docs/theory.md §2).
 
+pub mod chain;
 pub mod covariance;
 pub mod decimated;
 pub mod density;
