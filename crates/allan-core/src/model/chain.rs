@@ -87,7 +87,7 @@ pub fn autocorrelation(x: &[f64], max_lag: usize, block: usize) -> Result<Autoco
                 .sum::<f64>();
         }
     }
-    if !(sums[0] > 0.0) {
+    if sums[0] <= 0.0 {
         return Err(AllanError::InvalidParameter {
             name: "x",
             message: "is constant within every block: it has no autocorrelation".into(),
