@@ -108,9 +108,14 @@ def _sensor_panels(
         lines.append(_line(tau, one.adev, c, width=0, marker=2, label=f"{a.axis} measured"))
         lines.append(_line(tau, model, c, width=2, label=f"{a.axis} {'+'.join(a.final.terms)}"))
         y_top += [one.adev, model]
+        # a term's curve is drawn down to 1/30 of the lowest measured point (a sinusoid's nulls
+        # would otherwise stretch the axis over decades no measurement reaches)
+        floor = float(np.nanmin(one.adev)) / 30.0 if np.any(np.isfinite(one.adev)) else 0.0
         for term, avar in a.final.components(tau).items() if i == 0 else ():
             if np.any(avar > 0):
-                dev = np.sqrt(np.where(avar > 0, avar, np.nan))
+                dev = np.sqrt(np.where(avar > floor**2, avar, np.nan))
+                if not np.any(np.isfinite(dev)):
+                    continue
                 k = int(np.nanargmax(avar))
                 lines.append(_line(tau, dev, c, width=1, dash=[2, 3]))
                 lines.append(
