@@ -92,3 +92,19 @@ def test_adis16405_gyros_are_point_samples_of_an_internal_average() -> None:
             assert all(f.family in ("moving_average", "bartlett") for f in ch.consistent)
             fits.append(bool(ch.consistent))
     assert sum(fits) >= 4, fits
+
+
+def test_the_diagnosis_adds_decimated_white_only_to_correlated_samples() -> None:
+    # point samples of a two-stage average (the ADIS16405's chain) with a rate random walk
+    tri = np.convolve(np.ones(8), np.ones(8)) / 64
+    n = 360_000
+    x = _point_sampled(tri, 8, n) * 0.05 + np.cumsum(1e-5 * RNG.standard_normal(n))
+    fs = 102.4
+    ch = ar.sampling_chain(x, fs)
+    assert ch.filtered
+    res = ar.adev(x, fs)
+    cmp = ar.fit(res, terms=["white", "rrw"]).compare(res)
+    names = {c.name for c in cmp.suggest(filtered=ch.filtered).candidates}
+    assert "decimated_white" in names and cmp.suggest(filtered=True).best.name == "decimated_white"
+    # told the samples are uncorrelated, the diagnosis does not propose a sampling chain
+    assert "decimated_white" not in {c.name for c in cmp.suggest(filtered=False).candidates}

@@ -758,6 +758,7 @@ def suggest_curve(
     increments: bool = False,
     base_terms: list[tuple[str, float, float, float]] | None = None,
     peaks_hz: list[float] = ...,
+    uncorrelated: bool = False,
 ) -> SuggestOut: ...
 
 @type_check_only

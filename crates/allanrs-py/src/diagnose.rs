@@ -134,9 +134,10 @@ fn put_ranking(py: Python<'_>, d: &Bound<'_, PyDict>, ranking: &diagnose::Rankin
 /// integrated output's (quantization is then a candidate). `base_terms`: the base as fitted,
 /// `(name, value, theta, theta2)` in the order of `base` — its f0 / Tc / Q are kept, not searched
 /// again. `peaks_hz`: the spectrum's narrowband peaks (Hz, strongest first) — only then is the
-/// resonance a candidate.
+/// resonance a candidate. `uncorrelated`: the samples show no internal filter — decimated white
+/// is then not a candidate.
 #[pyfunction]
-#[pyo3(signature = (curve, *, base, increments = false, base_terms = None, peaks_hz = vec![]))]
+#[pyo3(signature = (curve, *, base, increments = false, base_terms = None, peaks_hz = vec![], uncorrelated = false))]
 pub fn suggest_curve<'py>(
     py: Python<'py>,
     curve: CurveIn<'py>,
@@ -144,6 +145,7 @@ pub fn suggest_curve<'py>(
     increments: bool,
     base_terms: Option<Vec<TermTuple>>,
     peaks_hz: Vec<f64>,
+    uncorrelated: bool,
 ) -> DictOut<'py> {
     let kinds = parse_kinds(&base)?;
     let kept = base_terms.as_deref().map(parse_terms).transpose()?;
@@ -152,6 +154,7 @@ pub fn suggest_curve<'py>(
         increments,
         base_terms: kept.as_deref(),
         peaks_hz: &peaks_hz,
+        uncorrelated,
     };
     let s = py
         .detach(|| diagnose::suggest(&curve, &kinds, &opts, &how))

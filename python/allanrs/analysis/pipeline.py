@@ -105,6 +105,7 @@ def analyze_axes(
     max_additions: int = 2,
     increments: bool | None = None,
     peaks_hz: Mapping[str, Sequence[float]] | None = None,
+    filtered: Mapping[str, bool] | None = None,
 ) -> list[AxisAnalysis]:
     """Fit ``terms`` to every axis, then let the diagnosis add what is missing.
 
@@ -129,6 +130,10 @@ def analyze_axes(
         The spectrum's narrowband peaks per axis (:meth:`allanrs.analysis.Spectra.peaks_hz`):
         on an axis that has any, the diagnosis may add a resonance there
         (:meth:`Comparison.suggest`).
+    filtered : mapping of axis name to bool, optional
+        Per axis, whether its samples are point samples of an internal filter
+        (:attr:`allanrs.SamplingChain.filtered`); on an axis where this is False the diagnosis
+        does not add ``decimated_white`` (:meth:`Comparison.suggest`).
 
     Returns
     -------
@@ -143,12 +148,13 @@ def analyze_axes(
     for name in result.axes:
         res = result.axis(name)
         peaks = tuple((peaks_hz or {}).get(name, ()))
-        a = _analyze_axis(res, base, int(max_additions), None, adapt, increments, peaks)
+        chain = (filtered or {}).get(name)
+        a = _analyze_axis(res, base, int(max_additions), None, adapt, increments, peaks, chain)
         if not a.final_comparison.consistent:
             lo = filter_region(res)
             if lo > res.tau[0]:  # unexplained and rising at its start: fit past the filter
                 rng = (lo, math.inf)
-                a = _analyze_axis(res, base, int(max_additions), rng, adapt, increments, peaks)
+                a = _analyze_axis(res, base, int(max_additions), rng, adapt, increments, peaks, chain)
         out.append(a)
     return out
 
@@ -161,6 +167,7 @@ def _analyze_axis(
     adapt: bool,
     increments: bool | None = None,
     peaks_hz: Sequence[float] = (),
+    filtered: bool | None = None,
 ) -> AxisAnalysis:
     """fit → compare → (suggest → add) up to ``max_additions`` times, on one axis and τ range.
 
@@ -179,7 +186,7 @@ def _analyze_axis(
         needs = suggest_needs(final_cmp) if adapt else None
         if needs is not None:  # too few octaves to judge a candidate: keep the fitted verdict
             break
-        sug = final_cmp.suggest(increments=increments, peaks_hz=peaks_hz)
+        sug = final_cmp.suggest(increments=increments, peaks_hz=peaks_hz, filtered=filtered)
         steps.append(sug)
         best = sug.best
         if best is None or not best.significant:

@@ -341,13 +341,24 @@ def buffered_text(t: timing.TimingReport, fs: float) -> str:
     )
 
 
+def chain_filtered(a: Analysis) -> dict[str, bool]:
+    """Per axis, whether its samples are point samples of a filter (what the diagnosis takes as
+    ``filtered``) — only where the ADEV was computed from those samples as they are: a resampled
+    record is interpolated, which correlates it anew."""
+    if (a.repair or {}).get("action", "none") not in ("none", "index", "mean_rate"):
+        return {}
+    return {ax: ch.filtered for ax, ch in a.chain.items() if isinstance(ch, SamplingChain)}
+
+
 def stage_fit(a: Analysis, terms: str, increments: bool = False) -> None:
     """Per axis: fit, compare with the measurement, and (``--terms auto``) add what is missing
     (quantization only for an integrated output's samples, ``--increments``)."""
     try:
         if terms == "auto":
             peaks = a.spectra.peaks_hz() if a.spectra is not None else None
-            a.axes = analysis.analyze_axes(a.result, increments=increments, peaks_hz=peaks)
+            a.axes = analysis.analyze_axes(
+                a.result, increments=increments, peaks_hz=peaks, filtered=chain_filtered(a)
+            )
         else:
             chosen = [t.strip() for t in terms.split(",") if t.strip()]
             a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)

@@ -102,7 +102,11 @@ class Comparison(Generic[M]):
         return tuple(r for r in self.ranges if r.significant)
 
     def suggest(
-        self, *, increments: bool | None = None, peaks_hz: Sequence[float] | None = None
+        self,
+        *,
+        increments: bool | None = None,
+        peaks_hz: Sequence[float] | None = None,
+        filtered: bool | None = None,
     ) -> Suggestion[M]:
         """Refit with each missing term (and refinements), rank by an information criterion.
 
@@ -123,6 +127,11 @@ class Comparison(Generic[M]):
             :func:`allanrs.spectrum.find_lines`), strongest first. Only then is ``resonance``
             a candidate, its centre searched near the first peak: on the Allan curve alone a
             resonance looks like a sinusoid, a Gauss–Markov bump or the sensor's filter.
+        filtered : bool, optional
+            Whether the samples are point samples of an internal filter, from their lag-1
+            autocorrelation (:attr:`allanrs.SamplingChain.filtered`). False (uncorrelated
+            samples): ``decimated_white`` is not a candidate. None (unknown, the default) or
+            True: it is.
 
         Returns
         -------
@@ -143,7 +152,7 @@ class Comparison(Generic[M]):
         >>> sug.verdict, sug.best.term
         ('missing', 'ramp')
         """
-        return suggest(self, increments, peaks_hz)
+        return suggest(self, increments, peaks_hz, filtered)
 
     @classmethod
     def from_core(

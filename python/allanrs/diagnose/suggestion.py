@@ -229,6 +229,7 @@ def suggest(
     comparison: ComparisonLike,
     increments: bool | None = None,
     peaks_hz: Sequence[float] | None = None,
+    filtered: bool | None = None,
 ) -> Suggestion[Any]:
     """Refit with each missing term and each refinement; rank by the information criterion.
 
@@ -257,6 +258,7 @@ def suggest(
         increments=bool(increments),
         base_terms=spec if kept else None,
         peaks_hz=peaks,
+        uncorrelated=filtered is False,
     )
     base_refit = base_model.from_core_fit(base_model.term_names, d["base_fit"], one, tau_range)
     base_cmp = type(comparison).from_core(base_refit, one, d["base"], tau_range)

@@ -553,6 +553,10 @@ pub struct SuggestOptions<'a> {
     /// not empty the resonance is a candidate ([`changes`]), its f0 searched in the band
     /// [`crate::model::fit::RESONANCE_BAND`] around the first.
     pub peaks_hz: &'a [f64],
+    /// The samples' lag-1 autocorrelation shows no internal filter ([`crate::model::chain`]:
+    /// interval averages, or a filter shorter than a sample): decimated white, which describes
+    /// point samples of a filter, is then not a candidate. False: no such evidence (the default).
+    pub uncorrelated: bool,
 }
 
 /// Refit `base` and every candidate of [`changes`] on `curve`, compare each, rank them.
@@ -614,8 +618,10 @@ pub fn suggest(
     // The candidates are independent: fitted in parallel, kept in the order of `changes`.
     let got: Vec<(Change, Result<(Fit, Comparison)>)> = changes(base, increments, narrowband)
         .into_iter()
-        // decimated white needs the sample interval: not a candidate on a curve without it
-        .filter(|c| curve.fs.is_some() || *c != Change::Add(TermKind::DecimatedWhite))
+        // decimated white needs the sample interval, and samples that a filter correlates
+        .filter(|c| {
+            *c != Change::Add(TermKind::DecimatedWhite) || (curve.fs.is_some() && !how.uncorrelated)
+        })
         .collect::<Vec<_>>()
         .into_par_iter()
         .map(|change| {
