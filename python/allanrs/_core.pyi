@@ -46,6 +46,7 @@ __all__ = [
     "suggest_needs",
     "term_meaning",
     "term_registry",
+    "warmup_fit",
     "welch_psd",
     "white_level",
 ]
@@ -282,6 +283,33 @@ class StillOptionsOut(TypedDict):
     gravity_unit_tol: float
     gyro_bias_deg_hint: float
     gyro_density_deg_hint: float
+
+@type_check_only
+class WarmupOut(TypedDict):
+    meaning: str
+    found: bool
+    p_value: float
+    z_max: float
+    arc_length: float
+    amplitude: float
+    amplitude_sigma: float
+    time_constant_s: float
+    time_constant_sigma_s: float
+    settled_bias: float
+    settled_bias_sigma: float
+    floor: float
+    settle_s: float
+    settle_sigma_s: float
+    settle_fraction_s: float
+    settle_fraction: float
+    at_grid_edge: bool
+    t_min_s: float
+    t_max_s: float
+    window_s: float
+    window_samples: int
+    window_start_s: _F64
+    window_mean: _F64
+    fitted: _F64
 
 @type_check_only
 class StillOut(TypedDict):
@@ -657,6 +685,22 @@ def still_check(
     has_accel: bool = True,
     window_s: float = 1.0,
 ) -> StillOut: ...
+def warmup_fit(
+    x: npt.NDArray[np.float64],
+    fs: float,
+    white: float,
+    flicker: float,
+    rrw: float,
+    *,
+    n_windows: int = 240,
+    alpha: float = 0.01,
+    t_min_windows: float = 1.0,
+    t_max_fraction: float = 0.25,
+    n_grid: int = 96,
+    settle_fraction: float = 0.01,
+    direct: bool = False,
+    unit: str = "",
+) -> WarmupOut: ...
 def render_figure(spec_json: str, path: str, font: str | None = None) -> None: ...
 def strapdown_windows(
     gyro: npt.NDArray[np.float64] | None,

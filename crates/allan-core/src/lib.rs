@@ -25,6 +25,8 @@
 //! * [`still`] — is the record still: moving intervals and a unit check (§11).
 //! * [`spectrum`] — the power spectral density beside the Allan curve: Welch's estimate with
 //!   its degrees of freedom (§13).
+//! * [`warmup`] — the warm-up transient: exponential settling of the bias, its test and
+//!   settling time (§14).
 #![warn(missing_docs)]
 
 pub mod adev;
@@ -48,6 +50,7 @@ pub mod sum;
 #[cfg(test)]
 pub(crate) mod test_util;
 pub mod timing;
+pub mod warmup;
 
 pub use adev::oadev::{Estimator, Kind, Oadev, Options, oadev};
 pub use drift::strapdown;

@@ -20,6 +20,7 @@ mod short_tau;
 mod spectrum;
 mod still;
 mod timing;
+mod warmup;
 
 use pyo3::prelude::*;
 
@@ -59,6 +60,8 @@ mod _core {
     use super::still::still_check;
     #[pymodule_export]
     use super::timing::{check_timing, resample};
+    #[pymodule_export]
+    use super::warmup::warmup_fit;
 
     use pyo3::prelude::*;
 

@@ -41,6 +41,11 @@ class Analysis:
     spectra: Any = None  # :class:`allanrs.analysis.spectra.Spectra`, None when not computed
     #: Why there is no spectrum when one was asked for (result.json ``psd.missing``).
     spectra_missing: str | None = None
+    #: (N, k) samples the ADEV was computed from, for the warm-up trim (not written); None when
+    #: streamed, resampled or split.
+    samples: Any = None
+    #: What the warm-up trim removed (:class:`allanrs.analysis.trim.Trim`, result.json ``trim``).
+    trim: Any = None
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -80,7 +85,7 @@ def _jsonable(x: Any) -> Any:
 
 def write_json(a: Analysis, path: Path) -> None:
     """result.json: source, timing, ADEV (with units), Kalibr values, model, comparison, warnings,
-    still check, quality (metrics and problems), PSD (log bands, settings, lines per axis)."""
+    still check, quality (metrics and problems), PSD (log bands, settings, lines per axis), trim."""
     doc = {
         "schema_version": SCHEMA_VERSION,
         "allanrs_version": __version__,
@@ -93,6 +98,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "still": a.still,
         "quality": a.quality,
         "psd": a.spectra if a.spectra_missing is None else {"missing": a.spectra_missing},
+        "trim": a.trim,
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 
@@ -120,6 +126,8 @@ def write_yaml(a: Analysis, path: Path) -> None:
             f"{'consistent' if v['consistent'] else 'INCONSISTENT'} (p = {v['p_value']:.2g})"
             + ("" if v["kalibr_model"] == "final model" else f"; N, K from {v['kalibr_model']}")
         )
+    if a.trim is not None:
+        lines.append(a.trim.line())
     if a.quality is not None:
         lines.append(a.quality.summary())
         lines.extend(a.quality.warning_lines())

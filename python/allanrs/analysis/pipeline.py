@@ -12,6 +12,7 @@ from ..diagnose.resolve import LeftOut, not_reached, plan_terms, suggest_needs
 from ..exceptions import AllanError
 from ..model import NoiseModel, fit
 from ..result import AllanResult
+from .trim import TrimArg, analyze_trimmed
 
 if TYPE_CHECKING:
     from ..diagnose import Comparison, Suggestion
@@ -46,6 +47,9 @@ class AxisAnalysis:
     diagnosis_needs: float | None = None
     #: Octave-equivalent points of the fitted curve (NaN when not computed).
     n_octaves: float = math.nan
+    #: The warm-up transient of the axis and K, B before/after the trim
+    #: (:class:`allanrs.analysis.trim.AxisWarmup`); None when ``trim`` was not asked for.
+    warmup: Any = None
 
     @property
     def last_suggestion(self) -> Suggestion | None:
@@ -76,6 +80,8 @@ class AxisAnalysis:
             )
         if self.added:
             lines.append(f"  after: {'+'.join(self.final.terms)} {self.final_comparison.status()}")
+        if self.warmup is not None and self.warmup.warmup.found:
+            lines.append(f"  {self.warmup.summary()}")
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -92,6 +98,7 @@ class AxisAnalysis:
             "diagnosis_needs_record_s": self.diagnosis_needs,
             "final_model": self.final.to_dict(),
             "final_comparison": self.final_comparison.to_dict(),
+            "warmup": self.warmup.to_dict() if self.warmup is not None else None,
         }
 
     def __repr__(self) -> str:
@@ -105,6 +112,8 @@ def analyze_axes(
     max_additions: int = 2,
     increments: bool | None = None,
     peaks_hz: Mapping[str, Sequence[float]] | None = None,
+    trim: TrimArg = None,
+    samples: Any = None,
 ) -> list[AxisAnalysis]:
     """Fit ``terms`` to every axis, then let the diagnosis add what is missing.
 
@@ -129,12 +138,29 @@ def analyze_axes(
         The spectrum's narrowband peaks per axis (:meth:`allanrs.analysis.Spectra.peaks_hz`):
         on an axis that has any, the diagnosis may add a resonance there
         (:meth:`Comparison.suggest`).
+    trim : "auto", float (seconds) or None
+        Look for a warm-up transient on every axis of ``samples`` and fit the settled part:
+        ``"auto"`` removes the longest settling time found, a number that many seconds, None
+        (default) skips the warm-up analysis (:mod:`allanrs.analysis.trim`; each axis'
+        ``warmup`` then says what was found and K, B before/after).
+    samples : (N, k) array_like, optional
+        The samples ``result`` was computed from; required with ``trim``.
 
     Returns
     -------
     list of AxisAnalysis
         One per axis, in the result's order.
     """
+    if trim is not None:
+        if samples is None:
+            raise AllanError("`trim` needs the `samples` the result was computed from")
+
+        def again(r: AllanResult) -> list[AxisAnalysis]:
+            return analyze_axes(
+                r, terms, max_additions=max_additions, increments=increments, peaks_hz=peaks_hz
+            )
+
+        return analyze_trimmed(result, samples, trim, again).axes
     adapt = terms is None
     base = tuple(terms) if terms is not None else BASE_TERMS
     if int(max_additions) < 0:

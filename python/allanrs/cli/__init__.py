@@ -21,7 +21,7 @@ from .._core import AllanError, __version__
 from ..io.early import EarlyStream, stream_arguments
 from ..io.files import file_format
 from .messages import UsageError, cli_words
-from .options import check_file_options, columns_option, sample_rate_option, terms_option
+from .options import check_file_options, columns_option, sample_rate_option, terms_option, trim_option
 
 GRIDS = ("log", "octave", "decade", "all")
 
@@ -191,6 +191,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-psd",
         action="store_true",
         help="do not compute the power spectral density and spectral lines (result.json's psd is null)",
+    )
+    a.add_argument(
+        "--trim",
+        type=trim_option,
+        default="auto",
+        help="warm-up transient (docs/theory.md §14). auto (default): remove the settling time of the "
+        "transient found (the longest over the axes); SECONDS: remove that many; none: fit the whole record "
+        "(the transient is still reported). The samples removed are counted in every output",
     )
     a.add_argument("--timings", action="store_true", help="print the wall time of each stage")
     a.add_argument(

@@ -43,6 +43,20 @@ def terms_option(text: str) -> str:
     return text
 
 
+def trim_option(text: str) -> str:
+    """``--trim``: auto, none or a number of seconds >= 0."""
+    t = text.strip().lower()
+    if t in ("auto", "none"):
+        return t
+    try:
+        s = float(t)
+    except ValueError:
+        s = math.nan
+    if not (math.isfinite(s) and s >= 0):
+        raise argparse.ArgumentTypeError(f"must be auto, none or a number of seconds >= 0, got {text!r}")
+    return t
+
+
 def check_file_options(args: argparse.Namespace) -> None:
     """What can be told from the file's name and first bytes, before it is read."""
     fmt = file_format(args.file)

@@ -37,6 +37,7 @@ from ..io.mcap import TruncatedFileWarning
 from ..result import AllanResult
 from .messages import collected_warnings
 from .options import check_file_options
+from .trim_stage import fit_with_trim, trim_line
 
 if TYPE_CHECKING:
     from .._core import StreamOut
@@ -58,7 +59,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             "truth": ex.truth,
             "duration_s": ex.samples.shape[0] / ex.fs,
         }
-        a = Analysis(result=res, source=src)
+        a = Analysis(result=res, source=src, samples=ex.samples)
         stage_spectra(a, args, ex.samples, ex.fs)
         return a
     path = Path(args.file)
@@ -101,6 +102,12 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         a = stage_timing(rec)
         a.still = still
         a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
+        if (
+            a.repair is not None
+            and a.repair["action"] in ("none", "index", "mean_rate")
+            and a.result.n_samples == rec.n
+        ):
+            a.samples = rec.samples  # the samples as used (at the result's rate): the trim may cut them
         stage_spectra(a, args, rec.samples, rec.fs)
     return a
 
@@ -317,16 +324,26 @@ def buffered_text(t: timing.TimingReport, fs: float) -> str:
     )
 
 
-def stage_fit(a: Analysis, terms: str, increments: bool = False) -> None:
+def stage_fit(
+    a: Analysis,
+    terms: str,
+    increments: bool = False,
+    trim: str = "none",
+    taus: tuple[str, int] = ("log", 100),
+) -> None:
     """Per axis: fit, compare with the measurement, and (``--terms auto``) add what is missing
-    (quantization only for an integrated output's samples, ``--increments``)."""
-    try:
+    (quantization only for an integrated output's samples, ``--increments``); the warm-up found
+    and ``--trim``-med first (:func:`allanrs.cli.trim_stage.fit_with_trim`)."""
+    peaks = a.spectra.peaks_hz() if a.spectra is not None else None
+    chosen = [t.strip() for t in terms.split(",") if t.strip()]
+
+    def run(r: AllanResult) -> list[analysis.AxisAnalysis]:
         if terms == "auto":
-            peaks = a.spectra.peaks_hz() if a.spectra is not None else None
-            a.axes = analysis.analyze_axes(a.result, increments=increments, peaks_hz=peaks)
-        else:
-            chosen = [t.strip() for t in terms.split(",") if t.strip()]
-            a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
+            return analysis.analyze_axes(r, increments=increments, peaks_hz=peaks)
+        return analysis.analyze_axes(r, terms=chosen, max_additions=0)
+
+    try:
+        a.axes = fit_with_trim(a, run, trim, taus)
     except AllanError as exc:
         res = a.result
         what = a.source.get("path") or "example"
@@ -440,7 +457,7 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     temp = aio.temperature_line(a.source)
     if temp:
         print(temp)
-    for line in (still_line(a), repair_line(a)):
+    for line in (still_line(a), repair_line(a), trim_line(a)):
         if line:
             print(line)
     i1 = int(np.argmin(np.abs(res.tau - 1.0)))
@@ -495,7 +512,7 @@ def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:
             if early is not None:  # the pass began before the imports: time it from its start
                 started[0] = early.started
         with clock.stage("fit, compare, suggest, kalibr"):
-            stage_fit(a, args.terms, args.increments)
+            stage_fit(a, args.terms, args.increments, getattr(args, "trim", "none"), args.taus)
             stage_kalibr(a)
     stage_quality(a, caught)
     late: list[str] = []  # warnings while writing or printing: after the files, so on stderr only

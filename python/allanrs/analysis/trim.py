@@ -1,0 +1,265 @@
+"""Trim the warm-up: find the transient on every axis, fit the settled part, show K and B before
+and after (docs/theory.md §14).
+
+The analysis of the whole record runs first (K and B "before"); the noise of each axis (N, B, K)
+that sets the covariance the transient is tested with (:func:`allanrs.diagnose.warmup.warmup`)
+is fitted on the second half of the record, where a warm-up is over: fitted on the whole record,
+K would carry the transient itself and hide it as rate random walk. ``trim="auto"``
+removes the longest settling time of the axes where a transient was found (the axes share one
+clock, so one start time for all), at most half the record; a number removes that many seconds;
+None or ``"none"`` removes nothing (the transient is still reported). The ADEV of the kept
+samples is then computed with the same settings and analysed again. Nothing is dropped silently:
+:class:`Trim` counts the samples removed, and every output carries it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ..diagnose.warmup import Warmup, warmup
+from ..estimate import adev
+from ..exceptions import AllanError
+from ..result import AllanResult
+
+if TYPE_CHECKING:
+    from ..model import NoiseModel
+    from .pipeline import AxisAnalysis
+
+#: Largest fraction of the record ``trim="auto"`` removes.
+MAX_TRIM_FRACTION = 0.5
+
+TrimArg = str | float | None
+
+
+@dataclass(frozen=True)
+class Trim:
+    """What was removed from the start of the record before the fit."""
+
+    mode: str  # "auto", "seconds" or "none"
+    requested_s: float | None
+    trimmed_s: float
+    trimmed_samples: int
+    n_samples_before: int
+    n_samples_after: int
+    #: Axes with a significant warm-up transient.
+    found_on: tuple[str, ...] = ()
+    reason: str = ""
+
+    def line(self) -> str:
+        """The summary line."""
+        head = f"trim ({self.mode}): "
+        if self.trimmed_samples == 0:
+            return head + f"nothing removed (0 of {self.n_samples_before} samples); {self.reason}"
+        return (
+            head + f"first {self.trimmed_s:.4g} s removed ({self.trimmed_samples} of {self.n_samples_before} "
+            f"samples, {self.n_samples_after} kept) before the fit; {self.reason}"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-Python copy (result.json's ``trim``)."""
+        return {
+            "mode": self.mode,
+            "requested_s": self.requested_s,
+            "trimmed_s": self.trimmed_s,
+            "trimmed_samples": self.trimmed_samples,
+            "n_samples_before": self.n_samples_before,
+            "n_samples_after": self.n_samples_after,
+            "found_on": list(self.found_on),
+            "reason": self.reason,
+        }
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class AxisWarmup:
+    """One axis: its transient, and K and B (with one-sigma uncertainties) before and after the trim."""
+
+    warmup: Warmup
+    before: dict[str, float]
+    after: dict[str, float]
+    trimmed_s: float
+    trimmed_samples: int
+
+    def summary(self) -> str:
+        """The transient, what was trimmed, K and B before → after."""
+        w = self.warmup
+        text = w.summary()
+        if self.trimmed_samples:
+            text += f"; first {self.trimmed_s:.4g} s ({self.trimmed_samples} samples) trimmed"
+        return text + "; " + _kb_text(self.before, self.after)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-Python copy (the ``warmup`` block of an axis in result.json)."""
+        return {
+            **self.warmup.to_dict(),
+            "trimmed_s": self.trimmed_s,
+            "trimmed_samples": self.trimmed_samples,
+            "before_trim": dict(self.before),
+            "after_trim": dict(self.after),
+        }
+
+    def __repr__(self) -> str:
+        return self.summary()
+
+
+@dataclass
+class TrimmedAnalysis:
+    """The analysis of the kept samples, what was trimmed, and the analysis before."""
+
+    result: AllanResult
+    axes: list[AxisAnalysis]
+    before: list[AxisAnalysis]
+    trim: Trim
+    warmups: dict[str, AxisWarmup] = field(default_factory=dict)
+
+
+def noise_levels(model: NoiseModel) -> dict[str, float]:
+    """White N (its white level, band-limited white included), flicker B and rrw K of a fitted model
+    (0 for a term it does not have)."""
+    p = model.params
+    return {
+        "white": float(model.white_level().density),
+        "flicker": float(p.get("flicker", 0.0)),
+        "rrw": float(p.get("rrw", 0.0)),
+    }
+
+
+def kb(model: NoiseModel) -> dict[str, float]:
+    """K and B with their one-sigma uncertainties (NaN for a term the model does not have)."""
+    p, s = model.params, model.sigmas
+    return {
+        "K": float(p.get("rrw", math.nan)),
+        "K_sigma": float(s.get("rrw", math.nan)),
+        "B": float(p.get("flicker", math.nan)),
+        "B_sigma": float(s.get("flicker", math.nan)),
+    }
+
+
+def _kb_text(b: dict[str, float], a: dict[str, float]) -> str:
+    def one(d: dict[str, float], k: str) -> str:
+        return f"{d[k]:.3g} ± {d[k + '_sigma']:.2g}" if math.isfinite(d[k]) else "—"
+
+    return f"K {one(b, 'K')} → {one(a, 'K')}, B {one(b, 'B')} → {one(a, 'B')} (before → after the trim)"
+
+
+def parse_trim(trim: TrimArg) -> tuple[str, float | None]:
+    """``("auto", None)``, ``("seconds", s)`` or ``("none", None)``; a bad value raises."""
+    if trim is None or (isinstance(trim, str) and trim.strip().lower() == "none"):
+        return "none", None
+    if isinstance(trim, str) and trim.strip().lower() == "auto":
+        return "auto", None
+    try:
+        s = float(trim)
+    except (TypeError, ValueError):
+        raise AllanError(f"`trim` must be 'auto', a number of seconds >= 0 or None, got {trim!r}") from None
+    if not (math.isfinite(s) and s >= 0):
+        raise AllanError(f"`trim` must be 'auto', a number of seconds >= 0 or None, got {trim!r}")
+    return "seconds", s
+
+
+def analyze_trimmed(
+    result: AllanResult,
+    samples: npt.ArrayLike,
+    trim: TrimArg,
+    analyze: Callable[[AllanResult], list[AxisAnalysis]],
+    *,
+    taus: Any = None,
+    n_taus: int = 100,
+    before: list[AxisAnalysis] | None = None,
+) -> TrimmedAnalysis:
+    """Find the warm-up of every axis of ``samples``, trim it, analyse what is kept.
+
+    Parameters
+    ----------
+    result : AllanResult
+        The ADEV of ``samples`` (the whole record, ``result.fs``).
+    samples : (N, k) array_like
+        The rate samples ``result`` was computed from, one column per axis.
+    trim : "auto", float (seconds) or None
+        What to remove (see the module documentation).
+    analyze : callable
+        AllanResult → one :class:`AxisAnalysis` per axis (the fit → compare → suggest loop).
+    taus, n_taus : optional
+        The τ grid of the ADEV of the kept samples (as :func:`allanrs.adev`); default the τ of
+        ``result`` that the kept samples still allow (m ≤ N/4, the default stop rule).
+    before : list of AxisAnalysis, optional
+        The analysis of ``result`` when already done.
+
+    Returns
+    -------
+    TrimmedAnalysis
+    """
+    mode, secs = parse_trim(trim)
+    x = np.asarray(samples, dtype=np.float64)
+    if x.ndim == 1:
+        x = x[:, None]
+    if x.ndim != 2 or x.shape[1] != result.n_axes:
+        raise AllanError(
+            f"`samples` must have one column per axis of the result ({result.n_axes}), got shape {x.shape}"
+        )
+    n, fs = x.shape[0], float(result.fs)
+    before = before if before is not None else analyze(result)
+
+    def adev_of(y: np.ndarray, grid: Any, n_taus: int = 100) -> AllanResult:
+        """The ADEV of ``y`` with the settings of ``result``."""
+        return adev(
+            y,
+            fs,
+            kind=result.kind,  # type: ignore[arg-type]
+            taus=grid,
+            n_taus=n_taus,
+            convention=result.convention,  # type: ignore[arg-type]
+            estimator=result.estimator,  # type: ignore[arg-type]
+            axes=list(result.axes),
+            units=list(result.units),
+            confidence=result.confidence,
+        )
+
+    # the sensor's own noise, measured where a transient is over: the second half of the record
+    half = adev_of(x[n // 2 :], result.tau[result.m <= (n - n // 2) // 4])
+    settled = {a.axis: a for a in analyze(half)}
+    found: dict[str, Warmup] = {}
+    for j, a in enumerate(before):
+        lv = noise_levels(settled[a.axis].final)
+        col = np.ascontiguousarray(x[:, j])
+        found[a.axis] = warmup(
+            col, fs, white=lv["white"], flicker=lv["flicker"], rrw=lv["rrw"], axis=a.axis, unit=a.unit
+        )
+    on = tuple(ax for ax, w in found.items() if w.found)
+    if mode == "auto":
+        want = max((found[ax].settle_s for ax in on), default=0.0)
+        cap = MAX_TRIM_FRACTION * n / fs
+        cut_s = min(want, cap)
+        if not on:
+            reason = "no warm-up transient found"
+        else:
+            reason = f"the longest settling time of the axes with a warm-up transient ({', '.join(on)})"
+            if want > cap:
+                reason += f"; it is {want:.4g} s, more than half the record: only half removed"
+    elif mode == "seconds":
+        cut_s = float(secs or 0.0)
+        reason = "as requested"
+        if cut_s * fs >= n - 2:
+            raise AllanError(f"`trim` = {cut_s} s removes the whole record ({n / fs:.4g} s)")
+    else:
+        cut_s, reason = 0.0, "trim off" + (f" (warm-up transient found on {', '.join(on)})" if on else "")
+    k = math.ceil(cut_s * fs - 1e-9) if cut_s > 0 else 0
+    tr = Trim(mode, secs, k / fs, k, n, n - k, on, reason)
+    if k == 0:
+        axes, res = before, result
+    else:
+        grid = taus if taus is not None else result.tau[result.m <= (n - k) // 4]
+        res = adev_of(x[k:], grid, n_taus)
+        res.extra["trim"] = tr.to_dict()
+        axes = analyze(res)
+    warm = {
+        b.axis: AxisWarmup(found[b.axis], kb(b.final), kb(a.final), tr.trimmed_s, k)
+        for b, a in zip(before, axes, strict=True)
+    }
+    axes = [replace(a, warmup=warm[a.axis]) for a in axes]
+    return TrimmedAnalysis(res, axes, before, tr, warm)

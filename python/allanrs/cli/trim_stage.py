@@ -1,0 +1,39 @@
+"""The warm-up stage of ``allanrs-cli analyze``: find the transient on every axis, trim it
+(``--trim auto|SECONDS|none``, :mod:`allanrs.analysis.trim`), and the summary line saying what
+was removed."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from .. import analysis
+from ..analysis.outputs import Analysis
+from ..analysis.trim import Trim, parse_trim
+from ..result import AllanResult
+
+Run = Callable[[AllanResult], list[analysis.AxisAnalysis]]
+
+
+def fit_with_trim(a: Analysis, run: Run, trim: str, taus: tuple[str, int]) -> list[analysis.AxisAnalysis]:
+    """``run`` on the record, after the warm-up ``trim`` when the samples are at hand; sets
+    ``a.trim`` (and ``a.result`` to the ADEV of the kept samples when something was removed)."""
+    mode, secs = parse_trim(trim)
+    res = a.result
+    if a.samples is None:
+        why = (
+            "the streaming MCAP pass keeps no samples (use --in-memory to look for a warm-up)"
+            if a.source.get("format") == "mcap"
+            else "the ADEV was computed on resampled or gap-split samples: no warm-up analysis"
+        )
+        a.trim = Trim(mode, secs, 0.0, 0, res.n_samples, res.n_samples, (), why)
+        return run(res)
+    t = analysis.trim.analyze_trimmed(res, a.samples, trim, run, taus=taus[0], n_taus=taus[1])
+    a.result, a.trim = t.result, t.trim
+    return t.axes
+
+
+def trim_line(a: Analysis) -> str | None:
+    """The summary line of the trim (None when the stage did not run)."""
+    t: Any = a.trim
+    return None if t is None else t.line()
