@@ -303,6 +303,7 @@ class WarmupOut(TypedDict):
     settle_fraction_s: float
     settle_fraction: float
     at_grid_edge: bool
+    too_slow: bool
     t_min_s: float
     t_max_s: float
     window_s: float
@@ -695,6 +696,7 @@ def warmup_fit(
     n_windows: int = 240,
     alpha: float = 0.01,
     t_min_windows: float = 1.0,
+    t_min_s: float = 10.0,
     t_max_fraction: float = 0.25,
     n_grid: int = 96,
     settle_fraction: float = 0.01,

@@ -14,7 +14,7 @@ use crate::error::PyAllanErr;
 /// meaning text.
 #[pyfunction]
 #[pyo3(signature = (x, fs, white, flicker, rrw, *, n_windows=240, alpha=0.01, t_min_windows=1.0,
-    t_max_fraction=0.25, n_grid=96, settle_fraction=0.01, direct=false, unit=""))]
+    t_min_s=10.0, t_max_fraction=0.25, n_grid=96, settle_fraction=0.01, direct=false, unit=""))]
 #[allow(clippy::too_many_arguments)]
 pub fn warmup_fit<'py>(
     py: Python<'py>,
@@ -26,6 +26,7 @@ pub fn warmup_fit<'py>(
     n_windows: usize,
     alpha: f64,
     t_min_windows: f64,
+    t_min_s: f64,
     t_max_fraction: f64,
     n_grid: usize,
     settle_fraction: f64,
@@ -42,6 +43,7 @@ pub fn warmup_fit<'py>(
         n_windows,
         alpha,
         t_min_windows,
+        t_min_s,
         t_max_fraction,
         n_grid,
         settle_fraction,
@@ -59,7 +61,7 @@ pub fn warmup_fit<'py>(
     d.set_item("meaning", warmup_meaning(&r, unit))?;
     put!(d, r; found, p_value, z_max, arc_length, amplitude, amplitude_sigma, time_constant_s,
         time_constant_sigma_s, settled_bias, settled_bias_sigma, floor, settle_s, settle_sigma_s,
-        settle_fraction_s, settle_fraction, at_grid_edge, t_min_s, t_max_s, window_s,
+        settle_fraction_s, settle_fraction, at_grid_edge, too_slow, t_min_s, t_max_s, window_s,
         window_samples);
     put_arrays!(py, d, r; window_start_s, window_mean, fitted);
     Ok(d)

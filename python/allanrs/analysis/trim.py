@@ -4,7 +4,9 @@ and after (docs/theory.md §14).
 The analysis of the whole record runs first (K and B "before"); the noise of each axis (N, B, K)
 that sets the covariance the transient is tested with (:func:`allanrs.diagnose.warmup.warmup`)
 is fitted on the second half of the record, where a warm-up is over: fitted on the whole record,
-K would carry the transient itself and hide it as rate random walk. ``trim="auto"``
+K would carry the transient itself and hide it as rate random walk. Each axis is tested at
+level ``ALPHA / k`` (k axes, Bonferroni): the trim is one decision for the record. A record shorter
+than :func:`~allanrs.diagnose.warmup.min_record_s` is not searched (its ``Trim`` says so). ``trim="auto"``
 removes the longest settling time of the axes where a transient was found (the axes share one
 clock, so one start time for all), at most half the record; a number removes that many seconds;
 None or ``"none"`` removes nothing (the transient is still reported). The ADEV of the kept
@@ -22,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ..diagnose.warmup import Warmup, warmup
+from ..diagnose.warmup import ALPHA, Warmup, min_record_s, warmup
 from ..estimate import adev
 from ..exceptions import AllanError
 from ..result import AllanResult
@@ -33,6 +35,8 @@ if TYPE_CHECKING:
 
 #: Largest fraction of the record ``trim="auto"`` removes.
 MAX_TRIM_FRACTION = 0.5
+#: Windows of the warm-up fit.
+N_WINDOWS = 240
 
 TrimArg = str | float | None
 
@@ -79,7 +83,8 @@ class Trim:
 class AxisWarmup:
     """One axis: its transient, and K and B (with one-sigma uncertainties) before and after the trim."""
 
-    warmup: Warmup
+    #: None when the record was too short to search.
+    warmup: Warmup | None
     before: dict[str, float]
     after: dict[str, float]
     trimmed_s: float
@@ -88,7 +93,7 @@ class AxisWarmup:
     def summary(self) -> str:
         """The transient, what was trimmed, K and B before → after."""
         w = self.warmup
-        text = w.summary()
+        text = w.summary() if w is not None else "warm-up not searched (record too short)"
         if self.trimmed_samples:
             text += f"; first {self.trimmed_s:.4g} s ({self.trimmed_samples} samples) trimmed"
         return text + "; " + _kb_text(self.before, self.after)
@@ -96,7 +101,7 @@ class AxisWarmup:
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python copy (the ``warmup`` block of an axis in result.json)."""
         return {
-            **self.warmup.to_dict(),
+            **(self.warmup.to_dict() if self.warmup is not None else {"found": False, "searched": False}),
             "trimmed_s": self.trimmed_s,
             "trimmed_samples": self.trimmed_samples,
             "before_trim": dict(self.before),
@@ -220,22 +225,38 @@ def analyze_trimmed(
             confidence=result.confidence,
         )
 
-    # the sensor's own noise, measured where a transient is over: the second half of the record
-    half = adev_of(x[n // 2 :], result.tau[result.m <= (n - n // 2) // 4])
-    settled = {a.axis: a for a in analyze(half)}
     found: dict[str, Warmup] = {}
-    for j, a in enumerate(before):
-        lv = noise_levels(settled[a.axis].final)
-        col = np.ascontiguousarray(x[:, j])
-        found[a.axis] = warmup(
-            col, fs, white=lv["white"], flicker=lv["flicker"], rrw=lv["rrw"], axis=a.axis, unit=a.unit
-        )
+    short = n / fs < min_record_s() or n < 2 * N_WINDOWS
+    if not short:
+        # the sensor's own noise, measured where a transient is over: the second half of the record
+        half = adev_of(x[n // 2 :], result.tau[result.m <= (n - n // 2) // 4])
+        settled = {a.axis: a for a in analyze(half)}
+        alpha = ALPHA / len(before)  # family-wise over the axes: one trim for all
+        for j, a in enumerate(before):
+            lv = noise_levels(settled[a.axis].final)
+            col = np.ascontiguousarray(x[:, j])
+            found[a.axis] = warmup(
+                col,
+                fs,
+                white=lv["white"],
+                flicker=lv["flicker"],
+                rrw=lv["rrw"],
+                axis=a.axis,
+                unit=a.unit,
+                alpha=alpha,
+                n_windows=N_WINDOWS,
+            )
     on = tuple(ax for ax, w in found.items() if w.found)
     if mode == "auto":
         want = max((found[ax].settle_s for ax in on), default=0.0)
         cap = MAX_TRIM_FRACTION * n / fs
         cut_s = min(want, cap)
-        if not on:
+        if short:
+            reason = (
+                f"the record ({n / fs:.4g} s, {n} samples) is too short to look for a warm-up (needs "
+                f"{min_record_s():.0f} s and {2 * N_WINDOWS} samples)"
+            )
+        elif not on:
             reason = "no warm-up transient found"
         else:
             reason = f"the longest settling time of the axes with a warm-up transient ({', '.join(on)})"
@@ -258,7 +279,7 @@ def analyze_trimmed(
         res.extra["trim"] = tr.to_dict()
         axes = analyze(res)
     warm = {
-        b.axis: AxisWarmup(found[b.axis], kb(b.final), kb(a.final), tr.trimmed_s, k)
+        b.axis: AxisWarmup(found.get(b.axis), kb(b.final), kb(a.final), tr.trimmed_s, k)
         for b, a in zip(before, axes, strict=True)
     }
     axes = [replace(a, warmup=warm[a.axis]) for a in axes]

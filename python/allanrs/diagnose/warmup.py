@@ -21,13 +21,18 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Significance level of the test against "no transient".
 ALPHA = 0.01
+#: Shortest time constant searched (s): the thermal settling of an IMU takes tens of seconds.
+T_MIN_S = 10.0
+#: Longest time constant searched, as a fraction of the record.
+T_MAX_FRACTION = 0.25
 
 
 @dataclass(frozen=True, repr=False, eq=False)
 class Warmup:
     """The warm-up transient fitted on one axis (:func:`warmup`).
 
-    ``found`` is the verdict of the test (p < ``alpha``); the fit is reported either way.
+    ``found`` is the verdict of the test (p < ``alpha``, and T below the longest searched: a fit
+    there is a drift over the whole record, ``too_slow``); the fit is reported either way.
     ``settle_s`` is the time the residual |A|·e^(−t/T) takes to fall below the sensor's ADEV floor
     ``floor`` (0 when |A| is already below it); ``settle_fraction_s`` the time to
     ``settle_fraction``·|A|. Times are from the first sample, in seconds.
@@ -60,6 +65,9 @@ class Warmup:
     settle_fraction_s: float
     settle_fraction: float
     at_grid_edge: bool
+    #: T at the longest searched time constant: a drift over the whole record (ramp or rate
+    #: random walk), never ``found``.
+    too_slow: bool
     z_max: float
     window_s: float
     window_samples: int
@@ -74,13 +82,19 @@ class Warmup:
     def summary(self) -> str:
         """One line: the transient (or that none was found) with its uncertainties."""
         u = f" {self.unit}" if self.unit else ""
+        if self.too_slow and self.p_value < ALPHA:
+            return (
+                f"no warm-up transient on {self.axis}: the bias drifts over the whole record (best T = "
+                f"{self.time_constant_s:.3g} s, the longest searched; p = {self.p_value:.2g}), a ramp or "
+                "rate random walk rather than a settling"
+            )
         if not self.found:
             return (
                 f"no warm-up transient on {self.axis} (p = {self.p_value:.2g}; best fit A = "
                 f"{self.amplitude:.3g}{u}, T = {self.time_constant_s:.3g} s)"
             )
         edge = (
-            " (T at the end of the searched range: not resolved as an exponential)"
+            " (T at the shortest searched, one window: the settling is faster than a window)"
             if self.at_grid_edge
             else ""
         )
@@ -96,7 +110,7 @@ class Warmup:
         keys = (
             "axis unit found p_value amplitude amplitude_sigma time_constant_s time_constant_sigma_s "
             "settled_bias settled_bias_sigma floor settle_s settle_sigma_s settle_fraction_s "
-            "settle_fraction at_grid_edge z_max window_s window_samples meaning"
+            "settle_fraction at_grid_edge too_slow z_max window_s window_samples meaning"
         ).split()
         d = {k: getattr(self, k) for k in keys}
         d["noise"] = dict(self.noise)
@@ -106,6 +120,11 @@ class Warmup:
 
     def __repr__(self) -> str:
         return self.summary()
+
+
+def min_record_s(t_min_s: float = T_MIN_S, t_max_fraction: float = T_MAX_FRACTION) -> float:
+    """Shortest record (s) with a range of time constants to search: T_max ≥ 2·T_min."""
+    return 2.0 * t_min_s / t_max_fraction
 
 
 def warmup(
@@ -119,7 +138,8 @@ def warmup(
     unit: str = "",
     alpha: float = ALPHA,
     n_windows: int = 240,
-    t_max_fraction: float = 0.25,
+    t_min_s: float = T_MIN_S,
+    t_max_fraction: float = T_MAX_FRACTION,
     settle_fraction: float = 0.01,
     direct: bool = False,
 ) -> Warmup:
@@ -142,6 +162,8 @@ def warmup(
         Significance level of the test against "no transient".
     n_windows : int
         Windows the record is cut into (window means fitted).
+    t_min_s : float
+        Shortest time constant searched, s (at least one window).
     t_max_fraction : float
         Longest time constant searched, as a fraction of the record (a longer "transient" cannot be
         told from rate random walk or a ramp).
@@ -170,6 +192,7 @@ def warmup(
         float(rrw),
         n_windows=int(n_windows),
         alpha=float(alpha),
+        t_min_s=float(t_min_s),
         t_max_fraction=float(t_max_fraction),
         settle_fraction=float(settle_fraction),
         direct=bool(direct),
@@ -192,6 +215,7 @@ def warmup(
         settle_fraction_s=float(out["settle_fraction_s"]),
         settle_fraction=float(out["settle_fraction"]),
         at_grid_edge=bool(out["at_grid_edge"]),
+        too_slow=bool(out["too_slow"]),
         z_max=float(out["z_max"]),
         window_s=float(out["window_s"]),
         window_samples=int(out["window_samples"]),

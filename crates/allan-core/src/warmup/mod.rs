@@ -65,6 +65,9 @@ pub struct WarmupOptions {
     pub alpha: f64,
     /// Smallest time constant searched, in windows.
     pub t_min_windows: f64,
+    /// Smallest time constant searched, in seconds (a thermal settling of an IMU takes tens of
+    /// seconds at least; the larger of this and `t_min_windows` windows is used).
+    pub t_min_s: f64,
     /// Largest time constant searched, as a fraction of the record length.
     pub t_max_fraction: f64,
     /// Points of the log-spaced T grid.
@@ -79,6 +82,7 @@ impl Default for WarmupOptions {
             n_windows: 240,
             alpha: 0.01,
             t_min_windows: 1.0,
+            t_min_s: 10.0,
             t_max_fraction: 0.25,
             n_grid: 96,
             settle_fraction: 0.01,
@@ -89,7 +93,8 @@ impl Default for WarmupOptions {
 /// What [`detect`] found on one axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WarmupFit {
-    /// The transient is significant at `alpha` (p < alpha).
+    /// The transient is significant at `alpha` (p < alpha) and its T is below the end of the
+    /// searched range (a fit at the longest T is a ramp or rate random walk, not a settling).
     pub found: bool,
     /// Upper bound of the p-value of sup |Z| under "no transient".
     pub p_value: f64,
@@ -121,6 +126,9 @@ pub struct WarmupFit {
     pub settle_fraction: f64,
     /// T is at an end of the searched grid (the transient is not resolved as an exponential).
     pub at_grid_edge: bool,
+    /// T is at the longest searched time constant: a drift over the whole record (a ramp or
+    /// rate random walk), never reported as `found`.
+    pub too_slow: bool,
     /// Searched T range (s).
     pub t_min_s: f64,
     /// Searched T range (s).
@@ -368,14 +376,15 @@ pub(crate) fn setup(
     let w = n / o.n_windows;
     let tw = w as f64 / fs;
     let record = tw * o.n_windows as f64;
-    let lo = o.t_min_windows * tw;
+    let lo = (o.t_min_windows * tw).max(o.t_min_s);
     let hi = o.t_max_fraction * record;
     if !(lo > 0.0 && hi > 2.0 * lo) {
         return Err(AllanError::InvalidParameter {
             name: "t_max_fraction",
             message: format!(
-                "gives no T range: [{lo:.3e} s, {hi:.3e} s] from t_min_windows = {} and t_max_fraction = {}",
-                o.t_min_windows, o.t_max_fraction
+                "gives no T range: [{lo:.3e} s, {hi:.3e} s] from t_min_windows = {}, t_min_s = {} and \
+                 t_max_fraction = {} of a {record:.3e} s record",
+                o.t_min_windows, o.t_min_s, o.t_max_fraction
             ),
         });
     }
@@ -471,8 +480,8 @@ pub fn detect(x: &[f64], fs: f64, lv: &NoiseLevels, o: &WarmupOptions) -> Result
         }
         prev = Some(u);
     }
-    let at_edge = best.0 == 0 || best.0 == grid.len() - 1;
-    let t_hat = if at_edge {
+    let edge = Edge::of(best.0, grid.len());
+    let t_hat = if edge.any() {
         grid[best.0]
     } else {
         golden_max(
@@ -485,8 +494,28 @@ pub fn detect(x: &[f64], fs: f64, lv: &NoiseLevels, o: &WarmupOptions) -> Result
     let z_max = ws.z(t_hat).abs().max(best.1.abs());
     let p_value = rice_p_value(z_max, arc);
     Ok(finish(
-        &ws, lv, o, t_hat, z_max, arc, p_value, at_edge, &grid, means, w, fs,
+        &ws, lv, o, t_hat, z_max, arc, p_value, edge, &grid, means, w, fs,
     ))
+}
+
+/// Where the best T of the grid lies: at its shortest or its longest point.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Edge {
+    pub(crate) lower: bool,
+    pub(crate) upper: bool,
+}
+
+impl Edge {
+    pub(crate) fn of(best: usize, n: usize) -> Self {
+        Self {
+            lower: best == 0,
+            upper: best + 1 == n,
+        }
+    }
+
+    pub(crate) fn any(self) -> bool {
+        self.lower || self.upper
+    }
 }
 
 pub(crate) fn check_finite(x: &[f64]) -> Result<()> {
@@ -533,7 +562,7 @@ fn finish(
     z_max: f64,
     arc: f64,
     p_value: f64,
-    at_edge: bool,
+    edge: Edge,
     grid: &[f64],
     means: Vec<f64>,
     w: usize,
@@ -567,7 +596,7 @@ fn finish(
         .map(|&s| c + a * window_exp(s, ws.tw, t))
         .collect();
     WarmupFit {
-        found: p_value < o.alpha,
+        found: p_value < o.alpha && !edge.upper,
         p_value,
         z_max,
         arc_length: arc,
@@ -582,7 +611,8 @@ fn finish(
         settle_sigma_s: settle_sigma,
         settle_fraction_s: t * (1.0 / o.settle_fraction).ln(),
         settle_fraction: o.settle_fraction,
-        at_grid_edge: at_edge,
+        at_grid_edge: edge.any(),
+        too_slow: edge.upper,
         t_min_s: grid[0],
         t_max_s: grid[grid.len() - 1],
         window_s: ws.tw,

@@ -6,7 +6,7 @@
 //! with it.
 
 use super::{
-    NoiseLevels, WarmupFit, WarmupOptions, adev_floor, check_finite, golden_max, inv3,
+    Edge, NoiseLevels, WarmupFit, WarmupOptions, adev_floor, check_finite, golden_max, inv3,
     rice_p_value, setup, window_exp,
 };
 use crate::error::{AllanError, Result};
@@ -196,8 +196,8 @@ pub fn detect_direct(x: &[f64], fs: f64, lv: &NoiseLevels, o: &WarmupOptions) ->
         }
         prev = Some((h, sh));
     }
-    let at_edge = best.0 == 0 || best.0 == grid.len() - 1;
-    let t_hat = if at_edge {
+    let edge = Edge::of(best.0, grid.len());
+    let t_hat = if edge.any() {
         grid[best.0]
     } else {
         golden_max(
@@ -235,7 +235,7 @@ pub fn detect_direct(x: &[f64], fs: f64, lv: &NoiseLevels, o: &WarmupOptions) ->
         (0.0, 0.0)
     };
     Ok(WarmupFit {
-        found: p_value < o.alpha,
+        found: p_value < o.alpha && !edge.upper,
         p_value,
         z_max,
         arc_length: arc,
@@ -250,7 +250,8 @@ pub fn detect_direct(x: &[f64], fs: f64, lv: &NoiseLevels, o: &WarmupOptions) ->
         settle_sigma_s: settle_sigma,
         settle_fraction_s: t_hat * (1.0 / o.settle_fraction).ln(),
         settle_fraction: o.settle_fraction,
-        at_grid_edge: at_edge,
+        at_grid_edge: edge.any(),
+        too_slow: edge.upper,
         t_min_s: grid[0],
         t_max_s: grid[grid.len() - 1],
         window_s: tw,

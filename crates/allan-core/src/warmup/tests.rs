@@ -232,3 +232,15 @@ fn meaning_names_the_fix() {
     assert_eq!(meaning::warm_minutes(61.0), 2.0);
     assert_eq!(meaning::warm_minutes(0.0), 1.0);
 }
+
+#[test]
+fn a_ramp_is_not_a_warm_up() {
+    // a linear drift over the whole record fits best at the longest T: too slow, not found
+    let fs = 10.0;
+    let mut x = series(fs, 72_000, 0.0, 1.0, 9);
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 2e-6 * i as f64 / fs;
+    }
+    let r = detect(&x, fs, &levels(), &WarmupOptions::default()).unwrap();
+    assert!(r.p_value < 0.01 && r.too_slow && !r.found, "{r:?}");
+}
