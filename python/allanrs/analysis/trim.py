@@ -96,7 +96,10 @@ class AxisWarmup:
         text = w.summary() if w is not None else "warm-up not searched (record too short)"
         if self.trimmed_samples:
             text += f"; first {self.trimmed_s:.4g} s ({self.trimmed_samples} samples) trimmed"
-        return text + "; " + _kb_text(self.before, self.after)
+        text += "; " + _kb_text(self.before, self.after)
+        if w is not None and w.found and "Fix: " in w.meaning:
+            text += "\n  hint: " + w.meaning.split("Fix: ", 1)[1]
+        return text
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python copy (the ``warmup`` block of an axis in result.json)."""
