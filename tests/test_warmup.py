@@ -11,7 +11,9 @@ average out in the window means.
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,6 +22,7 @@ import allanrs as ar
 from allanrs.analysis import analyze_axes
 from allanrs.diagnose.warmup import warmup
 from allanrs.exceptions import AllanError
+from conftest import cli_run
 
 FS = 100.0
 HOURS3 = 3 * 3600.0
@@ -162,3 +165,19 @@ def test_bad_trim_is_one_clear_error() -> None:
         warmup(x, FS, white=0.0)
     with pytest.raises(AllanError, match="at least"):
         warmup(x[:100], FS, white=N_WHITE)
+
+
+def test_cli_trim_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "o"
+    rc, text, err = cli_run(
+        capsys, "analyze", "--example", "-q", "--no-plot", "--trim", "600", "--out", str(out)
+    )
+    assert rc == 0, err
+    assert "trim (seconds): first 600 s removed (60000 of 720000 samples, 660000 kept)" in text
+    doc = json.loads((out / "result.json").read_text())
+    assert doc["trim"]["trimmed_samples"] == 60000 and doc["adev"]["n_samples"] == 660000
+    # the example's hidden thermal ramp is a drift over the whole record, not a warm-up
+    rc, text, err = cli_run(capsys, "analyze", "--example", "-q", "--no-plot", "--out", str(out))
+    assert rc == 0 and "trim (auto): nothing removed (0 of 720000 samples)" in text, text
+    rc, _text, err = cli_run(capsys, "analyze", "--example", "--trim", "soon", "--out", str(out))
+    assert rc == 2 and "--trim" in err and "soon" in err

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, cast
 
 from ..diagnose import filter_region
@@ -55,6 +55,10 @@ class AxisAnalysis:
     def last_suggestion(self) -> Suggestion | None:
         """The last diagnosis made (None when the first model was consistent)."""
         return self.steps[-1] if self.steps else None
+
+    def with_warmup(self, w: Any) -> AxisAnalysis:
+        """A copy with ``warmup`` set (:mod:`allanrs.analysis.trim`)."""
+        return replace(self, warmup=w)
 
     def summary(self) -> str:
         """Plain lines: the fit before, what was added and why, the fit after (or what remains)."""

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -30,8 +30,24 @@ from ..exceptions import AllanError
 from ..result import AllanResult
 
 if TYPE_CHECKING:
+    from typing import Self
+
     from ..model import NoiseModel
-    from .pipeline import AxisAnalysis
+
+
+class AxisLike(Protocol):
+    """What the trim needs of an axis' analysis (:class:`allanrs.analysis.AxisAnalysis` has it)."""
+
+    @property
+    def axis(self) -> str: ...
+    @property
+    def unit(self) -> str: ...
+    @property
+    def final(self) -> NoiseModel: ...
+    def with_warmup(self, w: AxisWarmup) -> Self: ...
+
+
+A = TypeVar("A", bound=AxisLike)
 
 #: Largest fraction of the record ``trim="auto"`` removes.
 MAX_TRIM_FRACTION = 0.5
@@ -116,12 +132,12 @@ class AxisWarmup:
 
 
 @dataclass
-class TrimmedAnalysis:
+class TrimmedAnalysis(Generic[A]):
     """The analysis of the kept samples, what was trimmed, and the analysis before."""
 
     result: AllanResult
-    axes: list[AxisAnalysis]
-    before: list[AxisAnalysis]
+    axes: list[A]
+    before: list[A]
     trim: Trim
     warmups: dict[str, AxisWarmup] = field(default_factory=dict)
 
@@ -174,12 +190,12 @@ def analyze_trimmed(
     result: AllanResult,
     samples: npt.ArrayLike,
     trim: TrimArg,
-    analyze: Callable[[AllanResult], list[AxisAnalysis]],
+    analyze: Callable[[AllanResult], list[A]],
     *,
     taus: Any = None,
     n_taus: int = 100,
-    before: list[AxisAnalysis] | None = None,
-) -> TrimmedAnalysis:
+    before: list[A] | None = None,
+) -> TrimmedAnalysis[A]:
     """Find the warm-up of every axis of ``samples``, trim it, analyse what is kept.
 
     Parameters
@@ -285,5 +301,5 @@ def analyze_trimmed(
         b.axis: AxisWarmup(found.get(b.axis), kb(b.final), kb(a.final), tr.trimmed_s, k)
         for b, a in zip(before, axes, strict=True)
     }
-    axes = [replace(a, warmup=warm[a.axis]) for a in axes]
+    axes = [a.with_warmup(warm[a.axis]) for a in axes]
     return TrimmedAnalysis(res, axes, before, tr, warm)

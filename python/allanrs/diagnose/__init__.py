@@ -5,7 +5,9 @@ is missing, add it, watch the error fall.
 * :mod:`~allanrs.diagnose.suggestion` — :class:`Suggestion`, :class:`Candidate`, :func:`suggest`,
   :func:`term_evidence`, :func:`filter_region`;
 * :mod:`~allanrs.diagnose.explain` — the plain-words meaning of each term and verdict;
-* :mod:`~allanrs.diagnose.curve` — the statistics' constants and the hand-over to the Rust core.
+* :mod:`~allanrs.diagnose.curve` — the statistics' constants and the hand-over to the Rust core;
+* :mod:`~allanrs.diagnose.warmup` — :func:`warmup`, the warm-up transient of one axis (its
+  explanation and fix in :attr:`Warmup.meaning`).
 
 This package sits below :mod:`allanrs.model`: it uses a model only through the attributes and
 methods of :class:`~allanrs.diagnose.curve.NoiseModelLike` (which :class:`~allanrs.NoiseModel` has),
@@ -17,6 +19,7 @@ from .comparison import Comparison, compare
 from .curve import MIN_DELTA_IC, MIN_EDF, P_REJECT, RESIDUAL_LIMIT, STRONG_DELTA_IC, MisfitRange
 from .explain import corner_frequency
 from .suggestion import Candidate, Suggestion, filter_region, suggest, term_evidence
+from .warmup import Warmup, warmup
 
 __all__ = [
     "MIN_DELTA_IC",
@@ -28,9 +31,11 @@ __all__ = [
     "Comparison",
     "MisfitRange",
     "Suggestion",
+    "Warmup",
     "compare",
     "corner_frequency",
     "filter_region",
     "suggest",
     "term_evidence",
+    "warmup",
 ]
