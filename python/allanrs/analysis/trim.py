@@ -3,8 +3,9 @@ and after (docs/theory.md §14).
 
 The analysis of the whole record runs first (K and B "before"); the noise of each axis (N, B, K)
 that sets the covariance the transient is tested with (:func:`allanrs.diagnose.warmup.warmup`)
-is fitted on the second half of the record, where a warm-up is over: fitted on the whole record,
-K would carry the transient itself and hide it as rate random walk. Each axis is tested at
+is, level by level, the larger of that fit and the fit of the record's second half, B and K at
+their one-sided 95 % upper bounds: a level too small makes the test liberal, one too large (or
+inflated by the transient) only conservative. Each axis is tested at
 level ``ALPHA / k`` (k axes, Bonferroni): the trim is one decision for the record. A record shorter
 than :func:`~allanrs.diagnose.warmup.min_record_s` is not searched (its ``Trim`` says so). ``trim="auto"``
 removes the longest settling time of the axes where a transient was found (the axes share one
@@ -142,15 +143,22 @@ class TrimmedAnalysis(Generic[A]):
     warmups: dict[str, AxisWarmup] = field(default_factory=dict)
 
 
+#: One-sided 95 % normal quantile: B and K enter the test at their upper bound.
+UPPER_Z = 1.645
+
+
 def noise_levels(model: NoiseModel) -> dict[str, float]:
-    """White N (its white level, band-limited white included), flicker B and rrw K of a fitted model
-    (0 for a term it does not have)."""
-    p = model.params
-    return {
-        "white": float(model.white_level().density),
-        "flicker": float(p.get("flicker", 0.0)),
-        "rrw": float(p.get("rrw", 0.0)),
-    }
+    """White N (its white level, band-limited white included), and the one-sided 95 % upper bounds
+    ``value + 1.645 σ`` of flicker B and rrw K of a fitted model (0 for a term it does not have)."""
+    p, s = model.params, model.sigmas
+
+    def upper(key: str) -> float:
+        if key not in p:
+            return 0.0
+        sig = s.get(key, 0.0)
+        return float(p[key] + UPPER_Z * (sig if math.isfinite(sig) else 0.0))
+
+    return {"white": float(model.white_level().density), "flicker": upper("flicker"), "rrw": upper("rrw")}
 
 
 def kb(model: NoiseModel) -> dict[str, float]:
@@ -252,7 +260,11 @@ def analyze_trimmed(
         settled = {a.axis: a for a in analyze(half)}
         alpha = ALPHA / len(before)  # family-wise over the axes: one trim for all
         for j, a in enumerate(before):
-            lv = noise_levels(settled[a.axis].final)
+            # each level the larger of the whole record's and the settled half's, B and K at their
+            # upper bounds: a K too small (a fitted K scatters by tens of percent) makes the test
+            # liberal, a K too large only conservative
+            whole, half_lv = noise_levels(a.final), noise_levels(settled[a.axis].final)
+            lv = {key: max(whole[key], half_lv[key]) for key in whole}
             col = np.ascontiguousarray(x[:, j])
             found[a.axis] = warmup(
                 col,
