@@ -181,3 +181,16 @@ def test_cli_trim_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     assert rc == 0 and "trim (auto): nothing removed (0 of 720000 samples)" in text, text
     rc, _text, err = cli_run(capsys, "analyze", "--example", "--trim", "soon", "--out", str(out))
     assert rc == 2 and "--trim" in err and "soon" in err
+
+
+def test_six_axis_null_through_the_pipeline_trims_at_most_one_of_20() -> None:
+    # white + rate random walk on six axes, 20 min: the noise the test uses is fitted (K of such a
+    # short record scatters by tens of percent), one trim decision per record (family-wise level)
+    trimmed = 0
+    for seed in range(20):
+        rng = np.random.default_rng(500 + seed)
+        n = 120_000
+        x = 1e-3 * rng.standard_normal((n, 6)) + np.cumsum(1e-6 * rng.standard_normal((n, 6)), axis=0)
+        out = analyze_axes(ar.adev(x, FS, taus="octave"), trim="auto", samples=x)
+        trimmed += out[0].warmup.trimmed_samples > 0
+    assert trimmed <= 1, f"{trimmed} of 20 stationary records trimmed"

@@ -1,11 +1,11 @@
 """The warm-up transient on the three static ADIS16405 recordings (third-party data, skipped
 without it): found where it is clear, trimmed, counted in every output.
 
-Measured (docs/theory.md §14): unit 2 accel_y A = −0.054 ± 0.007 m/s², T at the shortest searched
-(one 41.7 s window), settled after 142 s, p = 4e-13; unit 5 accel_z A = −0.042 ± 0.005 m/s²,
-settled after 133 s, p = 2.5e-18; unit 3 shows none at the family-wise level. The slow gyro drift
-of the first hour is not distinguishable from the rate random walk the settled half of each record
-is fitted with (gyro p ≥ 0.004 per axis against 0.01/6).
+Measured (docs/theory.md §14.5): unit 2 accel_y A = −0.056 ± 0.010 m/s², T at the shortest
+searched (one 41.7 s window), settled after 138 s, p = 2.5e-8; unit 5 accel_z A = −0.057 ± 0.008
+m/s², settled after 132 s, p = 1.2e-10; unit 3 shows none at the family-wise level (0.01/6). The
+slow gyro drift of the first hour is not distinguishable from the rate random walk the records
+are fitted with (gyro p ≥ 0.18 per axis).
 """
 
 from __future__ import annotations
