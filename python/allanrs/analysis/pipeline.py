@@ -84,9 +84,7 @@ class AxisAnalysis:
             )
         if self.added:
             lines.append(f"  after: {'+'.join(self.final.terms)} {self.final_comparison.status()}")
-        if self.warmup is not None and (
-            self.warmup.trimmed_samples or getattr(self.warmup.warmup, "found", False)
-        ):
+        if self.warmup is not None and getattr(self.warmup.warmup, "found", False):
             lines.append(f"  {self.warmup.summary()}")
         return "\n".join(lines)
 
