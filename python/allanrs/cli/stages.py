@@ -38,6 +38,7 @@ from ..io.mcap import TruncatedFileWarning
 from ..result import AllanResult
 from .messages import collected_warnings
 from .options import check_file_options
+from .trim_stage import fit_with_trim, trim_line
 
 if TYPE_CHECKING:
     from .._core import StreamOut
@@ -59,12 +60,12 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             "truth": ex.truth,
             "duration_s": ex.samples.shape[0] / ex.fs,
         }
-        a = Analysis(result=res, source=src)
+        a = Analysis(result=res, source=src, samples=ex.samples)
         stage_spectra(a, args, ex.samples, ex.fs)
         if args.remove_lines and a.spectra is not None:
             clean, a.spectra = analysis.spectra.without_lines(ex.samples, ex.fs, a.spectra)
             if a.spectra.removed:
-                a.result_with_lines = res
+                a.result_with_lines, a.samples = res, clean
                 a.result = adev(clean, ex.fs, taus=name, n_taus=n_taus, axes=ex.axes, units=ex.units)
         stage_chain(a, clean if a.result_with_lines is not None else ex.samples, ex.fs)
         return a
@@ -109,12 +110,20 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         a = stage_timing(rec)
         a.still = still
         a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
+        if (
+            a.repair is not None
+            and a.repair["action"] in ("none", "index", "mean_rate")
+            and a.result.n_samples == rec.n
+        ):
+            a.samples = rec.samples  # the samples as used (at the result's rate): the trim may cut them
         stage_spectra(a, args, rec.samples, rec.fs)
         if getattr(args, "remove_lines", False) and a.spectra is not None:
             clean, a.spectra = analysis.spectra.without_lines(rec.samples, rec.fs, a.spectra)
             if a.spectra.removed:
                 a.result_with_lines = a.result
                 a.result = stage_repair_adev(rec.with_samples(clean), a, args.repair, name, n_taus)
+                if a.samples is not None:  # the trim cuts the samples the ADEV is computed from
+                    a.samples = clean
         stage_chain(a, clean if a.result_with_lines is not None else rec.samples, rec.fs)
     return a
 
@@ -350,18 +359,27 @@ def chain_filtered(a: Analysis) -> dict[str, bool]:
     return {ax: ch.filtered for ax, ch in a.chain.items() if isinstance(ch, SamplingChain)}
 
 
-def stage_fit(a: Analysis, terms: str, increments: bool = False) -> None:
+def stage_fit(
+    a: Analysis,
+    terms: str,
+    increments: bool = False,
+    trim: str = "none",
+    taus: tuple[str, int] = ("log", 100),
+) -> None:
     """Per axis: fit, compare with the measurement, and (``--terms auto``) add what is missing
-    (quantization only for an integrated output's samples, ``--increments``)."""
-    try:
+    (quantization only for an integrated output's samples, ``--increments``); the warm-up found
+    and ``--trim``-med first (:func:`allanrs.cli.trim_stage.fit_with_trim`)."""
+    peaks = a.spectra.peaks_hz() if a.spectra is not None else None
+    filtered = chain_filtered(a)
+    chosen = [t.strip() for t in terms.split(",") if t.strip()]
+
+    def run(r: AllanResult) -> list[analysis.AxisAnalysis]:
         if terms == "auto":
-            peaks = a.spectra.peaks_hz() if a.spectra is not None else None
-            a.axes = analysis.analyze_axes(
-                a.result, increments=increments, peaks_hz=peaks, filtered=chain_filtered(a)
-            )
-        else:
-            chosen = [t.strip() for t in terms.split(",") if t.strip()]
-            a.axes = analysis.analyze_axes(a.result, terms=chosen, max_additions=0)
+            return analysis.analyze_axes(r, increments=increments, peaks_hz=peaks, filtered=filtered)
+        return analysis.analyze_axes(r, terms=chosen, max_additions=0)
+
+    try:
+        a.axes = fit_with_trim(a, run, trim, taus)
     except AllanError as exc:
         res = a.result
         what = a.source.get("path") or "example"
@@ -501,7 +519,7 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     temp = aio.temperature_line(a.source)
     if temp:
         print(temp)
-    for line in (still_line(a), repair_line(a)):
+    for line in (still_line(a), repair_line(a), trim_line(a)):
         if line:
             print(line)
     i1 = int(np.argmin(np.abs(res.tau - 1.0)))
@@ -561,7 +579,7 @@ def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:
             if early is not None:  # the pass began before the imports: time it from its start
                 started[0] = early.started
         with clock.stage("fit, compare, suggest, kalibr"):
-            stage_fit(a, args.terms, args.increments)
+            stage_fit(a, args.terms, args.increments, getattr(args, "trim", "none"), args.taus)
             stage_kalibr(a)
     stage_quality(a, caught)
     late: list[str] = []  # warnings while writing or printing: after the files, so on stderr only
