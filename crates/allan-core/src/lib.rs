@@ -25,6 +25,8 @@
 //! * [`still`] — is the record still: moving intervals and a unit check (§11).
 //! * [`spectrum`] — the power spectral density beside the Allan curve: Welch's estimate with
 //!   its degrees of freedom (§13).
+//! * [`stationarity`] — segment-wise and dynamic ADEV, a homogeneity test per τ, noise-level
+//!   and bias steps (§14A).
 #![warn(missing_docs)]
 
 pub mod adev;
@@ -43,6 +45,7 @@ pub mod series;
 pub mod short_tau;
 pub mod simulate;
 pub mod spectrum;
+pub mod stationarity;
 pub mod still;
 pub mod sum;
 #[cfg(test)]

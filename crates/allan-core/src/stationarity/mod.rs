@@ -1,0 +1,244 @@
+//! Is the record stationary? Segment-wise and dynamic Allan variance, a homogeneity test per τ,
+//! and change points of the noise level and of the bias (docs/theory.md §14A).
+//!
+//! * [`segments`] — the record cut into `K` equal segments, the OADEV of each with its EDF and
+//!   χ² interval, and Bartlett's homogeneity test per τ with a family-wise p-value;
+//! * [`dynamic`] — the sliding-window (dynamic) OADEV, O(L) per τ, with its direct reference;
+//! * [`steps`] — noise-level steps (CUSUM of squares, binary segmentation) and bias steps
+//!   (adjacent-window mean differences against their AVAR-predicted scatter).
+//!
+//! [`analyze`] runs all of them on one axis from one phase buffer.
+
+pub mod dynamic;
+pub mod segments;
+pub mod steps;
+
+use crate::adev::oadev::second_difference_sums;
+use crate::error::{AllanError, Result};
+use crate::noise_id;
+use crate::phase;
+use crate::series::Series;
+
+pub use segments::Segments;
+pub use steps::{BiasScan, BiasStep, NoiseStep};
+
+/// Options of [`analyze`] (`None`: the default named in each field).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StationarityOptions {
+    /// Number of segments `K` (default 3; ignored when `segment_len` is set).
+    pub n_segments: usize,
+    /// Segment length in samples: `K = round(L / segment_len)`, at least 2.
+    pub segment_len: Option<usize>,
+    /// τ of the test: octave `m` up to `shortest segment / test_stop_ratio` (default 8).
+    pub test_stop_ratio: f64,
+    /// Confidence of the segments' intervals (default 0.683).
+    pub confidence: f64,
+    /// Level of each test: the segments' family-wise test, the noise-step and bias-step scans
+    /// (default 0.01 each, so the three together stay under 3 %).
+    pub alpha: f64,
+    /// Dynamic ADEV window, samples (default `L/6`).
+    pub window: Option<usize>,
+    /// Dynamic ADEV step, samples (default window/8).
+    pub step: Option<usize>,
+    /// Dynamic ADEV τ: octave `m` up to `window / dynamic_stop_ratio` (default 4).
+    pub dynamic_stop_ratio: f64,
+    /// Bias-step window, samples (default: the octave `m` of least AVAR in `[8, L/20]`).
+    pub bias_window: Option<usize>,
+    /// Shortest noise-level segment, samples (default `L/50`).
+    pub min_segment: Option<usize>,
+    /// Most bias steps reported (default 5).
+    pub max_steps: usize,
+}
+
+impl Default for StationarityOptions {
+    fn default() -> Self {
+        Self {
+            n_segments: 3,
+            segment_len: None,
+            test_stop_ratio: 8.0,
+            confidence: 0.683,
+            alpha: 0.01,
+            window: None,
+            step: None,
+            dynamic_stop_ratio: 4.0,
+            bias_window: None,
+            min_segment: None,
+            max_steps: 5,
+        }
+    }
+}
+
+/// The dynamic ADEV of one axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dynamic {
+    /// Window length, samples.
+    pub window: usize,
+    /// Step between windows, samples.
+    pub step: usize,
+    /// First sample of each window.
+    pub start: Vec<usize>,
+    /// Cluster sizes.
+    pub m: Vec<usize>,
+    /// Averaging times, s.
+    pub tau: Vec<f64>,
+    /// `avar[i][k]`: AVAR at `tau[i]` of window `k`.
+    pub avar: Vec<Vec<f64>>,
+    /// EDF of one window's AVAR per τ (noise type of the whole record).
+    pub edf: Vec<f64>,
+}
+
+/// Everything [`analyze`] finds on one axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stationarity {
+    /// Sample rate, Hz.
+    pub fs: f64,
+    /// Rate samples.
+    pub n_samples: usize,
+    /// Level of each test.
+    pub alpha: f64,
+    /// Segment-wise AVAR and the homogeneity test.
+    pub segments: Segments,
+    /// Dynamic AVAR.
+    pub dynamic: Dynamic,
+    /// Noise-level steps.
+    pub noise_steps: Vec<NoiseStep>,
+    /// Bias-step scan.
+    pub bias: BiasScan,
+    /// No test rejected: segments homogeneous, no noise-level step, no bias step.
+    pub stationary: bool,
+}
+
+fn octaves(m_max: usize) -> Vec<usize> {
+    (0..usize::BITS)
+        .map(|k| 1usize << k)
+        .take_while(|&m| m <= m_max)
+        .collect()
+}
+
+fn bad(name: &'static str, message: String) -> AllanError {
+    AllanError::InvalidParameter { name, message }
+}
+
+/// Stationarity of the rate samples `y` at `fs` Hz.
+///
+/// # Errors
+/// `BadRate`, `NonFinite`, `TooShort`; `InvalidParameter` for options that do not fit the record.
+pub fn analyze(y: &[f64], fs: f64, opts: &StationarityOptions) -> Result<Stationarity> {
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(AllanError::BadRate { fs });
+    }
+    let l = y.len();
+    if l < 400 {
+        return Err(AllanError::TooShort { n: l, need: 400 });
+    }
+    if !(opts.test_stop_ratio >= 2.0 && opts.dynamic_stop_ratio >= 2.0) {
+        return Err(bad(
+            "stop_ratio",
+            format!(
+                "must be >= 2, got test {} and dynamic {}",
+                opts.test_stop_ratio, opts.dynamic_stop_ratio
+            ),
+        ));
+    }
+    let theta = phase::integrate_rate(&Series::contiguous(y), 0)?;
+    let k = match opts.segment_len {
+        Some(0) => {
+            return Err(bad(
+                "segment_len",
+                "must be at least 1 sample, got 0".into(),
+            ));
+        }
+        Some(s) => ((l as f64 / s as f64).round() as usize).max(2),
+        None => opts.n_segments,
+    };
+    let bounds = segments::equal_bounds(l, k)?;
+    let shortest = bounds.iter().map(|&(a, b)| b - a).min().unwrap_or(0);
+    let ms_test = octaves(((shortest as f64 / opts.test_stop_ratio) as usize).max(1));
+    let (alpha_test, _) = noise_id::alphas(&theta, &ms_test);
+    let seg = segments::segments(y, fs, &bounds, &ms_test, &alpha_test, opts.confidence)?;
+
+    let window = opts.window.unwrap_or(l / 6);
+    let step = opts.step.unwrap_or((window / 8).max(1));
+    let ms_dyn = octaves(((window as f64 / opts.dynamic_stop_ratio) as usize).max(1));
+    let avar_dyn = dynamic::dynamic_avar(&theta, window, step, &ms_dyn)?;
+    let (alpha_dyn, _) = noise_id::alphas(&theta, &ms_dyn);
+    let dynamic = Dynamic {
+        window,
+        step,
+        start: dynamic::window_starts(l, window, step)?,
+        tau: ms_dyn.iter().map(|&m| m as f64 / fs).collect(),
+        edf: ms_dyn
+            .iter()
+            .zip(&alpha_dyn)
+            .map(|(&m, &a)| crate::ci::edf_simple(a, window + 1, m))
+            .collect(),
+        m: ms_dyn,
+        avar: avar_dyn,
+    };
+
+    let min_segment = opts.min_segment.unwrap_or(l / 50).max(32);
+    let noise_steps = steps::noise_steps(y, fs, opts.alpha, min_segment)?;
+    let bias_window = match opts.bias_window {
+        Some(w) => w,
+        None => least_avar_window(&theta, l),
+    };
+    let cuts: Vec<usize> = noise_steps.iter().map(|s| s.index).collect();
+    let bias = steps::bias_steps(&theta, fs, bias_window, &cuts, opts.alpha, opts.max_steps)?;
+    let stationary = seg.p_family >= opts.alpha && noise_steps.is_empty() && bias.steps.is_empty();
+    Ok(Stationarity {
+        fs,
+        n_samples: l,
+        alpha: opts.alpha,
+        segments: seg,
+        dynamic,
+        noise_steps,
+        bias,
+        stationary,
+    })
+}
+
+/// The octave `m ∈ [8, L/20]` where the AVAR is least: the window whose mean differences have
+/// the smallest scatter, the most sensitive to a step.
+fn least_avar_window(theta: &[f64], l: usize) -> usize {
+    let ms: Vec<usize> = octaves(l / 20).into_iter().filter(|&m| m >= 8).collect();
+    if ms.is_empty() {
+        return (l / 20).max(2);
+    }
+    let d = second_difference_sums(theta, &ms, 0);
+    let avar = |i: usize| d[i] / (2.0 * (ms[i] * ms[i]) as f64 * (l + 1 - 2 * ms[i]) as f64);
+    let best = (0..ms.len())
+        .min_by(|&a, &b| avar(a).total_cmp(&avar(b)))
+        .unwrap_or(0);
+    ms[best]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_util::white;
+
+    #[test]
+    fn white_noise_is_stationary_and_shapes_fit() {
+        let y = white(60_000, 21);
+        let s = analyze(&y, 100.0, &StationarityOptions::default()).unwrap();
+        assert!(
+            s.stationary,
+            "{:?} {:?} {:?}",
+            s.segments.p_family, s.noise_steps, s.bias.steps
+        );
+        assert_eq!(s.segments.avar.len(), 3);
+        assert_eq!(s.dynamic.avar.len(), s.dynamic.m.len());
+        assert_eq!(s.dynamic.avar[0].len(), s.dynamic.start.len());
+    }
+
+    #[test]
+    fn errors_are_one_line() {
+        let y = white(1000, 1);
+        assert!(analyze(&y, 0.0, &StationarityOptions::default()).is_err());
+        let o = StationarityOptions {
+            n_segments: 1,
+            ..Default::default()
+        };
+        assert!(analyze(&y, 1.0, &o).is_err());
+    }
+}
