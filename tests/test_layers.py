@@ -22,7 +22,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("_utils",),  # validators, axis names and units, progress bars
     ("terms", "plot"),  # the term table; figures that draw what they are given
     ("result", "timing"),  # AllanResult; timestamp check and repair
-    ("estimate", "spectrum"),  # adev; the PSD
+    ("estimate", "spectrum", "stationary"),  # adev; the PSD; stationarity
     ("io",),  # files → ImuRecording, the streaming MCAP pass
     ("diagnose",),  # model vs measurement, what is missing (models used through their methods)
     ("model",),  # NoiseModel, fit, read-off, simulate, Kalibr format

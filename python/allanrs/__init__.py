@@ -25,6 +25,7 @@ if TYPE_CHECKING:
     from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff, simulate
     from .result import AllanResult
     from .spectrum import PsdResult, psd
+    from .stationary import Stationarity, stationarity
     from .timing import Resampled, TimingReport, resample
 
 _SUBMODULES = (
@@ -38,6 +39,7 @@ _SUBMODULES = (
     "plot",
     "result",
     "spectrum",
+    "stationary",
     "terms",
     "timing",
 )
@@ -52,6 +54,7 @@ _NAMES = {
     "PsdResult": "spectrum",
     "Readoff": "model",
     "Resampled": "timing",
+    "Stationarity": "stationary",
     "Suggestion": "diagnose",
     "TimingReport": "timing",
     "adev": "estimate",
@@ -60,6 +63,7 @@ _NAMES = {
     "readoff": "model",
     "resample": "timing",
     "simulate": "model",
+    "stationarity": "stationary",
 }
 
 __all__ = [
@@ -72,6 +76,7 @@ __all__ = [
     "PsdResult",
     "Readoff",
     "Resampled",
+    "Stationarity",
     "Suggestion",
     "TimingReport",
     "__version__",
@@ -89,6 +94,8 @@ __all__ = [
     "resample",
     "simulate",
     "spectrum",
+    "stationarity",
+    "stationary",
     "terms",
     "timing",
 ]

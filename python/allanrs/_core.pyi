@@ -40,6 +40,7 @@ __all__ = [
     "resample",
     "short_tau_correction",
     "simulate",
+    "stationarity",
     "still_check",
     "strapdown_windows",
     "suggest_curve",
@@ -54,6 +55,72 @@ _F64 = npt.NDArray[np.float64]
 _U64 = npt.NDArray[np.uint64]
 
 # -- what the Rust side returns (dicts; these describe their keys) --------------------------------
+@type_check_only
+class StationaritySegmentsOut(TypedDict):
+    bounds: _U64  # (K, 2)
+    m: _U64
+    tau: list[float]
+    alpha: list[int]
+    avar: _F64  # (K, n_tau)
+    edf: _F64
+    adev_lo: _F64
+    adev_hi: _F64
+    statistic: list[float]
+    dof: int
+    p_value: list[float]
+    p_family: float
+
+@type_check_only
+class StationarityDynamicOut(TypedDict):
+    window: int
+    step: int
+    start: _U64
+    m: _U64
+    tau: list[float]
+    avar: _F64  # (n_tau, n_windows)
+    edf: list[float]
+
+@type_check_only
+class NoiseStepOut(TypedDict):
+    index: int
+    time_s: float
+    time_sigma_s: float
+    ratio: float
+    ratio_sigma: float
+    level_before: float
+    level_after: float
+    p_value: float
+
+@type_check_only
+class BiasStepOut(TypedDict):
+    index: int
+    time_s: float
+    time_sigma_s: float
+    size: float
+    size_sigma: float
+    z: float
+    p_value: float
+
+@type_check_only
+class BiasScanOut(TypedDict):
+    window: int
+    trends: list[float]
+    sigma_d: float
+    z_max: float
+    p_first: float
+    steps: list[BiasStepOut]
+
+@type_check_only
+class StationarityOut(TypedDict):
+    fs: float
+    n_samples: int
+    alpha: float
+    stationary: bool
+    segments: StationaritySegmentsOut
+    dynamic: StationarityDynamicOut
+    noise_steps: list[NoiseStepOut]
+    bias: BiasScanOut
+
 @type_check_only
 class OadevOut(TypedDict):
     m: _U64
@@ -649,6 +716,22 @@ def mcap_stream_oadev(
     psd: float | None = None,
 ) -> StreamOut: ...
 def repair_action(mode: str, has_defects: bool, time_base: str) -> str: ...
+def stationarity(
+    y: npt.NDArray[np.float64],
+    fs: float,
+    *,
+    n_segments: int = 3,
+    segment_len: int | None = None,
+    test_stop_ratio: float = 8.0,
+    confidence: float = 0.683,
+    alpha: float = 0.01,
+    window: int | None = None,
+    step: int | None = None,
+    dynamic_stop_ratio: float = 4.0,
+    bias_window: int | None = None,
+    min_segment: int | None = None,
+    max_steps: int = 5,
+) -> StationarityOut: ...
 def still_check(
     t_ns: npt.NDArray[np.int64],
     data: npt.NDArray[np.float64],

@@ -18,6 +18,7 @@ mod result;
 mod segmented;
 mod short_tau;
 mod spectrum;
+mod stationarity;
 mod still;
 mod timing;
 
@@ -55,6 +56,8 @@ mod _core {
         find_bumps, find_lines, model_lines, model_psd, model_welch, psd_band_means, psd_bands,
         psd_misfit, remove_lines, welch_psd,
     };
+    #[pymodule_export]
+    use super::stationarity::stationarity;
     #[pymodule_export]
     use super::still::still_check;
     #[pymodule_export]
