@@ -15,6 +15,7 @@ __all__ = [
     "drift_channels",
     "drift_compare",
     "drift_time_to",
+    "effect_meaning",
     "find_bumps",
     "find_lines",
     "fit_curve",
@@ -100,10 +101,12 @@ class BiasStepOut(TypedDict):
     size_sigma: float
     z: float
     p_value: float
+    window: int
 
 @type_check_only
 class BiasScanOut(TypedDict):
     window: int
+    windows: list[int]
     trends: list[float]
     sigma_d: float
     z_max: float
@@ -716,6 +719,7 @@ def mcap_stream_oadev(
     psd: float | None = None,
 ) -> StreamOut: ...
 def repair_action(mode: str, has_defects: bool, time_base: str) -> str: ...
+def effect_meaning(name: str, t_s: float) -> tuple[str, str]: ...
 def stationarity(
     y: npt.NDArray[np.float64],
     fs: float,

@@ -3,7 +3,7 @@
 Segment-wise ADEV with confidence intervals, the dynamic (sliding-window) ADEV, a homogeneity
 test per τ across the segments with a family-wise verdict, and change points of the noise level
 and of the bias, with their times, sizes and uncertainties. Every number comes from
-``allan_core::stationarity`` (docs/theory.md §14A); this module validates, converts seconds to
+``allan_core::stationarity`` (docs/theory.md §14); this module validates, converts seconds to
 samples and words the findings.
 """
 
@@ -56,6 +56,7 @@ class BiasStep:
     size_sigma: float
     z: float
     p_value: float
+    window_s: float  # window of the scan that found it
 
     def text(self, unit: str = "") -> str:
         """``bias step +0.0098 ± 0.0011 m/s^2 at t = 5012 ± 1 s``."""
@@ -88,6 +89,7 @@ class AxisStationarity:
     noise_steps: tuple[NoiseLevelStep, ...]
     bias_steps: tuple[BiasStep, ...]
     bias_window_s: float
+    bias_windows_s: tuple[float, ...]
     trends_s: tuple[float, ...]
     stationary: bool
 
@@ -126,7 +128,15 @@ class AxisStationarity:
             for x in d["noise_steps"]
         )
         bias = tuple(
-            BiasStep(x["time_s"], x["time_sigma_s"], x["size"], x["size_sigma"], x["z"], x["p_value"])
+            BiasStep(
+                x["time_s"],
+                x["time_sigma_s"],
+                x["size"],
+                x["size_sigma"],
+                x["z"],
+                x["p_value"],
+                x["window"] / fs,
+            )
             for x in b["steps"]
         )
         return cls(
@@ -142,6 +152,7 @@ class AxisStationarity:
             noise_steps=noise,
             bias_steps=bias,
             bias_window_s=b["window"] / fs,
+            bias_windows_s=tuple(w / fs for w in b["windows"]),
             trends_s=tuple(float(t) for t in b["trends"]),
             stationary=bool(d["stationary"]),
         )
@@ -152,10 +163,23 @@ class AxisStationarity:
         return self.p_family >= self.alpha
 
     def worst_tau(self) -> tuple[float, float, int, int]:
-        """``(τ, ratio, k_hi, k_lo)`` at the τ of least p: the largest segment ADEV over the least."""
-        i = int(np.argmin(self.p_value))
-        a = self.segments["adev"][:, i]
-        return float(self.segments["tau"][i]), float(a.max() / a.min()), int(a.argmax()), int(a.argmin())
+        """``(τ, ratio, k_hi, k_lo)``: among the τ whose test rejects on its own share of the
+        level (``p < alpha / n_τ``; all τ when none does), the one where the largest segment
+        ADEV over the least is largest."""
+        n = self.p_value.size
+        sig = self.p_value < self.alpha / n
+        a = self.segments["adev"]
+        ratio = a.max(axis=0) / a.min(axis=0)
+        i = int(np.argmax(np.where(sig, ratio, -np.inf) if sig.any() else ratio))
+        return float(self.segments["tau"][i]), float(ratio[i]), int(a[:, i].argmax()), int(a[:, i].argmin())
+
+    def mismatch_text(self) -> str:
+        """``ADEV(τ = 164 s) of segment 1 is 1.8× that of segment 2 (p = 2e-09 over 16 τ)``."""
+        tau, r, hi, lo = self.worst_tau()
+        return (
+            f"ADEV(τ = {tau:.3g} s) of segment {hi + 1} is {r:.3g}× that of segment {lo + 1} "
+            f"(p = {self.p_family:.2g} over {self.p_value.size} τ)"
+        )
 
     @property
     def verdict(self) -> str:
@@ -165,12 +189,26 @@ class AxisStationarity:
         parts = [s.text(self.unit) for s in self.noise_steps]
         parts += [s.text(self.unit) for s in self.bias_steps]
         if not self.homogeneous:
-            tau, r, hi, lo = self.worst_tau()
-            parts.append(
-                f"ADEV(τ = {tau:.3g} s) of segment {hi + 1} is {r:.2g}× that of segment {lo + 1} "
-                f"(p = {self.p_family:.2g} over {self.p_value.size} τ)"
-            )
+            parts.append(self.mismatch_text())
         return "non-stationary: " + "; ".join(parts)
+
+    def warning(self) -> str | None:
+        """One line (None when stationary): what, where, how large — the largest of each kind."""
+        if self.stationary:
+            return None
+        parts = []
+        more = " ({} in all, largest shown)"
+        if self.noise_steps:
+            big = max(self.noise_steps, key=lambda s: abs(s.ratio - 1)).text(self.unit)
+            n = len(self.noise_steps)
+            parts.append(big + (more.format(n) if n > 1 else ""))
+        if self.bias_steps:
+            big = max(self.bias_steps, key=lambda s: abs(s.size)).text(self.unit)
+            n = len(self.bias_steps)
+            parts.append(big + (more.format(n) if n > 1 else ""))
+        if not self.homogeneous:
+            parts.append(self.mismatch_text())
+        return f"{self.axis} is not stationary: " + "; ".join(parts)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable summary (the segment ADEV, not the dynamic ADEV array)."""
@@ -198,7 +236,7 @@ class AxisStationarity:
             },
             "noise_steps": [vars(s) for s in self.noise_steps],
             "bias_steps": [vars(s) for s in self.bias_steps],
-            "bias_window_s": self.bias_window_s,
+            "bias_windows_s": list(self.bias_windows_s),
             "trends_s": list(self.trends_s),
         }
 
@@ -274,8 +312,8 @@ def stationarity(
     window_s, step_s : float, optional
         Dynamic ADEV window (default a sixth of the record) and step (default window / 8).
     bias_window_s : float, optional
-        Window of the bias-step scan (default: the octave τ of least ADEV between 8 samples and
-        a twentieth of the record).
+        Window of the bias-step scan (default: every octave from 8 samples to a twentieth of
+        the record, Bonferroni over them).
     min_segment_s : float, optional
         Shortest noise-level segment (default a fiftieth of the record).
     alpha : float

@@ -26,7 +26,7 @@
 //! * [`spectrum`] — the power spectral density beside the Allan curve: Welch's estimate with
 //!   its degrees of freedom (§13).
 //! * [`stationarity`] — segment-wise and dynamic ADEV, a homogeneity test per τ, noise-level
-//!   and bias steps (§14A).
+//!   and bias steps (§14).
 #![warn(missing_docs)]
 
 pub mod adev;

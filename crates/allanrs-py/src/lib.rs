@@ -57,7 +57,7 @@ mod _core {
         psd_misfit, remove_lines, welch_psd,
     };
     #[pymodule_export]
-    use super::stationarity::stationarity;
+    use super::stationarity::{effect_meaning, stationarity};
     #[pymodule_export]
     use super::still::still_check;
     #[pymodule_export]

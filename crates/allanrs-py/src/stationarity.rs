@@ -88,14 +88,20 @@ pub fn stationarity<'py>(
     d.set_item("noise_steps", ns)?;
     let b = r.bias;
     let bd = PyDict::new(py);
-    put!(bd, b; window, trends, sigma_d, z_max, p_first);
+    put!(bd, b; window, windows, trends, sigma_d, z_max, p_first);
     let bs = PyList::empty(py);
     for st in &b.steps {
         let x = PyDict::new(py);
-        put!(x, st; index, time_s, time_sigma_s, size, size_sigma, z, p_value);
+        put!(x, st; index, time_s, time_sigma_s, size, size_sigma, z, p_value, window);
         bs.append(x)?;
     }
     bd.set_item("steps", bs)?;
     d.set_item("bias", bd)?;
     Ok(d)
+}
+
+/// `(meaning, fix)` of a stationarity effect at time `t_s`.
+#[pyfunction]
+pub fn effect_meaning(name: &str, t_s: f64) -> PyResult<(String, String)> {
+    Ok(allan_core::stationarity::meaning::effect_meaning(name, t_s).map_err(PyAllanErr)?)
 }

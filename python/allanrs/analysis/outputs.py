@@ -17,6 +17,7 @@ import numpy as np
 from .._core import __version__
 from ..model import kalibr as kalibr_format
 from ..result import AllanResult
+from . import stationarity_block
 from .pipeline import AxisAnalysis
 from .quality import Quality
 
@@ -41,6 +42,9 @@ class Analysis:
     spectra: Any = None  # :class:`allanrs.analysis.spectra.Spectra`, None when not computed
     #: Why there is no spectrum when one was asked for (result.json ``psd.missing``).
     spectra_missing: str | None = None
+    #: :class:`allanrs.Stationarity` of the analysed samples (None: see ``stationarity_missing``).
+    stationarity: Any = None
+    stationarity_missing: str | None = None
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -93,6 +97,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "still": a.still,
         "quality": a.quality,
         "psd": a.spectra if a.spectra_missing is None else {"missing": a.spectra_missing},
+        "stationarity": stationarity_block.block(a.stationarity, a.stationarity_missing),
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 

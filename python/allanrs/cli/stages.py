@@ -16,6 +16,7 @@ import tempfile
 import time
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,7 +26,7 @@ from .. import _core, analysis, timing
 from .. import io as aio
 from .._utils.progress import progress_bar
 from .._utils.units import IMU_AXES
-from ..analysis import quality
+from ..analysis import quality, stationarity_block
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
 from ..drift import budget, predict
 from ..estimate import adev
@@ -60,6 +61,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         }
         a = Analysis(result=res, source=src)
         stage_spectra(a, args, ex.samples, ex.fs)
+        stage_stationarity(a, ex.samples, ex.fs)
         return a
     path = Path(args.file)
     mode = getattr(args, "still", "off")
@@ -80,6 +82,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             still=None if still is None else {"analysed": "whole record", **still},
         )
         a.spectra, a.spectra_missing = analysis.spectra.from_stream(out, res.axes, res.units)
+        a.stationarity_missing = "the streaming MCAP pass keeps no samples to test"
         return a
     with progress_bar(not args.quiet, "reading") as cb:
         rec = aio.read(
@@ -102,7 +105,15 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         a.still = still
         a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
         stage_spectra(a, args, rec.samples, rec.fs)
+        stage_stationarity(a, rec.samples, rec.fs)
     return a
+
+
+def stage_stationarity(a: Analysis, samples: Any, fs: float) -> None:
+    """Segment-wise and dynamic ADEV, steps (:func:`allanrs.stationarity`) of the samples the
+    ADEV was computed from; result.json's ``stationarity`` says why when it cannot run."""
+    res = a.result
+    a.stationarity, a.stationarity_missing = stationarity_block.compute(samples, fs, res.axes, res.units)
 
 
 def stage_spectra(a: Analysis, args: argparse.Namespace, samples: Any, fs: float) -> None:
@@ -354,6 +365,8 @@ def stage_quality(a: Analysis, notes: list[str]) -> None:
     problems' sentences are also result.json's ``warnings``."""
     found = {k: getattr(a, k) for k in ("timing", "repair", "still", "source", "stamps")}
     a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, **found)
+    extra = tuple(stationarity_block.problems(a.stationarity))
+    a.quality = replace(a.quality, problems=a.quality.problems + extra)
     a.warnings = [p.message for p in a.quality.problems]
 
 
@@ -386,6 +399,10 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
         with clock.stage("write result.json, imu.yaml"):
             write_json(a, tmp / "result.json")
             write_yaml(a, tmp / "imu.yaml")
+        if plot and a.stationarity is not None:
+            with clock.stage("draw stationarity.png"):
+                stationarity_block.save_figure(a.stationarity, tmp / "stationarity.png")
+            names.append("stationarity.png")
         for n in names:
             os.replace(tmp / n, out / n)
     except BaseException:

@@ -1,4 +1,4 @@
-//! Dynamic (sliding-window) overlapping Allan variance (Galleani & Tavella; docs/theory.md §14A.2).
+//! Dynamic (sliding-window) overlapping Allan variance (Galleani & Tavella; docs/theory.md §14.2).
 //!
 //! Window `k` holds the rate samples `[a_k, a_k + W)` with `a_k = k·S` (window length `W`, step
 //! `S`), and its overlapping AVAR at cluster size `m` is the NIST estimator of that window alone:

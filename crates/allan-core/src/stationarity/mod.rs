@@ -1,19 +1,20 @@
 //! Is the record stationary? Segment-wise and dynamic Allan variance, a homogeneity test per τ,
-//! and change points of the noise level and of the bias (docs/theory.md §14A).
+//! and change points of the noise level and of the bias (docs/theory.md §14).
 //!
 //! * [`segments`] — the record cut into `K` equal segments, the OADEV of each with its EDF and
 //!   χ² interval, and Bartlett's homogeneity test per τ with a family-wise p-value;
 //! * [`dynamic`] — the sliding-window (dynamic) OADEV, O(L) per τ, with its direct reference;
 //! * [`steps`] — noise-level steps (CUSUM of squares, binary segmentation) and bias steps
-//!   (adjacent-window mean differences against their AVAR-predicted scatter).
+//!   (adjacent-window mean differences against their AVAR-predicted scatter);
+//! * [`meaning`] — what each effect is physically and what to do about it.
 //!
 //! [`analyze`] runs all of them on one axis from one phase buffer.
 
 pub mod dynamic;
+pub mod meaning;
 pub mod segments;
 pub mod steps;
 
-use crate::adev::oadev::second_difference_sums;
 use crate::error::{AllanError, Result};
 use crate::noise_id;
 use crate::phase;
@@ -42,7 +43,8 @@ pub struct StationarityOptions {
     pub step: Option<usize>,
     /// Dynamic ADEV τ: octave `m` up to `window / dynamic_stop_ratio` (default 4).
     pub dynamic_stop_ratio: f64,
-    /// Bias-step window, samples (default: the octave `m` of least AVAR in `[8, L/20]`).
+    /// Bias-step window, samples (default: every octave `m` in `[8, L/20]`, Bonferroni over
+    /// them, [`steps::bias_steps_multi`]).
     pub bias_window: Option<usize>,
     /// Shortest noise-level segment, samples (default `L/50`).
     pub min_segment: Option<usize>,
@@ -178,12 +180,12 @@ pub fn analyze(y: &[f64], fs: f64, opts: &StationarityOptions) -> Result<Station
 
     let min_segment = opts.min_segment.unwrap_or(l / 50).max(32);
     let noise_steps = steps::noise_steps(y, fs, opts.alpha, min_segment)?;
-    let bias_window = match opts.bias_window {
-        Some(w) => w,
-        None => least_avar_window(&theta, l),
+    let windows = match opts.bias_window {
+        Some(w) => vec![w],
+        None => bias_windows(l),
     };
     let cuts: Vec<usize> = noise_steps.iter().map(|s| s.index).collect();
-    let bias = steps::bias_steps(&theta, fs, bias_window, &cuts, opts.alpha, opts.max_steps)?;
+    let bias = steps::bias_steps_multi(&theta, fs, &windows, &cuts, opts.alpha, opts.max_steps)?;
     let stationary = seg.p_family >= opts.alpha && noise_steps.is_empty() && bias.steps.is_empty();
     Ok(Stationarity {
         fs,
@@ -197,19 +199,14 @@ pub fn analyze(y: &[f64], fs: f64, opts: &StationarityOptions) -> Result<Station
     })
 }
 
-/// The octave `m ∈ [8, L/20]` where the AVAR is least: the window whose mean differences have
-/// the smallest scatter, the most sensitive to a step.
-fn least_avar_window(theta: &[f64], l: usize) -> usize {
+/// The octave windows `m ∈ [8, L/20]` of the bias-step scan (`[L/20]` for a short record).
+fn bias_windows(l: usize) -> Vec<usize> {
     let ms: Vec<usize> = octaves(l / 20).into_iter().filter(|&m| m >= 8).collect();
     if ms.is_empty() {
-        return (l / 20).max(2);
+        vec![(l / 20).max(2)]
+    } else {
+        ms
     }
-    let d = second_difference_sums(theta, &ms, 0);
-    let avar = |i: usize| d[i] / (2.0 * (ms[i] * ms[i]) as f64 * (l + 1 - 2 * ms[i]) as f64);
-    let best = (0..ms.len())
-        .min_by(|&a, &b| avar(a).total_cmp(&avar(b)))
-        .unwrap_or(0);
-    ms[best]
 }
 
 #[cfg(test)]

@@ -1,5 +1,5 @@
 //! Segment-wise overlapping AVAR and its homogeneity test across segments
-//! (docs/theory.md §14A.1, §14A.3).
+//! (docs/theory.md §14.1, §14.3).
 //!
 //! The record is cut into `K` contiguous segments of (nearly) equal length; each segment's AVAR
 //! is the plain overlapping estimator of its own samples ([`crate::oadev`]) on a common τ grid,

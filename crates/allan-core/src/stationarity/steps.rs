@@ -1,4 +1,4 @@
-//! Change points: noise-level steps and bias steps (docs/theory.md §14A.4, §14A.5).
+//! Change points: noise-level steps and bias steps (docs/theory.md §14.4, §14.5).
 //!
 //! **Noise-level steps** ([`noise_steps`]). The white level is read from disjoint pairs,
 //! `z_k = (y_{2k+1} − y_{2k})² / 2`, whose mean is the sample-to-sample variance (flicker and
@@ -75,15 +75,19 @@ pub struct BiasStep {
     pub size_sigma: f64,
     /// `size / size_sigma` at the scan.
     pub z: f64,
-    /// Scan p-value.
+    /// Scan p-value (Bonferroni over the windows scanned when several are).
     pub p_value: f64,
+    /// Window `w` of the scan that found it, samples.
+    pub window: usize,
 }
 
 /// The bias-step scan of one axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BiasScan {
-    /// Window length `w`, samples.
+    /// Window length `w`, samples (the smallest, when several were scanned).
     pub window: usize,
+    /// Every window scanned, samples.
+    pub windows: Vec<usize>,
     /// Steps found, in time order.
     pub steps: Vec<BiasStep>,
     /// Significant candidates whose profile was not a step's (ramps, warm-up).
@@ -283,6 +287,7 @@ pub fn bias_steps(
     let mut masked = vec![false; n_pos];
     let mut out = BiasScan {
         window: w,
+        windows: vec![w],
         steps: Vec::new(),
         trends: Vec::new(),
         sigma_d: f64::NAN,
@@ -354,6 +359,7 @@ pub fn bias_steps(
                 size_sigma: s,
                 z,
                 p_value: p,
+                window: w,
             });
         } else {
             out.trends.push(t_hat as f64 / fs);
@@ -363,6 +369,72 @@ pub fn bias_steps(
     }
     out.steps.sort_by_key(|s| s.index);
     Ok(out)
+}
+
+/// [`bias_steps`] at each of `windows`, each scan at level `alpha / n_windows` (Bonferroni), the
+/// steps merged: one event seen at several scales is kept once, from the scan that gives it the
+/// least p-value (two steps are one event when they lie within the larger of their windows).
+///
+/// A step spread over a minute is invisible at a 10 s window (its triangle is cut by the
+/// noise of short means) and clear at 100 s; a sharp one is best seen at the window of least
+/// AVAR. Scanning the octaves covers both.
+///
+/// # Errors
+/// As [`bias_steps`]; `InvalidParameter` for an empty `windows`.
+pub fn bias_steps_multi(
+    theta: &[f64],
+    fs: f64,
+    windows: &[usize],
+    noise_cuts: &[usize],
+    alpha: f64,
+    max_steps: usize,
+) -> Result<BiasScan> {
+    check_alpha(alpha)?;
+    if windows.is_empty() {
+        return Err(AllanError::InvalidParameter {
+            name: "bias_window",
+            message: "needs at least one window".into(),
+        });
+    }
+    let k = windows.len() as f64;
+    let scans: Vec<BiasScan> = windows
+        .iter()
+        .map(|&w| bias_steps(theta, fs, w, noise_cuts, alpha / k, max_steps))
+        .collect::<Result<_>>()?;
+    let mut all: Vec<BiasStep> = scans
+        .iter()
+        .flat_map(|s| s.steps.iter().cloned())
+        .map(|mut s| {
+            s.p_value = (s.p_value * k).min(1.0);
+            s
+        })
+        .collect();
+    all.sort_by(|a, b| a.p_value.total_cmp(&b.p_value));
+    let mut kept: Vec<BiasStep> = Vec::new();
+    for s in all {
+        let near = kept
+            .iter()
+            .any(|q| q.index.abs_diff(s.index) <= q.window.max(s.window));
+        if !near && kept.len() < max_steps {
+            kept.push(s);
+        }
+    }
+    kept.sort_by_key(|s| s.index);
+    let first = scans
+        .iter()
+        .min_by(|a, b| a.p_first.total_cmp(&b.p_first))
+        .expect("non-empty");
+    let mut trends: Vec<f64> = scans.iter().flat_map(|s| s.trends.clone()).collect();
+    trends.sort_by(f64::total_cmp);
+    Ok(BiasScan {
+        window: windows.iter().copied().min().unwrap_or(0),
+        windows: windows.to_vec(),
+        steps: kept,
+        trends,
+        sigma_d: first.sigma_d,
+        z_max: first.z_max,
+        p_first: (first.p_first * k).min(1.0),
+    })
 }
 
 #[cfg(test)]
