@@ -378,7 +378,8 @@ OUTPUTS = ("allan.csv", "allan.png", "result.json", "imu.yaml")
 
 
 def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings | None = None) -> list[Path]:
-    """allan.csv, allan.png (unless ``plot`` is False), result.json, imu.yaml in ``out``.
+    """allan.csv, allan.png (unless ``plot`` is False), result.json, imu.yaml in ``out``; and
+    stationarity.png when an axis is not stationary (unless ``plot`` is False).
 
     All or none: the files are written into a temporary folder inside ``out`` and moved into
     place only when every one is complete; on any failure nothing new is left in ``out`` (a
@@ -399,7 +400,7 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
         with clock.stage("write result.json, imu.yaml"):
             write_json(a, tmp / "result.json")
             write_yaml(a, tmp / "imu.yaml")
-        if plot and a.stationarity is not None:
+        if plot and a.stationarity is not None and not a.stationarity.stationary:
             with clock.stage("draw stationarity.png"):
                 stationarity_block.save_figure(a.stationarity, tmp / "stationarity.png")
             names.append("stationarity.png")
