@@ -9,6 +9,7 @@ This is what ``allanrs-cli analyze`` runs; it composes :func:`allanrs.fit`,
 * :mod:`~allanrs.analysis.spectra` — :func:`~allanrs.analysis.spectra.spectra`, the PSD, its log
   bands and the lines of every axis;
 * :mod:`~allanrs.analysis.quality` — :func:`assess`, the metrics and problems of a run;
+* :mod:`~allanrs.analysis.stationarity_block` — the stationarity block, problems and figure;
 * :mod:`~allanrs.analysis.outputs` — ``allan.csv``, ``result.json``, ``imu.yaml``.
 
 >>> import allanrs as ar
