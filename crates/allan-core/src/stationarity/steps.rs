@@ -37,6 +37,7 @@
 
 use crate::adev::oadev::second_difference_sums;
 use crate::error::{AllanError, Result};
+use rayon::prelude::*;
 use statrs::distribution::{Continuous, ContinuousCDF, Normal};
 
 /// One noise-level step.
@@ -273,17 +274,17 @@ pub fn bias_steps(
     }
     let wf = w as f64;
     // D(t) for t = w..=L−w, stored at t − w.
-    let raw: Vec<f64> = (w..=l - w)
+    // D(t) with the triangles of the accepted steps removed (updated on their support only).
+    let mut d: Vec<f64> = (w..=l - w)
         .map(|t| (theta[t + w] - 2.0 * theta[t] + theta[t - w]) / wf)
         .collect();
-    let n_pos = raw.len();
+    let n_pos = d.len();
     let seg_of = |t: usize| noise_cuts.iter().filter(|&&c| c <= t).count();
     let n_seg = noise_cuts.len() + 1;
-    let seg: Vec<usize> = (0..n_pos).map(|i| seg_of(i + w)).collect();
+    let seg: Vec<u32> = (0..n_pos).map(|i| seg_of(i + w) as u32).collect();
     let m0 = 8.min(w / 8).max(1);
     let white1 = m0 as f64 * avar_at(theta, m0); // σ1²: white per-sample variance
     let normal = Normal::standard();
-    let mut accepted: Vec<(usize, f64)> = Vec::new();
     let mut masked = vec![false; n_pos];
     let mut out = BiasScan {
         window: w,
@@ -294,21 +295,14 @@ pub fn bias_steps(
         z_max: f64::NAN,
         p_first: f64::NAN,
     };
-    let tri = |i: usize, t0: usize| {
-        let t = (i + w) as f64;
-        (1.0 - (t - t0 as f64).abs() / wf).max(0.0)
-    };
     for _ in 0..(4 * max_steps + 8) {
         if out.steps.len() >= max_steps {
             break;
         }
-        let d: Vec<f64> = (0..n_pos)
-            .map(|i| raw[i] - accepted.iter().map(|&(t0, s)| s * tri(i, t0)).sum::<f64>())
-            .collect();
         let (mut ss, mut cnt) = (vec![0.0; n_seg], vec![0usize; n_seg]);
         for i in (0..n_pos).filter(|&i| !masked[i]) {
-            ss[seg[i]] += d[i] * d[i];
-            cnt[seg[i]] += 1;
+            ss[seg[i] as usize] += d[i] * d[i];
+            cnt[seg[i] as usize] += 1;
         }
         let all_var = ss.iter().sum::<f64>() / cnt.iter().sum::<usize>().max(1) as f64;
         let sd: Vec<f64> = ss
@@ -324,7 +318,7 @@ pub fn bias_steps(
             .collect();
         let Some((i_max, z)) = (0..n_pos)
             .filter(|&i| !masked[i])
-            .map(|i| (i, d[i] / sd[seg[i]]))
+            .map(|i| (i, d[i] / sd[seg[i] as usize]))
             .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
         else {
             break;
@@ -342,7 +336,7 @@ pub fn bias_steps(
             break;
         }
         let t_hat = i_max + w;
-        let s = sd[seg[i_max]];
+        let s = sd[seg[i_max] as usize];
         let half = w / 2;
         let shape_ok = i_max >= half
             && i_max + half < n_pos
@@ -350,7 +344,15 @@ pub fn bias_steps(
             && (d[i_max + half] - d[i_max] / 2.0).abs() < 3.5 * s;
         if shape_ok {
             let delta = d[i_max];
-            accepted.push((t_hat, delta));
+            // remove δ·max(0, 1 − |t − t̂|/w) on its support |t − t̂| < w
+            for (i, v) in d
+                .iter_mut()
+                .enumerate()
+                .take((i_max + w).min(n_pos))
+                .skip(i_max.saturating_sub(w))
+            {
+                *v -= delta * (1.0 - (i as f64 - i_max as f64).abs() / wf).max(0.0);
+            }
             out.steps.push(BiasStep {
                 index: t_hat,
                 time_s: t_hat as f64 / fs,
@@ -398,7 +400,7 @@ pub fn bias_steps_multi(
     }
     let k = windows.len() as f64;
     let scans: Vec<BiasScan> = windows
-        .iter()
+        .par_iter()
         .map(|&w| bias_steps(theta, fs, w, noise_cuts, alpha / k, max_steps))
         .collect::<Result<_>>()?;
     let mut all: Vec<BiasStep> = scans
