@@ -193,11 +193,19 @@ mod tests {
                 0.5 + v + rw
             })
             .collect();
-        let th = phase(&y);
-        for (window, step) in [(1000, 250), (1500, 1), (777, 1000), (20_011, 5)] {
+        // (record length, W, S): windows far apart, adjacent (S = 1: every start is also an
+        // end of another window at some m), longer steps than windows, one window.
+        for (len, window, step) in [
+            (20_011, 1000, 250),
+            (3000, 400, 1),
+            (20_011, 777, 1000),
+            (20_011, 20_011, 5),
+        ] {
+            let y = &y[..len];
+            let th = phase(y);
             let ms = [1usize, 2, 3, 7, 64, window / 4, window / 2];
             let fast = dynamic_avar(&th, window, step, &ms).unwrap();
-            let direct = dynamic_avar_direct(&y, window, step, &ms).unwrap();
+            let direct = dynamic_avar_direct(y, window, step, &ms).unwrap();
             for (i, m) in ms.iter().enumerate() {
                 assert_eq!(fast[i].len(), (y.len() - window) / step + 1);
                 // A window of one or two terms can hold a near-zero difference of means, whose
