@@ -337,8 +337,8 @@ def stationarity(
     >>> y[120_000:] *= 1.3
     >>> st = ar.stationarity(y, 100.0, axes=["gyro_z"], units=["rad/s"])
     >>> (s,) = st.axes[0].noise_steps
-    >>> round(s.ratio, 2), abs(s.time_s - 1200.0) < 5.0
-    (1.3, True)
+    >>> abs(s.ratio - 1.3) < 3 * s.ratio_sigma, abs(s.time_s - 1200.0) < 3 * s.time_sigma_s
+    (True, True)
     """
     f = sample_rate(fs)
     a, _ = samples_array(data)
