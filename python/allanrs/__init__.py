@@ -26,6 +26,7 @@ if TYPE_CHECKING:
     from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff, simulate
     from .result import AllanResult
     from .spectrum import PsdResult, psd
+    from .stationary import Stationarity, stationarity
     from .timing import Resampled, TimingReport, resample
 
 _SUBMODULES = (
@@ -40,6 +41,7 @@ _SUBMODULES = (
     "plot",
     "result",
     "spectrum",
+    "stationary",
     "terms",
     "timing",
 )
@@ -55,6 +57,7 @@ _NAMES = {
     "Readoff": "model",
     "Resampled": "timing",
     "SamplingChain": "chain",
+    "Stationarity": "stationary",
     "Suggestion": "diagnose",
     "TimingReport": "timing",
     "adev": "estimate",
@@ -64,6 +67,7 @@ _NAMES = {
     "resample": "timing",
     "sampling_chain": "chain",
     "simulate": "model",
+    "stationarity": "stationary",
 }
 
 __all__ = [
@@ -77,6 +81,7 @@ __all__ = [
     "Readoff",
     "Resampled",
     "SamplingChain",
+    "Stationarity",
     "Suggestion",
     "TimingReport",
     "__version__",
@@ -96,6 +101,8 @@ __all__ = [
     "sampling_chain",
     "simulate",
     "spectrum",
+    "stationarity",
+    "stationary",
     "terms",
     "timing",
 ]

@@ -27,6 +27,8 @@
 //!   its degrees of freedom (§13).
 //! * [`warmup`] — the warm-up transient: exponential settling of the bias, its test and
 //!   settling time (§14).
+//! * [`stationarity`] — segment-wise and dynamic ADEV, a homogeneity test per τ, noise-level
+//!   and bias steps (§15).
 #![warn(missing_docs)]
 
 pub mod adev;
@@ -45,6 +47,7 @@ pub mod series;
 pub mod short_tau;
 pub mod simulate;
 pub mod spectrum;
+pub mod stationarity;
 pub mod still;
 pub mod sum;
 #[cfg(test)]

@@ -17,6 +17,7 @@ import numpy as np
 from .._core import __version__
 from ..model import kalibr as kalibr_format
 from ..result import AllanResult
+from . import stationarity_block
 from .pipeline import AxisAnalysis
 from .quality import Quality
 
@@ -51,6 +52,9 @@ class Analysis:
     samples: Any = None
     #: What the warm-up trim removed (:class:`allanrs.analysis.trim.Trim`, result.json ``trim``).
     trim: Any = None
+    #: :class:`allanrs.Stationarity` of the analysed samples (None: see ``stationarity_missing``).
+    stationarity: Any = None
+    stationarity_missing: str | None = None
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -106,6 +110,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "adev_with_lines": a.result_with_lines,
         "sampling_chain": a.chain or None,
         "trim": a.trim,
+        "stationarity": stationarity_block.block(a.stationarity, a.stationarity_missing),
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 

@@ -16,6 +16,7 @@ import tempfile
 import time
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -25,7 +26,7 @@ from .. import _core, analysis, timing
 from .. import io as aio
 from .._utils.progress import progress_bar
 from .._utils.units import IMU_AXES
-from ..analysis import quality
+from ..analysis import quality, stationarity_block
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
 from ..chain import SamplingChain, sampling_chain
 from ..drift import budget, predict
@@ -68,6 +69,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
                 a.result_with_lines, a.samples = res, clean
                 a.result = adev(clean, ex.fs, taus=name, n_taus=n_taus, axes=ex.axes, units=ex.units)
         stage_chain(a, clean if a.result_with_lines is not None else ex.samples, ex.fs)
+        stage_stationarity(a, ex.samples, ex.fs)
         return a
     path = Path(args.file)
     mode = getattr(args, "still", "off")
@@ -89,6 +91,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         )
         a.spectra, a.spectra_missing = analysis.spectra.from_stream(out, res.axes, res.units)
         a.chain = {"missing": "the streaming pass keeps no samples (--in-memory reads them)"}
+        a.stationarity_missing = "the streaming MCAP pass keeps no samples to test"
         return a
     with progress_bar(not args.quiet, "reading") as cb:
         rec = aio.read(
@@ -125,7 +128,15 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
                 if a.samples is not None:  # the trim cuts the samples the ADEV is computed from
                     a.samples = clean
         stage_chain(a, clean if a.result_with_lines is not None else rec.samples, rec.fs)
+        stage_stationarity(a, rec.samples, rec.fs)
     return a
+
+
+def stage_stationarity(a: Analysis, samples: Any, fs: float) -> None:
+    """Segment-wise and dynamic ADEV, steps (:func:`allanrs.stationarity`) of the samples the
+    ADEV was computed from; result.json's ``stationarity`` says why when it cannot run."""
+    res = a.result
+    a.stationarity, a.stationarity_missing = stationarity_block.compute(samples, fs, res.axes, res.units)
 
 
 def stage_spectra(a: Analysis, args: argparse.Namespace, samples: Any, fs: float) -> None:
@@ -407,6 +418,8 @@ def stage_quality(a: Analysis, notes: list[str]) -> None:
     problems' sentences are also result.json's ``warnings``."""
     found = {k: getattr(a, k) for k in ("timing", "repair", "still", "source", "stamps")}
     a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, **found)
+    extra = tuple(stationarity_block.problems(a.stationarity))
+    a.quality = replace(a.quality, problems=a.quality.problems + extra)
     a.warnings = [p.message for p in a.quality.problems]
 
 
@@ -418,7 +431,8 @@ OUTPUTS = ("allan.csv", "allan.png", "result.json", "imu.yaml")
 
 
 def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings | None = None) -> list[Path]:
-    """allan.csv, allan.png (unless ``plot`` is False), result.json, imu.yaml in ``out``.
+    """allan.csv, allan.png (unless ``plot`` is False), result.json, imu.yaml in ``out``; and
+    stationarity.png when an axis is not stationary (unless ``plot`` is False).
 
     All or none: the files are written into a temporary folder inside ``out`` and moved into
     place only when every one is complete; on any failure nothing new is left in ``out`` (a
@@ -441,6 +455,10 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
         with clock.stage("write result.json, imu.yaml"):
             write_json(a, tmp / "result.json")
             write_yaml(a, tmp / "imu.yaml")
+        if plot and a.stationarity is not None and not a.stationarity.stationary:
+            with clock.stage("draw stationarity.png"):
+                stationarity_block.save_figure(a.stationarity, tmp / "stationarity.png")
+            names.append("stationarity.png")
         for n in names:
             os.replace(tmp / n, out / n)
     except BaseException:

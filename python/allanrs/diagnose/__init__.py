@@ -8,6 +8,8 @@ is missing, add it, watch the error fall.
 * :mod:`~allanrs.diagnose.curve` — the statistics' constants and the hand-over to the Rust core;
 * :mod:`~allanrs.diagnose.warmup` — :func:`warmup`, the warm-up transient of one axis (its
   explanation and fix in :attr:`Warmup.meaning`).
+* :mod:`~allanrs.diagnose.effects` — noise-level steps, bias steps and segment mismatch of a
+  :class:`~allanrs.Stationarity` as findings with their meaning and fix.
 
 This package sits below :mod:`allanrs.model`: it uses a model only through the attributes and
 methods of :class:`~allanrs.diagnose.curve.NoiseModelLike` (which :class:`~allanrs.NoiseModel` has),
@@ -15,6 +17,7 @@ so :meth:`NoiseModel.compare` can call it; :class:`Comparison`, :class:`Suggesti
 :class:`Candidate` carry the type of the model they were made from.
 """
 
+from . import effects
 from .comparison import Comparison, compare
 from .curve import MIN_DELTA_IC, MIN_EDF, P_REJECT, RESIDUAL_LIMIT, STRONG_DELTA_IC, MisfitRange
 from .explain import corner_frequency
@@ -34,6 +37,7 @@ __all__ = [
     "Warmup",
     "compare",
     "corner_frequency",
+    "effects",
     "filter_region",
     "suggest",
     "term_evidence",
