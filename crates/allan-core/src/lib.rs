@@ -25,6 +25,8 @@
 //! * [`still`] — is the record still: moving intervals and a unit check (§11).
 //! * [`spectrum`] — the power spectral density beside the Allan curve: Welch's estimate with
 //!   its degrees of freedom (§13).
+//! * [`thermal`] — temperature-driven bias: PX4's thermal polynomial fitted per axis, hysteresis,
+//!   collinearity with time, compensation (§14A).
 #![warn(missing_docs)]
 
 pub mod adev;
@@ -47,6 +49,7 @@ pub mod still;
 pub mod sum;
 #[cfg(test)]
 pub(crate) mod test_util;
+pub mod thermal;
 pub mod timing;
 
 pub use adev::oadev::{Estimator, Kind, Oadev, Options, oadev};
