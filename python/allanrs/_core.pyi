@@ -44,8 +44,11 @@ __all__ = [
     "strapdown_windows",
     "suggest_curve",
     "suggest_needs",
+    "temperature_meaning",
     "term_meaning",
     "term_registry",
+    "thermal_compensate",
+    "thermal_fit",
     "welch_psd",
     "white_level",
 ]
@@ -100,6 +103,56 @@ class OnSamplesOut(TypedDict):
     n_after: int
     n_skipped: int
     n_used: int
+
+@type_check_only
+class ThermalHysteresisOut(TypedDict):
+    testable: bool
+    reason: str
+    width: float
+    width_sigma: float
+    z: float
+    p_value: float
+    detected: bool
+
+@type_check_only
+class ThermalAxisOut(TypedDict):
+    x: list[float]
+    sigma: list[float]
+    cov: _F64
+    degree: int
+    noise_sigma: float
+    block_residual_rms: float
+    ar1: float
+    inflation: float
+    wald_chi2: float
+    p_value: float
+    significant: bool
+    span: float
+    r2: float
+    hysteresis: ThermalHysteresisOut
+
+@type_check_only
+class ThermalBlocksOut(TypedDict):
+    t_s: _F64
+    temperature: _F64
+    count: npt.NDArray[np.uint64]
+    means: _F64
+
+@type_check_only
+class ThermalFitOut(TypedDict):
+    t_ref: float
+    t_min: float
+    t_max: float
+    block_s: float
+    n_used: int
+    n_no_temperature: int
+    segment_temperature: list[float]
+    monotonic: bool
+    direction: int
+    collinear: bool
+    branch: npt.NDArray[np.int32]
+    blocks: ThermalBlocksOut
+    axes: list[ThermalAxisOut]
 
 @type_check_only
 class TemperatureOut(TypedDict):
@@ -761,3 +814,25 @@ def short_tau_correction(
     sampling: str,
     time_base: str,
 ) -> ShortTauOut | None: ...
+def thermal_fit(
+    t_s: _F64,
+    temperature: _F64,
+    data: _F64,
+    *,
+    degree: int = 3,
+    auto_degree: bool = True,
+    block_s: float = 0.0,
+    t_ref: float = ...,
+    slope_window_s: float = 30.0,
+    alpha: float = 1e-3,
+) -> ThermalFitOut: ...
+def thermal_compensate(
+    data: _F64,
+    temperature: _F64,
+    polys: list[tuple[float, float, float, list[float]]],
+    *,
+    sign: float = 1.0,
+) -> _F64: ...
+def temperature_meaning(
+    axis: str, span: float, unit: str, t_lo: float, t_hi: float, p_value: float, collinear: bool
+) -> str: ...

@@ -26,7 +26,7 @@
 //! * [`spectrum`] — the power spectral density beside the Allan curve: Welch's estimate with
 //!   its degrees of freedom (§13).
 //! * [`thermal`] — temperature-driven bias: PX4's thermal polynomial fitted per axis, hysteresis,
-//!   collinearity with time, compensation (§14A).
+//!   collinearity with time, compensation (§14).
 #![warn(missing_docs)]
 
 pub mod adev;

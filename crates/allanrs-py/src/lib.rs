@@ -19,6 +19,7 @@ mod segmented;
 mod short_tau;
 mod spectrum;
 mod still;
+mod thermal;
 mod timing;
 
 use pyo3::prelude::*;
@@ -57,6 +58,8 @@ mod _core {
     };
     #[pymodule_export]
     use super::still::still_check;
+    #[pymodule_export]
+    use super::thermal::{temperature_meaning, thermal_compensate, thermal_fit};
     #[pymodule_export]
     use super::timing::{check_timing, resample};
 

@@ -194,6 +194,41 @@ pub fn meaning(change: Change, terms: &[FittedTerm], fs: f64) -> Result<String> 
     })
 }
 
+/// The finding "temperature-driven bias" of one axis (docs/theory.md §14.5): not an Allan
+/// variance term (it is a regression on the temperature channel, so it is not ranked with the
+/// candidates), but an explained effect with its physical cause and its fix. `span` is the bias
+/// change over `[t_lo, t_hi]` °C in `unit`, `p_value` the Wald test's; `collinear` adds that a
+/// monotonic warm-up cannot separate it from a random walk.
+pub fn temperature_driven_bias(
+    axis: &str,
+    span: f64,
+    unit: &str,
+    t_lo: f64,
+    t_hi: f64,
+    p_value: f64,
+    collinear: bool,
+) -> String {
+    let mut s = format!(
+        "temperature-driven bias on {axis}: the bias changes by {} {unit} over {}–{} °C (p = {}): the \
+         sensor's offset follows its die temperature (thermal stress of the MEMS structure and drift of \
+         its electronics), so it drifts while the IMU warms up or the ambient changes; fix: a heater that \
+         holds the IMU at one temperature, or a thermal calibration (subtract the fitted polynomial, e.g. \
+         as PX4 TC_* parameters)",
+        g3(span),
+        format_g(t_lo, 3),
+        format_g(t_hi, 3),
+        format_g(p_value, 2)
+    );
+    if collinear {
+        s.push_str(
+            "; the temperature only moved one way, so the same data also fit a slow random walk: \
+             the split between the two (and K) is not determined by this record — a record with the \
+             temperature going up and down separates them",
+        );
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -358,5 +393,19 @@ mod tests {
         let (fc, s) = corner_frequency(0.02, 0.001);
         assert!((fc - 7.957_747_154_594_767).abs() < 1e-12);
         assert!((s - fc * 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn temperature_finding_names_cause_and_fix() {
+        let s = temperature_driven_bias("gyro_x", 4.2e-3, "rad/s", 25.0, 55.0, 1e-30, true);
+        assert!(s.starts_with("temperature-driven bias on gyro_x: the bias changes by 0.0042 rad/s over 25–55 °C (p = 1e-30)"), "{s}");
+        assert!(
+            s.contains("a heater")
+                && s.contains("thermal calibration")
+                && s.contains("random walk")
+        );
+        assert!(
+            !temperature_driven_bias("a", 1.0, "g", 1.0, 2.0, 0.5, false).contains("random walk")
+        );
     }
 }

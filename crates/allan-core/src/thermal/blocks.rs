@@ -1,5 +1,5 @@
 //! Block means in time: the averaged points the thermal polynomial is fitted to
-//! (docs/theory.md §14A.2).
+//! (docs/theory.md §14.2).
 //!
 //! Samples are grouped into consecutive blocks of `block_s` seconds,
 //! $k = \lfloor (t_i - t_0)/T_b \rfloor$, and each block gives the means of time, temperature and

@@ -1,16 +1,21 @@
 //! Weighted polynomial fit of the block means against temperature, its uncertainties, the
 //! significance of the thermal effect and the heating-versus-cooling (hysteresis) test
-//! (docs/theory.md §14A.2–§14A.4).
+//! (docs/theory.md §14.2–§14.4).
 //!
 //! With $x_k = (T_k - T_{ref})/s$ ($s$ the largest $|T - T_{ref}|$, so $|x| \le 1$) and the
 //! design row $\varphi_k = (1, x_k, \dots, x_k^d)$, the weighted least-squares solution is
 //! $\hat a = A^{-1} b$, $A = \sum_k n_k \varphi_k\varphi_k^\top$, $b = \sum_k n_k \varphi_k \bar y_k$.
 //! The per-sample variance is estimated from the residuals,
 //! $\hat\sigma^2 = \sum_k n_k r_k^2 / (B - p)$, and the covariance
-//! $\mathrm{Cov}(\hat a) = \hat\sigma^2 A^{-1} \cdot \frac{1+\rho}{1-\rho}$ is inflated by the
-//! lag-1 autocorrelation $\rho$ of the standardized residuals $r_k\sqrt{n_k}$ in time order
-//! (AR(1) effective sample size; correlated noise — flicker, random walk — makes neighbouring
-//! blocks agree, which the white-noise formula would count as independent evidence).
+//! $\mathrm{Cov}(\hat a) = \hat\sigma^2 A^{-1} \cdot F$ is inflated by the batch-means
+//! variance ratio of the standardized residuals $e_k = r_k\sqrt{n_k}$ in time order: with $S_j$
+//! the sums of $e$ over consecutive batches of $m$ blocks,
+//! $R(m) = \overline{S_j^2} / (m\,\overline{e^2})$ (1 for independent residuals), and
+//! $F = \max(1, \max_m R(m))$ over $m = 1, 2, 4, \dots$ while at least 16 batches remain.
+//! Correlated noise (flicker, random walk) makes neighbouring blocks agree, which the white-noise
+//! formula would count as independent evidence; the polynomial is decided by the slow part of
+//! the record, so the ratio is taken up to long batches (a lag-1 AR(1) factor sees only the
+//! shortest scale, where white noise hides a random walk).
 //! Coefficients of $\Delta T^j$ are $c_j = a_j / s^j$.
 
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
@@ -28,9 +33,9 @@ pub struct Solution {
     pub residuals: Vec<f64>,
     /// Per-sample variance estimate `σ̂²`.
     pub sigma2: f64,
-    /// Lag-1 autocorrelation of the standardized residuals (clipped to `[0, 0.98]`).
+    /// Lag-1 autocorrelation of the standardized residuals (clipped to `[0, 0.98]`; reported).
     pub ar1: f64,
-    /// `(1 + ρ)/(1 − ρ)`.
+    /// The batch-means variance inflation `F` applied to the covariance.
     pub inflation: f64,
 }
 
@@ -76,7 +81,7 @@ pub fn invert(a: &[f64], p: usize) -> Option<Vec<f64>> {
 }
 
 /// Weighted least squares of `y` on the design rows `rows` (each of length `p`) with weights
-/// `w`, the covariance inflated for AR(1)-correlated residuals (module docs).
+/// `w`, the covariance inflated for correlated residuals (batch means, module docs).
 ///
 /// # Errors
 /// `InvalidParameter` when there are fewer than `p + 2` rows or the design is singular.
@@ -149,6 +154,28 @@ pub fn solve(rows: &[Vec<f64>], y: &[f64], w: &[f64]) -> Result<Solution> {
         ar1,
         inflation,
     })
+}
+
+/// The batch-means variance ratio `F = max(1, max_m R(m))` of the series `e` (module docs).
+pub fn batch_inflation(e: &[f64]) -> f64 {
+    let n = e.len();
+    let var0 = e.iter().map(|v| v * v).sum::<f64>() / n.max(1) as f64;
+    if var0 <= 0.0 {
+        return 1.0;
+    }
+    let mut f: f64 = 1.0;
+    let mut m = 1;
+    while n / m >= 16 {
+        let batches = n / m;
+        let s2: f64 = e
+            .chunks_exact(m)
+            .map(|c| c.iter().sum::<f64>().powi(2))
+            .sum::<f64>()
+            / batches as f64;
+        f = f.max(s2 / (m as f64 * var0));
+        m *= 2;
+    }
+    f
 }
 
 /// Wald χ² of the coefficients `idx` of `s` against zero, and its p-value (χ² with `idx.len()`

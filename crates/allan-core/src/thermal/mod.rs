@@ -1,6 +1,6 @@
 //! Temperature-driven bias: the bias-versus-temperature polynomial in PX4's thermal
 //! calibration form, its uncertainties, a hysteresis (heating vs cooling) test, the
-//! time–temperature collinearity flag and the compensation (docs/theory.md §14A).
+//! time–temperature collinearity flag and the compensation (docs/theory.md §14).
 //!
 //! The model, per axis, is the PX4 one ([`poly`]): the slowly varying part of the output is
 //! $b(T) = \sum_{j=0}^{d} c_j (T - T_{ref})^j$ with $d \le 3$ and, as PX4's
@@ -9,8 +9,9 @@
 //! script averages its 2000 temperature bins. The steps:
 //!
 //! 1. block means $(\bar t_k, \bar T_k, \bar y_k, n_k)$ of `block_s` seconds;
-//! 2. weighted polynomial fit, AR(1)-inflated covariance, Wald test of $c_1 \dots c_d$ (is there
-//!    a thermal effect at all);
+//! 2. weighted polynomial fit, covariance inflated for correlated noise (batch means), the
+//!    degree lowered while the highest coefficient is not significant (`auto_degree`), Wald
+//!    test of $c_1 \dots c_d$ (is there a thermal effect at all);
 //! 3. each block's branch from the temperature slope over `slope_window_s`: heating, cooling or
 //!    neither; when both branches cover a common temperature span of at least a quarter of the
 //!    range, the fit is repeated with a branch column ($+\tfrac12$ heating, $-\tfrac12$
@@ -36,8 +37,11 @@ use crate::error::{AllanError, Result};
 /// Settings of [`thermal_fit`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThermalOptions {
-    /// Polynomial degree, 1 to 3 (PX4 uses 3).
+    /// Largest polynomial degree, 1 to 3 (PX4 uses 3).
     pub degree: usize,
+    /// Lower the degree while the highest coefficient is not significant (`|z|` test at
+    /// `alpha`), down to 1; the PX4 form then has zeros above it.
+    pub auto_degree: bool,
     /// Block length, s; `<= 0` picks `max(1 s, duration / 2000)`.
     pub block_s: f64,
     /// Reference temperature, °C; NaN picks the midpoint of the range (PX4's choice).
@@ -52,6 +56,7 @@ impl Default for ThermalOptions {
     fn default() -> Self {
         Self {
             degree: 3,
+            auto_degree: true,
             block_s: 0.0,
             t_ref: f64::NAN,
             slope_window_s: 30.0,
@@ -69,13 +74,13 @@ pub struct Hysteresis {
     pub reason: String,
     /// Heating minus cooling bias at the same temperature (axis unit); NaN when not testable.
     pub width: f64,
-    /// One-sigma uncertainty of `width` (AR(1)-inflated).
+    /// One-sigma uncertainty of `width` (inflated for correlated noise).
     pub width_sigma: f64,
     /// `width / width_sigma`.
     pub z: f64,
     /// Two-sided p-value of `z`.
     pub p_value: f64,
-    /// `p_value < alpha`.
+    /// `p_value < alpha` on at least [`MIN_BLOCKS_FOR_CLAIM`] blocks.
     pub detected: bool,
 }
 
@@ -92,15 +97,18 @@ pub struct AxisThermal {
     pub noise_sigma: f64,
     /// Rms of the block-mean residuals about the polynomial (axis unit).
     pub block_residual_rms: f64,
+    /// Degree fitted (≤ the largest; lower with `auto_degree`).
+    pub degree: usize,
     /// Lag-1 autocorrelation of the standardized block residuals.
     pub ar1: f64,
-    /// Variance inflation `(1 + ρ)/(1 − ρ)` applied to the covariance.
+    /// Batch-means variance inflation applied to the covariance ([`fit`]).
     pub inflation: f64,
     /// Wald χ² of `x1..x_d` against zero.
     pub wald_chi2: f64,
     /// Its p-value (χ², `degree` degrees of freedom).
     pub p_value: f64,
-    /// `p_value < alpha`: the bias depends on temperature.
+    /// `p_value < alpha` on at least [`MIN_BLOCKS_FOR_CLAIM`] blocks: the bias depends on
+    /// temperature.
     pub significant: bool,
     /// Largest minus smallest `o(T)` over `[TMIN, TMAX]` (axis unit).
     pub span: f64,
@@ -144,6 +152,9 @@ pub struct ThermalFit {
 }
 
 const SEGMENTS: usize = 20;
+/// Fewest blocks for a claim (thermal or hysteresis): below it the batch-means check of
+/// correlated noise has fewer than two batch sizes to look at (16 batches each).
+pub const MIN_BLOCKS_FOR_CLAIM: usize = 32;
 const MONOTONIC_TOL: f64 = 0.05;
 const MIN_OVERLAP: f64 = 0.25;
 
@@ -300,7 +311,7 @@ pub fn thermal_fit(
     };
     let b = block_means(t_s, temperature, axes, block_s)?;
     let (t_min, t_max) = (b.t_min, b.t_max);
-    if !(t_max > t_min) {
+    if t_max.is_nan() || t_min.is_nan() || t_max <= t_min {
         return Err(AllanError::InvalidParameter {
             name: "temperature",
             message: if t_min.is_finite() {
@@ -341,11 +352,19 @@ pub fn thermal_fit(
         String::new()
     };
     let (segment_temperature, mono, direction) = monotonic(&b, t_max - t_min);
+    let enough = b.t_s.len() >= MIN_BLOCKS_FOR_CLAIM;
     let mut out_axes = Vec::with_capacity(axes.len());
     for a in 0..axes.len() {
         let y = &b.means[a];
-        let s = fit::solve(&rows, y, &w)?;
-        let p = d + 1;
+        let mut dd = d;
+        let mut s = fit::solve(&rows, y, &w)?;
+        while options.auto_degree && dd > 1 && fit::wald(&s, &[dd]).1 >= options.alpha {
+            dd -= 1;
+            let sub: Vec<Vec<f64>> = rows.iter().map(|r| r[..=dd].to_vec()).collect();
+            s = fit::solve(&sub, y, &w)?;
+        }
+        let p = dd + 1;
+        let rows: Vec<Vec<f64>> = rows.iter().map(|r| r[..p].to_vec()).collect();
         let mut poly = Px4Poly {
             t_ref,
             t_min,
@@ -393,7 +412,7 @@ pub fn thermal_fit(
                 width_sigma,
                 z,
                 p_value,
-                detected: p_value < options.alpha,
+                detected: p_value < options.alpha && enough,
             }
         } else {
             Hysteresis {
@@ -410,6 +429,7 @@ pub fn thermal_fit(
             poly,
             sigma,
             cov,
+            degree: dd,
             noise_sigma: s.sigma2.sqrt(),
             block_residual_rms: (s.residuals.iter().map(|r| r * r).sum::<f64>()
                 / s.residuals.len() as f64)
@@ -418,7 +438,7 @@ pub fn thermal_fit(
             inflation: s.inflation,
             wald_chi2,
             p_value,
-            significant: p_value < options.alpha,
+            significant: p_value < options.alpha && enough,
             span,
             r2: if tot > 0.0 { 1.0 - res / tot } else { f64::NAN },
             hysteresis,

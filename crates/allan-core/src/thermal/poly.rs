@@ -1,4 +1,4 @@
-//! The PX4 thermal-compensation polynomial and its application (docs/theory.md §14A.1).
+//! The PX4 thermal-compensation polynomial and its application (docs/theory.md §14.1).
 //!
 //! PX4 (`src/modules/temperature_compensation/TemperatureCompensation.cpp`,
 //! `calc_thermal_offsets_3D`) clips the measured temperature to the calibrated range and

@@ -120,12 +120,11 @@ fn noise_free_cubic_is_recovered() {
     let a = &f.axes[0];
     // the block means average a curved function over 1 s: exact only to the curvature within
     // a block (~1e-6 relative here)
-    for j in 0..4 {
+    for (j, want) in x.iter().enumerate() {
         assert!(
-            rel(a.poly.x[j], x[j]) < 1e-4,
-            "x{j}: {} vs {}",
-            a.poly.x[j],
-            x[j]
+            rel(a.poly.x[j], *want) < 1e-4,
+            "x{j}: {} vs {want}",
+            a.poly.x[j]
         );
     }
     assert_eq!((f.t_ref, f.block_s), (35.0, 1.0));
@@ -236,11 +235,12 @@ fn hysteresis_of_a_lagging_die_is_detected_and_absent_without_lag() {
     let f = thermal_fit(&t, &case, &[&y_lag, &y_now], &ThermalOptions::default()).unwrap();
     let (lag, now) = (&f.axes[0].hysteresis, &f.axes[1].hysteresis);
     assert!(lag.testable && lag.detected, "{lag:?}");
-    // heating: the die is colder than the case, so its bias is lower; about k·lag·|dT/dt|
+    // heating: the die is colder than the case, so its bias is lower: heating minus cooling
+    // ≈ −2k·lag·mean|dT/dt| (mean |dT/dt| of a sine = 4A/P) to first order in ω·lag
     assert!(lag.width < 0.0);
-    let mean_slope = 4.0 * 20.0 / 1200.0; // |dT/dt| averaged over a sine of 20 °C peak to peak
+    let mean_slope = 4.0 * 10.0 / 1200.0;
     assert!(
-        rel(-lag.width, k * 60.0 * mean_slope) < 0.5,
+        rel(-lag.width, 2.0 * k * 60.0 * mean_slope) < 0.2,
         "{}",
         lag.width
     );
