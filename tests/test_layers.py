@@ -26,7 +26,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("io",),  # files → ImuRecording, the streaming MCAP pass
     ("diagnose",),  # model vs measurement, what is missing (models used through their methods)
     ("model",),  # NoiseModel, fit, read-off, simulate, Kalibr format
-    ("drift",),  # dead-reckoning drift: predict, measure, compare
+    ("drift", "thermal"),  # dead-reckoning drift; temperature-driven bias (fit, PX4 TC_*)
     ("examples",),  # built-in recordings
     ("analysis",),  # the whole-recording analysis and its outputs
     ("cli",),  # allanrs-cli

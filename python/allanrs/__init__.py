@@ -18,13 +18,14 @@ from ._core import __version__
 from ._utils.lazy import lazy_names
 
 if TYPE_CHECKING:
-    from . import analysis, diagnose, drift, examples, io, model, plot, spectrum, terms, timing
+    from . import analysis, diagnose, drift, examples, io, model, plot, spectrum, terms, thermal, timing
     from .diagnose import Candidate, Comparison, Suggestion
     from .estimate import adev
     from .exceptions import AllanError
     from .model import NoiseModel, NoiseModelSet, Readoff, fit, readoff, simulate
     from .result import AllanResult
     from .spectrum import PsdResult, psd
+    from .thermal import ThermalFit, thermal_fit
     from .timing import Resampled, TimingReport, resample
 
 _SUBMODULES = (
@@ -39,6 +40,7 @@ _SUBMODULES = (
     "result",
     "spectrum",
     "terms",
+    "thermal",
     "timing",
 )
 #: public name → the submodule that defines it
@@ -53,6 +55,7 @@ _NAMES = {
     "Readoff": "model",
     "Resampled": "timing",
     "Suggestion": "diagnose",
+    "ThermalFit": "thermal",
     "TimingReport": "timing",
     "adev": "estimate",
     "fit": "model",
@@ -60,6 +63,7 @@ _NAMES = {
     "readoff": "model",
     "resample": "timing",
     "simulate": "model",
+    "thermal_fit": "thermal",
 }
 
 __all__ = [
@@ -73,6 +77,7 @@ __all__ = [
     "Readoff",
     "Resampled",
     "Suggestion",
+    "ThermalFit",
     "TimingReport",
     "__version__",
     "adev",
@@ -90,6 +95,8 @@ __all__ = [
     "simulate",
     "spectrum",
     "terms",
+    "thermal",
+    "thermal_fit",
     "timing",
 ]
 

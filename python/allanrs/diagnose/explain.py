@@ -75,3 +75,18 @@ def message(verdict: str, base: ComparisonLike, cands: Sequence[CandidateLike]) 
         or "all τ"
     )
     return head + f"; a misfit remains at {left}, outside every known term"
+
+
+def temperature_finding(
+    axis: str, span: float, unit: str, t_lo: float, t_hi: float, p_value: float, collinear: bool
+) -> str:
+    """The "temperature-driven bias" finding of one axis, in the core's words (cause and fix;
+    docs/theory.md §14.5). Not ranked with the Allan-variance candidates: it is a regression
+    on the temperature channel, a separate finding.
+
+    Examples
+    --------
+    >>> temperature_finding("gyro_x", 4.2e-3, "rad/s", 25, 55, 1e-30, False)[:62]
+    'temperature-driven bias on gyro_x: the bias changes by 0.0042 '
+    """
+    return _core.temperature_meaning(axis, span, unit, t_lo, t_hi, p_value, collinear)

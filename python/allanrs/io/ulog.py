@@ -262,3 +262,29 @@ def read_ulog(path: Path, topic: str | None) -> ImuRecording:
         source=src,
     )
     return _temperature(rec, ulog, name, instance)
+
+
+def read_ulog_px4(path: str | Path) -> dict[str, Any]:
+    """The vehicle's parameters and sensor device ids of a PX4 ULog.
+
+    Returns ``{"params": {name: value}, "device_ids": {"sensor_gyro:0": id, ...}}``: the
+    parameters as logged at start (``initial_parameters``; changes during the flight are not
+    applied), the ``device_id`` of each ``sensor_gyro`` / ``sensor_accel`` instance (PX4 matches
+    ``TC_G{j}_ID`` / ``TC_A{j}_ID`` against it).
+
+    Examples
+    --------
+    >>> from allanrs.io.ulog import read_ulog_px4
+    >>> read_ulog_px4("missing.ulg")
+    Traceback (most recent call last):
+    ...
+    allanrs.AllanError: missing.ulg: no such ULog file
+    """
+    p = Path(path)
+    ulog = _open(p, ["sensor_gyro", "sensor_accel"])
+    ids = {
+        f"{d.name}:{d.multi_id}": int(np.median(d.data["device_id"]))
+        for d in ulog.data_list
+        if "device_id" in d.data and len(d.data["device_id"])
+    }
+    return {"params": dict(ulog.initial_parameters), "device_ids": ids}
