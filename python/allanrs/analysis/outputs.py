@@ -41,6 +41,8 @@ class Analysis:
     spectra: Any = None  # :class:`allanrs.analysis.spectra.Spectra`, None when not computed
     #: Why there is no spectrum when one was asked for (result.json ``psd.missing``).
     spectra_missing: str | None = None
+    #: :class:`allanrs.analysis.thermal_report.ThermalReport`, None without a temperature channel.
+    thermal: Any = None
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -93,6 +95,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "still": a.still,
         "quality": a.quality,
         "psd": a.spectra if a.spectra_missing is None else {"missing": a.spectra_missing},
+        "thermal": a.thermal,
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 

@@ -27,6 +27,7 @@ from .._utils.progress import progress_bar
 from .._utils.units import IMU_AXES
 from ..analysis import quality
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
+from ..analysis.thermal_report import PARAMS_FILE, thermal_report
 from ..drift import budget, predict
 from ..estimate import adev
 from ..examples import static_imu_with_drift
@@ -102,6 +103,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
         a.still = still
         a.result = stage_repair_adev(rec, a, args.repair, name, n_taus)
         stage_spectra(a, args, rec.samples, rec.fs)
+        a.thermal = thermal_report(rec)  # None without a temperature channel (docs/theory.md §14)
     return a
 
 
@@ -377,6 +379,8 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
     created = _make_dirs(out)
     tmp = Path(tempfile.mkdtemp(prefix=".allanrs-", dir=out))
     names = [n for n in OUTPUTS if plot or n != "allan.png"]
+    if a.thermal is not None and a.thermal.params_text:
+        names.append(PARAMS_FILE)
     try:
         with clock.stage("write allan.csv"):
             write_csv(a.result, tmp / "allan.csv")
@@ -386,6 +390,8 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
         with clock.stage("write result.json, imu.yaml"):
             write_json(a, tmp / "result.json")
             write_yaml(a, tmp / "imu.yaml")
+            if PARAMS_FILE in names:
+                (tmp / PARAMS_FILE).write_text(a.thermal.params_text)
         for n in names:
             os.replace(tmp / n, out / n)
     except BaseException:
@@ -467,6 +473,8 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     for ax, m in (a.spectra.misfit if a.spectra is not None else {}).items():
         if m["ranges"]:
             print(analysis.spectra.misfit_sentence(ax, m))
+    for line in a.thermal.lines() if a.thermal is not None else []:
+        print(line)
     line = drift_budget(a.axes)
     if line:
         print(line)

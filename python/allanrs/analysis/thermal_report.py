@@ -1,0 +1,77 @@
+"""The thermal part of a whole-recording analysis: when the recording has a temperature channel,
+the bias-versus-temperature fit (:func:`allanrs.thermal_fit`), its findings, the PX4 ``TC_*``
+lines of the fit and, for a PX4 ULog, the vehicle's own ``TC_*`` validated against the record
+(docs/theory.md §14)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..exceptions import AllanError
+from ..io.recording import ImuRecording
+from ..thermal import Px4Validation, ThermalFit, thermal_fit, validate_px4
+
+#: File written next to result.json when the fit has PX4-named axes.
+PARAMS_FILE = "px4_thermal.params"
+
+
+@dataclass(frozen=True, repr=False, eq=False)
+class ThermalReport:
+    """``fit`` (None when it could not be made: ``missing`` says why), the vehicle's TC_*
+    ``validation`` (PX4 ULogs only) and the parameter file text (None without gyro_/accel_ axes)."""
+
+    fit: ThermalFit | None
+    missing: str | None = None
+    validation: Px4Validation | None = None
+    validation_error: str | None = None
+    params_text: str | None = None
+
+    def lines(self) -> list[str]:
+        """Summary lines: one per sensor, the vehicle's TC_* verdict, the findings."""
+        if self.fit is None:
+            return [f"thermal: not fitted ({self.missing})"]
+        out = self.fit.summary_lines()
+        found = self.fit.findings()
+        if found:  # the first one in full: cause and fix are the same for every axis
+            out.append(found[0] + (f" (and {len(found) - 1} more axes)" if len(found) > 1 else ""))
+        if self.validation is not None:
+            out.append(self.validation.line())
+        elif self.validation_error:
+            out.append(f"PX4 TC_* parameters: not checked ({self.validation_error})")
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """result.json's ``thermal`` block."""
+        if self.fit is None:
+            return {"missing": self.missing}
+        d = self.fit.to_dict()
+        d["px4_vehicle"] = self.validation.to_dict() if self.validation is not None else None
+        if self.validation_error:
+            d["px4_vehicle_error"] = self.validation_error
+        d["params_file"] = PARAMS_FILE if self.params_text else None
+        return d
+
+
+def thermal_report(rec: ImuRecording) -> ThermalReport | None:
+    """The thermal report of ``rec`` (None when it has no temperature channel)."""
+    if rec.temperature is None:
+        return None
+    try:
+        f = thermal_fit(rec)
+    except AllanError as exc:
+        return ThermalReport(None, missing=str(exc))
+    val, err = None, None
+    if rec.source.get("format") == "ulog":
+        try:
+            val = validate_px4(rec)
+        except AllanError as exc:
+            err = str(exc)
+    try:
+        ids = {}
+        if val is not None:
+            ids = {s: d["device_id"] for s, d in val.sensors.items() if d.get("device_id") is not None}
+        text = f.px4_params(device_ids=ids)
+    except AllanError:  # axes not named gyro_*/accel_*: no PX4 file
+        text = None
+    return ThermalReport(f, validation=val, validation_error=err, params_text=text)
