@@ -30,6 +30,9 @@ from .px4 import px4_params_text
 from .span import covered_span
 
 K_TERMS = ("white", "flicker", "rrw")
+#: Fewest blocks for a thermal or hysteresis claim (``allan_core::thermal::MIN_BLOCKS_FOR_CLAIM``,
+#: docs/theory.md §14.2), for the summary's wording only: the core applies it.
+MIN_BLOCKS_FOR_CLAIM = 32
 
 
 @dataclass(frozen=True)
@@ -249,14 +252,19 @@ class ThermalFit:
                 spans = ", ".join(f"{a.axis.split('_')[-1]} {a.span:.2g}" for a in sig)
                 head = (
                     f"thermal {name}: {rng}, temperature-driven bias on {len(sig)}/{len(axs)} axes "
-                    f"(p ≤ {max(a.p_value for a in sig):.1g}), change over the range {spans} {axs[0].unit}"
+                    f"({_p_bound(max(a.p_value for a in sig))}), change over the range {spans} {axs[0].unit}"
                 )
             else:
                 p_min = min(a.p_value for a in axs)
+                n_blocks = int(self.blocks.get("t_s", np.zeros(0)).size)
                 head = (
                     f"thermal {name}: {rng}, no significant temperature dependence "
-                    f"(smallest p = {p_min:.2g}, "
-                    f"{self.blocks.get('t_s', np.zeros(0)).size} blocks)"
+                    f"(smallest p = {p_min:.2g} on {n_blocks} blocks"
+                    + (
+                        f"; no claim under {MIN_BLOCKS_FOR_CLAIM} blocks)"
+                        if n_blocks < MIN_BLOCKS_FOR_CLAIM
+                        else ")"
+                    )
                 )
             hys = {a.hysteresis.verdict() for a in axs}
             head += "; hysteresis " + "/".join(sorted(hys))
@@ -305,6 +313,11 @@ class ThermalFit:
             + ")"
         )
         return "\n".join([head, *("  " + repr(a) for a in self.axes)])
+
+
+def _p_bound(p: float) -> str:
+    """``p ≤ 0.0003``, or ``p < 1e-15`` where double precision cannot resolve it."""
+    return "p < 1e-15" if p < 1e-15 else f"p ≤ {p:.1g}"
 
 
 def _inputs(

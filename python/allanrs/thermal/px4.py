@@ -32,6 +32,8 @@ class _Axis(Protocol):
     def axis(self) -> str: ...
     @property
     def x(self) -> np.ndarray: ...
+    @property
+    def degree(self) -> int: ...
 
 
 class ThermalFitLike(Protocol):
@@ -124,7 +126,8 @@ def px4_params_text(
     values = px4_params_dict(fit, instance, device_ids=device_ids)
     lines = [
         "# Sensor thermal compensation parameters written by allanrs",
-        f"# fitted on {fit.t_min:.2f}..{fit.t_max:.2f} degC, TREF {fit.t_ref:.2f} degC, degree {fit.degree}",
+        f"# fitted on {fit.t_min:.2f}..{fit.t_max:.2f} degC, TREF {fit.t_ref:.2f} degC, degree per axis "
+        + ", ".join(f"{a.axis} {a.degree}" for a in fit.axes),
         "# PX4 subtracts x0 + x1*dT + x2*dT^2 + x3*dT^3, dT = clip(T, TMIN, TMAX) - TREF",
         "# set TC_G_ENABLE / TC_A_ENABLE = 1 and reboot to use them",
         "#",

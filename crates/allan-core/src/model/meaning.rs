@@ -194,6 +194,16 @@ pub fn meaning(change: Change, terms: &[FittedTerm], fs: f64) -> Result<String> 
     })
 }
 
+/// A p-value for a sentence: `format_g(p, 2)`, or `< 1e-15` below double precision's resolution
+/// of `1 − CDF` (where the computed value is 0 or noise).
+pub fn p_text(p: f64) -> String {
+    if p < 1e-15 {
+        "< 1e-15".into()
+    } else {
+        format!("= {}", format_g(p, 2))
+    }
+}
+
 /// The finding "temperature-driven bias" of one axis (docs/theory.md §14.5): not an Allan
 /// variance term (it is a regression on the temperature channel, so it is not ranked with the
 /// candidates), but an explained effect with its physical cause and its fix. `span` is the bias
@@ -209,7 +219,7 @@ pub fn temperature_driven_bias(
     collinear: bool,
 ) -> String {
     let mut s = format!(
-        "temperature-driven bias on {axis}: the bias changes by {} {unit} over {}–{} °C (p = {}): the \
+        "temperature-driven bias on {axis}: the bias changes by {} {unit} over {}–{} °C (p {}): the \
          sensor's offset follows its die temperature (thermal stress of the MEMS structure and drift of \
          its electronics), so it drifts while the IMU warms up or the ambient changes; fix: a heater that \
          holds the IMU at one temperature, or a thermal calibration (subtract the fitted polynomial, e.g. \
@@ -217,7 +227,7 @@ pub fn temperature_driven_bias(
         g3(span),
         format_g(t_lo, 3),
         format_g(t_hi, 3),
-        format_g(p_value, 2)
+        p_text(p_value)
     );
     if collinear {
         s.push_str(
@@ -397,8 +407,8 @@ mod tests {
 
     #[test]
     fn temperature_finding_names_cause_and_fix() {
-        let s = temperature_driven_bias("gyro_x", 4.2e-3, "rad/s", 25.0, 55.0, 1e-30, true);
-        assert!(s.starts_with("temperature-driven bias on gyro_x: the bias changes by 0.0042 rad/s over 25–55 °C (p = 1e-30)"), "{s}");
+        let s = temperature_driven_bias("gyro_x", 4.2e-3, "rad/s", 25.0, 55.0, 2.5e-5, true);
+        assert!(s.starts_with("temperature-driven bias on gyro_x: the bias changes by 0.0042 rad/s over 25–55 °C (p = 2.5e-05)"), "{s}");
         assert!(
             s.contains("a heater")
                 && s.contains("thermal calibration")
