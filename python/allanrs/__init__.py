@@ -18,7 +18,20 @@ from ._core import __version__
 from ._utils.lazy import lazy_names
 
 if TYPE_CHECKING:
-    from . import analysis, chain, diagnose, drift, examples, io, model, plot, spectrum, terms, timing
+    from . import (
+        analysis,
+        chain,
+        diagnose,
+        drift,
+        examples,
+        io,
+        model,
+        plot,
+        spectrum,
+        terms,
+        thermal,
+        timing,
+    )
     from .chain import SamplingChain, sampling_chain
     from .diagnose import Candidate, Comparison, Suggestion
     from .estimate import adev
@@ -27,6 +40,7 @@ if TYPE_CHECKING:
     from .result import AllanResult
     from .spectrum import PsdResult, psd
     from .stationary import Stationarity, stationarity
+    from .thermal import ThermalFit, thermal_fit
     from .timing import Resampled, TimingReport, resample
 
 _SUBMODULES = (
@@ -43,6 +57,7 @@ _SUBMODULES = (
     "spectrum",
     "stationary",
     "terms",
+    "thermal",
     "timing",
 )
 #: public name → the submodule that defines it
@@ -59,6 +74,7 @@ _NAMES = {
     "SamplingChain": "chain",
     "Stationarity": "stationary",
     "Suggestion": "diagnose",
+    "ThermalFit": "thermal",
     "TimingReport": "timing",
     "adev": "estimate",
     "fit": "model",
@@ -68,6 +84,7 @@ _NAMES = {
     "sampling_chain": "chain",
     "simulate": "model",
     "stationarity": "stationary",
+    "thermal_fit": "thermal",
 }
 
 __all__ = [
@@ -83,6 +100,7 @@ __all__ = [
     "SamplingChain",
     "Stationarity",
     "Suggestion",
+    "ThermalFit",
     "TimingReport",
     "__version__",
     "adev",
@@ -104,6 +122,8 @@ __all__ = [
     "stationarity",
     "stationary",
     "terms",
+    "thermal",
+    "thermal_fit",
     "timing",
 ]
 

@@ -29,6 +29,8 @@
 //!   settling time (§14).
 //! * [`stationarity`] — segment-wise and dynamic ADEV, a homogeneity test per τ, noise-level
 //!   and bias steps (§15).
+//! * [`thermal`] — temperature-driven bias: PX4's thermal polynomial fitted per axis, hysteresis,
+//!   collinearity with time, compensation (§16).
 #![warn(missing_docs)]
 
 pub mod adev;
@@ -52,6 +54,7 @@ pub mod still;
 pub mod sum;
 #[cfg(test)]
 pub(crate) mod test_util;
+pub mod thermal;
 pub mod timing;
 pub mod warmup;
 

@@ -20,6 +20,7 @@ mod short_tau;
 mod spectrum;
 mod stationarity;
 mod still;
+mod thermal;
 mod timing;
 mod warmup;
 
@@ -61,6 +62,8 @@ mod _core {
     use super::stationarity::{effect_meaning, stationarity};
     #[pymodule_export]
     use super::still::still_check;
+    #[pymodule_export]
+    use super::thermal::{temperature_meaning, thermal_compensate, thermal_fit};
     #[pymodule_export]
     use super::timing::{check_timing, resample};
     #[pymodule_export]

@@ -55,6 +55,8 @@ class Analysis:
     #: :class:`allanrs.Stationarity` of the analysed samples (None: see ``stationarity_missing``).
     stationarity: Any = None
     stationarity_missing: str | None = None
+    #: :class:`allanrs.analysis.thermal_report.ThermalReport`, None without a temperature channel.
+    thermal: Any = None
 
 
 def write_csv(result: AllanResult, path: Path) -> None:
@@ -111,6 +113,7 @@ def write_json(a: Analysis, path: Path) -> None:
         "sampling_chain": a.chain or None,
         "trim": a.trim,
         "stationarity": stationarity_block.block(a.stationarity, a.stationarity_missing),
+        "thermal": a.thermal,
     }
     path.write_text(json.dumps(_jsonable(doc), indent=2) + "\n")
 

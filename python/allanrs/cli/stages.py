@@ -28,6 +28,7 @@ from .._utils.progress import progress_bar
 from .._utils.units import IMU_AXES
 from ..analysis import quality, stationarity_block
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
+from ..analysis.thermal_report import PARAMS_FILE, thermal_report
 from ..chain import SamplingChain, sampling_chain
 from ..drift import budget, predict
 from ..estimate import adev
@@ -129,6 +130,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
                     a.samples = clean
         stage_chain(a, clean if a.result_with_lines is not None else rec.samples, rec.fs)
         stage_stationarity(a, rec.samples, rec.fs)
+        a.thermal = thermal_report(rec)  # None without a temperature channel (docs/theory.md §16)
     return a
 
 
@@ -444,6 +446,8 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
     created = _make_dirs(out)
     tmp = Path(tempfile.mkdtemp(prefix=".allanrs-", dir=out))
     names = [n for n in OUTPUTS if plot or n != "allan.png"]
+    if a.thermal is not None and a.thermal.params_text:
+        names.append(PARAMS_FILE)
     try:
         with clock.stage("write allan.csv"):
             write_csv(a.result, tmp / "allan.csv")
@@ -455,6 +459,8 @@ def write_outputs(a: Analysis, out: Path, *, plot: bool = True, clock: Timings |
         with clock.stage("write result.json, imu.yaml"):
             write_json(a, tmp / "result.json")
             write_yaml(a, tmp / "imu.yaml")
+            if PARAMS_FILE in names:
+                (tmp / PARAMS_FILE).write_text(a.thermal.params_text)
         if plot and a.stationarity is not None and not a.stationarity.stationary:
             with clock.stage("draw stationarity.png"):
                 stationarity_block.save_figure(a.stationarity, tmp / "stationarity.png")
@@ -569,6 +575,8 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
     for ax, m in (a.spectra.misfit if a.spectra is not None else {}).items():
         if m["ranges"]:
             print(analysis.spectra.misfit_sentence(ax, m))
+    for line in a.thermal.lines() if a.thermal is not None else []:
+        print(line)
     line = drift_budget(a.axes)
     if line:
         print(line)
