@@ -39,6 +39,7 @@ pub mod drift;
 pub mod error;
 pub mod grid;
 pub mod io;
+pub mod linalg;
 pub mod model;
 pub mod names;
 pub mod noise_id;

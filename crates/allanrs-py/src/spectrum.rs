@@ -216,22 +216,7 @@ pub fn remove_lines<'py>(
     let xs = x.as_slice()?;
     let ls: Vec<Line> = lines
         .iter()
-        .map(
-            |&(freq_hz, amplitude, phase_rad, drift_hz, harmonic, is_line)| Line {
-                freq_hz,
-                amplitude,
-                amplitude_sigma: f64::NAN,
-                phase_rad,
-                coherence: f64::NAN,
-                peak_ratio: f64::NAN,
-                background: f64::NAN,
-                power_ratio: f64::NAN,
-                drift_hz,
-                is_line,
-                harmonic,
-                fundamental: 0,
-            },
-        )
+        .map(|&(f, a, ph, d, h, is_line)| Line::given(f, a, ph, d, h, is_line))
         .collect();
     let r = py
         .detach(|| removal::remove_lines(xs, fs, &ls, block_s))

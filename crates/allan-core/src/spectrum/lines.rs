@@ -151,6 +151,34 @@ pub struct Line {
     pub fundamental: usize,
 }
 
+impl Line {
+    /// A line known by its frequency, amplitude, phase, wander and harmonic number (to remove
+    /// it, [`crate::spectrum::removal`]); what only [`find_lines`] measures is NaN.
+    pub fn given(
+        freq_hz: f64,
+        amplitude: f64,
+        phase_rad: f64,
+        drift_hz: f64,
+        harmonic: usize,
+        is_line: bool,
+    ) -> Self {
+        Self {
+            freq_hz,
+            amplitude,
+            amplitude_sigma: f64::NAN,
+            phase_rad,
+            coherence: f64::NAN,
+            peak_ratio: f64::NAN,
+            background: f64::NAN,
+            power_ratio: f64::NAN,
+            drift_hz,
+            is_line,
+            harmonic,
+            fundamental: 0,
+        }
+    }
+}
+
 /// The lines of one axis: its samples `x` at `fs` Hz and its Welch estimate `psd` (axis `axis`).
 ///
 /// # Errors
@@ -284,8 +312,9 @@ fn background(d: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// `|Σ (x_t − x̄) e^{−2πift/fs}|²` (the whole-record periodogram, unnormalised).
-fn periodogram(x: &[f64], mean: f64, fs: f64, f: f64) -> f64 {
+/// `|Σ (x_t − x̄) e^{−2πift/fs}|²` (the whole-record periodogram, unnormalised), by the
+/// recurrence of a rotating phasor.
+pub(crate) fn periodogram(x: &[f64], mean: f64, fs: f64, f: f64) -> f64 {
     let w = 2.0 * std::f64::consts::PI * f / fs;
     // The recurrence of a rotating phasor, renormalised every 1024 steps against drift.
     let (c1, s1) = (w.cos(), -w.sin());
@@ -338,32 +367,15 @@ impl Coarse {
 /// maximum, then golden section within one grid step of it, to 1e-4 of the record's resolution
 /// `fs/n`.
 fn refine(x: &[f64], mean: f64, fs: f64, coarse: &Coarse, lo: f64, hi: f64) -> f64 {
-    let g = (5f64.sqrt() - 1.0) / 2.0;
     let tol = 1e-4 * fs / x.len() as f64;
     let f0 = coarse.argmax(lo, hi);
-    let (mut a, mut b) = (
+    crate::linalg::golden_max(
+        |f| periodogram(x, mean, fs, f),
         (f0 - coarse.step_hz).max(0.0),
         (f0 + coarse.step_hz).min(fs / 2.0),
-    );
-    let mut c = b - g * (b - a);
-    let mut d = a + g * (b - a);
-    let (mut fc, mut fd) = (periodogram(x, mean, fs, c), periodogram(x, mean, fs, d));
-    while b - a > tol {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = periodogram(x, mean, fs, c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = periodogram(x, mean, fs, d);
-        }
-    }
-    (a + b) / 2.0
+        tol,
+        usize::MAX,
+    )
 }
 
 /// Least-squares `(c, a, b)` of `x_t ≈ c + a cos(ωt) + b sin(ωt)` over `x` (exact normal
@@ -382,33 +394,8 @@ fn sinusoid_lsq(x: &[f64], fs: f64, f: f64, t0: usize) -> (f64, f64, f64) {
             }
         }
     }
-    let s = solve3(m, r);
+    let s = crate::linalg::solve(m.concat(), r.to_vec(), 3);
     (s[0], s[1], s[2])
-}
-
-/// Solution of the 3×3 system `m s = r` (Gaussian elimination with partial pivoting).
-fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
-    for col in 0..3 {
-        let piv = (col..3)
-            .max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))
-            .unwrap_or(col);
-        m.swap(col, piv);
-        r.swap(col, piv);
-        for row in col + 1..3 {
-            let f = m[row][col] / m[col][col];
-            let pivot_row = m[col];
-            for (v, p) in m[row].iter_mut().zip(pivot_row).skip(col) {
-                *v -= f * p;
-            }
-            r[row] -= f * r[col];
-        }
-    }
-    let mut s = [0.0; 3];
-    for i in (0..3).rev() {
-        let tail: f64 = (i + 1..3).map(|j| m[i][j] * s[j]).sum();
-        s[i] = (r[i] - tail) / m[i][i];
-    }
-    s
 }
 
 /// A line at `f`: whole-record amplitude and phase, per-block coherence, `σ_A` from the local

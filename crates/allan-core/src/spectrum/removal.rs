@@ -181,27 +181,11 @@ fn wandering_series(lines: &[Line]) -> Vec<Series> {
     out
 }
 
-/// `Σ_m |Σ_t (x_t − x̄) e^{−2πi m f t/fs}|²` over the block `x` (module docs, step 1), each sum
-/// by the recurrence of a rotating phasor, renormalised every 1024 steps.
+/// `Σ_m |Σ_t (x_t − x̄) e^{−2πi m f t/fs}|²` over the block `x` (module docs, step 1).
 fn series_power(x: &[f64], mean: f64, fs: f64, f: f64, harmonics: &[usize]) -> f64 {
     harmonics
         .iter()
-        .map(|&m| {
-            let w = 2.0 * std::f64::consts::PI * m as f64 * f / fs;
-            let (c1, s1) = (w.cos(), -w.sin());
-            let (mut c, mut s) = (1.0_f64, 0.0_f64);
-            let (mut re, mut im) = (0.0, 0.0);
-            for (t, &v) in x.iter().enumerate() {
-                if t % 1024 == 0 {
-                    let ph = -w * t as f64;
-                    (c, s) = (ph.cos(), ph.sin());
-                }
-                re += (v - mean) * c;
-                im += (v - mean) * s;
-                (c, s) = (c * c1 - s * s1, c * s1 + s * c1);
-            }
-            re * re + im * im
-        })
+        .map(|&m| crate::spectrum::lines::periodogram(x, mean, fs, m as f64 * f))
         .sum()
 }
 
@@ -230,11 +214,12 @@ fn track(y: &mut [f64], fs: f64, s: &Series, tb: f64) -> RemovedSeries {
             .map(|f| (f, series_power(blk, mean, fs, f, low)))
             .max_by(|a, c| a.1.total_cmp(&c.1))
             .map_or(s.f1, |(f, _)| f);
-        let f = golden_max(
+        let f = crate::linalg::golden_max(
             |f| series_power(blk, mean, fs, f, &s.harmonics),
             f0 - grid_step,
             f0 + grid_step,
             1e-3 / t_b / h_max,
+            200,
         );
         let fitted = fit_harmonics(blk, fs, f, &s.harmonics);
         for (v, e) in blk.iter_mut().zip(&fitted) {
@@ -255,30 +240,6 @@ fn track(y: &mut [f64], fs: f64, s: &Series, tb: f64) -> RemovedSeries {
         freq_max_hz: fmax,
         power: power / n.max(1) as f64,
     }
-}
-
-/// The maximum of `g` in `[a, b]` by golden section, to `tol`.
-fn golden_max(g: impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> f64 {
-    let r = (5f64.sqrt() - 1.0) / 2.0;
-    let mut c = b - r * (b - a);
-    let mut d = a + r * (b - a);
-    let (mut gc, mut gd) = (g(c), g(d));
-    while b - a > tol {
-        if gc > gd {
-            b = d;
-            d = c;
-            gd = gc;
-            c = b - r * (b - a);
-            gc = g(c);
-        } else {
-            a = c;
-            c = d;
-            gc = gd;
-            d = a + r * (b - a);
-            gd = g(d);
-        }
-    }
-    (a + b) / 2.0
 }
 
 /// The least-squares sinusoids `Σ_m a_m cos(2π m f t/fs) + b_m sin(2π m f t/fs)` of `x` (with a
@@ -306,51 +267,13 @@ fn fit_harmonics(x: &[f64], fs: f64, f: f64, harmonics: &[usize]) -> Vec<f64> {
             }
         }
     }
-    let coef = solve(a, rhs, k);
+    let coef = crate::linalg::solve(a, rhs, k);
     (0..x.len())
         .map(|t| {
             row(t, &mut r);
             (1..k).map(|p| r[p] * coef[p]).sum()
         })
         .collect()
-}
-
-/// Solution of the `k × k` system `a s = r` (row-major `a`; Gaussian elimination with partial
-/// pivoting). A singular column (a harmonic too close to Nyquist or 0 for the block) gets 0.
-fn solve(mut a: Vec<f64>, mut r: Vec<f64>, k: usize) -> Vec<f64> {
-    let scale = (0..k).map(|i| a[i * k + i].abs()).fold(0.0, f64::max);
-    for col in 0..k {
-        let piv = (col..k)
-            .max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs()))
-            .unwrap_or(col);
-        if piv != col {
-            for q in 0..k {
-                a.swap(col * k + q, piv * k + q);
-            }
-            r.swap(col, piv);
-        }
-        let p = a[col * k + col];
-        if p.abs() <= 1e-12 * scale {
-            continue;
-        }
-        for row in col + 1..k {
-            let f = a[row * k + col] / p;
-            for q in col..k {
-                a[row * k + q] -= f * a[col * k + q];
-            }
-            r[row] -= f * r[col];
-        }
-    }
-    let mut s = vec![0.0; k];
-    for i in (0..k).rev() {
-        let p = a[i * k + i];
-        if p.abs() <= 1e-12 * scale {
-            continue;
-        }
-        let tail: f64 = (i + 1..k).map(|j| a[i * k + j] * s[j]).sum();
-        s[i] = (r[i] - tail) / p;
-    }
-    s
 }
 
 #[cfg(test)]
@@ -360,20 +283,17 @@ mod tests {
     use std::f64::consts::PI;
 
     fn line(freq_hz: f64, amplitude: f64, phase_rad: f64, drift_hz: f64, harmonic: usize) -> Line {
-        Line {
-            freq_hz,
-            amplitude,
-            amplitude_sigma: f64::NAN,
-            phase_rad,
-            coherence: f64::NAN,
-            peak_ratio: f64::NAN,
-            background: f64::NAN,
-            power_ratio: f64::NAN,
-            drift_hz,
-            is_line: true,
-            harmonic,
-            fundamental: 0,
-        }
+        Line::given(freq_hz, amplitude, phase_rad, drift_hz, harmonic, true)
+    }
+
+    /// Mean square of `cleaned − sig·e` (what is left besides the noise).
+    fn left_over(cleaned: &[f64], e: &[f64], sig: f64) -> f64 {
+        cleaned
+            .iter()
+            .zip(e)
+            .map(|(c, ei)| (c - sig * ei).powi(2))
+            .sum::<f64>()
+            / cleaned.len() as f64
     }
 
     #[test]
@@ -428,13 +348,7 @@ mod tests {
             .map(|m| 8.0 / (PI * PI * m * m))
             .sum();
         let floor = (1.0 - removed) * h * h + 8.0 * s.blocks as f64 / n as f64 * sig * sig;
-        let resid: f64 = r
-            .cleaned
-            .iter()
-            .zip(&e)
-            .map(|(c, ei)| (c - sig * ei).powi(2))
-            .sum::<f64>()
-            / n as f64;
+        let resid = left_over(&r.cleaned, &e, sig);
         assert!(
             (resid - floor).abs() < 0.01 * h * h,
             "residual power {resid:.4e} vs {floor:.4e} expected (h² = {:.1e})",
@@ -456,13 +370,7 @@ mod tests {
             })
             .collect();
         let r0 = remove_lines(&x, fs, &steady, None).unwrap();
-        let resid0: f64 = r0
-            .cleaned
-            .iter()
-            .zip(&e)
-            .map(|(c, ei)| (c - sig * ei).powi(2))
-            .sum::<f64>()
-            / n as f64;
+        let resid0 = left_over(&r0.cleaned, &e, sig);
         assert!(resid0 > 0.5 * h * h, "{resid0:.3e}");
     }
 
@@ -486,8 +394,7 @@ mod tests {
     #[test]
     fn bad_input_is_refused() {
         let x = vec![0.0; 1000];
-        let mut noise = line(1.0, 1.0, 0.0, f64::NAN, 1);
-        noise.is_line = false;
+        let noise = Line::given(1.0, 1.0, 0.0, f64::NAN, 1, false);
         assert!(remove_lines(&x, 100.0, &[noise], None).is_err());
         assert!(remove_lines(&x, 100.0, &[line(60.0, 1.0, 0.0, 0.0, 1)], None).is_err());
         assert!(remove_lines(&x, 100.0, &[line(1.0, 1.0, 0.0, 0.01, 1)], Some(0.5)).is_err());

@@ -39,45 +39,10 @@ pub struct Solution {
     pub inflation: f64,
 }
 
-/// Inverse of the symmetric positive definite `p × p` matrix `a` (row-major) by Gauss–Jordan
-/// elimination with partial pivoting; None when it is singular to working precision.
+/// Inverse of the symmetric positive definite `p × p` matrix `a` (row-major); None when it is
+/// singular to working precision ([`crate::linalg::invert`] at 1e-13).
 pub fn invert(a: &[f64], p: usize) -> Option<Vec<f64>> {
-    let mut m = a.to_vec();
-    let mut inv = vec![0.0; p * p];
-    for i in 0..p {
-        inv[i * p + i] = 1.0;
-    }
-    let scale = (0..p).map(|i| a[i * p + i].abs()).fold(0.0, f64::max);
-    for col in 0..p {
-        let piv =
-            (col..p).max_by(|&i, &j| m[i * p + col].abs().total_cmp(&m[j * p + col].abs()))?;
-        if m[piv * p + col].abs() <= 1e-13 * scale {
-            return None;
-        }
-        if piv != col {
-            for j in 0..p {
-                m.swap(col * p + j, piv * p + j);
-                inv.swap(col * p + j, piv * p + j);
-            }
-        }
-        let d = m[col * p + col];
-        for j in 0..p {
-            m[col * p + j] /= d;
-            inv[col * p + j] /= d;
-        }
-        for i in 0..p {
-            if i != col {
-                let f = m[i * p + col];
-                if f != 0.0 {
-                    for j in 0..p {
-                        m[i * p + j] -= f * m[col * p + j];
-                        inv[i * p + j] -= f * inv[col * p + j];
-                    }
-                }
-            }
-        }
-    }
-    Some(inv)
+    crate::linalg::invert(a, p, 1e-13)
 }
 
 /// Weighted least squares of `y` on the design rows `rows` (each of length `p`) with weights

@@ -529,27 +529,8 @@ pub(crate) fn check_finite(x: &[f64]) -> Result<()> {
 }
 
 /// Maximum of a unimodal `f` on [a, b] by golden-section search (60 steps).
-pub(crate) fn golden_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    let r = (5f64.sqrt() - 1.0) / 2.0;
-    let mut c = b - r * (b - a);
-    let mut d = a + r * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..60 {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - r * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + r * (b - a);
-            fd = f(d);
-        }
-    }
-    (a + b) / 2.0
+pub(crate) fn golden_max(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    crate::linalg::golden_max(f, a, b, 0.0, 60)
 }
 
 /// Linear parameters at T, the Fisher uncertainties, the settling times.

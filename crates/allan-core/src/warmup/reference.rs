@@ -61,45 +61,12 @@ pub fn covariance_direct(lv: &NoiseLevels, tw: f64, m: usize) -> Vec<f64> {
     c
 }
 
-/// Inverse by Gauss–Jordan elimination with partial pivoting.
+/// Inverse by Gauss–Jordan elimination with partial pivoting ([`crate::linalg::invert`]).
 pub fn invert(a: &[f64], n: usize) -> Result<Vec<f64>> {
-    let mut m = a.to_vec();
-    let mut inv = vec![0.0; n * n];
-    for i in 0..n {
-        inv[i * n + i] = 1.0;
-    }
-    for col in 0..n {
-        let piv = (col..n)
-            .max_by(|&p, &q| m[p * n + col].abs().total_cmp(&m[q * n + col].abs()))
-            .unwrap_or(col);
-        if m[piv * n + col] == 0.0 {
-            return Err(AllanError::InvalidParameter {
-                name: "noise",
-                message: "gives a singular window-mean covariance".into(),
-            });
-        }
-        for k in 0..n {
-            m.swap(col * n + k, piv * n + k);
-            inv.swap(col * n + k, piv * n + k);
-        }
-        let d = m[col * n + col];
-        for k in 0..n {
-            m[col * n + k] /= d;
-            inv[col * n + k] /= d;
-        }
-        for r in 0..n {
-            if r != col {
-                let f = m[r * n + col];
-                if f != 0.0 {
-                    for k in 0..n {
-                        m[r * n + k] -= f * m[col * n + k];
-                        inv[r * n + k] -= f * inv[col * n + k];
-                    }
-                }
-            }
-        }
-    }
-    Ok(inv)
+    crate::linalg::invert(a, n, 0.0).ok_or_else(|| AllanError::InvalidParameter {
+        name: "noise",
+        message: "gives a singular window-mean covariance".into(),
+    })
 }
 
 fn matvec(a: &[f64], n: usize, x: &[f64]) -> Vec<f64> {
