@@ -306,3 +306,58 @@ def test_totdev_gives_the_fit_its_long_tau_points(tmp_path: Path, recording) -> 
         assert final["params"]["white"] == pytest.approx(lib.params["white"], rel=1e-12), j
         plain = ar.fit(res, terms=["white", "rrw"])
         assert final["params"]["white"] != plain.params["white"]  # the long-τ points changed the fit
+
+
+def test_theo_bias_theobr_gives_the_record_s_own_factor(capsys, recording, tmp_path: Path) -> None:
+    # --theo-bias theobr: the theo1 curve is κ̂ · Theo1 with κ̂ the record's mean AVAR/Theo1
+    # ratio (docs/theory.md §18.16), κ̂ checked against test_theobr's literal numpy sums
+    from test_theobr import kappa
+
+    path, x = recording
+    out = tmp_path / "o"
+    rc, _out, err = cli_run(
+        capsys, "analyze", str(path), "--fs", str(FS), "--out", str(out), "-q", "--no-plot",
+        "--taus", "octave", "--trim", "none", "--estimator", "theo1,oadev", "--theo-bias", "theobr",
+    )  # fmt: skip
+    assert rc in (0, 1), err
+    doc = json.loads((out / "result.json").read_text())
+    assert doc["estimators_source"]["theo_bias"] == "theobr"
+    br = ar.adev(x, FS, taus="octave", estimator="theo1", theo_bias="theobr")
+    noise = ar.adev(x, FS, taus="octave", estimator="theo1")
+    for j, axis in enumerate(br.axes):
+        block = doc["estimators"]["theo1"][axis]
+        phase = np.concatenate([[0.0], np.cumsum(x[:, j])]) / FS
+        assert block["theo_kappa"] == pytest.approx(kappa(phase), rel=1e-10)
+        assert_allclose(block["dev"], br.adev_2d[:, j], rtol=1e-12)
+        # white FM: Howe's factor is 1, so ThêoBR is the plain Theo1 times κ̂
+        assert_allclose(np.square(block["dev"]), block["theo_kappa"] * noise.avar_2d[:, j], rtol=1e-10)
+    assert "theo_kappa" not in doc["estimators"]["oadev"]["gyro_x"]
+
+
+def test_theo_bias_without_theo1_is_a_usage_error(capsys, recording, tmp_path: Path) -> None:
+    path, _ = recording
+    rc, _out, err = cli_run(
+        capsys, "analyze", str(path), "--fs", "100", "--out", str(tmp_path), "-q", "--estimator", "hdev",
+        "--theo-bias", "theobr",
+    )  # fmt: skip
+    assert rc == 2
+    assert "--theo-bias is the bias removal of Theo1/TheoH" in err.strip().splitlines()[-1]
+    assert "Traceback" not in err
+
+
+def test_theo_bias_theobr_on_a_long_record_is_refused_before_it_is_read(
+    capsys, monkeypatch, tmp_path: Path
+) -> None:
+    # 10⁶ samples: ThêoBR needs Theo1 at ≈ 33 000 factors, hours (docs/theory.md §18.16); the
+    # .npy header says so before any sample is read (the Theo1 budget itself is met at this size)
+    n = 1_000_000
+    path = tmp_path / "long.npy"
+    np.lib.format.open_memmap(path, mode="w+", dtype=np.float64, shape=(n, 6)).flush()
+    rc, err, seconds = _refused_before_reading(
+        capsys, monkeypatch, path, tmp_path / "o", "--fs", "1000", "--taus", "octave", "--theo-bias", "theobr"
+    )
+    assert rc == 1, err
+    last = err.strip().splitlines()[-1]
+    assert last.endswith("use --theo-bias noise (Howe's factors)") and "min" in last, err
+    assert f"--theo-bias theobr on {n} samples: " in last
+    assert "Traceback" not in err and seconds < 3.0

@@ -70,6 +70,7 @@ __all__ = [
     "term_meaning",
     "term_registry",
     "theo_uncorrected",
+    "theobr_check",
     "thermal_compensate",
     "thermal_fit",
     "tightest_cover_lp",
@@ -731,6 +732,7 @@ def oadev(
 def family_sizes(
     estimator: str, n_rate_samples: int, fs: float, *, taus_name: str, n_taus: int, stop_ratio: float
 ) -> list[int]: ...
+def theobr_check(n_rate_samples: int) -> None: ...
 
 @type_check_only
 class PartialOut(TypedDict):

@@ -54,7 +54,7 @@ mod _core {
         record_length, sampling_chain, simulate, theo_uncorrected, tightest_cover_lp,
     };
     #[pymodule_export]
-    use super::oadev::{family_sizes, oadev};
+    use super::oadev::{family_sizes, oadev, theobr_check};
     #[pymodule_export]
     use super::partial::{
         partial_chunk_plan, partial_far, partial_finish, partial_means, partial_near,

@@ -143,3 +143,12 @@ pub fn family_sizes(
     };
     Ok(ms.map_err(PyAllanErr)?)
 }
+
+/// Whether ThêoBR (`theo_bias="theobr"`) runs on a record of `n_rate_samples` rate samples
+/// (`n + 1` phase points): an `AllanError` naming the estimated cost when it would take longer
+/// than the core accepts (`allan_core::adev::theobr::check`), or below 90 phase points; the
+/// CLI's check before it reads a recording.
+#[pyfunction]
+pub fn theobr_check(n_rate_samples: usize) -> PyResult<()> {
+    Ok(allan_core::adev::theobr::check(n_rate_samples + 1).map_err(PyAllanErr)?)
+}

@@ -114,15 +114,19 @@ def write_csv(result: AllanResult, path: Path, estimators: dict[str, AllanResult
 
 
 def estimators_block(a: Analysis) -> dict[str, Any] | None:
-    """result.json ``estimators``: per statistic, per axis ``tau``, ``dev``, ``lo``, ``hi``, ``edf``."""
+    """result.json ``estimators``: per statistic, per axis ``tau``, ``dev``, ``lo``, ``hi``, ``edf``
+    (and ``theo_kappa``, the ThêoBR factor, for a Theo1/TheoH curve of ``--theo-bias theobr``)."""
     if not a.estimators:
         return None
     out: dict[str, Any] = {}
     for name, r in a.estimators.items():
         per: dict[str, Any] = {}
+        kappa = r.extra.get("theo_kappa", {})
         for ax in r.axes:
             one = r.axis(ax)
             per[ax] = {"tau": one.tau, "dev": one.adev, "lo": one.ci_low, "hi": one.ci_high, "edf": one.edf}
+            if ax in kappa:
+                per[ax]["theo_kappa"] = kappa[ax]
         out[name] = per
     return out
 

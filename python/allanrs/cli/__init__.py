@@ -83,6 +83,9 @@ def _analyze(args: argparse.Namespace) -> int:
         raise UsageError("--remove-lines needs the spectrum that finds the lines; drop --no-psd")
     early = None
     estimators = getattr(args, "estimator", ())
+    theo_bias = getattr(args, "theo_bias", "noise")
+    if theo_bias != "noise" and not {"theo1", "theoh"} & set(estimators):
+        raise UsageError("--theo-bias is the bias removal of Theo1/TheoH: add --estimator theo1 or theoh")
     streamable = not args.in_memory and not args.units and not args.remove_lines and not estimators
     if estimators and args.file is not None and file_format(args.file) == "mcap" and not args.in_memory:
         print("--estimator: reading the MCAP file in memory (the estimator family needs every sample)")
@@ -91,7 +94,7 @@ def _analyze(args: argparse.Namespace) -> int:
     if estimators and args.file is not None:  # a too slow statistic is refused before reading
         from .estimators_stage import refuse_before_reading
 
-        refuse_before_reading(args.file, args.topic, estimators, args.taus)
+        refuse_before_reading(args.file, args.topic, estimators, args.taus, theo_bias)
     if args.file is not None and file_format(args.file) == "mcap" and streamable:
         name, n_taus = args.taus
         kw = stream_arguments(
@@ -292,6 +295,15 @@ def build_parser() -> argparse.ArgumentParser:
         "oadev,hdev,mdev,totdev (also tdev, ohdev, mtotdev, ttotdev, htotdev, theo1, theoh; "
         "docs/theory.md §18): extra columns in allan.csv, result.json 'estimators', thin curves in "
         "allan.png (TDEV/TTOTDEV, in unit·s, are not drawn). An MCAP file is then read in memory",
+    )
+    a.add_argument(
+        "--theo-bias",
+        choices=("noise", "theobr"),
+        default="noise",
+        help="the bias removal of the theo1 and theoh curves of --estimator (docs/theory.md §18.6, "
+        "§18.16). noise (default): Howe's factor for the noise type identified at each τ; theobr: "
+        "ThêoBR, the record's own mean AVAR/Theo1 ratio (refused, before reading, where its "
+        "computation would exceed three minutes: about 2·10^5 samples)",
     )
     a.set_defaults(func=_analyze)
     return p

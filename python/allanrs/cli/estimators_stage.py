@@ -84,8 +84,11 @@ def _duration(seconds: float) -> str:
     return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
 
 
-def refuse_before_reading(path: str, topic: str | None, names: Sequence[str], taus: tuple[str, int]) -> None:
-    """:func:`refuse_if_too_slow` on the sample count of the file's header or summary
+def refuse_before_reading(
+    path: str, topic: str | None, names: Sequence[str], taus: tuple[str, int], theo_bias: str = "noise"
+) -> None:
+    """:func:`refuse_if_too_slow` (and, with ``theo_bias="theobr"``, ThêoBR's own cost check,
+    ``_core.theobr_check``) on the sample count of the file's header or summary
     (:func:`allanrs.io.count.sample_count`), before the recording is read; nothing when the count
     is not known without reading (it is checked again once read)."""
     if not any(n in _SECONDS_PER_SAMPLE_M for n in names):
@@ -94,25 +97,37 @@ def refuse_before_reading(path: str, topic: str | None, names: Sequence[str], ta
 
     n = sample_count(path, topic)
     if n is not None:
-        for est in names:
-            refuse_if_too_slow(est, n, taus)
+        refuse(names, n, taus, theo_bias)
+
+
+def refuse(names: Sequence[str], n: int, taus: tuple[str, int], theo_bias: str) -> None:
+    """Every check of a family on ``n`` samples: :func:`refuse_if_too_slow` per statistic, and
+    ThêoBR's cost (``--theo-bias theobr``, docs/theory.md §18.16) when Theo1 or TheoH is asked."""
+    for est in names:
+        refuse_if_too_slow(est, n, taus)
+    if theo_bias == "theobr" and {"theo1", "theoh"} & set(names):
+        try:
+            _core.theobr_check(n)
+        except AllanError as e:
+            why = str(e).replace("use theo_bias='noise'", "use --theo-bias noise (Howe's factors)")
+            raise AllanError(f"--theo-bias theobr on {n} samples: {why}") from None
 
 
 class Family:
     """The statistics ``names`` of one analysis, each computed once per range of samples
     (the whole record, then the part after a warm-up trim), at the grid ``taus``."""
 
-    def __init__(self, a: Analysis, names: Sequence[str], taus: tuple[str, int]) -> None:
+    def __init__(
+        self, a: Analysis, names: Sequence[str], taus: tuple[str, int], theo_bias: str = "noise"
+    ) -> None:
         if a.samples is None or a.sample_block != 1:
             raise AllanError("--estimator needs the samples in memory (add --in-memory)")
-        self.a, self.names, self.taus = a, tuple(names), taus
+        self.a, self.names, self.taus, self.theo_bias = a, tuple(names), taus, theo_bias
         self.fs = float(a.samples_fs if a.samples_fs is not None else a.result.fs)
         self._by_start: dict[int, dict[str, AllanResult]] = {}
         #: what the fit and the diagnosis used (result.json ``estimators_source["used"]``)
         self.used: dict[str, Any] = {}
-        n = int(a.samples.shape[0])
-        for est in self.names:
-            refuse_if_too_slow(est, n, taus)
+        refuse(self.names, int(a.samples.shape[0]), taus, theo_bias)
 
     def on(self, start: int) -> dict[str, AllanResult]:
         """Every statistic of the samples from row ``start`` on."""
@@ -122,8 +137,16 @@ class Family:
             out = {}
             for est in self.names:
                 e: Any = "overlapping" if est == "oadev" else est
+                bias: Any = self.theo_bias if est in ("theo1", "theoh") else "noise"
                 out[est] = adev(
-                    x, self.fs, taus=name, n_taus=n_taus, estimator=e, axes=res.axes, units=res.units
+                    x,
+                    self.fs,
+                    taus=name,
+                    n_taus=n_taus,
+                    estimator=e,
+                    axes=res.axes,
+                    units=res.units,
+                    theo_bias=bias,
                 )
             self._by_start[start] = out
         return self._by_start[start]
@@ -168,6 +191,7 @@ def stage_estimators(a: Analysis, family: Family | None) -> None:
         "n_samples": int(a.samples.shape[0] - k),
         "fs_hz": family.fs,
         "trimmed_samples": int(k),
+        "theo_bias": family.theo_bias,
         "samples": "as recorded, at the fitted mean rate"
         + (
             ""

@@ -644,7 +644,9 @@ def analyze(args: argparse.Namespace, early: EarlyStream | None) -> int:
             if early is not None:  # the pass began before the imports: time it from its start
                 started[0] = early.started
         names = getattr(args, "estimator", ())
-        family = Family(a, names, args.taus) if names else None  # refuses a too slow one first
+        family = (
+            Family(a, names, args.taus, getattr(args, "theo_bias", "noise")) if names else None
+        )  # refuses a too slow one first
         with clock.stage("fit, compare, suggest, kalibr"):
             stage_fit(a, args.terms, args.increments, getattr(args, "trim", "none"), args.taus, family)
             stage_kalibr(a)
