@@ -351,6 +351,36 @@ impl PhaseCov {
         self.smooth(k as f64) + self.local.get(k).copied().unwrap_or(0.0)
     }
 
+    /// `K(d)` at the integer lags `d = 0 ..= n`: [`Self::at`] at each, except the resonance's
+    /// smooth part, whose `e^{−s t}` at `t = dτ₀` is the power `w^d` of `w = e^{−sτ₀}`,
+    /// carried by one complex product a lag and taken exactly again every
+    /// [`RESONANCE_ANCHOR`] lags (its rounding then stays below `64 ε` of `|w^d| ≤ 1`, where
+    /// a complex exponential per lag dominated the HDEV/TOTDEV responses of a resonance).
+    fn table(&self, n: usize) -> Vec<f64> {
+        let Smooth::Resonance(a, b) = self.smooth else {
+            return (0..=n as i64).map(|d| self.at(d)).collect();
+        };
+        let s = Complex64::new(a, -b);
+        let c = Complex64::new(1.0, -a / b);
+        let step = (-s * self.tau0).exp();
+        let mut pow = Complex64::new(1.0, 0.0); // w^k
+        (0..=n)
+            .map(|k| {
+                let z = s * (k as f64 * self.tau0);
+                if k % RESONANCE_ANCHOR == 0 {
+                    pow = (-z).exp();
+                }
+                let tail = if z.norm_sqr() < 0.25 {
+                    exp_tail3_c(z)
+                } else {
+                    pow - 1.0 + z - 0.5 * z * z
+                };
+                pow *= step;
+                -(c * tail / (s * s)).re + self.local_at(k as i64)
+            })
+            .collect()
+    }
+
     /// The finite-support part at an integer lag.
     fn local_at(&self, d: i64) -> f64 {
         self.local
@@ -364,6 +394,9 @@ impl PhaseCov {
         self.local.len().checked_sub(1)
     }
 }
+
+/// Lags between two exact `e^{−sτ}` of [`PhaseCov::table`]'s resonance recurrence.
+const RESONANCE_ANCHOR: usize = 64;
 
 /// `e^{−x} − 1 + x − x²/2` without cancellation (its series `Σ_{k≥3} (−x)^k/k!` for small x).
 fn exp_tail3(x: f64) -> f64 {
@@ -383,13 +416,13 @@ fn exp_tail3(x: f64) -> f64 {
 
 /// [`exp_tail3`] of a complex argument.
 fn exp_tail3_c(z: Complex64) -> Complex64 {
-    if z.norm() < 0.5 {
+    if z.norm_sqr() < 0.25 {
         let mut term = -z * z * z / 6.0;
         let mut acc = Complex64::new(0.0, 0.0);
         for k in 4..40 {
             acc += term;
             term = -term * z / k as f64;
-            if term.norm() < 1e-18 * acc.norm() {
+            if term.norm_sqr() < 1e-36 * acc.norm_sqr() {
                 break;
             }
         }
@@ -792,25 +825,27 @@ pub fn merge_long_tau(
     Ok(out)
 }
 
-/// The phase covariance of `kind` at integer sample lags (the sinusoid's `cos(ωt)/(2ω²)`
-/// included), or None for the ramp (deterministic) and for a term without one (zero response).
-fn lag_kernel(
+/// The phase covariance of `kind` at the integer sample lags `0 ..= n` (the sinusoid's
+/// `cos(ωt)/(2ω²)` included), or None for the ramp (deterministic) and for a term without one
+/// (zero response).
+fn lag_table(
     kind: TermKind,
     theta: f64,
     theta2: f64,
     tau0: f64,
-) -> Option<Box<dyn Fn(i64) -> f64>> {
+    n: usize,
+) -> Option<windows::Lags> {
     if kind == TermKind::Sinusoid {
         if !(theta.is_finite() && theta > 0.0) {
             return None;
         }
         let w = 2.0 * PI * theta;
-        return Some(Box::new(move |d| {
+        return Some(windows::Lags::new(n, |d| {
             (w * d as f64 * tau0).cos() / (2.0 * w * w)
         }));
     }
     let cov = PhaseCov::of(kind, theta, theta2, tau0)?;
-    Some(Box::new(move |d| cov.at(d)))
+    Some(windows::Lags::from_values(cov.table(n)))
 }
 
 /// MTOTVAR, TTOTVAR or HTOTVAR of `kind` at `τ = mτ₀` ([`windows`]); NaN for `m < 1`.
@@ -837,10 +872,9 @@ fn total_window_response(
             windows::mtot_ramp(m) * tau0.powi(4) / (12.0 * mf.powi(3) * tau * tau)
         }
     } else {
-        let Some(k) = lag_kernel(kind, theta, theta2, tau0) else {
+        let Some(lags) = lag_table(kind, theta, theta2, tau0, 3 * m + 3) else {
             return 0.0;
         };
-        let lags = windows::Lags::new(3 * m + 3, k);
         if resp == Response::Htotvar {
             windows::htot_sum(&lags, m) / (36.0 * mf.powi(3) * tau0 * tau0)
         } else {
@@ -886,10 +920,10 @@ fn theo1_response(
     let raw_sum = if kind == TermKind::Ramp {
         windows::theo1_ramp(m) * tau0.powi(4)
     } else {
-        let Some(k) = lag_kernel(kind, theta, theta2, tau0) else {
+        let Some(lags) = lag_table(kind, theta, theta2, tau0, m + 1) else {
             return 0.0;
         };
-        windows::theo1_sum(&windows::Lags::new(m + 1, k), m)
+        windows::theo1_sum(&lags, m)
     };
     raw_sum.max(0.0) / (0.75 * (m * m) as f64 * tau0 * tau0)
 }

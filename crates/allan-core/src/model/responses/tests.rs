@@ -476,3 +476,28 @@ fn merge_takes_the_long_estimator_from_where_its_edf_is_larger() {
 }
 
 mod window_stats;
+
+/// The resonance's lag table by the `w^d` recurrence equals `K(d)` with one complex
+/// exponential a lag (`PhaseCov::at`), across f0 from 10⁻³ fs (slow decay, where most lags use
+/// the direct formula's cancellation) to near Nyquist, Q from 0.6 to 200, 10⁵ lags. The
+/// tolerance is relative to the table's largest entry: the recurrence's rounding is a few ε of
+/// `|w^d| ≤ 1` against the polynomial part's growth.
+#[test]
+fn resonance_lag_table_equals_the_lag_by_lag_kernel() {
+    let n = 100_000;
+    for &f0 in &[0.1, 1.3, 9.6, 31.0, 49.0] {
+        for &q in &[0.6, 2.0, 8.0, 200.0] {
+            let cov = PhaseCov::of(TermKind::Resonance, f0, q, TAU0).unwrap();
+            let table = cov.table(n);
+            assert_eq!(table.len(), n + 1);
+            let scale = table.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (d, &got) in table.iter().enumerate() {
+                let want = cov.at(d as i64);
+                assert!(
+                    (got - want).abs() <= 1e-13 * scale,
+                    "f0 {f0} Q {q} lag {d}: {got} vs {want} (scale {scale})"
+                );
+            }
+        }
+    }
+}

@@ -37,6 +37,11 @@ impl Lags {
         Self((0..=n as i64).map(k).collect())
     }
 
+    /// The kernel's values at lags `0, 1, …` as they are.
+    pub(super) fn from_values(k: Vec<f64>) -> Self {
+        Self(k)
+    }
+
     fn at(&self, d: i64) -> f64 {
         self.0[d.unsigned_abs() as usize]
     }
