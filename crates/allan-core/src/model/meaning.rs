@@ -12,7 +12,7 @@
 use crate::error::{AllanError, Result};
 use crate::model::diagnose::Change;
 use crate::model::fit::FittedTerm;
-use crate::model::terms::TermKind;
+use crate::model::terms::{RESONANCE_Q_MAX, TermKind};
 
 /// `v` as Python's `format(v, f".{precision}g")`: `precision` significant digits, fixed notation
 /// for decimal exponents in `[-4, precision)`, otherwise `d.ddde±XX`; trailing zeros and a bare
@@ -151,6 +151,19 @@ pub fn meaning(change: Change, terms: &[FittedTerm], fs: f64) -> Result<String> 
                 spec.suggestion
             )
         }
+        // Q at the top of the searched range (RESONANCE_Q_MAX): the fit did not locate a width,
+        // so no Q ± σ is quoted as if it were measured.
+        TermKind::Resonance if t.term.theta2 >= RESONANCE_Q_MAX * (1.0 - 1e-6) => format!(
+            "{} at f0 = {} ± {} Hz, Q at the search bound {}: a line or a very narrow resonance, not \
+             told apart by this record (half-power width ≤ {} Hz, rms σ = {}): {}",
+            spec.meaning,
+            g3(t.term.theta),
+            g3(t.theta_sigma),
+            g3(RESONANCE_Q_MAX),
+            g3(t.term.theta / t.term.theta2),
+            g3(t.term.value),
+            spec.suggestion
+        ),
         TermKind::Resonance => format!(
             "{} at f0 = {} ± {} Hz, Q ≈ {} ± {} (half-power width ≈ {} Hz, rms σ = {}): {}",
             spec.meaning,
@@ -384,6 +397,32 @@ mod tests {
         for (change, terms, want) in cases {
             assert_eq!(meaning(change, &terms, 100.0).unwrap(), want);
         }
+    }
+
+    #[test]
+    fn a_resonance_q_at_the_search_bound_is_not_quoted_as_measured() {
+        let r = |q: f64| FittedTerm {
+            term: crate::test_util::resonance(2.5e-3, 20.0, q),
+            sigma: 0.0,
+            theta_sigma: 0.2,
+            theta2_sigma: 855.0,
+            at_zero: false,
+        };
+        let w = ft(TermKind::White, 1e-3, 0.0, 0.0);
+        let s = meaning(
+            Change::Add(TermKind::Resonance),
+            &[w, r(RESONANCE_Q_MAX)],
+            100.0,
+        )
+        .unwrap();
+        assert!(
+            s.starts_with("narrowband noise at f0 = 20 ± 0.2 Hz, Q at the search bound 200: a line or a very narrow resonance, not told apart by this record (half-power width ≤ 0.1 Hz"),
+            "{s}"
+        );
+        assert!(!s.contains("855") && !s.contains("Q ≈"), "{s}");
+        // just inside the bound: a measured Q with its σ
+        let s = meaning(Change::Add(TermKind::Resonance), &[w, r(150.0)], 100.0).unwrap();
+        assert!(s.contains("Q ≈ 150 ± 855"), "{s}");
     }
 
     #[test]
