@@ -16,6 +16,7 @@ from scipy.stats import chi2
 
 import allanrs as ar
 from allanrs.model.overbound import MIN_EDF
+from conftest import adis_path, cli_run, shared_path
 
 FS = 50.0
 N_WHITE, K_RRW = 2e-3, 2e-5  # rad/s/√Hz, rad/s²/√Hz
@@ -115,8 +116,10 @@ def test_the_vertex_is_optimal_against_a_brute_force_grid():
     grid = np.geomspace(0.05, 20.0, 500)
     a = ob.N**2 * grid[:, None]
     b = ob.K**2 * grid[None, :]
-    feasible = np.all(a[..., None] / tau + b[..., None] * tau / 3 >= upper, axis=-1)
+    # feasible: above every upper bound and at or above the best fit in each value
+    feasible = np.all(a[..., None] / tau + b[..., None] * tau / 3 >= upper, axis=-1) & (a >= a0) & (b >= b0)
     assert feasible.any()
+    assert ob.N >= ob.N_fit and ob.K >= ob.K_fit, ob.describe()
     assert float(np.min((a / a0 + b / b0)[feasible])) >= best * (1 - 1e-9)
 
 
@@ -156,3 +159,82 @@ def test_bad_inputs_are_one_line_errors():
     bare = ar.AllanResult.from_arrays(res.tau, res.adev, fs=FS)
     with pytest.raises(ar.AllanError, match="EDF"):
         ar.model.overbound(bare)
+
+
+def test_a_random_walk_no_tau_forces_stays_at_the_best_fit():
+    # 2 min of white + random walk: the random-walk slope starts at 3N²/K² = 3e4 s, far beyond
+    # the record, so no τ forces K; the overbound keeps the best fit's K instead of 0.
+    rng = np.random.default_rng(11)
+    res = ar.adev(white_rrw(int(120 * FS), rng), FS, taus="log", n_taus=40, units=["rad/s"])
+    ob = ar.model.overbound(res, 0.95)
+    assert ob.K_fit > 0 and ob.K == pytest.approx(ob.K_fit, rel=1e-12), ob.describe()
+    assert ob.K_at_fit and not ob.N_at_fit and ob.N > ob.N_fit, ob.describe()
+    assert "K at the best fit" in ob.describe()
+    # N alone (with K_fit's share) still covers every usable upper bound
+    tau, u = upper_bound(res, 0.95)
+    assert np.all(ob.N**2 / tau + ob.K**2 * tau / 3 >= u * (1 - 1e-9))
+
+
+def _assert_no_zero_random_walk(out, capsys_out: str) -> None:
+    """result.json's overbound has K ≥ K_fit > 0 and N ≥ N_fit on every axis, and the filter
+    files carry no random walk of 0."""
+    import json
+
+    yaml = pytest.importorskip("yaml", reason="PyYAML (the test extra) reads the Kalibr files")
+    doc = json.loads((out / "result.json").read_text())
+    axes = doc["overbound"]["axes"]
+    assert len(axes) == 6
+    for name, o in axes.items():
+        assert o["K_fit"] > 0 and o["K"] >= o["K_fit"] * (1 - 1e-12), (name, o)
+        assert o["N"] >= o["N_fit"] * (1 - 1e-12), (name, o)
+    for f in ("imu_overbound.yaml", "kalibr_imu_chain.yaml"):
+        text = (out / f).read_text()
+        y = yaml.safe_load(text.replace("%YAML:1.0", ""))
+        node = y.get("imu0", y)
+        for key in ("gyroscope_random_walk", "accelerometer_random_walk"):
+            assert node[key] > 0, (f, key, node)
+    # PX4's parameter lines: vehicle, component, name, value, type
+    walks = {
+        f[2]: float(f[3])
+        for f in (ln.split() for ln in (out / "px4_ekf2.params").read_text().splitlines())
+        if len(f) == 5 and f[2].endswith("_B_NOISE")
+    }
+    assert set(walks) == {"EKF2_GYR_B_NOISE", "EKF2_ACC_B_NOISE"} and min(walks.values()) > 0, walks
+    vins = dict(
+        ln.split(":")[:2]
+        for ln in (out / "vins_imu.yaml").read_text().splitlines()
+        if ln[:6] in ("gyr_w:", "acc_w:")
+    )
+    assert len(vins) == 2 and min(float(v) for v in vins.values()) > 0, vins
+    assert "overbound" in capsys_out
+
+
+def test_the_ulog_sample_carries_no_zero_random_walk(tmp_path, capsys):
+    path = shared_path("data", "pyulog", "sample_log_small.ulg")
+    rc, out, err = cli_run(
+        capsys, "analyze", str(path), "--format", "all", "--no-plot", "--out", str(tmp_path)
+    )
+    assert rc == 0, err
+    _assert_no_zero_random_walk(tmp_path, out)
+
+
+def test_a_five_minute_adis_segment_carries_no_zero_random_walk(tmp_path, capsys):
+    # rows 600000–630000 of ADIS16405 imu2 (gyro deg/s, accel g) in SI units, 5 min at 100 Hz
+    x = np.loadtxt(adis_path(2), delimiter=",", skiprows=1 + 600000, max_rows=30000)
+    x[:, :3] *= math.pi / 180.0
+    x[:, 3:] *= 9.80665
+    np.save(tmp_path / "seg.npy", x)
+    rc, out, err = cli_run(
+        capsys,
+        "analyze",
+        str(tmp_path / "seg.npy"),
+        "--fs",
+        "100",
+        "--format",
+        "all",
+        "--no-plot",
+        "--out",
+        str(tmp_path / "out"),
+    )
+    assert rc == 0, err
+    _assert_no_zero_random_walk(tmp_path / "out", out)

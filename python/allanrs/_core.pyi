@@ -592,6 +592,8 @@ class OverboundOut(TypedDict):
     binding_terms: list[str | None]
     upper: npt.NDArray[np.float64]
     n_used: int
+    white_at_floor: bool
+    rrw_at_floor: bool
 
 @type_check_only
 class FitOut(TypedDict):

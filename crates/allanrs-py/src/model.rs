@@ -285,7 +285,7 @@ pub fn overbound_curve<'py>(
         .detach(|| overbound(tau, avar, edf, &reference, reference_nk, &opts))
         .map_err(PyAllanErr)?;
     let d = PyDict::new(py);
-    put!(d, ob; white, rrw, binding, n_used);
+    put!(d, ob; white, rrw, binding, n_used, white_at_floor, rrw_at_floor);
     let names: Vec<Option<&str>> = ob
         .binding_terms
         .iter()

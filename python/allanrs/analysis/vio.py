@@ -144,6 +144,9 @@ def summary_lines(v: VioNumbers, kalibr: dict[str, Any]) -> list[str]:
         note = f"{100 * v.overbound.confidence:g} % bound; largest factors on {worst.axis}: " + (
             f"N ×{worst.N_factor:.3g}, K ×{worst.K_factor:.3g}, binding at {worst.binding()}"
         )
+        floor = [f"{o.axis} {o.at_fit()}" for o in v.overbound if o.at_fit()]
+        if floor:
+            note += "; at the best fit, not forced by any τ: " + ", ".join(floor)
         rows.append(("overbound", v.nk(kalibr, "overbound"), note))
     if v.inflation is not None:
         f = v.inflation

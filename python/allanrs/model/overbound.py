@@ -43,8 +43,8 @@ class Overbound:
     N, K : float
         White-noise density (unit/√Hz) and rate-random-walk density (unit/√s) of the overbound.
     N_fit, K_fit : float
-        The best fit's values they are compared with (K_fit is K's 1σ bound where the fit put K
-        at zero).
+        The best fit's values they are compared with and the lower bounds of N and K (K_fit is
+        K's 1σ bound where the fit put K at zero).
     confidence : float
         Two-sided confidence of the interval whose upper end is covered.
     binding_tau : tuple of float
@@ -55,6 +55,9 @@ class Overbound:
         Points bounded (finite, EDF ≥ ``min_edf``, inside ``tau_range``).
     best_fit : str
         The terms of the best-fit model, joined by ``+``.
+    N_at_fit, K_at_fit : bool
+        The value sits at its lower bound, the best fit's: no τ forces it higher (the data do
+        not call for more of it, and the overbound does not go below the best fit).
     """
 
     axis: str
@@ -68,6 +71,8 @@ class Overbound:
     binding_effect: tuple[str, ...]
     n_tau: int
     best_fit: str
+    N_at_fit: bool = False
+    K_at_fit: bool = False
 
     @property
     def N_factor(self) -> float:
@@ -83,6 +88,10 @@ class Overbound:
         """The overbound under Kalibr's field names (``gyroscope_noise_density``, ...)."""
         return _kalibr.values(self.unit, self.N, self.K)
 
+    def at_fit(self) -> str:
+        """The values at the best fit (not forced by any τ): ``"N"``, ``"K"``, ``"N+K"`` or ``""``."""
+        return "+".join(n for n, at in (("N", self.N_at_fit), ("K", self.K_at_fit)) if at)
+
     def binding(self) -> str:
         """Where the bound binds, e.g. ``τ = 0.01 s (white), 410 s (flicker)``."""
         parts = [f"{t:.3g} s ({e})" for t, e in zip(self.binding_tau, self.binding_effect, strict=True)]
@@ -93,6 +102,7 @@ class Overbound:
         return (
             f"{self.axis}: N = {self.N:.4e} (×{self.N_factor:.3g} the best fit), "
             f"K = {self.K:.4e} (×{self.K_factor:.3g}); binds at {self.binding()}"
+            + (f"; {self.at_fit()} at the best fit (not forced by any τ)" if self.at_fit() else "")
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -101,6 +111,7 @@ class Overbound:
             **self.__dict__,
             "binding_tau": list(self.binding_tau),
             "binding_effect": list(self.binding_effect),
+            "at_fit": self.at_fit(),
             "N_factor": self.N_factor,
             "K_factor": self.K_factor,
             "kalibr": self.kalibr(),
@@ -145,7 +156,8 @@ class OverboundSet:
             "min_edf": self.min_edf,
             "method": "smallest white + random-walk model above the upper end of the two-sided "
             f"{100 * self.confidence:g} % χ² interval at every τ with EDF >= {self.min_edf:g} "
-            "(docs/theory.md §17.1); per sensor the largest over its axes",
+            "and at or above the best fit in N and K (docs/theory.md §17.1); per sensor the "
+            "largest over its axes",
             "axes": {o.axis: o.to_dict() for o in self.items},
         }
 
@@ -212,7 +224,9 @@ def overbound(
     -----
     With ``u_i = σ̂²(τ_i) ν_i / χ²_ν((1−c)/2)`` the upper end of the interval, the overbound
     minimises ``N²/N_fit² + K²/K_fit²`` subject to ``N²/τ_i + K²τ_i/3 ≥ u_i`` at every usable
-    point: a linear programme in (N², K²), solved exactly at a vertex (docs/theory.md §17.1).
+    point and ``N ≥ N_fit``, ``K ≥ K_fit``: a linear programme in (N², K²), solved exactly at a
+    vertex (docs/theory.md §17.1). A value no τ forces stays at the best fit's (``N_at_fit``,
+    ``K_at_fit``) rather than dropping to 0.
 
     Examples
     --------
@@ -253,6 +267,8 @@ def overbound(
                 binding_effect=tuple(t or "?" for t in out["binding_terms"]),
                 n_tau=out["n_used"],
                 best_fit="+".join(m.term_names),
+                N_at_fit=bool(out["white_at_floor"]),
+                K_at_fit=bool(out["rrw_at_floor"]),
             )
         )
     if result.n_axes == 1:

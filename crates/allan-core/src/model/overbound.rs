@@ -15,11 +15,16 @@
 //! positive quadrant and the smallest model is a linear programme. The objective is the sum of
 //! the two variance inflations against a reference (the best fit),
 //!
-//! $$\min_{a,b\ge 0}\; \frac{a}{N_0^2} + \frac{b}{K_0^2},$$
+//! $$\min_{a\ge N_0^2,\; b\ge K_0^2}\; \frac{a}{N_0^2} + \frac{b}{K_0^2},$$
 //!
 //! which treats a doubling of either density alike and, unlike a minimax factor, does not inflate
-//! the term that does not need it. Without a usable reference (`N₀` or `K₀` not > 0) each is
-//! replaced by the single-term overbound of its own (`N₀² = max u_iτ_i`, `K₀² = max 3u_i/τ_i`).
+//! the term that does not need it. The lower bounds keep each value at or above the best fit's: a
+//! value no `τ` forces stays *at* the best fit (and is flagged so, [`Overbound::white_at_floor`],
+//! [`Overbound::rrw_at_floor`]) instead of dropping to 0 while the other one grows; an estimator is
+//! never handed less noise than the best fit measured. With `a = N₀² + a'`, `b = K₀² + b'` the
+//! programme is the same one in `(a', b') ≥ 0` against `u_i − N₀²/τ_i − K₀²τ_i/3`. Without a
+//! usable reference (`N₀` or `K₀` not > 0) its lower bound is 0 and its normaliser the
+//! single-term overbound of its own (`N₀² = max u_iτ_i`, `K₀² = max 3u_i/τ_i`).
 //! [`cover`] is the same programme for any two non-negative columns (`a·p_i + b·q_i ≥ u_i`); the
 //! measured inflation of docs/theory.md §17.4 uses it with the dead-reckoning variances of the
 //! white and random-walk terms. A linear objective over a polygon is minimal at a vertex: a point where two constraints meet,
@@ -51,6 +56,12 @@ pub struct Overbound {
     pub upper: Vec<f64>,
     /// Usable points (finite, τ in range, EDF ≥ the minimum).
     pub n_used: usize,
+    /// `white` is the reference's `N₀` (its lower bound), not raised by any point: the data do not
+    /// force it (with no usable `N₀`: `white` is 0).
+    pub white_at_floor: bool,
+    /// `rrw` is the reference's `K₀` (its lower bound), not raised by any point (with no usable
+    /// `K₀`: `rrw` is 0).
+    pub rrw_at_floor: bool,
 }
 
 /// Options of [`overbound`].
@@ -89,9 +100,9 @@ pub fn upper_avar(avar: f64, edf: f64, confidence: f64) -> Result<f64> {
 }
 
 /// The smallest white + random-walk model (module formula) above the upper bounds of the curve
-/// `tau` (s), `avar` with `edf` per point. `reference` is the best-fit model: its white density
-/// and `rrw` value normalise the objective and its terms name the binding effect (give `&[]`
-/// and `(0, 0)` for none).
+/// `tau` (s), `avar` with `edf` per point and at or above `reference_nk`. `reference` is the
+/// best-fit model: its white density and `rrw` value are the lower bounds of the two values and
+/// normalise the objective, its terms name the binding effect (give `&[]` and `(0, 0)` for none).
 ///
 /// # Errors
 /// `InvalidParameter` for mismatched lengths, bad options, or no usable point.
@@ -143,7 +154,7 @@ pub fn overbound(
         ));
     }
     let pts: Vec<(f64, f64)> = used.iter().map(|&i| (tau[i], upper[i])).collect();
-    let (a, b) = solve(&pts, reference_nk);
+    let (a, b, at_floor) = solve(&pts, reference_nk);
     let binding: Vec<usize> = used
         .iter()
         .copied()
@@ -160,6 +171,8 @@ pub fn overbound(
         binding_terms,
         upper,
         n_used: used.len(),
+        white_at_floor: at_floor.0,
+        rrw_at_floor: at_floor.1,
     })
 }
 
@@ -173,14 +186,25 @@ pub fn dominant(terms: &[Term], tau: f64) -> Option<TermKind> {
         .map(|(k, _)| k)
 }
 
-/// The vertex of `{a/τ + bτ/3 ≥ u}` (over `pts = (τ, u)`, `a, b ≥ 0`) that minimises
-/// `a/a₀ + b/b₀` (module docs).
-fn solve(pts: &[(f64, f64)], (n0, k0): (f64, f64)) -> (f64, f64) {
+/// The vertex of `{a/τ + bτ/3 ≥ u, a ≥ N₀², b ≥ K₀²}` (over `pts = (τ, u)`) that minimises
+/// `a/N₀² + b/K₀²` (module docs), and whether each value sits at its lower bound. A reference
+/// that is not finite and > 0 gives the lower bound 0 and the single-term overbound as normaliser.
+fn solve(pts: &[(f64, f64)], (n0, k0): (f64, f64)) -> (f64, f64, (bool, bool)) {
     let p: Vec<f64> = pts.iter().map(|&(t, _)| 1.0 / t).collect();
     let q: Vec<f64> = pts.iter().map(|&(t, _)| t / 3.0).collect();
     let u: Vec<f64> = pts.iter().map(|&(_, u)| u).collect();
-    let norm = |x: f64| (x.is_finite() && x > 0.0).then_some(x * x);
-    cover(&p, &q, &u, (norm(n0), norm(k0)))
+    let usable = |x: f64| (x.is_finite() && x > 0.0).then_some(x * x);
+    let (a0, b0) = (usable(n0), usable(k0));
+    let single = |col: &[f64]| {
+        let m = u.iter().zip(col).map(|(u, c)| u / c).fold(0.0, f64::max);
+        (m.is_finite() && m > 0.0).then_some(m)
+    };
+    let (wa, wb) = (a0.or_else(|| single(&p)), b0.or_else(|| single(&q)));
+    let (fa, fb) = (a0.unwrap_or(0.0), b0.unwrap_or(0.0));
+    let rest: Vec<f64> = (0..u.len()).map(|i| u[i] - fa * p[i] - fb * q[i]).collect();
+    let (da, db) = cover(&p, &q, &rest, (wa, wb));
+    let at = |d: f64, f: f64| d <= TOL * f;
+    (fa + da, fb + db, (at(da, fa), at(db, fb)))
 }
 
 /// The smallest `(a, b) ≥ 0` with `a·p_i + b·q_i ≥ u_i` for every `i`, in `a/w_a + b/w_b`: the
@@ -428,6 +452,49 @@ mod tests {
         .unwrap();
         assert_eq!(ob.rrw, 0.0);
         assert_eq!(ob.binding.len(), 30); // every point of a pure −½ line binds
+    }
+
+    #[test]
+    fn a_value_no_point_forces_stays_at_the_best_fit() {
+        // A short white-only record (τ ≤ 10 s) with a best fit that has K₀ > 0: no point forces K,
+        // so K stays at K₀ (not 0 with N inflated), N covers what K₀ leaves.
+        let tau = log_taus(0.01, 10.0, 30);
+        let (n, k) = (1e-3, 1e-5);
+        let ob = overbound(
+            &tau,
+            &wr(n, 0.0, &tau),
+            &vec![100.0; 30],
+            &[],
+            (n, k),
+            &Default::default(),
+        )
+        .unwrap();
+        assert_eq!(ob.rrw, k, "{ob:?}");
+        assert!(ob.rrw_at_floor && !ob.white_at_floor, "{ob:?}");
+        // N² is the largest of (u_i − K₀²τ_i/3)·τ_i, u_i = f·N²/τ_i: the τ where K₀ helps least.
+        let f = upper_avar(1.0, 100.0, 0.95).unwrap();
+        let need = tau
+            .iter()
+            .map(|&t| (f * n * n / t - k * k * t / 3.0) * t)
+            .fold(0.0, f64::max);
+        assert!(
+            rel(ob.white, need.sqrt()) < 1e-9,
+            "{} {}",
+            ob.white,
+            need.sqrt()
+        );
+        // A curve below the best fit everywhere forces neither: both at the floor.
+        let ob = overbound(
+            &tau,
+            &wr(0.5 * n, 0.0, &tau),
+            &vec![100.0; 30],
+            &[],
+            (n, k),
+            &Default::default(),
+        )
+        .unwrap();
+        assert_eq!((ob.white, ob.rrw), (n, k));
+        assert!(ob.white_at_floor && ob.rrw_at_floor && ob.binding.is_empty());
     }
 
     #[test]
