@@ -11,10 +11,15 @@ import numpy as np
 
 from ..diagnose import term_evidence
 from ..exceptions import AllanError
-from ..model import NoiseModel
+from ..model import NoiseModel, record_length
 from ..model import kalibr as kalibr_format
 from ..result import AllanResult
 from .pipeline import AxisAnalysis, human_duration
+
+#: A written N or K whose relative one-sigma uncertainty exceeds this is not a measurement: at
+#: σ/value > 0.5 the value is less than 2σ from zero, so the curve does not tell it from zero at
+#: about 95 % confidence (docs/cli.md, "Values the curve does not resolve").
+REL_SIGMA_LIMIT = 0.5
 
 
 def white_density(m: NoiseModel) -> tuple[float, float, str]:
@@ -77,6 +82,8 @@ def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, A
         k_bound = "rrw" in m.fit_info.get("at_zero", ()) or k == 0.0
         if k_bound:
             k = k_sig if math.isfinite(k_sig) and k_sig > 0 else float(result.axis(a.axis).adev[-1])
+        k_why = _k_reasons(a, k, k_sig, k_bound)
+        n_rel = n_sig / n if n > 0 else math.inf
         per_axis[a.axis] = {
             "unit": a.unit,
             "N": n,
@@ -85,6 +92,12 @@ def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, A
             "K": k,
             "K_sigma": k_sig,
             "K_upper_bound": k_bound,
+            "K_relative_sigma": k_sig / k if k > 0 and math.isfinite(k_sig) else None,
+            "K_resolved": not k_why,
+            "K_not_resolved": k_why,
+            "K_record_needed_s": _record_needed(a, m, result) if k_why else None,
+            "N_relative_sigma": n_rel if math.isfinite(n_rel) else None,
+            "N_resolved": n_rel <= REL_SIGMA_LIMIT,
             "B": float(a.final.params.get("flicker", 0.0)),
             "terms": a.final.terms,
             "kalibr_model": k_model,
@@ -105,22 +118,79 @@ def kalibr(analyses: Sequence[AxisAnalysis], result: AllanResult) -> dict[str, A
         out[f"{sensor}_random_walk"] = float(np.sqrt(np.mean([per_axis[x]["K"] ** 2 for x in axes])))
         out[f"{sensor}_noise_density_max"] = max(per_axis[x]["N"] for x in axes)
         out[f"{sensor}_random_walk_max"] = max(per_axis[x]["K"] for x in axes)
-        bounded = [x for x in axes if per_axis[x]["K_upper_bound"]]
-        if bounded:
-            warnings.append(k_not_resolved(bounded, result))
+        if any(not per_axis[x]["K_resolved"] for x in axes):
+            warnings.append(k_not_resolved({x: per_axis[x] for x in axes}, result))
+        if any(not per_axis[x]["N_resolved"] for x in axes):
+            warnings.append(n_not_resolved({x: per_axis[x] for x in axes}))
     out["warnings"] = warnings
     return out
 
 
-def k_not_resolved(axes: Sequence[str], result: AllanResult) -> str:
-    """Teach what to do when K is not resolved: its +1/2 slope only shows at τ beyond the longest
-    usable τ (about L/4), and that grows only with the recording length."""
+def _k_reasons(a: AxisAnalysis, k: float, k_sig: float, bound: bool) -> list[str]:
+    """Why the K written for ``a`` is not a measurement (empty when it is): fitted at zero (its
+    1σ upper bound is written), the final model's rrw never dominates over the fitted τ (the
+    summary's ``not resolved: rrw``), or its relative 1σ above :data:`REL_SIGMA_LIMIT`."""
+    out = []
+    if bound:
+        out.append("fitted at zero, its 1σ upper bound written")
+    for lo in a.left_out:
+        if lo.term == "rrw":
+            where = f" (τ ≈ {lo.tau_needed:.3g} s)" if math.isfinite(lo.tau_needed) else ""
+            out.append(f"the curve ends before the τ where rrw dominates{where}")
+    if not bound and k > 0 and math.isfinite(k_sig) and k_sig / k > REL_SIGMA_LIMIT:
+        out.append(f"1σ {100 * k_sig / k:.0f} % of the value")
+    elif not bound and not math.isfinite(k_sig):
+        out.append("no uncertainty")
+    return out
+
+
+def _record_needed(a: AxisAnalysis, m: NoiseModel, result: AllanResult) -> float | None:
+    """Record length (s) at which K's 1σ falls to :data:`REL_SIGMA_LIMIT` of its value
+    (:func:`allanrs.model.record_length` on the model K was read from), or at which rrw shows
+    (the summary's ``not resolved`` length), whichever is longer; None when neither is known."""
+    need = [lo.record_needed for lo in a.left_out if lo.term == "rrw" and math.isfinite(lo.record_needed)]
+    try:
+        rows = record_length(
+            m, fs=result.fs, duration=result.n_samples / result.fs, target=REL_SIGMA_LIMIT, terms=("rrw",)
+        )
+    except AllanError:
+        rows = []
+    need += [r.needed_s for r in rows if math.isfinite(r.needed_s)]
+    return max(need) if need else None
+
+
+def k_not_resolved(per_axis: dict[str, dict[str, Any]], result: AllanResult) -> str:
+    """One sentence for one sensor: the axes whose written K is not a measurement, why (per axis)
+    and how long a record would measure it (K's 1σ under :data:`REL_SIGMA_LIMIT`)."""
     have = result.n_samples / result.fs
+    bad = {ax: v for ax, v in per_axis.items() if not v["K_resolved"]}
+    why = "; ".join(f"{ax} K = {v['K']:.3g}: {', '.join(v['K_not_resolved'])}" for ax, v in bad.items())
+    # a length the planner finds within this record (its model's curve is smoother than the data)
+    # is no advice: only a longer one is quoted
+    need = [x for v in bad.values() if (x := v["K_record_needed_s"]) is not None and x > have]
+    rec = (
+        f"record at least {human_duration(max(need))} to measure it (1σ under {100 * REL_SIGMA_LIMIT:.0f} %)"
+        if need
+        else "a longer record would measure it"
+    )
     return (
-        f"K (rate random walk) not resolved on {', '.join(axes)}: no +1/2 region up to the longest "
-        f"τ = {result.tau[-1]:.4g} s of this {human_duration(have)} recording, so the value used is "
-        f"K's 1σ upper bound; record at least {human_duration(4 * have)} (the longest usable τ grows "
-        "with the length) to measure it"
+        f"K (rate random walk) not resolved on {', '.join(bad)} by this {human_duration(have)} recording "
+        f"(longest τ = {result.tau[-1]:.4g} s): {why}; the K written is not a measurement — {rec}"
+    )
+
+
+def n_not_resolved(per_axis: dict[str, dict[str, Any]]) -> str:
+    """One sentence for one sensor: the axes whose written N has a relative 1σ above
+    :data:`REL_SIGMA_LIMIT`."""
+    bad = {ax: v for ax, v in per_axis.items() if not v["N_resolved"]}
+    why = "; ".join(
+        f"{ax} N = {v['N']:.3g} ± {v['N_sigma']:.2g}"
+        + (f" ({100 * r:.0f} %)" if (r := v["N_relative_sigma"]) else "")
+        for ax, v in bad.items()
+    )
+    return (
+        f"N (white noise density) not resolved on {', '.join(bad)}: {why}, 1σ above "
+        f"{100 * REL_SIGMA_LIMIT:.0f} % of the value; the N written is not a measurement"
     )
 
 

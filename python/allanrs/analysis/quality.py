@@ -10,9 +10,9 @@ a code, the axes it concerns and one sentence saying what was done about it; the
 writes them into every output (``result.json``'s ``quality`` block, ``imu.yaml``'s header, the
 summary, one ``WARNING:`` line each on stderr) and fails on any of them with ``--strict``.
 
->>> p = Problem("k_upper_bound", ("gyro_z",), "K not resolved on gyro_z: its 1σ upper bound is used")
+>>> p = Problem("k_not_resolved", ("gyro_z",), "K not resolved on gyro_z: its 1σ upper bound is used")
 >>> p
-Problem(k_upper_bound [gyro_z]: K not resolved on gyro_z: its 1σ upper bound is used)
+Problem(k_not_resolved [gyro_z]: K not resolved on gyro_z: its 1σ upper bound is used)
 >>> Quality({}, (p,)).warning_lines()
 ['WARNING: K not resolved on gyro_z: its 1σ upper bound is used']
 """
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..result import AllanResult
-from .kalibr_rule import k_not_resolved
+from .kalibr_rule import k_not_resolved, n_not_resolved
 from .pipeline import AxisAnalysis
 
 #: Rows filled across short gaps above this fraction of the grid are a problem. A filled row
@@ -320,6 +320,7 @@ def _models(
             "consistent": bool(a.final_comparison.consistent),
             "p_value": float(a.final_comparison.p_value),
             "K_upper_bound": bool(k.get("K_upper_bound", False)),
+            "K_resolved": bool(k.get("K_resolved", True)),
             "flicker": k.get("flicker"),
             "not_resolved": [lo.term for lo in a.left_out],
             "tau_range": None if a.tau_range is None else list(a.tau_range),
@@ -352,8 +353,12 @@ def _models(
                 f"τ points with a non-finite ADEV were skipped by the comparison on {each}",
             )
         )
-    for unit in dict.fromkeys(v["unit"] for v in per.values()):  # in the axes' order
-        bounded = [ax for ax, v in per.items() if v["unit"] == unit and v["K_upper_bound"]]
-        if bounded:
-            out.append(Problem("k_upper_bound", tuple(bounded), k_not_resolved(bounded, result)))
+    for unit in dict.fromkeys(v["unit"] for v in per.values()):  # in the axes' order, per sensor
+        these = {ax: v for ax, v in per.items() if v["unit"] == unit}
+        bad_k = tuple(ax for ax, v in these.items() if not v["K_resolved"])
+        if bad_k:
+            out.append(Problem("k_not_resolved", bad_k, k_not_resolved(these, result)))
+        bad_n = tuple(ax for ax, v in these.items() if not v["N_resolved"])
+        if bad_n:
+            out.append(Problem("n_not_resolved", bad_n, n_not_resolved(these)))
     return out
