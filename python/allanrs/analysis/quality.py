@@ -34,6 +34,11 @@ from .pipeline import AxisAnalysis
 #: 1 % (0.5 % in ADEV) is well inside the χ² interval of any point, 25 % is not.
 FILLED_LIMIT = 0.01
 
+#: Terms whose hump on the Allan curve a periodic line and narrowband noise both make: only the
+#: spectrum tells a sinusoid from a resonance (docs/theory.md §13), and its peaks feed the
+#: diagnosis' candidates.
+NARROWBAND_TERMS = ("sinusoid", "resonance")
+
 
 @dataclass(frozen=True)
 class Problem:
@@ -123,6 +128,7 @@ def assess(
     source: Mapping[str, Any] | None = None,
     stamps: Mapping[str, Any] | None = None,
     notes: Sequence[str] = (),
+    spectrum_missing: str | None = None,
 ) -> Quality:
     """The :class:`Quality` of an analysis: its metrics and every problem, in a fixed order
     (timing, still check, reader, per-axis model, Kalibr values, other notes).
@@ -130,7 +136,8 @@ def assess(
     ``timing`` is the :class:`~allanrs.timing.TimingReport` (with its ``repair`` report),
     ``repair`` what the repair decided (``mode``, ``action``, ...), ``still`` the still-check
     block of result.json, ``source`` and ``stamps`` what the reader reported, ``kalibr`` the
-    output of :func:`allanrs.analysis.kalibr`, ``notes`` further warnings (one problem each).
+    output of :func:`allanrs.analysis.kalibr`, ``notes`` further warnings (one problem each),
+    ``spectrum_missing`` why the run has no spectrum (None when it has one).
     """
     src = source or {}
     names = tuple(result.axes)
@@ -140,6 +147,7 @@ def assess(
     problems += _still(still, names, metrics)
     problems += _source(src, stamps, result, names, metrics)
     problems += _models(axes, kalibr, result, metrics)
+    problems += _spectrum(axes, spectrum_missing)
     problems += [Problem("note", (), n) for n in notes]  # a library warning names no axis
     return Quality(metrics, tuple(problems))
 
@@ -362,3 +370,41 @@ def _models(
         if bad_n:
             out.append(Problem("n_not_resolved", bad_n, n_not_resolved(these)))
     return out
+
+
+def narrowband_named(axes: Sequence[AxisAnalysis]) -> list[str]:
+    """Per axis, the narrowband terms (:data:`NARROWBAND_TERMS`) the diagnosis added, with their
+    f0: ``"gyro_z sinusoid at 7.57 Hz"``."""
+    out = []
+    for a in axes:
+        for t in a.added:
+            if t in NARROWBAND_TERMS:
+                f0 = a.final.params.get(f"{t}_frequency", math.nan)
+                out.append(f"{a.axis} {t} at {f0:.3g} Hz")
+    return out
+
+
+def no_spectrum_line(missing: str) -> str:
+    """The summary line of a run without a spectrum: what the diagnosis cannot do then."""
+    return (
+        f"spectrum: none ({missing}): the diagnosis reads narrowband terms off the Allan curve alone "
+        "and cannot tell a periodic line (sinusoid) from a resonance or narrowband bump"
+    )
+
+
+def _spectrum(axes: Sequence[AxisAnalysis], missing: str | None) -> list[Problem]:
+    """Without a spectrum, a sinusoid or resonance the diagnosis added is a guess between the two:
+    the PSD's peaks, which tell them apart, did not feed its candidates."""
+    named = narrowband_named(axes)
+    if missing is None or not named:
+        return []
+    which = tuple(dict.fromkeys(x.split(" ", 1)[0] for x in named))
+    return [
+        Problem(
+            "no_spectrum",
+            which,
+            f"no spectrum ({missing}): the diagnosis added {', '.join(named)} from the Allan curve alone, "
+            "which cannot tell a periodic line from a resonance or narrowband bump; the models and their "
+            "N and K are written as fitted — run with the spectrum to check them",
+        )
+    ]

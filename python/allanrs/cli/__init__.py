@@ -259,7 +259,9 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--no-psd",
         action="store_true",
-        help="do not compute the power spectral density and spectral lines (result.json's psd is null)",
+        help="do not compute the power spectral density and spectral lines (result.json's psd is null). "
+        "Weakens the diagnosis: without the spectrum's peaks it cannot tell a periodic line (sinusoid) "
+        "from a resonance or narrowband bump, and a sinusoid or resonance it adds is reported as a problem",
     )
     a.add_argument(
         "--remove-lines",

@@ -454,7 +454,8 @@ def stage_quality(a: Analysis, notes: list[str]) -> None:
     """The metrics and problems of the run (:func:`allanrs.analysis.quality.assess`); the
     problems' sentences are also result.json's ``warnings``."""
     found = {k: getattr(a, k) for k in ("timing", "repair", "still", "source", "stamps")}
-    a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, **found)
+    missing = None if a.spectra is not None else (a.spectra_missing or "--no-psd")
+    a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, spectrum_missing=missing, **found)
     extra = tuple(stationarity_block.problems(a.stationarity))
     a.quality = replace(a.quality, problems=a.quality.problems + extra)
     a.warnings = [p.message for p in a.quality.problems]
@@ -612,6 +613,8 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
             print(analysis.spectra.misfit_sentence(ax, m))
     for line in a.thermal.lines() if a.thermal is not None else []:
         print(line)
+    if a.spectra is None and quality.narrowband_named(a.axes):
+        print(quality.no_spectrum_line(a.spectra_missing or "--no-psd"))
     line = drift_budget(a.axes)
     if line:
         print(line)
