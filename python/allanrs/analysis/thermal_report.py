@@ -13,6 +13,8 @@ import numpy as np
 from ..exceptions import AllanError
 from ..io.recording import ImuRecording
 from ..thermal import Px4Validation, ThermalFit, thermal_fit, validate_px4
+from ..thermal.fit import p_bound
+from .quality import Problem
 
 #: File written next to result.json when the fit has PX4-named axes.
 PARAMS_FILE = "px4_thermal.params"
@@ -114,3 +116,43 @@ def thermal_report(rec: ImuRecording) -> ThermalReport | None:
         text = None
     off = _offset(f, rec.temperature)
     return ThermalReport(f, validation=val, validation_error=err, params_text=text, offset=off)
+
+
+def problems(report: ThermalReport | None) -> list[Problem]:
+    """One ``temperature_driven`` problem per sensor with a significant temperature dependence
+    (the Wald test of :func:`allanrs.thermal_fit`): its axes, the bias change over the
+    temperature span and what was done — the noise analysed as recorded, uncompensated — with
+    the compensation the run wrote."""
+    if report is None or report.fit is None:
+        return []
+    f = report.fit
+    groups: dict[str, list[Any]] = {}
+    for a in f.axes:
+        if a.significant:
+            groups.setdefault(a.axis.split("_")[0] if "_" in a.axis else "axes", []).append(a)
+    where = (
+        f"{PARAMS_FILE} and result.json's thermal block"
+        if report.params_text
+        else "result.json's thermal block"
+    )
+    out = []
+    for axs in groups.values():
+        change = ", ".join(f"{a.axis} {a.span:+.3g} {a.unit}" for a in axs)
+        p = p_bound(max(a.p_value for a in axs))
+        both = (
+            "; the temperature follows time (monotonic), so a thermal drift and a random walk cannot "
+            "be told apart"
+            if f.collinear
+            else ""
+        )
+        out.append(
+            Problem(
+                "temperature_driven",
+                tuple(a.axis for a in axs),
+                f"temperature-driven bias on {', '.join(a.axis for a in axs)} ({p}) over "
+                f"{f.t_min:.1f}–{f.t_max:.1f} °C: the bias changes by {change} over the span; the noise "
+                f"was analysed uncompensated (a drift that follows the temperature is read as rate random "
+                f"walk or ramp{both}) — the fitted compensation is in {where}",
+            )
+        )
+    return out

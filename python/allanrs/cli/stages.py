@@ -29,6 +29,7 @@ from .._utils.units import IMU_AXES
 from ..analysis import quality, stationarity_block
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
 from ..analysis.thermal_report import PARAMS_FILE, ThermalReport, thermal_report
+from ..analysis.thermal_report import problems as thermal_problems
 from ..chain import SamplingChain, sampling_chain
 from ..drift import budget, predict
 from ..estimate import adev
@@ -456,7 +457,7 @@ def stage_quality(a: Analysis, notes: list[str]) -> None:
     found = {k: getattr(a, k) for k in ("timing", "repair", "still", "source", "stamps")}
     missing = None if a.spectra is not None else (a.spectra_missing or "--no-psd")
     a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, spectrum_missing=missing, **found)
-    extra = tuple(stationarity_block.problems(a.stationarity))
+    extra = (*stationarity_block.problems(a.stationarity), *thermal_problems(a.thermal))
     a.quality = replace(a.quality, problems=a.quality.problems + extra)
     a.warnings = [p.message for p in a.quality.problems]
 

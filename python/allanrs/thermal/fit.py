@@ -251,7 +251,7 @@ class ThermalFit:
                 spans = ", ".join(f"{a.axis.split('_')[-1]} {a.span:.2g}" for a in sig)
                 head = (
                     f"thermal {name}: {rng}, temperature-driven bias on {len(sig)}/{len(axs)} axes "
-                    f"({_p_bound(max(a.p_value for a in sig))}), change over the range {spans} {axs[0].unit}"
+                    f"({p_bound(max(a.p_value for a in sig))}), change over the range {spans} {axs[0].unit}"
                 )
             else:
                 p_min = min(a.p_value for a in axs)
@@ -311,7 +311,7 @@ class ThermalFit:
         return "\n".join([head, *("  " + repr(a) for a in self.axes)])
 
 
-def _p_bound(p: float) -> str:
+def p_bound(p: float) -> str:
     """``p ≤ 0.0003``, or ``p < 1e-15`` where double precision cannot resolve it."""
     return "p < 1e-15" if p < 1e-15 else f"p ≤ {p:.1g}"
 
