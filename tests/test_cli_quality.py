@@ -184,7 +184,7 @@ def test_adis16405_inconsistent_axes_are_marked_everywhere(
     marked = re.findall(r"^#   (\w+) .*INCONSISTENT \(p = ", yaml, re.M)
     assert inc["axes"] == bad == marked == ["accel_x", "accel_y", "accel_z"]
     for ax in bad:
-        assert re.search(rf"{ax} \([\w+]+, p = [0-9.e-]+\)", inc["message"])
+        assert re.search(rf"{ax} \([\w+]+: [^;]*p = [0-9.e-]+( < 0.01)?\)", inc["message"])
     assert "final model consistent on 3 of 6 axes" in out
     # the METHOD line says per axis what became of flicker, as the per-axis lines do
     method = next(ln for ln in yaml.splitlines() if ln.startswith("# METHOD: "))

@@ -183,20 +183,26 @@ class AxisStationarity:
             parts.append(self.mismatch_text())
         return "non-stationary: " + "; ".join(parts)
 
+    def largest_steps(self) -> tuple[Any, Any]:
+        """The steps :meth:`warning` shows: the largest material noise-level step (by ``|ratio − 1|``)
+        and the largest bias step (by ``|size|``), each None when there is none."""
+        noise = max(self.material_noise_steps, key=lambda s: abs(s.ratio - 1), default=None)
+        bias = max(self.bias_steps, key=lambda s: abs(s.size), default=None)
+        return noise, bias
+
     def warning(self) -> str | None:
         """One line (None when stationary): what, where, how large — the largest of each kind."""
         if self.stationary:
             return None
         parts = []
         more = " ({} in all, largest shown)"
-        if self.material_noise_steps:
-            big = max(self.material_noise_steps, key=lambda s: abs(s.ratio - 1)).text(self.unit)
+        noise, bias = self.largest_steps()
+        if noise is not None:
             n = len(self.material_noise_steps)
-            parts.append(big + (more.format(n) if n > 1 else ""))
-        if self.bias_steps:
-            big = max(self.bias_steps, key=lambda s: abs(s.size)).text(self.unit)
+            parts.append(noise.text(self.unit) + (more.format(n) if n > 1 else ""))
+        if bias is not None:
             n = len(self.bias_steps)
-            parts.append(big + (more.format(n) if n > 1 else ""))
+            parts.append(bias.text(self.unit) + (more.format(n) if n > 1 else ""))
         if not self.homogeneous:
             parts.append(self.mismatch_text())
         return f"{self.axis} is not stationary: " + "; ".join(parts)

@@ -24,6 +24,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ..diagnose import P_REJECT
 from ..result import AllanResult
 from .kalibr_rule import k_not_resolved, n_not_resolved
 from .pipeline import AxisAnalysis
@@ -340,8 +341,8 @@ def _models(
     out = []
     bad = [a for a in axes if not a.final_comparison.consistent]
     if bad:
-        each = ", ".join(
-            f"{a.axis} ({'+'.join(a.final.terms)}, p = {a.final_comparison.p_value:.2g})" for a in bad
+        each = "; ".join(
+            f"{a.axis} ({'+'.join(a.final.terms)}: {why_inconsistent(a.final_comparison)})" for a in bad
         )
         out.append(
             Problem(
@@ -408,3 +409,28 @@ def _spectrum(axes: Sequence[AxisAnalysis], missing: str | None) -> list[Problem
             "N and K are written as fitted — run with the spectrum to check them",
         )
     ]
+
+
+def why_inconsistent(c: Any) -> str:
+    """Why a :class:`~allanrs.diagnose.Comparison` is inconsistent, in the rule's own terms
+    (crates/allan-core/src/model/diagnose/mod.rs: p < :data:`~allanrs.diagnose.P_REJECT`, or a
+    misfit τ range beyond the family-wise threshold): the p-value when it rejects, each
+    range of largest |residual| beyond the threshold (and how many there are); p is always quoted.
+
+    >>> from types import SimpleNamespace as NS
+    >>> r = NS(significant=True, tau_lo=0.05, tau_hi=0.2, max_abs=4.4, side="model too low")
+    >>> why_inconsistent(NS(p_value=0.13, significant_ranges=(r,), stats={"range_threshold": 3.4}))
+    'misfit at τ = 0.05–0.2 s (model too low: |z| = 4.4 > 3.4, the family-wise 1 % threshold) and p = 0.13'
+    """
+    parts = []
+    sig = c.significant_ranges
+    if sig:  # the largest shown, with the count
+        r = max(sig, key=lambda r: r.max_abs)
+        more = f", {len(sig)} such ranges in all" if len(sig) > 1 else ""
+        parts.append(
+            f"misfit at τ = {r.tau_lo:.3g}–{r.tau_hi:.3g} s ({r.side}: |z| = {r.max_abs:.2g} > "
+            f"{c.stats['range_threshold']:.2g}, the family-wise {100 * P_REJECT:g} % threshold{more})"
+        )
+    p = float(c.p_value)
+    parts.append(f"p = {p:.2g} < {P_REJECT:g}" if p < P_REJECT else f"p = {p:.2g}")
+    return " and ".join(parts)

@@ -35,17 +35,38 @@ def block(st: Stationarity | None, missing: str | None) -> dict[str, Any]:
     return d
 
 
-def problems(st: Stationarity | None) -> list[Problem]:
+def problems(
+    st: Stationarity | None, *, has_temperature: bool = False, trimmed_s: float = 0.0
+) -> list[Problem]:
     """One ``non_stationary`` problem per axis that is not stationary: what, where, how large,
-    and what was done (the whole record analysed as one) and the fix."""
+    what was done (the whole record analysed as one) and the fix. The fix names the times of the
+    steps the line shows (:meth:`AxisStationarity.largest_steps`); without a step, the segment
+    mismatch's fix, without "record temperature" when the record has a temperature channel
+    (``has_temperature``). The test ran on the record as read: with ``trimmed_s`` > 0 (the
+    warm-up trim the fit used) the sentence says so, and its times count from the first sample
+    read."""
     out = []
     for a in st.axes if st is not None else ():
         line = a.warning()
         if line is None:
             continue
-        found = axis_findings(a)
-        t = next((f.time_s for f in found if f.time_s is not None), None)
-        fix = f"check power/mounting at t = {t:.0f} s" if t is not None else found[-1].fix
+        shown = [
+            (kind, s)
+            for kind, s in zip(("noise-level step", "bias step"), a.largest_steps(), strict=True)
+            if s is not None
+        ]
+        if shown:
+            at = " and ".join(f"{s.time_s:.0f} s ({kind})" for kind, s in shown)
+            fix = f"check power/mounting at t = {at}"
+        else:
+            fix = axis_findings(a)[-1].fix
+            if has_temperature:
+                fix = fix.replace("; record temperature", "")
+        if trimmed_s > 0:
+            fix += (
+                f"; tested on the whole record as read (t from its first sample), the fit on what follows "
+                f"the first {trimmed_s:.1f} s the warm-up trim removed"
+            )
         out.append(Problem("non_stationary", (a.axis,), f"{line}; analysed as one record — {fix}"))
     return out
 

@@ -457,7 +457,9 @@ def stage_quality(a: Analysis, notes: list[str]) -> None:
     found = {k: getattr(a, k) for k in ("timing", "repair", "still", "source", "stamps")}
     missing = None if a.spectra is not None else (a.spectra_missing or "--no-psd")
     a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, spectrum_missing=missing, **found)
-    extra = (*stationarity_block.problems(a.stationarity), *thermal_problems(a.thermal))
+    cut = float(getattr(a.trim, "trimmed_s", 0.0) or 0.0) if getattr(a.trim, "trimmed_samples", 0) else 0.0
+    st = stationarity_block.problems(a.stationarity, has_temperature=a.thermal is not None, trimmed_s=cut)
+    extra = (*st, *thermal_problems(a.thermal))
     a.quality = replace(a.quality, problems=a.quality.problems + extra)
     a.warnings = [p.message for p in a.quality.problems]
 
