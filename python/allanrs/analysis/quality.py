@@ -10,9 +10,9 @@ a code, the axes it concerns and one sentence saying what was done about it; the
 writes them into every output (``result.json``'s ``quality`` block, ``imu.yaml``'s header, the
 summary, one ``WARNING:`` line each on stderr) and fails on any of them with ``--strict``.
 
->>> p = Problem("k_upper_bound", ("gyro_z",), "K not resolved on gyro_z: its 1σ upper bound is used")
+>>> p = Problem("k_not_resolved", ("gyro_z",), "K not resolved on gyro_z: its 1σ upper bound is used")
 >>> p
-Problem(k_upper_bound [gyro_z]: K not resolved on gyro_z: its 1σ upper bound is used)
+Problem(k_not_resolved [gyro_z]: K not resolved on gyro_z: its 1σ upper bound is used)
 >>> Quality({}, (p,)).warning_lines()
 ['WARNING: K not resolved on gyro_z: its 1σ upper bound is used']
 """
@@ -24,8 +24,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ..diagnose import P_REJECT
 from ..result import AllanResult
-from .kalibr_rule import k_not_resolved
+from .kalibr_rule import k_not_resolved, n_not_resolved
 from .pipeline import AxisAnalysis
 
 #: Rows filled across short gaps above this fraction of the grid are a problem. A filled row
@@ -33,6 +34,11 @@ from .pipeline import AxisAnalysis
 #: white-noise AVAR by about f (tests/test_cli_quality.py measures it on a real ULog's stamps):
 #: 1 % (0.5 % in ADEV) is well inside the χ² interval of any point, 25 % is not.
 FILLED_LIMIT = 0.01
+
+#: Terms whose hump on the Allan curve a periodic line and narrowband noise both make: only the
+#: spectrum tells a sinusoid from a resonance (docs/theory.md §13), and its peaks feed the
+#: diagnosis' candidates.
+NARROWBAND_TERMS = ("sinusoid", "resonance")
 
 
 @dataclass(frozen=True)
@@ -123,6 +129,7 @@ def assess(
     source: Mapping[str, Any] | None = None,
     stamps: Mapping[str, Any] | None = None,
     notes: Sequence[str] = (),
+    spectrum_missing: str | None = None,
 ) -> Quality:
     """The :class:`Quality` of an analysis: its metrics and every problem, in a fixed order
     (timing, still check, reader, per-axis model, Kalibr values, other notes).
@@ -130,7 +137,8 @@ def assess(
     ``timing`` is the :class:`~allanrs.timing.TimingReport` (with its ``repair`` report),
     ``repair`` what the repair decided (``mode``, ``action``, ...), ``still`` the still-check
     block of result.json, ``source`` and ``stamps`` what the reader reported, ``kalibr`` the
-    output of :func:`allanrs.analysis.kalibr`, ``notes`` further warnings (one problem each).
+    output of :func:`allanrs.analysis.kalibr`, ``notes`` further warnings (one problem each),
+    ``spectrum_missing`` why the run has no spectrum (None when it has one).
     """
     src = source or {}
     names = tuple(result.axes)
@@ -140,6 +148,7 @@ def assess(
     problems += _still(still, names, metrics)
     problems += _source(src, stamps, result, names, metrics)
     problems += _models(axes, kalibr, result, metrics)
+    problems += _spectrum(axes, spectrum_missing)
     problems += [Problem("note", (), n) for n in notes]  # a library warning names no axis
     return Quality(metrics, tuple(problems))
 
@@ -320,6 +329,7 @@ def _models(
             "consistent": bool(a.final_comparison.consistent),
             "p_value": float(a.final_comparison.p_value),
             "K_upper_bound": bool(k.get("K_upper_bound", False)),
+            "K_resolved": bool(k.get("K_resolved", True)),
             "flicker": k.get("flicker"),
             "not_resolved": [lo.term for lo in a.left_out],
             "tau_range": None if a.tau_range is None else list(a.tau_range),
@@ -331,8 +341,8 @@ def _models(
     out = []
     bad = [a for a in axes if not a.final_comparison.consistent]
     if bad:
-        each = ", ".join(
-            f"{a.axis} ({'+'.join(a.final.terms)}, p = {a.final_comparison.p_value:.2g})" for a in bad
+        each = "; ".join(
+            f"{a.axis} ({'+'.join(a.final.terms)}: {why_inconsistent(a.final_comparison)})" for a in bad
         )
         out.append(
             Problem(
@@ -352,8 +362,75 @@ def _models(
                 f"τ points with a non-finite ADEV were skipped by the comparison on {each}",
             )
         )
-    for unit in dict.fromkeys(v["unit"] for v in per.values()):  # in the axes' order
-        bounded = [ax for ax, v in per.items() if v["unit"] == unit and v["K_upper_bound"]]
-        if bounded:
-            out.append(Problem("k_upper_bound", tuple(bounded), k_not_resolved(bounded, result)))
+    for unit in dict.fromkeys(v["unit"] for v in per.values()):  # in the axes' order, per sensor
+        these = {ax: v for ax, v in per.items() if v["unit"] == unit}
+        bad_k = tuple(ax for ax, v in these.items() if not v["K_resolved"])
+        if bad_k:
+            out.append(Problem("k_not_resolved", bad_k, k_not_resolved(these, result)))
+        bad_n = tuple(ax for ax, v in these.items() if not v["N_resolved"])
+        if bad_n:
+            out.append(Problem("n_not_resolved", bad_n, n_not_resolved(these)))
     return out
+
+
+def narrowband_named(axes: Sequence[AxisAnalysis]) -> list[str]:
+    """Per axis, the narrowband terms (:data:`NARROWBAND_TERMS`) the diagnosis added, with their
+    f0: ``"gyro_z sinusoid at 7.57 Hz"``."""
+    out = []
+    for a in axes:
+        for t in a.added:
+            if t in NARROWBAND_TERMS:
+                f0 = a.final.params.get(f"{t}_frequency", math.nan)
+                out.append(f"{a.axis} {t} at {f0:.3g} Hz")
+    return out
+
+
+def no_spectrum_line(missing: str) -> str:
+    """The summary line of a run without a spectrum: what the diagnosis cannot do then."""
+    return (
+        f"spectrum: none ({missing}): the diagnosis reads narrowband terms off the Allan curve alone "
+        "and cannot tell a periodic line (sinusoid) from a resonance or narrowband bump"
+    )
+
+
+def _spectrum(axes: Sequence[AxisAnalysis], missing: str | None) -> list[Problem]:
+    """Without a spectrum, a sinusoid or resonance the diagnosis added is a guess between the two:
+    the PSD's peaks, which tell them apart, did not feed its candidates."""
+    named = narrowband_named(axes)
+    if missing is None or not named:
+        return []
+    which = tuple(dict.fromkeys(x.split(" ", 1)[0] for x in named))
+    return [
+        Problem(
+            "no_spectrum",
+            which,
+            f"no spectrum ({missing}): the diagnosis added {', '.join(named)} from the Allan curve alone, "
+            "which cannot tell a periodic line from a resonance or narrowband bump; the models and their "
+            "N and K are written as fitted — run with the spectrum to check them",
+        )
+    ]
+
+
+def why_inconsistent(c: Any) -> str:
+    """Why a :class:`~allanrs.diagnose.Comparison` is inconsistent, in the rule's own terms
+    (crates/allan-core/src/model/diagnose/mod.rs: p < :data:`~allanrs.diagnose.P_REJECT`, or a
+    misfit τ range beyond the family-wise threshold): the p-value when it rejects, each
+    range of largest |residual| beyond the threshold (and how many there are); p is always quoted.
+
+    >>> from types import SimpleNamespace as NS
+    >>> r = NS(significant=True, tau_lo=0.05, tau_hi=0.2, max_abs=4.4, side="model too low")
+    >>> why_inconsistent(NS(p_value=0.13, significant_ranges=(r,), stats={"range_threshold": 3.4}))
+    'misfit at τ = 0.05–0.2 s (model too low: |z| = 4.4 > 3.4, the family-wise 1 % threshold) and p = 0.13'
+    """
+    parts = []
+    sig = c.significant_ranges
+    if sig:  # the largest shown, with the count
+        r = max(sig, key=lambda r: r.max_abs)
+        more = f", {len(sig)} such ranges in all" if len(sig) > 1 else ""
+        parts.append(
+            f"misfit at τ = {r.tau_lo:.3g}–{r.tau_hi:.3g} s ({r.side}: |z| = {r.max_abs:.2g} > "
+            f"{c.stats['range_threshold']:.2g}, the family-wise {100 * P_REJECT:g} % threshold{more})"
+        )
+    p = float(c.p_value)
+    parts.append(f"p = {p:.2g} < {P_REJECT:g}" if p < P_REJECT else f"p = {p:.2g}")
+    return " and ".join(parts)

@@ -29,6 +29,7 @@ from .._utils.units import IMU_AXES
 from ..analysis import quality, stationarity_block
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
 from ..analysis.thermal_report import PARAMS_FILE, ThermalReport, thermal_report
+from ..analysis.thermal_report import problems as thermal_problems
 from ..chain import SamplingChain, sampling_chain
 from ..drift import budget, predict
 from ..estimate import adev
@@ -454,8 +455,11 @@ def stage_quality(a: Analysis, notes: list[str]) -> None:
     """The metrics and problems of the run (:func:`allanrs.analysis.quality.assess`); the
     problems' sentences are also result.json's ``warnings``."""
     found = {k: getattr(a, k) for k in ("timing", "repair", "still", "source", "stamps")}
-    a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, **found)
-    extra = tuple(stationarity_block.problems(a.stationarity))
+    missing = None if a.spectra is not None else (a.spectra_missing or "--no-psd")
+    a.quality = quality.assess(a.result, a.axes, a.kalibr, notes=notes, spectrum_missing=missing, **found)
+    cut = float(getattr(a.trim, "trimmed_s", 0.0) or 0.0) if getattr(a.trim, "trimmed_samples", 0) else 0.0
+    st = stationarity_block.problems(a.stationarity, has_temperature=a.thermal is not None, trimmed_s=cut)
+    extra = (*st, *thermal_problems(a.thermal))
     a.quality = replace(a.quality, problems=a.quality.problems + extra)
     a.warnings = [p.message for p in a.quality.problems]
 
@@ -612,6 +616,8 @@ def print_summary(a: Analysis, paths: list[Path]) -> None:
             print(analysis.spectra.misfit_sentence(ax, m))
     for line in a.thermal.lines() if a.thermal is not None else []:
         print(line)
+    if a.spectra is None and quality.narrowband_named(a.axes):
+        print(quality.no_spectrum_line(a.spectra_missing or "--no-psd"))
     line = drift_budget(a.axes)
     if line:
         print(line)
