@@ -290,3 +290,39 @@ def test_a_streamed_mcap_gets_the_thermal_fit_of_the_record_read_in_memory(tmp_p
         assert abs(s["axes"][ax]["x"][1] / slope - 1) < 0.10, (s["t_ref_c"], s["axes"][ax]["x"])
         assert s["axes"][ax]["x"][1] == pytest.approx(m["axes"][ax]["x"][1], rel=0.02)
     assert not s["axes"]["gyro_z"]["significant"]
+
+
+def test_accel_export_leaves_gravity_in_the_reading(tmp_path: Path, capsys) -> None:
+    # a level board at rest: accel z reads -g (PX4's FRD frame) plus a thermal slope; the gyro
+    # has no thermal term. PX4's onboard calibration writes the accel x0 as 0 (the correction is
+    # zero at TREF), so subtracting the polynomial must leave gravity where it is.
+    rng = np.random.default_rng(11)
+    g, c1 = -9.80665, 4e-3  # m/s^2, m/s^2/°C
+    t, t1, temp1, _, _ = heating_run(12, hours=0.5, thermal=False)
+    temp = np.interp(t, t1, temp1)
+    accel_noise = 2e-3 * math.sqrt(FS) * rng.standard_normal((t.size, 3))
+    accel = accel_noise + np.array([0.05, -0.03, g])
+    accel[:, 2] += c1 * (temp - 25.0)
+    gyro = N_WHITE * math.sqrt(FS) * rng.standard_normal((t.size, 3))
+    t_rows = np.full(t.size, np.nan)
+    t_rows[:: int(FS)] = temp1[: t_rows[:: int(FS)].size]  # a reading every second, in the rows
+    p = tmp_path / "imu.npz"
+    np.savez(p, t_ns=np.rint(t * 1e9).astype(np.int64), gyro=gyro, accel=accel, temperature=t_rows)
+    rc, out, _ = cli_run(capsys, "analyze", str(p), "--out", str(tmp_path / "o"), "--no-plot", "-q")
+    assert rc == 0, out
+    assert "px4_thermal.params without gyro (no significant temperature dependence" in out
+    doc = json.loads((tmp_path / "o" / "result.json").read_text())["thermal"]
+    assert doc["axes"]["accel_z"]["significant"] and doc["params_file_left_out"] == ["gyro"]
+    text = (tmp_path / "o" / "px4_thermal.params").read_text()
+    params = parse_params(text)
+    assert not any(k.startswith("TC_G") for k in params)
+    assert params["TC_A0_X0_0"] == params["TC_A0_X0_1"] == params["TC_A0_X0_2"] == 0.0
+    assert abs(params["TC_A0_X1_2"] / c1 - 1) < 0.05
+    # PX4: corrected = raw - (x0 + x1 dT + x2 dT^2 + x3 dT^3), dT = clip(T, TMIN, TMAX) - TREF
+    tref, tmin, tmax, x = px4_polys(params, "accel", 0)[2]
+    d = np.clip(temp, tmin, tmax) - tref
+    z = accel[:, 2] - (x[0] + x[1] * d + x[2] * d**2 + x[3] * d**3)
+    # gravity stays (the thermal part is zero at TREF: z = g + c1·(TREF − 25) + noise) ...
+    assert abs(np.mean(z) - (g + c1 * (tref - 25.0))) < 5e-3
+    # ... and the thermal slope is gone
+    assert np.std(z - accel_noise[:, 2] - np.mean(z - accel_noise[:, 2])) < 0.05 * c1 * np.std(temp)

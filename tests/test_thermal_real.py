@@ -57,21 +57,34 @@ def test_real_ulog_thermal_fit_and_tc_parameters(shared, name, topic, enable) ->
     print("\n".join(f.summary_lines()))
 
 
-def test_cli_on_a_real_ulog_writes_the_thermal_block(shared, tmp_path, capsys) -> None:
+@pytest.mark.parametrize(
+    ("name", "extra", "blocks", "span"),
+    [
+        ("pyulog/sample_log_small.ulg", (), 6, "40.03–40.36 °C"),
+        ("roboto_px4_test_ulog/test.ulg", ("--still", "off"), 8, "39.20–39.59 °C"),
+    ],
+)
+def test_cli_on_a_real_ulog_writes_the_thermal_block_but_no_params_file(
+    shared, tmp_path, capsys, name, extra, blocks, span
+) -> None:
     import json
 
     from conftest import cli_run
 
-    path = shared / "data" / "pyulog/sample_log_small.ulg"
-    rc, out, _ = cli_run(
-        capsys, "analyze", str(path), "--out", str(tmp_path), "--no-plot", "-q", "--units", "gyro=rad/s"
-    )
+    path = shared / "data" / name
+    rc, out, _ = cli_run(capsys, "analyze", str(path), "--out", str(tmp_path), "--no-plot", "-q", *extra)
     assert rc == 0, out
     assert sum(x.startswith("thermal ") for x in out.splitlines()) == 2  # gyro, accel
     assert "PX4 TC_* parameters: not applied (gyro: TC_G_ENABLE = 0; accel: TC_A_ENABLE = 0)" in out
+    # seconds of data over < 0.5 °C: nothing significant, so no TC_* file (enabling one would
+    # subtract noise, and before the accel x0 convention gravity)
+    why = f"nothing to compensate: {blocks} temperature blocks over {span}, no thermal claim under 32 blocks"
+    assert f"PX4 thermal parameters: px4_thermal.params not written ({why})" in out.splitlines()
+    assert not (tmp_path / "px4_thermal.params").exists()
     doc = json.loads((tmp_path / "result.json").read_text())["thermal"]
     assert doc["px4_vehicle"]["applied"] is False
-    text = (tmp_path / "px4_thermal.params").read_text()
-    # TC_G0_ID: the device id of sensor_gyro:0, which sensor_combined:0 takes its temperature from
-    assert "1\t1\tTC_G0_ID\t2424842\t6" in text.splitlines()
+    assert doc["params_file"] is None and doc["params_file_skipped"] == why
+    if name.startswith("pyulog"):
+        # the device id of sensor_gyro:0, which sensor_combined:0 takes its temperature from
+        assert doc["px4_vehicle"]["sensors"]["gyro"]["device_id"] == 2424842
     print([x for x in out.splitlines() if "thermal" in x or "TC_" in x])

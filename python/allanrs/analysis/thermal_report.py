@@ -13,6 +13,8 @@ import numpy as np
 from ..exceptions import AllanError
 from ..io.recording import ImuRecording
 from ..thermal import Px4Validation, ThermalFit, thermal_fit, validate_px4
+from ..thermal.fit import MIN_BLOCKS_FOR_CLAIM
+from ..thermal.px4 import named_sensors, significant_sensors
 
 #: File written next to result.json when the fit has PX4-named axes.
 PARAMS_FILE = "px4_thermal.params"
@@ -21,13 +23,19 @@ PARAMS_FILE = "px4_thermal.params"
 @dataclass(frozen=True, repr=False, eq=False)
 class ThermalReport:
     """``fit`` (None when it could not be made: ``missing`` says why), the vehicle's TC_*
-    ``validation`` (PX4 ULogs only) and the parameter file text (None without gyro_/accel_ axes)."""
+    ``validation`` (PX4 ULogs only) and the parameter file text: None without gyro_/accel_ axes,
+    or when no sensor has an axis with a significant temperature dependence (``params_skipped``
+    says why); a sensor without one is left out of the file (``params_left_out``)."""
 
     fit: ThermalFit | None
     missing: str | None = None
     validation: Px4Validation | None = None
     validation_error: str | None = None
     params_text: str | None = None
+    #: Why the parameter file was not written (None when written, or without PX4-named axes).
+    params_skipped: str | None = None
+    #: PX4 sensors left out of the written file: no significant temperature dependence.
+    params_left_out: tuple[str, ...] = ()
     #: (N, k) fitted thermal offset of every axis at every sample (the polynomial at the sample
     #: temperatures, that of the next reading where there is none), for the joint ranking.
     offset: np.ndarray | None = None
@@ -53,6 +61,13 @@ class ThermalReport:
         found = self.fit.findings()
         if found:  # the first one in full: cause and fix are the same for every axis
             out.append(found[0] + (f" (and {len(found) - 1} more axes)" if len(found) > 1 else ""))
+        if self.params_skipped:
+            out.append(f"PX4 thermal parameters: {PARAMS_FILE} not written ({self.params_skipped})")
+        elif self.params_text and self.params_left_out:
+            out.append(
+                f"PX4 thermal parameters: {PARAMS_FILE} without {' and '.join(self.params_left_out)} "
+                "(no significant temperature dependence on any of its axes)"
+            )
         if self.validation is not None:
             out.append(self.validation.line())
         elif self.validation_error:
@@ -68,6 +83,8 @@ class ThermalReport:
         if self.validation_error:
             d["px4_vehicle_error"] = self.validation_error
         d["params_file"] = PARAMS_FILE if self.params_text else None
+        d["params_file_skipped"] = self.params_skipped
+        d["params_file_left_out"] = list(self.params_left_out)
         return d
 
 
@@ -105,12 +122,39 @@ def thermal_report(rec: ImuRecording) -> ThermalReport | None:
             val = validate_px4(rec)
         except AllanError as exc:
             err = str(exc)
-    try:
-        ids = {}
-        if val is not None:
-            ids = {s: d["device_id"] for s, d in val.sensors.items() if d.get("device_id") is not None}
-        text = f.px4_params(device_ids=ids)
-    except AllanError:  # axes not named gyro_*/accel_*: no PX4 file
-        text = None
+    text, skipped, left_out = _params(f, val)
     off = _offset(f, rec.temperature)
-    return ThermalReport(f, validation=val, validation_error=err, params_text=text, offset=off)
+    return ThermalReport(
+        f,
+        validation=val,
+        validation_error=err,
+        params_text=text,
+        params_skipped=skipped,
+        params_left_out=left_out,
+        offset=off,
+    )
+
+
+def _params(f: ThermalFit, val: Px4Validation | None) -> tuple[str | None, str | None, tuple[str, ...]]:
+    """(file text, why it is not written, sensors left out) of the PX4 ``TC_*`` export: only
+    the sensors with a significant axis are written, and no file when there is none."""
+    named = named_sensors(f)
+    if not named:  # axes not named gyro_*/accel_*: no PX4 file, nothing to explain
+        return None, None, ()
+    keep = significant_sensors(f)
+    if not keep:
+        n = int(f.blocks.get("t_s", np.zeros(0)).size)
+        rng = f"{f.t_min:.2f}–{f.t_max:.2f} °C"
+        if n < MIN_BLOCKS_FOR_CLAIM:
+            why = (
+                f"nothing to compensate: {n} temperature blocks over {rng}, "
+                f"no thermal claim under {MIN_BLOCKS_FOR_CLAIM} blocks"
+            )
+        else:
+            why = f"nothing to compensate: no axis has a significant temperature dependence over {rng}"
+        return None, why, ()
+    ids = {}
+    if val is not None:
+        ids = {s: d["device_id"] for s, d in val.sensors.items() if d.get("device_id") is not None}
+    text = f.px4_params(device_ids=ids, sensors=keep)
+    return text, None, tuple(s for s in named if s not in keep)

@@ -35,6 +35,8 @@ class _Axis(Protocol):
     def x(self) -> np.ndarray: ...
     @property
     def degree(self) -> int: ...
+    @property
+    def significant(self) -> bool: ...
 
 
 class ThermalFitLike(Protocol):
@@ -63,23 +65,41 @@ AXES = ("x", "y", "z")
 Poly = tuple[float, float, float, list[float]]
 
 
-def _sensors(fit: ThermalFitLike) -> list[str]:
+def named_sensors(fit: ThermalFitLike) -> list[str]:
+    """The PX4 sensors (``gyro``, ``accel``) whose three axes ``fit`` has (named ``gyro_x`` …)."""
     names = {a.axis for a in fit.axes}
     return [s for s in LETTER if all(f"{s}_{c}" in names for c in AXES)]
 
 
+def significant_sensors(fit: ThermalFitLike) -> list[str]:
+    """The PX4 sensors (``gyro``, ``accel``) of ``fit`` with at least one axis whose bias
+    depends significantly on temperature: the ones worth a ``TC_*`` block."""
+    return [s for s in named_sensors(fit) if any(fit.axis(f"{s}_{c}").significant for c in AXES)]
+
+
 def px4_params_dict(
-    fit: ThermalFitLike, instance: int = 0, *, device_ids: dict[str, int] | None = None
+    fit: ThermalFitLike,
+    instance: int = 0,
+    *,
+    device_ids: dict[str, int] | None = None,
+    sensors: Sequence[str] | None = None,
 ) -> dict[str, float]:
     """``TC_{G,A}{instance}_*`` name → value of a fit whose axes are named ``gyro_x`` …
-    ``accel_z`` (the PX4 polynomial's ``x_j`` are the fitted coefficients, same sign: PX4
-    subtracts the offset)."""
-    sensors = _sensors(fit)
-    if not sensors:
+    ``accel_z``, in PX4's conventions (docs/theory.md §16.1): the polynomial's ``x_j`` are the
+    fitted coefficients, same sign (PX4 subtracts the offset); the gyro keeps its ``x0`` (the
+    bias at TREF), the accelerometer's ``x0`` is 0 — the correction is zero at TREF, as PX4's
+    onboard calibration writes it, so the reading's static part (gravity on a level axis, the
+    offset of the accelerometer calibration) is not subtracted. ``sensors`` restricts the export
+    (default every sensor whose three axes the fit has)."""
+    have = named_sensors(fit)
+    if not have:
         raise AllanError(
             "PX4 TC_* parameters need the axes gyro_x, gyro_y, gyro_z and/or accel_x, accel_y, accel_z; "
             f"the fit has {', '.join(a.axis for a in fit.axes)}"
         )
+    sensors = have if sensors is None else [s for s in have if s in sensors]
+    if not sensors:
+        raise AllanError(f"none of the sensors asked for is in the fit (it has {', '.join(have)})")
     if not 0 <= int(instance) <= 3:
         raise AllanError(f"`instance` must be 0..3 (PX4 has TC_G0..TC_G3), got {instance!r}")
     out: dict[str, float] = {}
@@ -90,7 +110,7 @@ def px4_params_dict(
         for i, c in enumerate(AXES):
             x = fit.axis(f"{s}_{c}").x
             for j in range(4):
-                out[f"{p}X{j}_{i}"] = float(x[j])
+                out[f"{p}X{j}_{i}"] = 0.0 if (s == "accel" and j == 0) else float(x[j])
     return out
 
 
@@ -99,6 +119,7 @@ def px4_params_text(
     instance: int = 0,
     *,
     device_ids: dict[str, int] | None = None,
+    sensors: Sequence[str] | None = None,
     vehicle_id: int = 1,
     component_id: int = 1,
 ) -> str:
@@ -113,6 +134,8 @@ def px4_params_text(
     device_ids : dict, optional
         ``{"gyro": id, "accel": id}``: the ``device_id`` of the sensor (``TC_*_ID``; 0 when
         unknown — PX4 then does not match the sensor until it is set).
+    sensors : sequence of str, optional
+        Which of ``gyro`` / ``accel`` to write (default both, when the fit has them).
 
     Examples
     --------
@@ -124,13 +147,18 @@ def px4_params_text(
     >>> f.px4_params().splitlines()[6].split()
     ['1', '1', 'TC_G0_ID', '0', '6']
     """
-    values = px4_params_dict(fit, instance, device_ids=device_ids)
+    values = px4_params_dict(fit, instance, device_ids=device_ids, sensors=sensors)
+    written = [s for s in LETTER if f"TC_{LETTER[s]}{int(instance)}_ID" in values]
     lines = [
         "# Sensor thermal compensation parameters written by allanrs",
         f"# fitted on {fit.t_min:.2f}..{fit.t_max:.2f} degC, TREF {fit.t_ref:.2f} degC, degree per axis "
-        + ", ".join(f"{a.axis} {a.degree}" for a in fit.axes),
+        + ", ".join(f"{a.axis} {a.degree}" for a in fit.axes if a.axis.split("_")[0] in written),
         "# PX4 subtracts x0 + x1*dT + x2*dT^2 + x3*dT^3, dT = clip(T, TMIN, TMAX) - TREF",
-        "# set TC_G_ENABLE / TC_A_ENABLE = 1 and reboot to use them",
+    ]
+    if "accel" in written:
+        lines.append("# accel x0 = 0: the correction is zero at TREF (gravity and the static offset stay)")
+    lines += [
+        "# set " + " / ".join(f"TC_{LETTER[s]}_ENABLE" for s in written) + " = 1 and reboot to use them",
         "#",
         "# Vehicle-Id Component-Id Name Value Type",
     ]
