@@ -22,6 +22,7 @@ import pytest
 
 import mcap_fixtures as mf
 from conftest import cli_run
+from ulog_fixtures import write_ulog
 
 N, FS = 3000, 100.0
 HEADER = "t,gx,gy,gz,ax,ay,az"
@@ -59,6 +60,11 @@ def _nan_npy(d: Path, cols: int) -> Path:
 def _bag(d: Path, name: str = "bag.mcap", n: int = 4000, other: bool = False) -> Path:
     t, rows = mf.imu_values(n, seed=3, fs=200.0)
     return mf.write_raw(d / name, {"/imu/data": (t, rows)}, other_schema=other)
+
+
+def _ulog(d: Path, name: str = "log.ulg", n: int = 2000) -> Path:
+    t_us = 1_000_000 + np.arange(n, dtype=np.int64) * 5000
+    return write_ulog(d / name, [("sensor_combined", 0, t_us, _rows(n))])
 
 
 def _lfs(path: Path) -> Path:
@@ -161,6 +167,20 @@ CASES: list[Case] = [
         lambda d: ["analyze", str(_bag(d)), "--fs", "200"],
         2,
         r"--fs is for files without sample times .*bag\.mcap has them",
+    ),
+    (
+        "units-with-mcap",
+        lambda d: ["analyze", str(_bag(d)), "--units", "gyro=deg/s"],
+        2,
+        r"--units is for CSV, NPY and NPZ files; .*bag\.mcap is mcap, whose units are SI by definition "
+        r"\(ROS 2 sensor_msgs/msg/Imu is rad/s and m/s\^2\)",
+    ),
+    (
+        "units-with-ulog",
+        lambda d: ["analyze", str(_ulog(d)), "--units", "accel=g"],
+        2,
+        r"--units is for CSV, NPY and NPZ files; .*log\.ulg is ulog, whose units are SI by definition "
+        r"\(PX4's sensor_combined, sensor_gyro and sensor_accel are rad/s and m/s\^2\)",
     ),
     (
         "columns-with-npy",

@@ -86,7 +86,11 @@ def test_real_ulogs_read_their_temperature(shared, name, topic, channel, want) -
 
 
 def test_the_temperature_follows_the_still_interval_and_unit_conversion(shared) -> None:
-    rec = ar.io.read(shared / "data" / "pyulog/sample_log_small.ulg", units="gyro=rad/s")
+    from allanrs.io.still import apply_units
+
+    # a ULog is SI by definition (a declared unit is refused): the conversion is applied directly
+    rec = apply_units(ar.io.read(shared / "data" / "pyulog/sample_log_small.ulg"), {"gyro": "deg/s"})
+    assert rec.source["unit_conversion"]["gyro"]["from"] == "deg/s"
     assert rec.temperature is not None and rec.temperature.shape == (rec.n,)
 
 

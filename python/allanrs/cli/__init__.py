@@ -321,7 +321,8 @@ def add_still_arguments(a: argparse.ArgumentParser) -> None:
     a.add_argument(
         "--units",
         help="units of the input when not SI, e.g. accel=g,gyro=deg/s (accel: m/s^2, g, mg; "
-        "gyro: rad/s, deg/s, mrad/s); converted to SI on reading",
+        "gyro: rad/s, deg/s, mrad/s); converted to SI on reading. CSV, NPY, NPZ only (MCAP and ULog are SI "
+        "by definition)",
     )
 
 

@@ -8,7 +8,7 @@ import math
 
 from .._core import AllanError
 from ..io.columns import parse_columns
-from ..io.files import check_recording_file, file_format
+from ..io.files import SI_BY_DEFINITION, check_recording_file, file_format
 from ..terms import check_terms
 from .messages import UsageError, cli_words
 
@@ -75,6 +75,11 @@ def check_file_options(args: argparse.Namespace) -> None:
         raise UsageError(f"--fs is for files without sample times (CSV, NPY, NPZ); {args.file} has them")
     if fmt != "csv" and args.columns is not None:
         raise UsageError(f"--columns is for CSV files; {args.file} is {fmt}")
+    if fmt in SI_BY_DEFINITION and getattr(args, "units", None):
+        raise UsageError(
+            f"--units is for CSV, NPY and NPZ files; {args.file} is {fmt}, whose units are SI by definition "
+            f"({SI_BY_DEFINITION[fmt]})"
+        )
     check_recording_file(args.file)
 
 

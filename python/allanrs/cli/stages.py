@@ -36,6 +36,7 @@ from ..examples import static_imu_with_drift
 from ..exceptions import AllanError
 from ..io import still as astill
 from ..io.early import EarlyStream
+from ..io.files import SI_BY_DEFINITION
 from ..io.mcap import TruncatedFileWarning
 from ..model.kalibr import FIELDS_GYRO_FIRST
 from ..result import AllanResult
@@ -84,7 +85,7 @@ def stage_read_and_adev(args: argparse.Namespace, early: EarlyStream | None = No
             out = early.result()
         res = aio.stream_result(out, path, early.kwargs)
         check_truncated(args, res.extra["source"], res.extra["stamps"]["n"])
-        still = None if mode == "off" else still_verdict(stream_check(out), mode, {})
+        still = None if mode == "off" else still_verdict(stream_check(out), mode, {}, "mcap")
         kw = early.kwargs
         if still is not None and not still["still"]:  # --still auto on a moving record
             res, still, out, kw = stream_still_part(args, out, early.kwargs, still)
@@ -204,13 +205,17 @@ def stream_check(out: StreamOut) -> astill.StillCheck:
     return astill.StillCheck.from_core(d)
 
 
-def still_verdict(chk: astill.StillCheck, mode: str, declared: Mapping[str, str]) -> dict[str, Any]:
+def still_verdict(
+    chk: astill.StillCheck, mode: str, declared: Mapping[str, str], fmt: str | None = None
+) -> dict[str, Any]:
     """The verdict of a still check, the same for every read path (docs/theory.md §11): a
     gravity magnitude of about 1 without a declared accel unit is an error, as is a moving
     record under ``check`` (its one-line explanation); an unknown gravity magnitude and a gyro
-    that looks like deg/s (undeclared) are ``unit_warnings`` (code, sentence). Returns the
+    that looks like deg/s (undeclared) are ``unit_warnings`` (code, sentence). ``fmt``: the file
+    format (one whose units are SI by definition gets no ``--units`` advice). Returns the
     still-check block of result.json."""
-    err = astill.accel_unit_error(chk, declared="accel" in declared)
+    fixed = SI_BY_DEFINITION.get(fmt or "")
+    err = astill.accel_unit_error(chk, declared="accel" in declared, fixed=fixed)
     if err:
         raise AllanError(err)
     doc = chk.to_dict()
@@ -218,12 +223,12 @@ def still_verdict(chk: astill.StillCheck, mode: str, declared: Mapping[str, str]
     if w := astill.accel_unit_warning(chk):
         warn.append(("accel_unit", w))
     if chk.gyro_looks_deg and "gyro" not in declared:
-        warn.append(("gyro_unit", astill.gyro_unit_warning(chk)))
+        warn.append(("gyro_unit", astill.gyro_unit_warning(chk, fixed)))
     if warn:
         doc["warning"] = "; ".join(w for _, w in warn)
         doc["unit_warnings"] = [list(x) for x in warn]
     if not chk.still and mode == "check":
-        raise AllanError(chk.explain())
+        raise AllanError(chk.explain(fixed))
     return doc
 
 
@@ -262,7 +267,7 @@ def stage_still(rec: aio.ImuRecording, mode: str) -> tuple[aio.ImuRecording, dic
     if mode == "off":
         return rec, None
     chk = astill.still_check(rec)
-    doc = still_verdict(chk, mode, declared)
+    doc = still_verdict(chk, mode, declared, rec.source.get("format"))
     if chk.still:
         return rec, {**doc, "analysed": "whole record"}
     part = astill.still_part(rec, chk)

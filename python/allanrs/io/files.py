@@ -19,6 +19,13 @@ FORMATS: tuple[tuple[str, str], ...] = (
 )
 ENDINGS = ", ".join(e for e, _ in sorted(FORMATS, key=lambda f: f[0] == ".csv.gz"))
 
+#: Formats whose message definition fixes the units, with what fixes them: declared units
+#: (``units`` of :func:`allanrs.io.read`, ``--units``) are refused for them.
+SI_BY_DEFINITION: dict[str, str] = {
+    "mcap": "ROS 2 sensor_msgs/msg/Imu is rad/s and m/s^2",
+    "ulog": "PX4's sensor_combined, sensor_gyro and sensor_accel are rad/s and m/s^2",
+}
+
 LFS_MAGIC = b"version https://git-lfs."
 NOT_A_BAG = (
     "is a directory, not a recording file (nor a split rosbag2 recording: no metadata.yaml, "

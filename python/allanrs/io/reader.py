@@ -12,7 +12,7 @@ import numpy.typing as npt
 from .._utils.progress import ProgressCallback
 from .._utils.validate import positive
 from ..exceptions import AllanError
-from .files import check_recording_file, file_format
+from .files import SI_BY_DEFINITION, check_recording_file, file_format
 from .mcap import TimeSource, read_mcap
 from .recording import ImuRecording
 from .still import apply_units, parse_units
@@ -57,7 +57,8 @@ def read(
         Units of the file's samples when not SI, as the command line's ``--units``:
         ``"accel=g,gyro=deg/s"`` or ``{"accel": "g", "gyro": "deg/s"}`` (accel: m/s^2, g, mg;
         gyro: rad/s, deg/s, mrad/s). The samples are converted to SI and the conversion is
-        recorded in ``source["unit_conversion"]``.
+        recorded in ``source["unit_conversion"]``. CSV, NPY and NPZ only: refused for MCAP and
+        ULog, whose message definitions fix SI units.
 
     Returns
     -------
@@ -69,7 +70,8 @@ def read(
     ------
     AllanError
         Unknown extension, unsupported or malformed content (NaN/inf, non-numeric fields: how
-        many and where the first is), a Git LFS pointer or empty file, no IMU topic.
+        many and where the first is), a Git LFS pointer or empty file, no IMU topic; ``fs`` or
+        ``units`` for a format that fixes them.
     OSError
         The file cannot be opened.
 
@@ -104,6 +106,11 @@ def read(
     check_recording_file(p)
     if fmt in ("mcap", "ulog") and fs is not None:
         raise AllanError(f"{p}: `fs` is only for files without sample times; an {fmt} file has them")
+    if fmt in SI_BY_DEFINITION and declared:
+        raise AllanError(
+            f"{p}: `units` is for CSV, NPY and NPZ files; an {fmt} file's units are SI by definition "
+            f"({SI_BY_DEFINITION[fmt]})"
+        )
     if fmt == "mcap":
         rec = read_mcap(p, topic, time, progress)
     elif fmt == "ulog":

@@ -126,8 +126,9 @@ class StillCheck:
             f"|g| = {self.gravity_magnitude:.4g} ({self.accel_unit}))"
         )
 
-    def explain(self) -> str:
-        """One line: what moved, how much, when; and what to do (empty when still)."""
+    def explain(self, fixed_units: str | None = None) -> str:
+        """One line: what moved, how much, when; and what to do (empty when still).
+        ``fixed_units``: the format's own SI definition, when it has one (the unit hint)."""
         if self.still:
             return ""
         rot = [m for m in self.moving if m.motion in ("rotation", "both")]
@@ -155,7 +156,7 @@ class StillCheck:
             msg += " — no still interval is long enough to analyse"
         msg += " (or --still off to skip this check)"
         if self.gyro_looks_deg:
-            msg += "; " + gyro_unit_warning(self)
+            msg += "; " + gyro_unit_warning(self, fixed_units)
         return msg
 
 
@@ -193,12 +194,24 @@ def still_check(rec: ImuRecording, *, window_s: float = 1.0) -> StillCheck:
     return StillCheck.from_core(d)
 
 
-def gyro_unit_warning(chk: StillCheck) -> str:
-    """The deg/s hint as a sentence (a warning: the rule can misfire, docs/theory.md §11.3)."""
+def _declare(unit: str, fixed: str | None, say: str = "declare") -> str:
+    """What to do about a unit: declare it, or — for a format whose units are SI by definition
+    (``fixed``, :data:`allanrs.io.files.SI_BY_DEFINITION`) — say the publisher breaks them."""
+    if fixed is None:
+        return f"{say} --units {unit}"
+    return (
+        f"its publisher breaks the format's SI units ({fixed}): save the samples as NPZ and "
+        f"declare --units {unit} there"
+    )
+
+
+def gyro_unit_warning(chk: StillCheck, fixed: str | None = None) -> str:
+    """The deg/s hint as a sentence (a warning: the rule can misfire, docs/theory.md §11.3);
+    ``fixed``: the format's own SI definition, when it has one."""
     b = max(abs(x) for x in chk.gyro_bias)
     return (
         f"the gyro may be in deg/s, not rad/s (bias {b:.3g}, white noise {chk.gyro_density:.3g} /√Hz; a MEMS "
-        "gyro in rad/s rarely exceeds 0.2 and 0.03); if so declare --units gyro=deg/s"
+        f"gyro in rad/s rarely exceeds 0.2 and 0.03); if so {_declare('gyro=deg/s', fixed)}"
     )
 
 
@@ -212,12 +225,13 @@ def accel_unit_warning(chk: StillCheck) -> str | None:
     return None
 
 
-def accel_unit_error(chk: StillCheck, declared: bool) -> str | None:
-    """The error when gravity reads about 1 (g, not m/s²), unless the unit was declared."""
+def accel_unit_error(chk: StillCheck, declared: bool, fixed: str | None = None) -> str | None:
+    """The error when gravity reads about 1 (g, not m/s²), unless the unit was declared;
+    ``fixed``: the format's own SI definition, when it has one."""
     if chk.accel_unit == "g" and not declared:
         return (
             f"the accelerometer reads a gravity magnitude of {chk.gravity_magnitude:.4g}: the samples look "
-            "like g, not m/s²; declare the unit with --units accel=g"
+            f"like g, not m/s²; {_declare('accel=g', fixed, 'declare the unit with')}"
         )
     return None
 
