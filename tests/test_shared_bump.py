@@ -13,11 +13,13 @@ axis.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
 import allanrs as ar
-from allanrs.analysis.spectra import BUMP_MIN_RATIO, SHARED_MIN_RATIO, spectra
+from allanrs.analysis.spectra import BUMP_MIN_RATIO, SHARED_MIN_RATIO, Spectra, spectra
 from test_decimated import _adis_like
 from test_diagnose import _resonance_numpy
 
@@ -96,3 +98,59 @@ def test_the_gyros_are_not_searched_from_each_other() -> None:
     assert got["gyro_x"] and not got["gyro_y"], got
     named = spectra(x[:, [0, 2]], FS, ["accel_x", "accel_z"], ["m/s^2"] * 2).bumps()
     assert named["accel_z"], named
+
+
+def _flat_bands(fs: float, bumps: dict[str, dict[int, float]]) -> tuple[Spectra, np.ndarray]:
+    """Log bands (20 per decade) of a flat spectrum with the ratios ``bumps[axis][band]``
+    planted, as the Spectra of a record at ``fs`` (its density is what the bump search reads)."""
+    freq = 0.01 * 10 ** (np.arange(200) / 20)
+    freq = freq[freq < 0.95 * fs / 2]
+    dens = np.ones((len(bumps), freq.size))
+    for j, planted in enumerate(bumps.values()):
+        for k, r in planted.items():
+            dens[j, k] = r
+    bands = {"freq": freq, "density": dens, "edf": np.full(freq.size, 1e5)}
+    psd = SimpleNamespace(axes=tuple(bumps), fs=fs, resolution_hz=0.01)
+    return Spectra(psd, bands), freq  # type: ignore[arg-type]
+
+
+def test_a_shared_bump_names_the_axis_it_was_found_at_and_no_other() -> None:
+    # accel_x: one band at 2× (a bump of its own); accel_y: 1.27× on that band and 1.2× on the
+    # three above it, so its power-weighted centre lies above x's bump widened by a band (the
+    # core keeps the run because its highest band is there); accel_z: a bump of its own at
+    # ~5 Hz, far from both
+    k = 66  # 0.01 · 10**(66/20) = 20 Hz
+    sp, freq = _flat_bands(
+        200.0,
+        {
+            "accel_x": {k: 2.0},
+            "accel_y": {k: 1.27, k + 1: 1.2, k + 2: 1.2, k + 3: 1.2},
+            "accel_z": {54: 2.0},
+        },
+    )
+    got = sp.bumps()
+    ((bump, seen),) = got["accel_y"]
+    assert bump.freq_hz > freq[k] * 10**0.05, bump  # the centre is outside x's widened bump
+    assert seen == ("accel_x",), got["accel_y"]
+    assert got["accel_z"] and all(not s for _, s in got["accel_z"])  # z's own, not shared
+    text = sp.shared_bump_summary()["accel_y"]
+    want = f"where accel_x ({freq[k]:.3g} Hz) holds a bump: one vibration of the mount"
+    assert want in text and "?" not in text and "accel_z" not in text, text
+    assert f"({freq[k]:.3g}–{freq[k + 3]:.3g} Hz, 1.27× its background)" in text, text
+
+
+def test_the_shared_bumps_of_a_real_ulog_name_the_axes_holding_them(capsys, tmp_path) -> None:
+    from conftest import cli_run, shared_path
+
+    path = shared_path("data", "pyulog", "sample.ulg")
+    rc, out, _ = cli_run(
+        capsys, "analyze", str(path), "--still", "auto", "--out", str(tmp_path), "--no-plot", "-q"
+    )
+    assert rc == 0, out
+    bumps = [x for x in out.splitlines() if x.startswith("bump ")]
+    assert bumps and not any("?" in x for x in bumps), bumps
+    # accel_y and accel_z at 24 Hz, reaching down to accel_x's bump at 20.5 Hz
+    assert any(
+        x.startswith("bump accel_y:") and "where accel_x (20.5 Hz) holds a bump" in x for x in bumps
+    ), bumps
+    print(bumps)

@@ -49,6 +49,19 @@ SHARED_MIN_RATIO = 1.1
 #: its own sensing element's, as the ADIS16405's gyro z at 17-21 Hz).
 SHARED_PREFIX = "accel"
 
+#: One log band (20 per decade): how far another axis's bump is widened when looked for.
+BAND = 10.0**0.05
+
+
+def _hz(b: NarrowbandBump) -> str:
+    """Where a bump is: its bands' span, or its one band."""
+    return f"{b.low_hz:.3g}–{b.high_hz:.3g} Hz" if b.high_hz > b.low_hz else f"{b.freq_hz:.3g} Hz"
+
+
+def _overlaps(run: NarrowbandBump, other: NarrowbandBump) -> bool:
+    """Whether ``run`` reaches into ``other`` widened by one band on either side."""
+    return run.low_hz <= other.high_hz * BAND and other.low_hz / BAND <= run.high_hz
+
 
 @dataclass(frozen=True, repr=False, eq=False)
 class Spectra:
@@ -104,7 +117,7 @@ class Spectra:
         out: dict[str, tuple[tuple[NarrowbandBump, tuple[str, ...]], ...]] = {
             ax: tuple((bump, ()) for bump in found) for ax, found in own.items()
         }
-        band = 10.0**0.05  # one log band (20 per decade)
+        band = BAND
         shared = [ax for ax in p.axes if ax.startswith(SHARED_PREFIX)]
         for j, ax in enumerate(p.axes):
             if ax not in shared:
@@ -113,8 +126,8 @@ class Spectra:
             def held(f: float, ax: str = ax) -> bool:  # within a band of a bump of its own
                 return any(mine.low_hz <= f * band and f <= mine.high_hz * band for mine in own[ax])
 
-            near: list[tuple[float, float, str]] = [
-                (bump.low_hz / band, bump.high_hz * band, other)
+            near = [
+                (other, bump)
                 for other in shared
                 if other != ax
                 for bump in own[other]
@@ -122,10 +135,12 @@ class Spectra:
             ]
             if not near:
                 continue
-            found = find(j, ax, min_ratio=SHARED_MIN_RATIO, near_hz=[(lo, hi) for lo, hi, _ in near])
+            ranges = [(b.low_hz / band, b.high_hz * band) for _, b in near]
+            found = find(j, ax, min_ratio=SHARED_MIN_RATIO, near_hz=ranges)
+            # the core keeps a run whose highest band lies in a range, and that band lies in the
+            # run: the axes whose widened bump overlaps the run include the one it was found at
             extra = tuple(
-                (bump, tuple(dict.fromkeys(o for lo, hi, o in near if lo <= bump.freq_hz <= hi)) or ("?",))
-                for bump in found
+                (bump, tuple(dict.fromkeys(o for o, b in near if _overlaps(bump, b)))) for bump in found
             )
             out[ax] = out[ax] + extra
         return out
@@ -137,21 +152,31 @@ class Spectra:
 
     def shared_bump_summary(self) -> dict[str, str]:
         """Per accelerometer axis holding a bump found where another axis has one (:meth:`bumps`),
-        a sentence naming it: ``"narrowband noise at 10.2 Hz (1.18× its background), where
-        accel_x, accel_y hold a bump: one vibration of the mount, on more than one accelerometer
-        axis"``; within half the fundamental of a line of the axis, a sideband of
-        that line's disturbance (its modulation) instead."""
+        a sentence naming it and the other axes' bumps it reaches (their span, widened by one band
+        when looked for): ``"narrowband noise at 24 Hz (20.5–28.8 Hz, 1.3× its background), where
+        accel_x (20.5 Hz) holds a bump: one vibration of the mount, on more than one
+        accelerometer axis"`` (pyulog's sample.ulg; the span is given for a bump over several
+        bands); within half
+        the fundamental of a line of the axis, a sideband of that line's disturbance (its
+        modulation) instead."""
         out = {}
-        for ax, found in self.bumps().items():
+        every = self.bumps()
+        for ax, found in every.items():
             lines = [ln.freq_hz for ln in self.lines.get(ax, ()) if ln.is_line]
             half = 0.5 * min(lines) if lines else 0.0
             parts = []
             for bump, seen in found:
                 if not seen:
                     continue
+                where = [
+                    f"{o} ({', '.join(_hz(b) for b, s in every[o] if not s and _overlaps(bump, b))})"
+                    for o in seen
+                ]
+                span = f"{_hz(bump)}, " if bump.high_hz > bump.low_hz else ""
+                ratio = f"{bump.peak_ratio:.3g}× its background"
                 head = (
-                    f"narrowband noise at {bump.freq_hz:.3g} Hz ({bump.peak_ratio:.3g}× its background), "
-                    f"where {', '.join(seen)} {'holds' if len(seen) == 1 else 'hold'} a bump"
+                    f"narrowband noise at {bump.freq_hz:.3g} Hz ({span}{ratio}), "
+                    f"where {', '.join(where)} {'holds' if len(seen) == 1 else 'hold'} a bump"
                 )
                 beside = [f for f in lines if abs(bump.freq_hz - f) <= half]
                 if beside:
