@@ -362,7 +362,27 @@ CASES: list[Case] = [
         "csv-empty-field",
         lambda d: ["analyze", str(_csv_with(d, "ef.csv", lambda ls: _set(ls, 30, 4, "")))],
         1,
-        r"1 non-numeric value\(s\) .* line 30, column 4: '' is not a number$",
+        r"ef\.csv: 1 empty value\(s\) in the selected columns; the first: line 30, column 4 is empty "
+        r"\(the IMU columns need a value on every row\)$",
+    ),
+    (
+        "columns-repeated",
+        "analyze x.csv --fs 100 --columns none,0,0,0,3,4,5",
+        2,
+        r"--columns: column 0 is given for gyro_x, gyro_y, gyro_z; each of time, gx … az needs its own "
+        r"column, got none,0,0,0,3,4,5",
+    ),
+    (
+        "columns-repeated-by-name-and-index",
+        lambda d: [
+            "analyze",
+            str(_csv(d / "c.csv", HEADER, _t(), _rows())),
+            "--columns",
+            "t,gx,1,gz,ax,ay,az",
+        ],
+        1,
+        r"c\.csv: --columns: column gx is given for gyro_x, gyro_y; each of time, gx … az needs its own "
+        r"column, got t,gx,gx,gz,ax,ay,az$",
     ),
     (
         "csv-column-missing",

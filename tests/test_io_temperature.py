@@ -117,6 +117,19 @@ def test_csv_and_npz_columns(tmp_path: Path) -> None:
     r2 = ar.io.read(q)
     np.testing.assert_array_equal(r2.t_ns, t_ns)
     np.testing.assert_array_equal(r2.temperature, rec.temperature)
+    # empty cells for the rows without a reading (pandas' to_csv of NaN) read as NaN too
+    e = tmp_path / "empty.csv"
+    e.write_text(p.read_text().replace(",nan\n", ",\n"))
+    assert e.read_text().count(",\n") == n - 9
+    assert_matches(ar.io.read(e), t_ns, temp)
+    # ... while an empty IMU cell is an error naming it
+    lines = e.read_text().splitlines()
+    f = lines[500].split(",")
+    f[2] = ""
+    lines[500] = ",".join(f)
+    e.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ar.AllanError, match=r"1 empty value\(s\) .* line 501, column 2 is empty"):
+        ar.io.read(e)
     # 'temp' is accepted; a unit that is not °C is refused
     p.write_text("t_s,gx,gy,gz,temp\n0,0,0,0,20\n0.01,0,0,0,21\n")
     assert ar.io.read(p).temperature.tolist() == [20.0, 21.0]

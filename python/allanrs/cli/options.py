@@ -40,7 +40,13 @@ def columns_option(text: str) -> str:
     try:
         parse_columns(text)
     except AllanError as exc:
-        raise argparse.ArgumentTypeError(cli_words(str(exc).replace("`columns` ", "", 1))) from exc
+        msg = str(exc)
+        msg = (
+            msg.replace("`columns`: ", "", 1)
+            if msg.startswith("`columns`: ")
+            else msg.replace("`columns` ", "", 1)
+        )
+        raise argparse.ArgumentTypeError(cli_words(msg)) from exc
     return text
 
 

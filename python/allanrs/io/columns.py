@@ -49,4 +49,16 @@ def parse_columns(columns: str | Sequence[str | int | None]) -> list[str | int |
         raise AllanError(f"`columns`: name the gyro or the accel columns (or both), got {shown}")
     if any(isinstance(c, int) and c < 0 for c in out):
         raise AllanError(f"`columns`: indices start at 0, got {shown}")
+    for c in dict.fromkeys(c for c in out if c is not None):
+        roles = [r for r, x in zip(ROLES, out, strict=True) if x == c]
+        if len(roles) > 1:
+            raise AllanError(repeated_column(c, roles, shown))
     return out
+
+
+def repeated_column(column: str | int, roles: Sequence[str], shown: str) -> str:
+    """The error for one column given for several roles (each axis needs its own column)."""
+    return (
+        f"`columns`: column {column} is given for {', '.join(roles)}; each of time, gx … az needs its own "
+        f"column, got {shown}"
+    )

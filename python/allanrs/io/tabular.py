@@ -6,9 +6,11 @@ inf, a non-numeric field or a short row is an error naming how many there are an
 first is; rows out of time order are sorted and counted (``source["rows_out_of_order"]``).
 
 Temperature (°C): a CSV column named ``temperature`` or ``temp`` (``_c``/``_degc`` suffixes or a
-``[°C]``/``[degC]``/``[C]`` unit allowed), an NPZ array ``temperature`` (N,): per row, NaN for a
-row without a reading (the channel is interpolated from the rows that have one,
-:func:`allanrs.io.temperature.attach_temperature`).
+``[°C]``/``[degC]``/``[C]`` unit allowed), an NPZ array ``temperature`` (N,): per row, NaN — in a
+CSV also an empty cell, as pandas writes one — for a row without a reading (the channel is
+interpolated from the rows that have one and the samples outside its span are counted,
+:func:`allanrs.io.temperature.attach_temperature`). The IMU columns have no such rows: an empty
+cell there is an error like any other missing value.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import numpy as np
 
 from .._utils.units import IMU_AXES
 from ..exceptions import AllanError
-from .columns import ROLES, parse_columns
+from .columns import ROLES, parse_columns, repeated_column
 from .recording import ImuRecording
 from .temperature import attach_temperature
 
@@ -194,9 +196,12 @@ def _resolve(path: Path, spec: list[str | int | None], raw: list[str], has_heade
     return pick
 
 
-def _scan_bad_fields(path: Path, pick: list[int], skip: int, n_fields: int) -> str:
-    """Where the first malformed row is and how many there are (run only after a failed parse)."""
-    short, bad, first = 0, 0, ""
+def _scan_bad_fields(
+    path: Path, pick: list[int], skip: int, n_fields: int, optional: int | None = None
+) -> str:
+    """Where the first malformed row is and how many there are (run only after a failed parse);
+    an empty field of the ``optional`` column (the temperature) is a row without a reading."""
+    short, bad, empty, first = 0, 0, 0, ""
     for lineno, line in enumerate(_lines(path), start=1):
         if lineno <= skip or not line.strip():
             continue
@@ -207,29 +212,58 @@ def _scan_bad_fields(path: Path, pick: list[int], skip: int, n_fields: int) -> s
                 first = f"line {lineno} has {len(fields)} fields, the header {n_fields}"
             continue
         for i in pick:
-            if not _is_number(fields[i]):
+            if not fields[i].strip():
+                if i != optional:
+                    empty += 1
+                    if not first:
+                        first = (
+                            f"line {lineno}, column {i} is empty (the IMU columns need a value on every row)"
+                        )
+            elif not _is_number(fields[i]):
                 bad += 1
                 if not first:
                     first = f"line {lineno}, column {i}: {fields[i].strip()!r} is not a number"
     parts = [f"{short} short row(s)"] if short else []
+    if empty:
+        parts.append(f"{empty} empty value(s)")
     if bad:
         parts.append(f"{bad} non-numeric value(s)")
     return f"{' and '.join(parts) or 'unreadable data'} in the selected columns; the first: {first or '?'}"
 
 
-def _load(path: Path, pick: list[int], skip: int, n_fields: int, dtype: Any = np.float64) -> np.ndarray:
+def _reading(s: str) -> float:
+    """A temperature field: empty is a row without a reading (NaN, as pandas writes one)."""
+    return float(s) if s.strip() else np.nan
+
+
+def _load(
+    path: Path,
+    pick: list[int],
+    skip: int,
+    n_fields: int,
+    dtype: Any = np.float64,
+    optional: int | None = None,
+) -> np.ndarray:
+    conv = None if optional is None else {optional: _reading}
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # "input contained no data": checked below
             return np.loadtxt(
-                path, delimiter=",", skiprows=skip, usecols=pick, dtype=dtype, ndmin=2, comments=None
+                path,
+                delimiter=",",
+                skiprows=skip,
+                usecols=pick,
+                dtype=dtype,
+                ndmin=2,
+                comments=None,
+                converters=conv,
             )
     except (gzip.BadGzipFile, EOFError) as exc:
         raise AllanError(f"{path}: not a readable gzip file ({exc})") from exc
     except (ValueError, IndexError) as exc:
         if dtype is not np.float64:
             raise
-        raise AllanError(f"{path}: {_scan_bad_fields(path, pick, skip, n_fields)}") from exc
+        raise AllanError(f"{path}: {_scan_bad_fields(path, pick, skip, n_fields, optional)}") from exc
 
 
 def _line_of_row(path: Path, skip: int, row: int) -> int:
@@ -276,8 +310,15 @@ def read_csv(path: Path, columns: str | Sequence[str | int | None] | None, fs: f
         pick = _detect(path, raw)
     skip = 1 if has_header else 0
     used = [i for i in pick if i is not None]
+    for i in dict.fromkeys(used):  # a name and an index (or two names) for one column
+        roles = [r for r, x in zip(ROLES, pick, strict=True) if x == i]
+        if len(roles) > 1:
+            shown = ",".join(
+                "none" if x is None else (raw[x].strip() if has_header else str(x)) for x in pick
+            )
+            raise AllanError(f"{path}: " + repeated_column(raw[i].strip() if has_header else i, roles, shown))
     t_col = _temperature_column(path, raw, has_header, used)
-    arr = _load(path, used + ([] if t_col is None else [t_col]), skip, len(raw))
+    arr = _load(path, used + ([] if t_col is None else [t_col]), skip, len(raw), optional=t_col)
     temp = None if t_col is None else arr[:, -1]
     arr = arr[:, : len(used)]
     if arr.shape[0] < 2:
