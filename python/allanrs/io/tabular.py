@@ -244,7 +244,7 @@ def _load(
     dtype: Any = np.float64,
     optional: int | None = None,
 ) -> np.ndarray:
-    conv = None if optional is None else {optional: _reading}
+    conv: dict[int | str, Callable[[str], Any]] | None = None if optional is None else {optional: _reading}
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # "input contained no data": checked below
