@@ -67,6 +67,13 @@ def _ulog(d: Path, name: str = "log.ulg", n: int = 2000) -> Path:
     return write_ulog(d / name, [("sensor_combined", 0, t_us, _rows(n))])
 
 
+def _cut(path: Path, drop: int) -> Path:
+    """``path`` without its last ``drop`` bytes, as ``cut_<name>``."""
+    out = path.with_name("cut_" + path.name)
+    out.write_bytes(path.read_bytes()[:-drop])
+    return out
+
+
 def _lfs(path: Path) -> Path:
     path.write_text(
         "version https://git-lfs.github.com/spec/v1\n"
@@ -267,6 +274,14 @@ CASES: list[Case] = [
         lambda d: ["analyze", str(mf.truncate(_bag(d), d / "cut.mcap", 0.5)), "--in-memory"],
         1,
         r"the file is truncated .* --allow-truncated",
+    ),
+    (
+        "ulog-truncated",
+        lambda d: ["analyze", str(_cut(_ulog(d), 20))],
+        1,
+        # the fixture's messages are 49 bytes (3 of header, a 2-byte id, 44 of sensor_combined)
+        r"cut_log\.ulg: the file is truncated \(the file ends inside a message at byte \d+, 20 of its 49 "
+        r"bytes missing\); the 1999 samples before that point can be analysed with --allow-truncated$",
     ),
     (
         "mcap-no-imu-topic",

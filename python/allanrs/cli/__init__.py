@@ -233,7 +233,8 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--allow-truncated",
         action="store_true",
-        help="analyse the complete messages of a truncated MCAP file (default: a truncated file is an error)",
+        help="analyse the complete messages of a truncated MCAP or ULog file (default: a truncated file "
+        "is an error)",
     )
     a.add_argument(
         "--in-memory", action="store_true", help="MCAP: read all samples into memory instead of streaming"

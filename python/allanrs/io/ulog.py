@@ -24,6 +24,8 @@ Topics (PX4 uORB message definitions):
 
 from __future__ import annotations
 
+import mmap
+import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
@@ -31,6 +33,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..exceptions import AllanError
+from .mcap import TruncatedFileWarning
 from .recording import ImuRecording
 from .temperature import attach_temperature, channel_problem
 
@@ -94,6 +97,28 @@ def _open(path: Path, names: list[str]) -> Any:
             return ULog(f, message_name_filter_list=names)
         except Exception as exc:  # pyulog raises bare exceptions on damaged files
             raise AllanError(f"{path}: not a readable ULog file ({exc})") from exc
+
+
+def truncation(path: str | Path) -> str | None:
+    """Where a cut ULog ends, or None: after the 16-byte header every message is ``uint16 size,
+    uint8 type`` and ``size`` payload bytes, so a complete file ends with a complete message; a
+    file cut inside one (a log not closed: power lost, a copy stopped) ends before its last
+    message does. pyulog then drops that message without saying so. A cut that falls exactly
+    on a message boundary cannot be told from a complete file."""
+    with open(path, "rb") as f:
+        if f.seek(0, 2) <= 16:
+            return None
+        with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as m:
+            n, pos = len(m), 16
+            while pos + 3 <= n:
+                end = pos + 3 + (m[pos] | (m[pos + 1] << 8))
+                if end > n:
+                    missing = f"{end - n} of its {end - pos} bytes missing"
+                    return f"the file ends inside a message at byte {pos}, {missing}"
+                pos = end
+    if pos < n:
+        return f"the file ends inside a message header at byte {pos}"
+    return None
 
 
 def _find(ulog: Any, name: str, instance: int) -> dict[str, np.ndarray] | None:
@@ -227,7 +252,9 @@ def read_ulog(path: Path, topic: str | None) -> ImuRecording:
 
     ``sensor_combined`` rows whose accelerometer part is marked "no new sample"
     (``accelerometer_timestamp_relative`` = 2**31 - 1) are left out — their accel columns repeat
-    an old sample — and counted in ``source["n_rows_without_accel"]``.
+    an old sample — and counted in ``source["n_rows_without_accel"]``. A file cut inside a
+    message (:func:`truncation`) is read up to it, with a :class:`TruncatedFileWarning` and
+    ``source["truncated"]`` saying where, as a truncated MCAP file.
     """
     name, _, inst = (topic or "sensor_combined").partition(":")
     instance = int(inst) if inst.isdigit() else 0
@@ -238,6 +265,12 @@ def read_ulog(path: Path, topic: str | None) -> ImuRecording:
     ulog = _open(path, sorted({name, *(t for t, _ in TEMPERATURE_CHANNELS)}))
     d = _dataset(ulog, name, instance, path)
     src: dict[str, Any] = {"path": str(path), "format": "ulog", "topic": f"{name}:{instance}"}
+    cut = truncation(path)
+    if cut is not None:
+        src["truncated"] = cut
+        warnings.warn(
+            f"{path}: {cut}; the messages before that point were read", TruncatedFileWarning, stacklevel=3
+        )
     gyro = accel = None
     if name == "sensor_combined":
         t_us = d["timestamp"].astype(np.int64)
