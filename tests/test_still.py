@@ -217,3 +217,36 @@ def test_mcap_stream_check_equals_in_memory_and_cli_uses_it(
     assert main(["analyze", str(f), "-q", "--no-plot", "--still", "auto", "--out", str(tmp_path / "a")]) == 0
     doc = json.loads((tmp_path / "a" / "result.json").read_text())
     assert doc["still"]["interval_s"] == [pytest.approx(36.0), pytest.approx(rec.duration_s)]
+
+
+def test_a_brief_motion_reads_below_one_percent_not_zero(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    rec = still_record(7, fs=100.0, dur=600.0)
+    gyro = rec.gyro.copy()  # type: ignore[union-attr]
+    seg = (rec.t >= 300.0) & (rec.t < 301.0)
+    gyro[seg, 0] += 1.0  # one second of rotation about x
+    moving = ar.io.ImuRecording(rec.t_ns, gyro, rec.accel)
+    chk = ar.io.still_check(moving)
+    assert not chk.still and 0.0 < chk.moving_fraction < 0.005, chk
+    assert "during < 1 % of the 600.0 s record" in chk.explain()
+    f = tmp_path / "brief.csv"
+    _write_csv(moving, f)
+    assert (
+        main(
+            [
+                "analyze",
+                str(f),
+                "-q",
+                "--no-plot",
+                "--no-psd",
+                "--still",
+                "auto",
+                "--out",
+                str(tmp_path / "a"),
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "still check: the IMU moved during < 1 % of the record; analysed the longest still interval" in out

@@ -28,6 +28,7 @@ import numpy.typing as npt
 from . import _core
 from ._utils.records import from_core
 from ._utils.validate import positive
+from ._utils.words import lag1_clause
 from .exceptions import AllanError
 
 Unit = Literal["s", "ms", "us", "ns"]
@@ -305,8 +306,8 @@ class TimingReport:
             f"TimingReport({self.n_samples} samples over {self.duration_s:.6g} s; "
             f"time base: {self.time_base}; defects: {', '.join(self.defects) or 'none'})",
             rate,
-            f"  jitter   std {_fmt_s(self.dt_std_s)} ({100 * self.rel_jitter:.3g} %), lag-1 r "
-            f"{self.dt_lag1_autocorr:+.2f}, dt min {_fmt_s(self.dt_min_s)} / 1 % {_fmt_s(q[0.01])} / "
+            f"  jitter   std {_fmt_s(self.dt_std_s)} ({100 * self.rel_jitter:.3g} %)"
+            f"{lag1_clause(self.dt_lag1_autocorr)}, dt min {_fmt_s(self.dt_min_s)} / 1 % {_fmt_s(q[0.01])} / "
             f"99 % {_fmt_s(q[0.99])} / max {_fmt_s(self.dt_max_s)}",
             f"  gaps     {self.n_gaps} (> {_fmt_s(self.gap_threshold_s)}), "
             f"longest {_fmt_s(self.longest_gap_s)}, "

@@ -24,6 +24,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from .._utils.words import percent
 from ..result import AllanResult
 from .kalibr_rule import k_not_resolved
 from .pipeline import AxisAnalysis
@@ -246,7 +247,7 @@ def _still(still: Mapping[str, Any] | None, names: tuple[str, ...], metrics: dic
             Problem(
                 "moved",
                 names,
-                f"the IMU moved during {100 * still['moving_fraction']:.0f} % of the record "
+                f"the IMU moved during {percent(still['moving_fraction'])} of the record "
                 f"({_plural(len(still['moving']), 'moving interval')}): only the longest still "
                 f"interval, {hi - lo:.1f} s at {lo:.1f}–{hi:.1f} s, was analysed on every axis",
             )

@@ -26,6 +26,7 @@ from .. import _core, analysis, timing
 from .. import io as aio
 from .._utils.progress import progress_bar
 from .._utils.units import IMU_AXES
+from .._utils.words import percent
 from ..analysis import quality, stationarity_block
 from ..analysis.outputs import Analysis, write_csv, write_json, write_yaml
 from ..analysis.thermal_report import PARAMS_FILE, ThermalReport, thermal_report
@@ -282,7 +283,7 @@ def still_line(a: Analysis) -> str | None:
     if s.get("analysed") == "longest still interval":
         lo, hi = s["interval_s"]
         return (
-            f"still check: the IMU moved during {100 * s['moving_fraction']:.0f} % of the record; "
+            f"still check: the IMU moved during {percent(s['moving_fraction'])} of the record; "
             f"analysed the longest still interval, {hi - lo:.1f} s at {lo:.1f}–{hi:.1f} s"
         )
     g = s.get("gravity_magnitude")

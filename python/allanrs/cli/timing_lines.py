@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from .. import timing
+from .._utils.words import lag1_clause
 from ..analysis.outputs import Analysis
 
 
@@ -17,7 +18,7 @@ def repair_line(a: Analysis) -> str | None:
     t, r = a.timing, a.repair
     if t is None or r is None:
         return None
-    jit = f"interval jitter {100 * t.rel_jitter:.2g} %, lag-1 r {t.dt_lag1_autocorr:+.2f}"
+    jit = f"interval jitter {100 * t.rel_jitter:.2g} %{lag1_clause(t.dt_lag1_autocorr)}"
     if r["action"] == "none":
         if r["mode"] == "none":
             found = ", ".join(t.defects) or "no defect"

@@ -18,6 +18,7 @@ import numpy.typing as npt
 
 from .. import _core
 from .._utils.plain import attrs
+from .._utils.words import percent
 from ..exceptions import AllanError
 
 if TYPE_CHECKING:
@@ -119,7 +120,7 @@ class StillCheck:
         what = (
             "still"
             if self.still
-            else f"moving {100 * self.moving_fraction:.0f} % ({len(self.moving)} intervals)"
+            else f"moving {percent(self.moving_fraction)} ({len(self.moving)} intervals)"
         )
         return (
             f"StillCheck({what}, {self.duration_s:.1f} s in {self.window_s:.3g} s windows, "
@@ -143,7 +144,7 @@ class StillCheck:
         n = len(self.moving)
         where = span if n == 1 else f"{n} intervals in {span}"
         msg = (
-            f"the IMU moved: {' and '.join(parts)} during {100 * self.moving_fraction:.0f} % of the "
+            f"the IMU moved: {' and '.join(parts)} during {percent(self.moving_fraction)} of the "
             f"{self.duration_s:.1f} s record ({where}); Allan analysis needs a still recording"
         )
         if self.longest_still is not None:
