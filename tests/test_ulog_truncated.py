@@ -75,3 +75,15 @@ def test_a_cut_real_ulog_is_an_error_unless_allowed(tmp_path: Path, capsys) -> N
     assert "WARNING: file truncated (the file ends inside a message at byte 599890" in err
     doc = json.loads((tmp_path / "o" / "result.json").read_text())
     assert any("file truncated" in w for w in doc["warnings"])
+
+
+def test_info_names_the_cut_once(tmp_path: Path, capsys) -> None:
+    full = _log(tmp_path / "full.ulg")
+    cut = tmp_path / "cut.ulg"
+    cut.write_bytes(full.read_bytes()[:-5])
+    rc, out, _ = cli_run(capsys, "info", str(cut))
+    assert rc == 0
+    warns = [x for x in out.splitlines() if x.strip().startswith("warning:")]
+    assert len(warns) == 1 and "the file ends inside a message at byte" in warns[0], out
+    rc, out, _ = cli_run(capsys, "info", str(full))
+    assert rc == 0 and "warning" not in out

@@ -715,7 +715,7 @@ def info(args: argparse.Namespace) -> int:
     check_file_options(args)
     notes: list[str] = []
     if aio.file_format(path) != "mcap":
-        with collected_warnings(notes):
+        with collected_warnings(notes, ignore=(TruncatedFileWarning,)):  # said by source_messages
             rec = aio.read(path, args.topic, columns=args.columns, fs=args.fs)
         print(f"{path}: {rec.source.get('format')} {rec.source.get('topic') or ''}".rstrip())
         print(f"  axes: {', '.join(rec.axes)}")
