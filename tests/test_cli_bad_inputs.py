@@ -22,6 +22,7 @@ import pytest
 
 import mcap_fixtures as mf
 from conftest import cli_run
+from ulog_fixtures import write_ulog
 
 N, FS = 3000, 100.0
 HEADER = "t,gx,gy,gz,ax,ay,az"
@@ -59,6 +60,18 @@ def _nan_npy(d: Path, cols: int) -> Path:
 def _bag(d: Path, name: str = "bag.mcap", n: int = 4000, other: bool = False) -> Path:
     t, rows = mf.imu_values(n, seed=3, fs=200.0)
     return mf.write_raw(d / name, {"/imu/data": (t, rows)}, other_schema=other)
+
+
+def _ulog(d: Path, name: str = "log.ulg", n: int = 2000) -> Path:
+    t_us = 1_000_000 + np.arange(n, dtype=np.int64) * 5000
+    return write_ulog(d / name, [("sensor_combined", 0, t_us, _rows(n))])
+
+
+def _cut(path: Path, drop: int) -> Path:
+    """``path`` without its last ``drop`` bytes, as ``cut_<name>``."""
+    out = path.with_name("cut_" + path.name)
+    out.write_bytes(path.read_bytes()[:-drop])
+    return out
 
 
 def _lfs(path: Path) -> Path:
@@ -163,6 +176,20 @@ CASES: list[Case] = [
         r"--fs is for files without sample times .*bag\.mcap has them",
     ),
     (
+        "units-with-mcap",
+        lambda d: ["analyze", str(_bag(d)), "--units", "gyro=deg/s"],
+        2,
+        r"--units is for CSV, NPY and NPZ files; .*bag\.mcap is mcap, whose units are SI by definition "
+        r"\(ROS 2 sensor_msgs/msg/Imu is rad/s and m/s\^2\)",
+    ),
+    (
+        "units-with-ulog",
+        lambda d: ["analyze", str(_ulog(d)), "--units", "accel=g"],
+        2,
+        r"--units is for CSV, NPY and NPZ files; .*log\.ulg is ulog, whose units are SI by definition "
+        r"\(PX4's sensor_combined, sensor_gyro and sensor_accel are rad/s and m/s\^2\)",
+    ),
+    (
         "columns-with-npy",
         lambda d: ["analyze", str(_nan_npy(d, 7)), "--columns", "0,1,2,3,4,5,6"],
         2,
@@ -247,6 +274,14 @@ CASES: list[Case] = [
         lambda d: ["analyze", str(mf.truncate(_bag(d), d / "cut.mcap", 0.5)), "--in-memory"],
         1,
         r"the file is truncated .* --allow-truncated",
+    ),
+    (
+        "ulog-truncated",
+        lambda d: ["analyze", str(_cut(_ulog(d), 20))],
+        1,
+        # the fixture's messages are 49 bytes (3 of header, a 2-byte id, 44 of sensor_combined)
+        r"cut_log\.ulg: the file is truncated \(the file ends inside a message at byte \d+, 20 of its 49 "
+        r"bytes missing\); the 1999 samples before that point can be analysed with --allow-truncated$",
     ),
     (
         "mcap-no-imu-topic",
@@ -342,7 +377,27 @@ CASES: list[Case] = [
         "csv-empty-field",
         lambda d: ["analyze", str(_csv_with(d, "ef.csv", lambda ls: _set(ls, 30, 4, "")))],
         1,
-        r"1 non-numeric value\(s\) .* line 30, column 4: '' is not a number$",
+        r"ef\.csv: 1 empty value\(s\) in the selected columns; the first: line 30, column 4 is empty "
+        r"\(the IMU columns need a value on every row\)$",
+    ),
+    (
+        "columns-repeated",
+        "analyze x.csv --fs 100 --columns none,0,0,0,3,4,5",
+        2,
+        r"--columns: column 0 is given for gyro_x, gyro_y, gyro_z; each of time, gx … az needs its own "
+        r"column, got none,0,0,0,3,4,5",
+    ),
+    (
+        "columns-repeated-by-name-and-index",
+        lambda d: [
+            "analyze",
+            str(_csv(d / "c.csv", HEADER, _t(), _rows())),
+            "--columns",
+            "t,gx,1,gz,ax,ay,az",
+        ],
+        1,
+        r"c\.csv: --columns: column gx is given for gyro_x, gyro_y; each of time, gx … az needs its own "
+        r"column, got t,gx,gx,gz,ax,ay,az$",
     ),
     (
         "csv-column-missing",

@@ -86,7 +86,11 @@ def test_real_ulogs_read_their_temperature(shared, name, topic, channel, want) -
 
 
 def test_the_temperature_follows_the_still_interval_and_unit_conversion(shared) -> None:
-    rec = ar.io.read(shared / "data" / "pyulog/sample_log_small.ulg", units="gyro=rad/s")
+    from allanrs.io.still import apply_units
+
+    # a ULog is SI by definition (a declared unit is refused): the conversion is applied directly
+    rec = apply_units(ar.io.read(shared / "data" / "pyulog/sample_log_small.ulg"), {"gyro": "deg/s"})
+    assert rec.source["unit_conversion"]["gyro"]["from"] == "deg/s"
     assert rec.temperature is not None and rec.temperature.shape == (rec.n,)
 
 
@@ -113,6 +117,19 @@ def test_csv_and_npz_columns(tmp_path: Path) -> None:
     r2 = ar.io.read(q)
     np.testing.assert_array_equal(r2.t_ns, t_ns)
     np.testing.assert_array_equal(r2.temperature, rec.temperature)
+    # empty cells for the rows without a reading (pandas' to_csv of NaN) read as NaN too
+    e = tmp_path / "empty.csv"
+    e.write_text(p.read_text().replace(",nan\n", ",\n"))
+    assert e.read_text().count(",\n") == n - 9
+    assert_matches(ar.io.read(e), t_ns, temp)
+    # ... while an empty IMU cell is an error naming it
+    lines = e.read_text().splitlines()
+    f = lines[500].split(",")
+    f[2] = ""
+    lines[500] = ",".join(f)
+    e.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ar.AllanError, match=r"1 empty value\(s\) .* line 501, column 2 is empty"):
+        ar.io.read(e)
     # 'temp' is accepted; a unit that is not °C is refused
     p.write_text("t_s,gx,gy,gz,temp\n0,0,0,0,20\n0.01,0,0,0,21\n")
     assert ar.io.read(p).temperature.tolist() == [20.0, 21.0]

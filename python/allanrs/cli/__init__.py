@@ -233,7 +233,8 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--allow-truncated",
         action="store_true",
-        help="analyse the complete messages of a truncated MCAP file (default: a truncated file is an error)",
+        help="analyse the complete messages of a truncated MCAP or ULog file (default: a truncated file "
+        "is an error)",
     )
     a.add_argument(
         "--in-memory", action="store_true", help="MCAP: read all samples into memory instead of streaming"
@@ -323,7 +324,8 @@ def add_still_arguments(a: argparse.ArgumentParser) -> None:
     a.add_argument(
         "--units",
         help="units of the input when not SI, e.g. accel=g,gyro=deg/s (accel: m/s^2, g, mg; "
-        "gyro: rad/s, deg/s, mrad/s); converted to SI on reading",
+        "gyro: rad/s, deg/s, mrad/s); converted to SI on reading. CSV, NPY, NPZ only (MCAP and ULog are SI "
+        "by definition)",
     )
 
 
