@@ -417,20 +417,38 @@ fn exp_tail3(x: f64) -> f64 {
 /// [`exp_tail3`] of a complex argument.
 fn exp_tail3_c(z: Complex64) -> Complex64 {
     if z.norm_sqr() < 0.25 {
-        let mut term = -z * z * z / 6.0;
-        let mut acc = Complex64::new(0.0, 0.0);
-        for k in 4..40 {
-            acc += term;
-            term = -term * z / k as f64;
-            if term.norm_sqr() < 1e-36 * acc.norm_sqr() {
-                break;
-            }
-        }
-        acc
+        // (−z)³ Σ_{j=0}^{15} (−z)^j/(j+3)! by Horner: for |z| < 1/2 the first term left out,
+        // 2⁻¹⁶/19!, is 10⁻²¹ of the sum's 1/6
+        let u = -z;
+        let p = SERIES3
+            .iter()
+            .rev()
+            .fold(Complex64::new(0.0, 0.0), |p, &c| p * u + c);
+        u * u * u * p
+    } else if z.re > DECAYED {
+        // |e^{−z}| < e^{−40} ≈ 4·10⁻¹⁸: below half an ulp of the polynomial part's −1, so
+        // dropping it changes nothing but the cost of a complex exponential
+        z - 1.0 - 0.5 * z * z
     } else {
         (-z).exp() - 1.0 + z - 0.5 * z * z
     }
 }
+
+/// `1/(j+3)!` for `j = 0 … 15`: the series of [`exp_tail3_c`] for `|z| < 1/2`.
+const SERIES3: [f64; 16] = {
+    let mut c = [0.0; 16];
+    let mut f = 6.0; // 3!
+    let mut j = 0;
+    while j < 16 {
+        c[j] = 1.0 / f;
+        f *= (j + 4) as f64;
+        j += 1;
+    }
+    c
+};
+
+/// `Re z` beyond which [`exp_tail3_c`]'s `e^{−z}` is below the rounding of its other terms.
+const DECAYED: f64 = 40.0;
 
 /// Decimated white's finite-support part: `−V(d)/2 + dτ₀/2 − τ₀² Σ_k k r_k` for
 /// `d = 0 … M` (zero beyond: there `V` is linear, `dτ₀ − 2τ₀² Σ k r_k`).
@@ -490,10 +508,13 @@ fn mvar_lin(cov: &PhaseCov, m: usize) -> f64 {
     let mi = m as i64;
     let mf = m as f64;
     let e = if m <= DIRECT {
+        // every lag of γ(k), k < m, is below 3m: one table ([`PhaseCov::table`])
+        let lags = cov.table(3 * m);
+        let at = |_: &PhaseCov, d: i64| lags[d.unsigned_abs() as usize];
         let tail: f64 = (1..mi)
-            .map(|k| (mf - k as f64) * gamma(cov, mi, k, &PhaseCov::at))
+            .map(|k| (mf - k as f64) * gamma(cov, mi, k, &at))
             .sum();
-        mf * gamma(cov, mi, 0, &PhaseCov::at) + 2.0 * tail
+        mf * gamma(cov, mi, 0, &at) + 2.0 * tail
     } else {
         // smooth part by quadrature (γ is smooth on (0, m): the lags k, m − k, m + k, 2m ± k
         // vanish only at the ends), finite-support part where it is non-zero
@@ -531,9 +552,10 @@ fn totvar_lin(cov: &PhaseCov, m: usize, np: usize) -> f64 {
     let mf = m as f64;
     let interior = (np - 2 * m) as f64 * 2.0 * avar_lin(cov, m);
     let edges = if m <= DIRECT {
-        (1..mi)
-            .map(|c| edge(cov, mi, c, &PhaseCov::at))
-            .sum::<f64>()
+        // every lag of the end terms is below 2m: one table ([`PhaseCov::table`])
+        let lags = cov.table(2 * m);
+        let k = |_: &PhaseCov, d: i64| lags[d.unsigned_abs() as usize];
+        (1..mi).map(|c| edge(cov, mi, c, &k)).sum::<f64>()
     } else {
         let s = |d: f64| cov.smooth(d);
         // the smooth end term at a real centre c (the same pairs as `edge`)

@@ -501,3 +501,35 @@ fn resonance_lag_table_equals_the_lag_by_lag_kernel() {
         }
     }
 }
+
+/// `e^{−z} − 1 + z − z²/2` for `|z| < 1/2` (Horner on 16 terms) against its series summed term
+/// by term to k = 60, on a grid of the disc, and continuous across `|z| = 1/2` with the direct
+/// formula (where that one has lost at most ~2 digits to cancellation).
+#[test]
+fn exp_tail3_c_equals_its_series_and_meets_the_direct_formula() {
+    for i in 0..=40 {
+        for j in 0..=40 {
+            let z = Complex64::new(-0.5 + i as f64 / 40.0, -0.5 + j as f64 / 40.0);
+            if z.norm_sqr() >= 0.25 || z.norm_sqr() == 0.0 {
+                continue;
+            }
+            let (mut term, mut want) = (-z * z * z / 6.0, Complex64::new(0.0, 0.0));
+            for k in 4..=60 {
+                want += term;
+                term = -term * z / k as f64;
+            }
+            let got = exp_tail3_c(z);
+            assert!(
+                (got - want).norm() <= 1e-15 * want.norm(),
+                "{z}: {got} vs {want}"
+            );
+        }
+    }
+    for k in 0..16 {
+        let phi = k as f64 * PI / 8.0;
+        let (inside, outside) = (0.5 * (1.0 - 1e-15), 0.5 * (1.0 + 1e-15));
+        let a = exp_tail3_c(Complex64::from_polar(inside, phi));
+        let b = exp_tail3_c(Complex64::from_polar(outside, phi));
+        assert!((a - b).norm() <= 1e-12 * a.norm(), "φ {phi}: {a} vs {b}");
+    }
+}
