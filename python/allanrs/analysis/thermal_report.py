@@ -169,17 +169,14 @@ def problems(report: ThermalReport | None) -> list[Problem]:
     if report is None or report.fit is None:
         return []
     f = report.fit
-    groups: dict[str, list[Any]] = {}
-    for a in f.axes:
-        if a.significant:
-            groups.setdefault(a.axis.split("_")[0] if "_" in a.axis else "axes", []).append(a)
+    groups = [sig for axs in f.by_sensor().values() if (sig := [a for a in axs if a.significant])]
     where = (
         f"{PARAMS_FILE} and result.json's thermal block"
         if report.params_text
         else "result.json's thermal block"
     )
     out = []
-    for axs in groups.values():
+    for axs in groups:
         change = ", ".join(f"{a.axis} {a.span:+.3g} {a.unit}" for a in axs)
         p = p_bound(max(a.p_value for a in axs))
         both = (

@@ -238,14 +238,19 @@ class ThermalFit:
             if a.significant
         ]
 
-    def summary_lines(self) -> list[str]:
-        """One line per sensor (gyro, accel, or the axes when unnamed)."""
+    def by_sensor(self) -> dict[str, list[AxisThermal]]:
+        """The axes per sensor, in their order: ``gyro``, ``accel`` (the name before ``_``), or
+        ``axes`` for unnamed ones."""
         groups: dict[str, list[AxisThermal]] = {}
         for a in self.axes:
             groups.setdefault(a.axis.split("_")[0] if "_" in a.axis else "axes", []).append(a)
+        return groups
+
+    def summary_lines(self) -> list[str]:
+        """One line per sensor (gyro, accel, or the axes when unnamed)."""
         out = []
         rng = f"{self.t_min:.1f}–{self.t_max:.1f} °C"
-        for name, axs in groups.items():
+        for name, axs in self.by_sensor().items():
             sig = [a for a in axs if a.significant]
             if sig:
                 spans = ", ".join(f"{a.axis.split('_')[-1]} {a.span:.2g}" for a in sig)
