@@ -105,8 +105,13 @@ pub fn stationarity<'py>(
     Ok(d)
 }
 
-/// `(meaning, fix)` of a stationarity effect at time `t_s`.
+/// `(meaning, fix)` of a stationarity effect at time `t_s` (`has_temperature`: the record has a
+/// temperature channel).
 #[pyfunction]
-pub fn effect_meaning(name: &str, t_s: f64) -> PyResult<(String, String)> {
-    Ok(allan_core::stationarity::meaning::effect_meaning(name, t_s).map_err(PyAllanErr)?)
+#[pyo3(signature = (name, t_s, has_temperature = false))]
+pub fn effect_meaning(name: &str, t_s: f64, has_temperature: bool) -> PyResult<(String, String)> {
+    Ok(
+        allan_core::stationarity::meaning::effect_meaning(name, t_s, has_temperature)
+            .map_err(PyAllanErr)?,
+    )
 }

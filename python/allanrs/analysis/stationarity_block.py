@@ -59,9 +59,7 @@ def problems(
             at = " and ".join(f"{s.time_s:.0f} s ({kind})" for kind, s in shown)
             fix = f"check power/mounting at t = {at}"
         else:
-            fix = axis_findings(a)[-1].fix
-            if has_temperature:
-                fix = fix.replace("; record temperature", "")
+            fix = axis_findings(a, has_temperature)[-1].fix
         if trimmed_s > 0:
             fix += (
                 f"; tested on the whole record as read (t from its first sample), the fit on what follows "

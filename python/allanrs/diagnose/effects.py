@@ -39,8 +39,9 @@ class Finding:
         return dict(vars(self))
 
 
-def axis_findings(a: AxisStationarity) -> list[Finding]:
-    """The findings of one axis, in time order (the segment mismatch last)."""
+def axis_findings(a: AxisStationarity, has_temperature: bool = False) -> list[Finding]:
+    """The findings of one axis, in time order (the segment mismatch last); ``has_temperature``:
+    the record has a temperature channel (the fix then does not ask for one)."""
     out = []
     events = [("noise-level step", s.time_s, s.text(a.unit)) for s in a.material_noise_steps]
     events += [("bias step", s.time_s, s.text(a.unit)) for s in a.bias_steps]
@@ -48,7 +49,7 @@ def axis_findings(a: AxisStationarity) -> list[Finding]:
         meaning, fix = _core.effect_meaning(effect, t)
         out.append(Finding(effect, a.axis, t, what, meaning, fix))
     if not a.homogeneous:
-        meaning, fix = _core.effect_meaning("segment mismatch", 0.0)
+        meaning, fix = _core.effect_meaning("segment mismatch", 0.0, has_temperature)
         out.append(Finding("segment mismatch", a.axis, None, a.mismatch_text(), meaning, fix))
     return out
 

@@ -93,7 +93,8 @@ pub fn fix(effect: Effect, t_s: f64) -> String {
         Effect::Warmup => crate::warmup::meaning::warmup_fix(t_s),
         Effect::Thermal => crate::model::meaning::THERMAL_FIX.to_string(),
         Effect::BiasStep | Effect::NoiseStep => {
-            crate::stationarity::meaning::effect_meaning(effect.name(), t_s)
+            // a step's fix does not depend on a temperature channel
+            crate::stationarity::meaning::effect_meaning(effect.name(), t_s, false)
                 .map(|(_, f)| f)
                 .unwrap_or_default()
         }

@@ -8,11 +8,12 @@ use crate::error::{AllanError, Result};
 /// The effects, by the name the front ends use.
 pub const EFFECTS: [&str; 3] = ["noise-level step", "bias step", "segment mismatch"];
 
-/// `(meaning, fix)` of the effect `name` at time `t_s` (s from the first sample).
+/// `(meaning, fix)` of the effect `name` at time `t_s` (s from the first sample); a record that
+/// already has a temperature channel (`has_temperature`) is not told to record one.
 ///
 /// # Errors
 /// `InvalidParameter` for an unknown name.
-pub fn effect_meaning(name: &str, t_s: f64) -> Result<(String, String)> {
+pub fn effect_meaning(name: &str, t_s: f64, has_temperature: bool) -> Result<(String, String)> {
     let t = crate::model::meaning::format_g(t_s, 4);
     let (m, f) = match name {
         "noise-level step" => (
@@ -40,8 +41,14 @@ pub fn effect_meaning(name: &str, t_s: f64) -> Result<(String, String)> {
              intervals: usually a warm-up drift at the start (bias settling as the sensor heats) \
              or a slow temperature change"
                 .to_string(),
-            "let the sensor warm up before recording, or trim the start; record temperature"
-                .to_string(),
+            format!(
+                "let the sensor warm up before recording, or trim the start{}",
+                if has_temperature {
+                    ""
+                } else {
+                    "; record temperature"
+                }
+            ),
         ),
         other => {
             return Err(AllanError::InvalidParameter {
@@ -60,12 +67,15 @@ mod tests {
     #[test]
     fn every_effect_has_words_and_the_time() {
         for e in EFFECTS {
-            let (m, f) = effect_meaning(e, 5012.3).unwrap();
+            let (m, f) = effect_meaning(e, 5012.3, false).unwrap();
             assert!(!m.is_empty());
             if e != "segment mismatch" {
                 assert!(f.contains("t = 5012 s"), "{f}");
             }
         }
-        assert!(effect_meaning("drift", 0.0).is_err());
+        assert!(effect_meaning("drift", 0.0, false).is_err());
+        let (_, with) = effect_meaning("segment mismatch", 0.0, true).unwrap();
+        let (_, without) = effect_meaning("segment mismatch", 0.0, false).unwrap();
+        assert!(without.ends_with("; record temperature") && !with.contains("temperature"));
     }
 }
